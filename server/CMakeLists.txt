@@ -1,0 +1,27 @@
+# Planning core library: everything the CLI, the server and the tests link against.
+add_library(hh_core
+  common/thread_pool.cc
+  common/time_util.cc
+  geo/lonlat_grid.cc
+  geo/sphere.cc
+  flow/flow_field.cc
+  flow/analytic.cc
+  hj/schemes.cc
+  hj/reach_problem.cc
+  hj/solver.cc
+  hj/value_function.cc
+  hj/heading.cc
+)
+target_include_directories(hh_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings absl::str_format
+                      absl::time Threads::Threads)
+
+add_library(hh_io
+  io/netcdf_currents.cc
+  io/netcdf_value.cc
+)
+target_link_libraries(hh_io PUBLIC hh_core hh_netcdf)
+
+add_executable(hitchhike cli/main.cc cli/commands.cc)
+target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
+target_link_libraries(hitchhike PRIVATE hh_core hh_io)

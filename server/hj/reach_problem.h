@@ -1,0 +1,63 @@
+// HjProblem: everything the backward HJ solver needs besides the flow field, and builders for
+// the two problem families (multi-time reachability now, growth-style running costs later).
+//
+// The PDE (seed §6.2), solved backward from t_end to t_start on the flow's grid:
+//   dJ/dt = -extremum_u [ grad J . f(x, u, t) + l(x, t) ] + J / tau,   f = v(x, t) + u, |u| <= u_max
+// where extremum is min for Objective::kMinimize (time-to-reach) and max for kMaximize (growth).
+// Nodes in `frozen` have no dynamics: dJ/dt = -frozen_running_cost there (reachability uses
+// frozen = target disk and running cost -1, i.e. dJ/dt = 1). Nodes in `obstacle` are never
+// updated, never read by a neighbour's stencil, and stored as +infinity.
+#ifndef HITCHHIKE_SERVER_HJ_REACH_PROBLEM_H_
+#define HITCHHIKE_SERVER_HJ_REACH_PROBLEM_H_
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/flow/flow_field.h"
+
+namespace hh {
+
+enum class Objective { kMinimize, kMaximize };
+
+struct TargetDisk {
+  double lon_deg = 0;
+  double lat_deg = 0;
+  double radius_m = 0;
+};
+
+struct HjProblem {
+  std::string kind = "reach";  // "reach" or "running-cost"
+  Objective objective = Objective::kMinimize;
+  double u_max_mps = 0;
+  double t_start_unix_s = 0;
+  double t_end_unix_s = 0;
+  TargetDisk target;                    // metadata (and the frozen set for "reach")
+  std::vector<double> terminal_value;   // J(x, t_end), one per node
+  std::vector<uint8_t> obstacle;        // 1 = obstacle
+  std::vector<uint8_t> frozen;          // 1 = frozen dynamics
+  double frozen_running_cost = -1.0;    // l inside the frozen set
+  // Optional signed distance (m) to the frozen set's boundary, negative inside. When given, free
+  // nodes next to the frozen set see it through ghost values that continue the outside solution
+  // across the exact (sub-cell) boundary instead of the flat frozen values; see numerics.md.
+  std::vector<double> frozen_sdf_m;
+  std::vector<double> running_cost;     // static l(x) per node; empty means 0
+  // Optional time-varying running cost, called once per RK stage to fill l for every node.
+  std::function<void(double t_unix_s, double* l_per_node)> running_cost_at;
+  double discount_tau_s = std::numeric_limits<double>::infinity();
+};
+
+// Multi-time reachability to a target disk: terminal value = great-circle distance to the disk
+// over u_max (0 inside), frozen set = the disk, obstacles = the flow's land mask (plus `extra`).
+// Fails on a non-positive speed or radius, a target outside the grid or on land, or a time span
+// the flow does not cover.
+absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDisk& target,
+                                           double u_max_mps, double t_start_unix_s,
+                                           double horizon_s);
+
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_HJ_REACH_PROBLEM_H_

@@ -1,0 +1,89 @@
+// Spatial and temporal discretisation choices for the HJ solver, and the one-sided derivative
+// reconstructions (first-order upwind, ENO2, WENO3, WENO5).
+//
+// Contract: a reconstruction takes six first differences around node i,
+//   v[0..5] = D_{i-3}, D_{i-2}, D_{i-1}, D_i, D_{i+1}, D_{i+2},   D_k = phi_{k+1} - phi_k,
+// (so v[2] is the backward and v[3] the forward difference, both per cell, not per metre) and
+// returns the left-biased (dm) and right-biased (dp) derivative approximations in the same units.
+// Lower-order schemes ignore the outer entries. Formulas follow Osher & Fedkiw (2003), ch. 3.
+#ifndef HITCHHIKE_SERVER_HJ_SCHEMES_H_
+#define HITCHHIKE_SERVER_HJ_SCHEMES_H_
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <string_view>
+
+#include "absl/status/statusor.h"
+
+namespace hh {
+
+enum class SpatialScheme { kFirstOrder, kEno2, kWeno3, kWeno5 };
+enum class TimeScheme { kRk1, kRk2, kRk3 };
+
+absl::StatusOr<SpatialScheme> ParseSpatialScheme(std::string_view name);  // first|eno2|weno3|weno5
+std::string SchemeName(SpatialScheme s);
+absl::StatusOr<TimeScheme> ParseTimeScheme(std::string_view name);  // rk1|rk2|rk3
+std::string SchemeName(TimeScheme s);
+// Number of nodes the stencil reaches on each side of the centre.
+int StencilHalfWidth(SpatialScheme s);
+
+namespace schemes {
+
+inline double Weno5Side(double v1, double v2, double v3, double v4, double v5) {
+  const double p1 = v1 / 3.0 - 7.0 / 6.0 * v2 + 11.0 / 6.0 * v3;
+  const double p2 = -v2 / 6.0 + 5.0 / 6.0 * v3 + v4 / 3.0;
+  const double p3 = v3 / 3.0 + 5.0 / 6.0 * v4 - v5 / 6.0;
+  const double a = v1 - 2 * v2 + v3, b = v1 - 4 * v2 + 3 * v3;
+  const double c = v2 - 2 * v3 + v4, d = v2 - v4;
+  const double e = v3 - 2 * v4 + v5, f = 3 * v3 - 4 * v4 + v5;
+  const double s1 = 13.0 / 12.0 * a * a + 0.25 * b * b;
+  const double s2 = 13.0 / 12.0 * c * c + 0.25 * d * d;
+  const double s3 = 13.0 / 12.0 * e * e + 0.25 * f * f;
+  const double vmax =
+      std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
+  const double eps = 1e-6 * vmax + 1e-99;
+  const double a1 = 0.1 / ((s1 + eps) * (s1 + eps));
+  const double a2 = 0.6 / ((s2 + eps) * (s2 + eps));
+  const double a3 = 0.3 / ((s3 + eps) * (s3 + eps));
+  return (a1 * p1 + a2 * p2 + a3 * p3) / (a1 + a2 + a3);
+}
+
+// Third-order WENO for HJ (Osher & Fedkiw eq. 3.28 family): central part minus a weighted
+// second-difference correction. `outer` is the difference on the biased side.
+inline double Weno3Side(double outer, double back, double fwd, double eps_scale) {
+  const double s_outer = back - outer;  // second difference on the biased side
+  const double s_mid = fwd - back;      // centred second difference
+  const double eps = 1e-6 * eps_scale + 1e-99;
+  const double r = (eps + s_outer * s_outer) / (eps + s_mid * s_mid);
+  const double w = 1.0 / (1.0 + 2.0 * r * r);
+  return 0.5 * (back + fwd) - 0.5 * w * (s_mid - s_outer);
+}
+
+template <SpatialScheme S>
+inline void OneSided(const double* v, double* dm, double* dp) {
+  if constexpr (S == SpatialScheme::kFirstOrder) {
+    *dm = v[2];
+    *dp = v[3];
+  } else if constexpr (S == SpatialScheme::kEno2) {
+    const double sl = v[2] - v[1], sc = v[3] - v[2], sr = v[4] - v[3];
+    *dm = v[2] + 0.5 * (std::abs(sl) <= std::abs(sc) ? sl : sc);
+    *dp = v[3] - 0.5 * (std::abs(sr) <= std::abs(sc) ? sr : sc);
+  } else if constexpr (S == SpatialScheme::kWeno3) {
+    const double scale = std::max(std::max(v[1] * v[1], v[2] * v[2]),
+                                  std::max(v[3] * v[3], v[4] * v[4]));
+    *dm = Weno3Side(v[1], v[2], v[3], scale);
+    // Mirror for the right-biased side: swap roles of backward and forward differences.
+    *dp = Weno3Side(v[4], v[3], v[2], scale);
+  } else {
+    *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4]);
+    *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1]);
+  }
+}
+
+void OneSidedDynamic(SpatialScheme s, const double* v, double* dm, double* dp);
+
+}  // namespace schemes
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_HJ_SCHEMES_H_

@@ -1,0 +1,468 @@
+#include "server/hj/solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "absl/strings/str_format.h"
+#include "server/common/thread_pool.h"
+
+namespace hh {
+namespace {
+
+constexpr uint8_t kCleanX = 1, kCleanY = 2, kObstacle = 4, kFrozen = 8;
+
+// Local Lax-Friedrichs coefficient for one axis: max |dH/dp_a| = max |v_a + su * p_a/|p|| over
+// the box spanned by the one-sided derivatives (a in [am, ap], b in [bm, bp]). p_a/|p| grows with
+// p_a and its magnitude grows as |p_b| shrinks, so its extremes lie at box corners or on p_b = 0.
+// Never exceeds |v_a| + u_max.
+inline double DissipationRate(double am, double ap, double bm, double bp, double va, double su) {
+  const double alo = std::min(am, ap), ahi = std::max(am, ap);
+  const double babs_lo = (bm <= 0 && bp >= 0) ? 0.0 : std::min(std::abs(bm), std::abs(bp));
+  const double babs_hi = std::max(std::abs(bm), std::abs(bp));
+  auto ratio = [](double a, double b) {
+    const double h = std::sqrt(a * a + b * b);
+    return h > 0 ? a / h : 0.0;
+  };
+  // Largest and smallest p_a/|p| on the box.
+  const double smax = ratio(ahi, ahi > 0 ? babs_lo : babs_hi);
+  const double smin = ratio(alo, alo < 0 ? babs_lo : babs_hi);
+  const bool degenerate = alo == 0 && ahi == 0 && babs_hi == 0;
+  const double r1 = std::abs(va + su * (degenerate ? -1.0 : smin));
+  const double r2 = std::abs(va + su * (degenerate ? 1.0 : smax));
+  return std::max(r1, r2);
+}
+
+class Solver {
+ public:
+  Solver(const HjProblem& p, const FlowField& f, const SolverOptions& o)
+      : p_(p), f_(f), o_(o), g_(f.grid()), nx_(g_.nlon), ny_(g_.nlat), n_(g_.size()),
+        pool_(std::max(1, std::min(o.threads, g_.nlat))) {}
+
+  absl::StatusOr<ValueFunction> Run(SolveStats* stats);
+
+ private:
+  void Precompute();
+  void PrecomputeGhosts();
+  double AlphaMax(double t_hi, double t_lo) const;
+  void Rhs(const std::vector<double>& phi, double t, std::vector<double>* rhs);
+  template <SpatialScheme S>
+  void RowRhs(int j, const double* phi, const float* u0, const float* u1, const float* v0,
+              const float* v1, double w, double* rhs) const;
+  void GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
+  void UpdateGhosts(const double* phi, double t);
+
+  const HjProblem& p_;
+  const FlowField& f_;
+  const SolverOptions& o_;
+  const LonLatGrid& g_;
+  const int nx_, ny_;
+  const size_t n_;
+  ThreadPool pool_;
+  int half_ = 3;
+  double sigma_ = -1;  // -1 minimise, +1 maximise
+  double inv_tau_ = 0;
+  std::vector<double> inv_dx_m_;  // per row
+  double inv_dy_m_ = 0;
+  std::vector<uint8_t> flags_;
+  std::vector<double> dx_, dy_, lcost_;
+  std::vector<double> slice_alpha_;  // per flow slice
+  std::vector<size_t> ghost_nodes_;  // frozen nodes within a stencil of a free node
+  std::vector<double> ghost_normal_;  // outward unit normal (east, north) per ghost node
+  std::vector<double> ghost_;
+  std::vector<uint8_t> ghost_ok_;
+  int64_t stages_ = 0;
+};
+
+void Solver::Precompute() {
+  half_ = StencilHalfWidth(o_.scheme);
+  sigma_ = p_.objective == Objective::kMinimize ? -1.0 : 1.0;
+  inv_tau_ = std::isfinite(p_.discount_tau_s) && p_.discount_tau_s > 0 ? 1.0 / p_.discount_tau_s
+                                                                       : 0.0;
+  inv_dx_m_.resize(ny_);
+  for (int j = 0; j < ny_; ++j) inv_dx_m_[j] = 1.0 / (g_.dlon_deg * g_.east_m_per_deg(j));
+  inv_dy_m_ = 1.0 / (g_.dlat_deg * LonLatGrid::north_m_per_deg());
+  flags_.assign(n_, 0);
+  auto blocked = [&](int i, int j) {
+    if (i < 0 || i >= nx_ || j < 0 || j >= ny_) return true;
+    const size_t c = g_.index(i, j);
+    return p_.obstacle[c] || (!p_.frozen.empty() && p_.frozen[c]);
+  };
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      const size_t c = g_.index(i, j);
+      uint8_t fl = 0;
+      if (p_.obstacle[c]) fl |= kObstacle;
+      if (!p_.frozen.empty() && p_.frozen[c]) fl |= kFrozen;
+      bool cx = true, cy = true;
+      for (int k = -half_; k <= half_; ++k) {
+        cx = cx && !blocked(i + k, j);
+        cy = cy && !blocked(i, j + k);
+      }
+      if (cx) fl |= kCleanX;
+      if (cy) fl |= kCleanY;
+      flags_[c] = fl;
+    }
+  }
+  PrecomputeGhosts();
+  dx_.assign(n_, 0);
+  dy_.assign(n_, 0);
+  lcost_.assign(n_, 0);
+  if (!p_.running_cost.empty()) lcost_ = p_.running_cost;
+  slice_alpha_.assign(f_.num_times(), 0);
+  for (int k = 0; k < f_.num_times(); ++k) {
+    const float* u = f_.u_slice(k);
+    const float* v = f_.v_slice(k);
+    double amax = 0;
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        const size_t c = g_.index(i, j);
+        if (flags_[c] & (kObstacle | kFrozen)) continue;
+        const double a = (std::abs(u[c]) + p_.u_max_mps) * inv_dx_m_[j] +
+                         (std::abs(v[c]) + p_.u_max_mps) * inv_dy_m_;
+        amax = std::max(amax, a);
+      }
+    }
+    slice_alpha_[k] = amax;
+  }
+}
+
+void Solver::PrecomputeGhosts() {
+  ghost_.assign(n_, 0);
+  ghost_ok_.assign(n_, 0);
+  if (p_.frozen.empty() || p_.frozen_sdf_m.size() != n_) return;
+  const auto& sdf = p_.frozen_sdf_m;
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      const size_t c = g_.index(i, j);
+      if (!(flags_[c] & kFrozen) || (flags_[c] & kObstacle)) continue;
+      bool near_free = false;
+      for (int k = -half_; k <= half_ && !near_free; ++k) {
+        for (const auto& [ii, jj] : {std::pair{i + k, j}, std::pair{i, j + k}}) {
+          if (ii < 0 || ii >= nx_ || jj < 0 || jj >= ny_) continue;
+          const size_t q = g_.index(ii, jj);
+          near_free = near_free || !(p_.obstacle[q] || p_.frozen[q]);
+        }
+      }
+      if (!near_free) continue;
+      // Outward normal from centred differences of the signed distance, in metres.
+      const int iw = std::max(i - 1, 0), ie = std::min(i + 1, nx_ - 1);
+      const int js = std::max(j - 1, 0), jn = std::min(j + 1, ny_ - 1);
+      const double ge = (sdf[g_.index(ie, j)] - sdf[g_.index(iw, j)]) * inv_dx_m_[j] / (ie - iw);
+      const double gn = (sdf[g_.index(i, jn)] - sdf[g_.index(i, js)]) * inv_dy_m_ / (jn - js);
+      const double norm = std::hypot(ge, gn);
+      ghost_nodes_.push_back(c);
+      ghost_normal_.push_back(norm > 0 ? ge / norm : 0.0);
+      ghost_normal_.push_back(norm > 0 ? gn / norm : 0.0);
+    }
+  }
+}
+
+// Largest CFL rate over the flow slices that influence times in [t_lo, t_hi].
+double Solver::AlphaMax(double t_hi, double t_lo) const {
+  const TimeBracket hi = f_.Bracket(t_hi), lo = f_.Bracket(t_lo);
+  double a = 0;
+  for (int k = std::min(lo.k0, hi.k0); k <= std::max(lo.k1, hi.k1); ++k) {
+    a = std::max(a, slice_alpha_[k]);
+  }
+  return a;
+}
+
+// Six differences around node (i, j) along one axis, for a node whose stencil touches an
+// obstacle, the frozen set or the domain edge. Frozen nodes contribute their ghost value where
+// one is defined (inflow part of the frozen boundary); obstacles, the edge and outflow frozen
+// nodes block the stencil, and differences beyond a block repeat the nearest valid one on the
+// same side (linear extrapolation of the free side), or 0.
+void Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const {
+  const ptrdiff_t stride = along_x ? 1 : nx_;
+  const int pos = along_x ? i : j, len = along_x ? nx_ : ny_;
+  const size_t c = g_.index(i, j);
+  double val[7];
+  bool ok[7];
+  for (int k = -3; k <= 3; ++k) {
+    const int q = pos + k;
+    ok[k + 3] = false;
+    val[k + 3] = 0;
+    if (q < 0 || q >= len) continue;
+    const size_t cq = c + k * stride;
+    const uint8_t f = flags_[cq];
+    if (f & kObstacle) continue;
+    if (f & kFrozen) {
+      if (!ghost_ok_[cq]) continue;
+      val[k + 3] = ghost_[cq];
+    } else {
+      val[k + 3] = phi[cq];
+    }
+    ok[k + 3] = true;
+  }
+  // D_k = val[k+1] - val[k], k = -3..2, valid when both ends are.
+  auto d = [&](int k) { return val[k + 4] - val[k + 3]; };
+  const bool back_ok = ok[2], fwd_ok = ok[4];
+  const double back = back_ok ? d(-1) : (fwd_ok ? d(0) : 0.0);
+  const double fwd = fwd_ok ? d(0) : back;
+  v[2] = back;
+  v[3] = fwd;
+  bool open = back_ok;
+  for (int k = -2; k >= -3; --k) {
+    open = open && ok[k + 3];
+    v[k + 3] = open ? d(k) : v[k + 4];
+  }
+  open = fwd_ok;
+  for (int k = 1; k <= 2; ++k) {
+    open = open && ok[k + 4];
+    v[k + 3] = open ? d(k) : v[k + 2];
+  }
+}
+
+// Ghost values for frozen nodes near free ones: J_b + lambda * sdf, where lambda is the normal
+// slope of the outside solution at the boundary, from continuity of dJ/dt across it:
+// lambda * (n.v + sigma*u_max) = frozen running cost. Undefined (blocked) where the boundary is
+// outflow, i.e. lambda would be negative or steeper than 20 / u_max.
+void Solver::UpdateGhosts(const double* phi, double t) {
+  if (ghost_nodes_.empty()) return;
+  const TimeBracket b = f_.Bracket(t);
+  const float *u0 = f_.u_slice(b.k0), *u1 = f_.u_slice(b.k1);
+  const float *v0 = f_.v_slice(b.k0), *v1 = f_.v_slice(b.k1);
+  const double um = p_.u_max_mps;
+  for (size_t q = 0; q < ghost_nodes_.size(); ++q) {
+    const size_t c = ghost_nodes_[q];
+    const double ue = (1 - b.w) * u0[c] + b.w * u1[c];
+    const double vn = (1 - b.w) * v0[c] + b.w * v1[c];
+    const double den = ghost_normal_[2 * q] * ue + ghost_normal_[2 * q + 1] * vn + sigma_ * um;
+    const double lambda = den != 0 ? p_.frozen_running_cost / den : -1.0;
+    ghost_ok_[c] = lambda > 0 && lambda * um < 20.0;
+    ghost_[c] = ghost_ok_[c] ? phi[c] + lambda * p_.frozen_sdf_m[c] : 0.0;
+  }
+}
+
+template <SpatialScheme S>
+void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, const float* v0,
+                    const float* v1, double w, double* rhs) const {
+  const size_t row = static_cast<size_t>(j) * nx_;
+  const double idx = inv_dx_m_[j], idy = inv_dy_m_, um = p_.u_max_mps, sg = sigma_;
+  const double w0 = 1.0 - w;
+  const double* dxr = dx_.data() + row;
+  const double* dyr = dy_.data() + row;
+  const double* lc = lcost_.data() + row;
+  const double* ph = phi + row;
+  const uint8_t* fl = flags_.data() + row;
+  double* out = rhs + row;
+  const float *pu0 = u0 + row, *pu1 = u1 + row, *pv0 = v0 + row, *pv1 = v1 + row;
+  const int H = half_;
+  auto hamiltonian = [&](int i, const double* vx, const double* vy) {
+    double xm, xp, ym, yp;
+    schemes::OneSided<S>(vx, &xm, &xp);
+    schemes::OneSided<S>(vy, &ym, &yp);
+    xm *= idx;
+    xp *= idx;
+    ym *= idy;
+    yp *= idy;
+    const double ue = w0 * pu0[i] + w * pu1[i];
+    const double vn = w0 * pv0[i] + w * pv1[i];
+    const double pe = 0.5 * (xm + xp), pn = 0.5 * (ym + yp);
+    const double ham = pe * ue + pn * vn + sg * um * std::sqrt(pe * pe + pn * pn);
+    const double ax = DissipationRate(xm, xp, ym, yp, ue, sg * um);
+    const double ay = DissipationRate(ym, yp, xm, xp, vn, sg * um);
+    const double diss = 0.5 * (ax * (xp - xm) + ay * (yp - ym));
+    return ham + diss + lc[i] - ph[i] * inv_tau_;
+  };
+  // Fast path: every node whose stencils stay inside the grid (rows j-H..j+H exist). Nodes near
+  // obstacles are recomputed below, so the loop has no branches and vectorises.
+  if (j >= H && j < ny_ - H) {
+    for (int i = H; i < nx_ - H; ++i) {
+      double vx[6], vy[6];
+      for (int k = 0; k < 6; ++k) {
+        vx[k] = dxr[i + k - 3];
+        vy[k] = dyr[i + static_cast<ptrdiff_t>(k - 3) * nx_];
+      }
+      out[i] = hamiltonian(i, vx, vy);
+    }
+  }
+  for (int i = 0; i < nx_; ++i) {
+    const uint8_t f = fl[i];
+    if (f & kObstacle) {
+      out[i] = 0;
+    } else if (f & kFrozen) {
+      out[i] = p_.frozen_running_cost - ph[i] * inv_tau_;
+    } else if ((f & (kCleanX | kCleanY)) != (kCleanX | kCleanY) || j < H || j >= ny_ - H ||
+               i < H || i >= nx_ - H) {
+      double vx[6], vy[6];
+      if (f & kCleanX) {
+        for (int k = 0; k < 6; ++k) vx[k] = dxr[i + k - 3];
+      } else {
+        GatherSlow(phi, i, j, true, vx);
+      }
+      if (f & kCleanY) {
+        for (int k = 0; k < 6; ++k) vy[k] = dyr[i + static_cast<ptrdiff_t>(k - 3) * nx_];
+      } else {
+        GatherSlow(phi, i, j, false, vy);
+      }
+      out[i] = hamiltonian(i, vx, vy);
+    }
+  }
+}
+
+void Solver::Rhs(const std::vector<double>& phi, double t, std::vector<double>* rhs) {
+  const double* ph = phi.data();
+  pool_.ParallelFor(ny_, [&](int jb, int je) {
+    for (int j = jb; j < je; ++j) {
+      const size_t row = static_cast<size_t>(j) * nx_;
+      for (int i = 0; i + 1 < nx_; ++i) dx_[row + i] = ph[row + i + 1] - ph[row + i];
+      dx_[row + nx_ - 1] = 0;
+      if (j + 1 < ny_) {
+        for (int i = 0; i < nx_; ++i) dy_[row + i] = ph[row + nx_ + i] - ph[row + i];
+      } else {
+        for (int i = 0; i < nx_; ++i) dy_[row + i] = 0;
+      }
+    }
+  });
+  if (p_.running_cost_at) p_.running_cost_at(t, lcost_.data());
+  UpdateGhosts(ph, t);
+  const TimeBracket b = f_.Bracket(t);
+  const float *u0 = f_.u_slice(b.k0), *u1 = f_.u_slice(b.k1);
+  const float *v0 = f_.v_slice(b.k0), *v1 = f_.v_slice(b.k1);
+  double* out = rhs->data();
+  pool_.ParallelFor(ny_, [&](int jb, int je) {
+    for (int j = jb; j < je; ++j) {
+      switch (o_.scheme) {
+        case SpatialScheme::kFirstOrder:
+          RowRhs<SpatialScheme::kFirstOrder>(j, ph, u0, u1, v0, v1, b.w, out);
+          break;
+        case SpatialScheme::kEno2:
+          RowRhs<SpatialScheme::kEno2>(j, ph, u0, u1, v0, v1, b.w, out);
+          break;
+        case SpatialScheme::kWeno3:
+          RowRhs<SpatialScheme::kWeno3>(j, ph, u0, u1, v0, v1, b.w, out);
+          break;
+        case SpatialScheme::kWeno5:
+          RowRhs<SpatialScheme::kWeno5>(j, ph, u0, u1, v0, v1, b.w, out);
+          break;
+      }
+    }
+  });
+  ++stages_;
+}
+
+absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (p_.terminal_value.size() != n_ || p_.obstacle.size() != n_ ||
+      (!p_.frozen.empty() && p_.frozen.size() != n_) ||
+      (!p_.running_cost.empty() && p_.running_cost.size() != n_)) {
+    return absl::InvalidArgumentError("problem arrays do not match the flow grid");
+  }
+  if (!(o_.cfl > 0) || o_.cfl > 1.0) {
+    return absl::InvalidArgumentError(absl::StrFormat("CFL must be in (0, 1], got %g", o_.cfl));
+  }
+  if (!(o_.output_interval_s > 0)) {
+    return absl::InvalidArgumentError("output interval must be positive");
+  }
+  if (!(p_.t_end_unix_s > p_.t_start_unix_s)) {
+    return absl::InvalidArgumentError("the horizon must be positive");
+  }
+  if (!(p_.u_max_mps >= 0)) return absl::InvalidArgumentError("u_max must be >= 0");
+  Precompute();
+
+  // Output times, ascending: t_start + k * interval, then t_end.
+  std::vector<double> out_times;
+  for (int k = 0;; ++k) {
+    const double t = p_.t_start_unix_s + k * o_.output_interval_s;
+    if (t >= p_.t_end_unix_s - 1e-6) break;
+    out_times.push_back(t);
+  }
+  out_times.push_back(p_.t_end_unix_s);
+  const int nout = static_cast<int>(out_times.size());
+  std::vector<float> slices(static_cast<size_t>(nout) * n_);
+  std::vector<double> phi = p_.terminal_value, tmp(n_), rhs(n_), stage(n_);
+  auto store = [&](int k) {
+    float* s = slices.data() + static_cast<size_t>(k) * n_;
+    for (size_t c = 0; c < n_; ++c) {
+      s[c] = (flags_[c] & kObstacle) ? std::numeric_limits<float>::infinity()
+                                     : static_cast<float>(phi[c]);
+    }
+  };
+  store(nout - 1);
+
+  auto axpy = [&](std::vector<double>& dst, double a, const std::vector<double>& x, double b,
+                  const std::vector<double>& y, double c, const std::vector<double>& r) {
+    // dst = a*x + b*(y + c*r)
+    pool_.ParallelFor(ny_, [&](int jb, int je) {
+      const size_t e = static_cast<size_t>(je) * nx_;
+      for (size_t q = static_cast<size_t>(jb) * nx_; q < e; ++q) {
+        dst[q] = a * x[q] + b * (y[q] + c * r[q]);
+      }
+    });
+  };
+
+  // phi holds J; rhs holds dJ/ds with s = t_end - t the backward time, so a step back in time
+  // is phi <- phi + dt * rhs.
+  double t = p_.t_end_unix_s;
+  int steps = 0;
+  for (int k = nout - 2; k >= 0; --k) {
+    const double t_target = out_times[k];
+    while (t > t_target + 1e-9) {
+      if (o_.cancel != nullptr && o_.cancel->load(std::memory_order_relaxed)) {
+        return absl::CancelledError("solve cancelled");
+      }
+      double a = AlphaMax(t, t);
+      double dt = a > 0 ? o_.cfl / a : (t - t_target);
+      a = AlphaMax(t, t - dt);
+      if (a > 0) dt = std::min(dt, o_.cfl / a);
+      if (t - dt < t_target + 1e-6 * dt) dt = t - t_target;
+      switch (o_.time_scheme) {
+        case TimeScheme::kRk1:
+          Rhs(phi, t, &rhs);
+          axpy(phi, 0.0, phi, 1.0, phi, dt, rhs);
+          break;
+        case TimeScheme::kRk2:
+          Rhs(phi, t, &rhs);
+          axpy(stage, 0.0, phi, 1.0, phi, dt, rhs);
+          Rhs(stage, t - dt, &rhs);
+          axpy(phi, 0.5, phi, 0.5, stage, dt, rhs);
+          break;
+        case TimeScheme::kRk3:
+          Rhs(phi, t, &rhs);
+          axpy(stage, 0.0, phi, 1.0, phi, dt, rhs);
+          Rhs(stage, t - dt, &rhs);
+          axpy(tmp, 0.75, phi, 0.25, stage, dt, rhs);
+          Rhs(tmp, t - 0.5 * dt, &rhs);
+          axpy(phi, 1.0 / 3.0, phi, 2.0 / 3.0, tmp, dt, rhs);
+          break;
+      }
+      t -= dt;
+      ++steps;
+    }
+    t = t_target;
+    store(k);
+  }
+  if (stats != nullptr) {
+    stats->steps = steps;
+    stats->cell_stage_updates = stages_ * static_cast<int64_t>(n_);
+    stats->wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  ValueMeta meta;
+  meta.kind = p_.kind;
+  meta.objective = p_.objective;
+  meta.target = p_.target;
+  meta.u_max_mps = p_.u_max_mps;
+  meta.spatial_scheme = SchemeName(o_.scheme);
+  meta.time_scheme = SchemeName(o_.time_scheme);
+  meta.cfl = o_.cfl;
+  meta.forecast_id = o_.forecast_id.empty() ? f_.source_id() : o_.forecast_id;
+  meta.discount_tau_s = p_.discount_tau_s;
+  meta.created_unix_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return ValueFunction(g_, std::move(out_times), std::move(slices), p_.obstacle, std::move(meta));
+}
+
+}  // namespace
+
+absl::StatusOr<ValueFunction> SolveBackward(const HjProblem& problem, const FlowField& flow,
+                                            const SolverOptions& options, SolveStats* stats) {
+  Solver s(problem, flow, options);
+  return s.Run(stats);
+}
+
+}  // namespace hh

@@ -1,0 +1,47 @@
+// SolveBackward: integrates an HjProblem backward in time from t_end to t_start on a FlowField
+// and returns the value function sampled at fixed output times.
+//
+// Method (docs/numerics.md): local Lax-Friedrichs numerical Hamiltonian with first-order, ENO2,
+// WENO3 or WENO5 one-sided derivatives, TVD Runge-Kutta 1/2/3 in time, and an adaptive step
+// dt = cfl / max_x[(|v_e|+u_max)/dx_e + (|v_n|+u_max)/dy_n]. Steps are shortened to land on
+// every output time exactly. Work is split over latitude rows; the result is bit-identical for
+// any thread count. Domain edges and obstacle neighbours use linear extrapolation of the free
+// side (one-sided stencils), so obstacle values never enter a free node's update.
+#ifndef HITCHHIKE_SERVER_HJ_SOLVER_H_
+#define HITCHHIKE_SERVER_HJ_SOLVER_H_
+
+#include <atomic>
+#include <cstdint>
+
+#include "absl/status/statusor.h"
+#include "server/flow/flow_field.h"
+#include "server/hj/reach_problem.h"
+#include "server/hj/schemes.h"
+#include "server/hj/value_function.h"
+
+namespace hh {
+
+struct SolverOptions {
+  SpatialScheme scheme = SpatialScheme::kWeno5;
+  TimeScheme time_scheme = TimeScheme::kRk3;
+  double cfl = 0.75;
+  int threads = 1;
+  double output_interval_s = 3600;
+  std::string forecast_id;
+  // Optional: set to true from another thread to abandon the solve (returns Cancelled).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+struct SolveStats {
+  int steps = 0;
+  int64_t cell_stage_updates = 0;
+  double wall_s = 0;
+};
+
+absl::StatusOr<ValueFunction> SolveBackward(const HjProblem& problem, const FlowField& flow,
+                                            const SolverOptions& options,
+                                            SolveStats* stats = nullptr);
+
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_HJ_SOLVER_H_

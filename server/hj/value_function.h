@@ -1,0 +1,80 @@
+// ValueFunction: the stored output of a backward HJ solve, as float32 slices at fixed times,
+// and point queries on it (value, time-to-reach, metric gradient).
+//
+// Contract:
+// - slices are (time, lat, lon) float32, times ascending from t_start to t_end (the horizon T);
+//   4 bytes per node per slice, nothing else per slice.
+// - obstacle nodes hold +infinity.
+// - For reachability, J <= 0 means reachable and TTR(x, t) = T + J(x, t) - t; J > 0 means the
+//   target is out of reach by T and J * u_max is the closest approach in metres.
+// - Point queries interpolate bilinearly in space (over non-obstacle corners only) and linearly
+//   in time; a point whose nearest node is an obstacle is reported as an obstacle.
+#ifndef HITCHHIKE_SERVER_HJ_VALUE_FUNCTION_H_
+#define HITCHHIKE_SERVER_HJ_VALUE_FUNCTION_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/geo/lonlat_grid.h"
+#include "server/hj/reach_problem.h"
+
+namespace hh {
+
+struct ValueMeta {
+  std::string kind = "reach";
+  Objective objective = Objective::kMinimize;
+  TargetDisk target;
+  double u_max_mps = 0;
+  std::string spatial_scheme;
+  std::string time_scheme;
+  double cfl = 0;
+  std::string forecast_id;
+  double created_unix_s = 0;
+  double discount_tau_s = 0;  // 0 or inf: none
+};
+
+struct MetricGradient {
+  double east_per_m = 0;   // dJ/dx_east, value units per metre
+  double north_per_m = 0;  // dJ/dy_north
+};
+
+class ValueFunction {
+ public:
+  ValueFunction() = default;
+  ValueFunction(LonLatGrid grid, std::vector<double> times_unix_s, std::vector<float> values,
+                std::vector<uint8_t> obstacle, ValueMeta meta);
+
+  const LonLatGrid& grid() const { return grid_; }
+  const std::vector<double>& times_unix_s() const { return times_; }
+  int num_slices() const { return static_cast<int>(times_.size()); }
+  const float* slice(int k) const { return values_.data() + k * grid_.size(); }
+  const std::vector<float>& values() const { return values_; }
+  const std::vector<uint8_t>& obstacle() const { return obstacle_; }
+  const ValueMeta& meta() const { return meta_; }
+  double t_start() const { return times_.front(); }
+  double t_end() const { return times_.back(); }
+  bool IsObstacleNode(int i, int j) const { return obstacle_[grid_.index(i, j)] != 0; }
+
+  // Checks that (lon, lat) is in the grid and t in [t_start, t_end].
+  absl::Status CheckQuery(double lon_deg, double lat_deg, double t_unix_s) const;
+  bool IsObstacleAt(double lon_deg, double lat_deg) const;
+  // Interpolated J. +infinity at obstacles. Requires CheckQuery() to pass.
+  double ValueAt(double lon_deg, double lat_deg, double t_unix_s) const;
+  // Interpolated metric gradient (see docs/numerics.md for the upwind-consistent node rule).
+  MetricGradient GradientAt(double lon_deg, double lat_deg, double t_unix_s) const;
+  // Node gradient on slice k.
+  MetricGradient NodeGradient(int k, int i, int j) const;
+
+ private:
+  LonLatGrid grid_;
+  std::vector<double> times_;
+  std::vector<float> values_;
+  std::vector<uint8_t> obstacle_;
+  ValueMeta meta_;
+};
+
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_HJ_VALUE_FUNCTION_H_

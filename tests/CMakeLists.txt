@@ -1,0 +1,16 @@
+include(GoogleTest)
+
+function(hh_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hh_core hh_io GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    HH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB HH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${HH_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  hh_test(${name} ${src})
+endforeach()
