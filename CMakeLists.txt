@@ -10,7 +10,18 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(HH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-add_compile_options(-Wall -Wextra -Werror)
+# The solver's inner loops rely on auto-vectorisation: no errno from sqrt, no FP traps (so that
+# branches become selects), and fused multiply-adds. None of these changes results between runs
+# or thread counts on one machine.
+add_compile_options(-Wall -Wextra -Werror -fno-math-errno -fno-trapping-math -ffp-contract=fast)
+
+# Target ISA. "native" (the default) tunes for the build machine, which is where the README
+# commands run the server; use e.g. -DHH_ARCH=x86-64-v3 for binaries that move between machines
+# (docker/ does), or -DHH_ARCH= for the compiler's baseline.
+set(HH_ARCH "native" CACHE STRING "-march value (empty for the compiler default)")
+if(HH_ARCH)
+  add_compile_options(-march=${HH_ARCH})
+endif()
 if(HH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

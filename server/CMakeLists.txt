@@ -11,6 +11,7 @@ add_library(hh_core
   hj/solver.cc
   hj/value_function.cc
   hj/heading.cc
+  sim/closed_loop.cc
 )
 target_include_directories(hh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings absl::str_format
@@ -22,6 +23,6 @@ add_library(hh_io
 )
 target_link_libraries(hh_io PUBLIC hh_core hh_netcdf)
 
-add_executable(hitchhike cli/main.cc cli/commands.cc)
+add_executable(hitchhike cli/main.cc cli/commands.cc cli/demo.cc)
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
 target_link_libraries(hitchhike PRIVATE hh_core hh_io)

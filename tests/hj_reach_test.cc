@@ -36,8 +36,8 @@ struct Case {
 };
 
 ValueFunction Solve(const Case& c, int threads = 1) {
-  auto grid = LonLatGrid::FromBounds(c.lon_min, c.lon_max, c.lat_min, c.lat_max, c.n, c.n,
-                                     c.metric);
+  auto grid =
+      LonLatGrid::FromBounds(c.lon_min, c.lon_max, c.lat_min, c.lat_max, c.n, c.n, c.metric);
   EXPECT_TRUE(grid.ok());
   auto flow = SampleFlow(UniformFlow(c.vx, c.vy), *grid, {kT0, kT0 + c.horizon_s});
   EXPECT_TRUE(flow.ok());
@@ -193,8 +193,7 @@ TEST(ClosedForm, WeakAndStrongConstantCurrent) {
     const LonLatGrid& g = vf.grid();
     const double m = LonLatGrid::north_m_per_deg();
     auto exact_at = [&](int i, int j) {
-      return ConstantCurrentTtr(-g.lon_deg(i) * m, -g.lat_deg(j) * m, 0.1 * m, c.u_max, c.vx,
-                                c.vy);
+      return ConstantCurrentTtr(-g.lon_deg(i) * m, -g.lat_deg(j) * m, 0.1 * m, c.u_max, c.vx, c.vy);
     };
     int unreachable = 0, agree = 0;
     for (int j = 0; j < g.nlat; j += 3) {

@@ -15,8 +15,8 @@ absl::StatusOr<double> ParseRfc3339(std::string_view text) {
   absl::Time t;
   std::string err;
   if (!absl::ParseTime(absl::RFC3339_full, std::string(text), &t, &err)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("not an RFC 3339 time (e.g. 2024-01-01T00:00:00Z): '", std::string(text), "'"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "not an RFC 3339 time (e.g. 2024-01-01T00:00:00Z): '", std::string(text), "'"));
   }
   return absl::ToDoubleSeconds(t - absl::UnixEpoch());
 }
@@ -25,7 +25,8 @@ std::string FormatRfc3339(double unix_s) {
   const double whole = std::floor(unix_s);
   const absl::Time t = absl::UnixEpoch() + absl::Seconds(unix_s);
   if (unix_s - whole < 5e-4) {
-    return absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::FromUnixSeconds(static_cast<int64_t>(whole)),
+    return absl::FormatTime("%Y-%m-%dT%H:%M:%SZ",
+                            absl::FromUnixSeconds(static_cast<int64_t>(whole)),
                             absl::UTCTimeZone());
   }
   return absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", t, absl::UTCTimeZone());
@@ -35,8 +36,8 @@ absl::StatusOr<CfTimeUnits> ParseCfTimeUnits(std::string_view units) {
   std::string u = absl::AsciiStrToLower(absl::StripAsciiWhitespace(std::string(units)));
   const size_t pos = u.find(" since ");
   if (pos == std::string::npos) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("time units '", std::string(units), "' are not of the form '<unit> since <date>'"));
+    return absl::InvalidArgumentError(absl::StrCat("time units '", std::string(units),
+                                                   "' are not of the form '<unit> since <date>'"));
   }
   const std::string unit = u.substr(0, pos);
   std::string ref(absl::StripAsciiWhitespace(u.substr(pos + 7)));

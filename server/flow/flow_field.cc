@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_format.h"
 
@@ -115,6 +116,50 @@ absl::Status FlowField::AddObstacles(const std::vector<uint8_t>& mask) {
     }
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<FlowField> ResampleFlow(const FlowField& flow, double grid_deg) {
+  const LonLatGrid& src = flow.grid();
+  if (!(grid_deg > 0) || !std::isfinite(grid_deg)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--grid-deg must be positive, got %g", grid_deg));
+  }
+  const int nlon =
+      static_cast<int>(std::floor((src.lon_max_deg() - src.lon0_deg) / grid_deg + 1e-9)) + 1;
+  const int nlat =
+      static_cast<int>(std::floor((src.lat_max_deg() - src.lat0_deg) / grid_deg + 1e-9)) + 1;
+  auto dst =
+      LonLatGrid::Create(src.lon0_deg, src.lat0_deg, grid_deg, grid_deg, nlon, nlat, src.metric);
+  if (!dst.ok()) return dst.status();
+  const size_t n = dst->size(), nt = flow.num_times();
+  std::vector<float> u(n * nt), v(n * nt);
+  for (int j = 0; j < nlat; ++j) {
+    const double y = std::clamp(src.FracLat(dst->lat_deg(j)), 0.0, src.nlat - 1.0);
+    const int j0 = std::min(static_cast<int>(y), src.nlat - 2);
+    const double fy = y - j0;
+    for (int i = 0; i < nlon; ++i) {
+      const double x = std::clamp(src.FracLon(dst->lon_deg(i)), 0.0, src.nlon - 1.0);
+      const int i0 = std::min(static_cast<int>(x), src.nlon - 2);
+      const double fx = x - i0;
+      const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+      const size_t cs[4] = {src.index(i0, j0), src.index(i0 + 1, j0), src.index(i0, j0 + 1),
+                            src.index(i0 + 1, j0 + 1)};
+      bool land = false;
+      for (int q = 0; q < 4; ++q) land = land || (w[q] > 1e-12 && flow.land_mask()[cs[q]]);
+      const size_t c = dst->index(i, j);
+      for (size_t k = 0; k < nt; ++k) {
+        double su = 0, sv = 0;
+        for (int q = 0; q < 4; ++q) {
+          su += w[q] * flow.u_slice(k)[cs[q]];
+          sv += w[q] * flow.v_slice(k)[cs[q]];
+        }
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        u[k * n + c] = land ? nan : static_cast<float>(su);
+        v[k * n + c] = land ? nan : static_cast<float>(sv);
+      }
+    }
+  }
+  return FlowField::Create(*dst, flow.times_unix_s(), std::move(u), std::move(v), flow.source_id());
 }
 
 }  // namespace hh

@@ -71,6 +71,11 @@ class FlowField {
   double max_speed_mps_ = 0;
 };
 
+// Resamples onto a regular grid of spacing grid_deg covering the same box. Velocities are
+// bilinear; a new node is land if any source node it is interpolated from is land (land may grow
+// by up to one source cell, never shrink).
+absl::StatusOr<FlowField> ResampleFlow(const FlowField& flow, double grid_deg);
+
 }  // namespace hh
 
 #endif  // HITCHHIKE_SERVER_FLOW_FLOW_FIELD_H_

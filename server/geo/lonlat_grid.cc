@@ -7,10 +7,8 @@
 namespace hh {
 
 absl::StatusOr<LonLatGrid> LonLatGrid::Create(double lon0_deg, double lat0_deg, double dlon_deg,
-                                              double dlat_deg, int nlon, int nlat,
-                                              Metric metric) {
-  if (!(dlon_deg > 0) || !(dlat_deg > 0) || !std::isfinite(dlon_deg) ||
-      !std::isfinite(dlat_deg)) {
+                                              double dlat_deg, int nlon, int nlat, Metric metric) {
+  if (!(dlon_deg > 0) || !(dlat_deg > 0) || !std::isfinite(dlon_deg) || !std::isfinite(dlat_deg)) {
     return absl::InvalidArgumentError(
         absl::StrFormat("grid spacing must be positive, got %g x %g deg", dlon_deg, dlat_deg));
   }
@@ -41,8 +39,8 @@ absl::StatusOr<LonLatGrid> LonLatGrid::Create(double lon0_deg, double lat0_deg, 
 }
 
 absl::StatusOr<LonLatGrid> LonLatGrid::FromBounds(double lon_min_deg, double lon_max_deg,
-                                                  double lat_min_deg, double lat_max_deg,
-                                                  int nlon, int nlat, Metric metric) {
+                                                  double lat_min_deg, double lat_max_deg, int nlon,
+                                                  int nlat, Metric metric) {
   if (nlon < 2 || nlat < 2 || !(lon_max_deg > lon_min_deg) || !(lat_max_deg > lat_min_deg)) {
     return absl::InvalidArgumentError("grid bounds must be increasing with >= 2 nodes per axis");
   }

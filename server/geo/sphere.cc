@@ -10,9 +10,8 @@ namespace hh {
 double GreatCircleDistanceM(double lon1, double lat1, double lon2, double lat2) {
   const double p1 = lat1 * kDegToRad, p2 = lat2 * kDegToRad;
   const double dp = p2 - p1, dl = (lon2 - lon1) * kDegToRad;
-  const double a =
-      std::sin(dp / 2) * std::sin(dp / 2) + std::cos(p1) * std::cos(p2) * std::sin(dl / 2) *
-                                                 std::sin(dl / 2);
+  const double a = std::sin(dp / 2) * std::sin(dp / 2) +
+                   std::cos(p1) * std::cos(p2) * std::sin(dl / 2) * std::sin(dl / 2);
   return 2 * kEarthRadiusM * std::asin(std::min(1.0, std::sqrt(a)));
 }
 
@@ -29,9 +28,10 @@ void DestinationPoint(double lon, double lat, double bearing_deg, double distanc
   const double d = distance_m / kEarthRadiusM;
   const double b = bearing_deg * kDegToRad;
   const double p1 = lat * kDegToRad, l1 = lon * kDegToRad;
-  const double p2 = std::asin(std::sin(p1) * std::cos(d) + std::cos(p1) * std::sin(d) * std::cos(b));
-  const double l2 =
-      l1 + std::atan2(std::sin(b) * std::sin(d) * std::cos(p1), std::cos(d) - std::sin(p1) * std::sin(p2));
+  const double p2 =
+      std::asin(std::sin(p1) * std::cos(d) + std::cos(p1) * std::sin(d) * std::cos(b));
+  const double l2 = l1 + std::atan2(std::sin(b) * std::sin(d) * std::cos(p1),
+                                    std::cos(d) - std::sin(p1) * std::sin(p2));
   *out_lat = p2 * kRadToDeg;
   *out_lon = l2 * kRadToDeg;
 }
@@ -40,7 +40,7 @@ double NormalizeBearingDeg(double deg) {
   double r = std::fmod(deg, 360.0);
   if (r < 0) r += 360.0;
   if (r >= 360.0) r -= 360.0;
-  return r;
+  return r == 0.0 ? 0.0 : r;  // never -0
 }
 
 }  // namespace hh

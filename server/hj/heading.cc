@@ -6,8 +6,7 @@
 
 namespace hh {
 
-absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon, double lat,
-                                       double t) {
+absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon, double lat, double t) {
   if (absl::Status s = vf.CheckQuery(lon, lat, t); !s.ok()) return s;
   PointAnswer a;
   const ValueMeta& m = vf.meta();
@@ -20,8 +19,7 @@ absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon, doub
   a.value = vf.ValueAt(lon, lat, t);
   const bool reach = m.kind == "reach";
   if (reach) {
-    const double d =
-        GreatCircleDistanceM(lon, lat, m.target.lon_deg, m.target.lat_deg);
+    const double d = GreatCircleDistanceM(lon, lat, m.target.lon_deg, m.target.lat_deg);
     a.in_target = d <= m.target.radius_m;
     a.reachable = a.in_target || a.value <= 0;
     if (a.reachable) {

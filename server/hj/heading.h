@@ -16,17 +16,17 @@
 namespace hh {
 
 struct PointAnswer {
-  double value = 0;                           // J at the point (s for reachability)
+  double value = 0;  // J at the point (s for reachability)
   bool obstacle = false;
   bool in_target = false;
   bool reachable = false;
-  std::optional<double> ttr_s;                // time-to-reach from t
+  std::optional<double> ttr_s;  // time-to-reach from t
   std::optional<double> arrival_unix_s;
-  std::optional<double> closest_approach_m;   // 0 when reachable
+  std::optional<double> closest_approach_m;  // 0 when reachable
   std::optional<double> heading_deg;
   double thrust_fraction = 0;
   double gradient_norm_per_m = 0;
-  std::string note;                           // why thrust is 0, if it is
+  std::string note;  // why thrust is 0, if it is
 };
 
 // Fails with OutOfRange outside the grid or the value function's time span.

@@ -24,9 +24,9 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
         absl::StrFormat("horizon must be positive, got %g s", horizon_s));
   }
   if (!g.Contains(target.lon_deg, target.lat_deg)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "target (%g, %g) is outside the grid [%g, %g] x [%g, %g]", target.lon_deg,
-        target.lat_deg, g.lon0_deg, g.lon_max_deg(), g.lat0_deg, g.lat_max_deg()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("target (%g, %g) is outside the grid [%g, %g] x [%g, %g]", target.lon_deg,
+                        target.lat_deg, g.lon0_deg, g.lon_max_deg(), g.lat0_deg, g.lat_max_deg()));
   }
   const double t_end = t_start + horizon_s;
   if (flow.num_times() > 1 && (!flow.CoversTime(t_start) || !flow.CoversTime(t_end))) {
@@ -63,8 +63,8 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
     }
   }
   if (flow.IsLandAt(target.lon_deg, target.lat_deg)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "target (%g, %g) is on land or an obstacle", target.lon_deg, target.lat_deg));
+    return absl::InvalidArgumentError(absl::StrFormat("target (%g, %g) is on land or an obstacle",
+                                                      target.lon_deg, target.lat_deg));
   }
   if (frozen_water == 0) {
     return absl::InvalidArgumentError(absl::StrFormat(

@@ -2,7 +2,8 @@
 // the two problem families (multi-time reachability now, growth-style running costs later).
 //
 // The PDE (seed §6.2), solved backward from t_end to t_start on the flow's grid:
-//   dJ/dt = -extremum_u [ grad J . f(x, u, t) + l(x, t) ] + J / tau,   f = v(x, t) + u, |u| <= u_max
+//   dJ/dt = -extremum_u [ grad J . f(x, u, t) + l(x, t) ] + J / tau,   f = v(x, t) + u, |u| <=
+//   u_max
 // where extremum is min for Objective::kMinimize (time-to-reach) and max for kMaximize (growth).
 // Nodes in `frozen` have no dynamics: dJ/dt = -frozen_running_cost there (reachability uses
 // frozen = target disk and running cost -1, i.e. dJ/dt = 1). Nodes in `obstacle` are never
@@ -35,16 +36,16 @@ struct HjProblem {
   double u_max_mps = 0;
   double t_start_unix_s = 0;
   double t_end_unix_s = 0;
-  TargetDisk target;                    // metadata (and the frozen set for "reach")
-  std::vector<double> terminal_value;   // J(x, t_end), one per node
-  std::vector<uint8_t> obstacle;        // 1 = obstacle
-  std::vector<uint8_t> frozen;          // 1 = frozen dynamics
-  double frozen_running_cost = -1.0;    // l inside the frozen set
+  TargetDisk target;                   // metadata (and the frozen set for "reach")
+  std::vector<double> terminal_value;  // J(x, t_end), one per node
+  std::vector<uint8_t> obstacle;       // 1 = obstacle
+  std::vector<uint8_t> frozen;         // 1 = frozen dynamics
+  double frozen_running_cost = -1.0;   // l inside the frozen set
   // Optional signed distance (m) to the frozen set's boundary, negative inside. When given, free
   // nodes next to the frozen set see it through ghost values that continue the outside solution
   // across the exact (sub-cell) boundary instead of the flat frozen values; see numerics.md.
   std::vector<double> frozen_sdf_m;
-  std::vector<double> running_cost;     // static l(x) per node; empty means 0
+  std::vector<double> running_cost;  // static l(x) per node; empty means 0
   // Optional time-varying running cost, called once per RK stage to fill l for every node.
   std::function<void(double t_unix_s, double* l_per_node)> running_cost_at;
   double discount_tau_s = std::numeric_limits<double>::infinity();

@@ -42,10 +42,12 @@ inline double Weno5Side(double v1, double v2, double v3, double v4, double v5) {
   const double s3 = 13.0 / 12.0 * e * e + 0.25 * f * f;
   const double vmax =
       std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
-  const double eps = 1e-6 * vmax + 1e-99;
-  const double a1 = 0.1 / ((s1 + eps) * (s1 + eps));
-  const double a2 = 0.6 / ((s2 + eps) * (s2 + eps));
-  const double a3 = 0.3 / ((s3 + eps) * (s3 + eps));
+  const double eps = 1e-6 * vmax + 1e-30;
+  // Weights a_k = d_k / (s_k + eps)^2, normalised; multiplied through by the product of the
+  // squared denominators so that one division remains.
+  const double q1 = (s1 + eps) * (s1 + eps), q2 = (s2 + eps) * (s2 + eps);
+  const double q3 = (s3 + eps) * (s3 + eps);
+  const double a1 = 0.1 * q2 * q3, a2 = 0.6 * q1 * q3, a3 = 0.3 * q1 * q2;
   return (a1 * p1 + a2 * p2 + a3 * p3) / (a1 + a2 + a3);
 }
 
@@ -55,10 +57,17 @@ inline double Weno3Side(double outer, double back, double fwd, double eps_scale)
   const double s_outer = back - outer;  // second difference on the biased side
   const double s_mid = fwd - back;      // centred second difference
   const double eps = 1e-6 * eps_scale + 1e-99;
-  const double r = (eps + s_outer * s_outer) / (eps + s_mid * s_mid);
-  const double w = 1.0 / (1.0 + 2.0 * r * r);
+  // w = 1 / (1 + 2 r^2) with r = (eps + s_outer^2) / (eps + s_mid^2), without the inner division.
+  const double num = eps + s_outer * s_outer, den = eps + s_mid * s_mid;
+  const double w = den * den / (den * den + 2.0 * num * num);
   return 0.5 * (back + fwd) - 0.5 * w * (s_mid - s_outer);
 }
+
+// Nodes each reconstruction reads on each side of the centre.
+template <SpatialScheme S>
+inline constexpr int kHalfWidth = S == SpatialScheme::kFirstOrder ? 1
+                                  : S == SpatialScheme::kWeno5    ? 3
+                                                                  : 2;
 
 template <SpatialScheme S>
 inline void OneSided(const double* v, double* dm, double* dp) {
@@ -70,8 +79,8 @@ inline void OneSided(const double* v, double* dm, double* dp) {
     *dm = v[2] + 0.5 * (std::abs(sl) <= std::abs(sc) ? sl : sc);
     *dp = v[3] - 0.5 * (std::abs(sr) <= std::abs(sc) ? sr : sc);
   } else if constexpr (S == SpatialScheme::kWeno3) {
-    const double scale = std::max(std::max(v[1] * v[1], v[2] * v[2]),
-                                  std::max(v[3] * v[3], v[4] * v[4]));
+    const double scale =
+        std::max(std::max(v[1] * v[1], v[2] * v[2]), std::max(v[3] * v[3], v[4] * v[4]));
     *dm = Weno3Side(v[1], v[2], v[3], scale);
     // Mirror for the right-biased side: swap roles of backward and forward differences.
     *dp = Weno3Side(v[4], v[3], v[2], scale);

@@ -38,7 +38,13 @@ inline double DissipationRate(double am, double ap, double bm, double bp, double
 class Solver {
  public:
   Solver(const HjProblem& p, const FlowField& f, const SolverOptions& o)
-      : p_(p), f_(f), o_(o), g_(f.grid()), nx_(g_.nlon), ny_(g_.nlat), n_(g_.size()),
+      : p_(p),
+        f_(f),
+        o_(o),
+        g_(f.grid()),
+        nx_(g_.nlon),
+        ny_(g_.nlat),
+        n_(g_.size()),
         pool_(std::max(1, std::min(o.threads, g_.nlat))) {}
 
   absl::StatusOr<ValueFunction> Run(SolveStats* stats);
@@ -67,9 +73,10 @@ class Solver {
   std::vector<double> inv_dx_m_;  // per row
   double inv_dy_m_ = 0;
   std::vector<uint8_t> flags_;
+  std::vector<std::vector<int>> special_;  // per row: nodes the fast path must not decide
   std::vector<double> dx_, dy_, lcost_;
-  std::vector<double> slice_alpha_;  // per flow slice
-  std::vector<size_t> ghost_nodes_;  // frozen nodes within a stencil of a free node
+  std::vector<double> slice_alpha_;   // per flow slice
+  std::vector<size_t> ghost_nodes_;   // frozen nodes within a stencil of a free node
   std::vector<double> ghost_normal_;  // outward unit normal (east, north) per ghost node
   std::vector<double> ghost_;
   std::vector<uint8_t> ghost_ok_;
@@ -79,8 +86,8 @@ class Solver {
 void Solver::Precompute() {
   half_ = StencilHalfWidth(o_.scheme);
   sigma_ = p_.objective == Objective::kMinimize ? -1.0 : 1.0;
-  inv_tau_ = std::isfinite(p_.discount_tau_s) && p_.discount_tau_s > 0 ? 1.0 / p_.discount_tau_s
-                                                                       : 0.0;
+  inv_tau_ =
+      std::isfinite(p_.discount_tau_s) && p_.discount_tau_s > 0 ? 1.0 / p_.discount_tau_s : 0.0;
   inv_dx_m_.resize(ny_);
   for (int j = 0; j < ny_; ++j) inv_dx_m_[j] = 1.0 / (g_.dlon_deg * g_.east_m_per_deg(j));
   inv_dy_m_ = 1.0 / (g_.dlat_deg * LonLatGrid::north_m_per_deg());
@@ -104,6 +111,17 @@ void Solver::Precompute() {
       if (cx) fl |= kCleanX;
       if (cy) fl |= kCleanY;
       flags_[c] = fl;
+    }
+  }
+  special_.assign(ny_, {});
+  for (int j = 0; j < ny_; ++j) {
+    const bool edge_row = j < half_ || j >= ny_ - half_;
+    for (int i = 0; i < nx_; ++i) {
+      const uint8_t fl = flags_[g_.index(i, j)];
+      if (edge_row || i < half_ || i >= nx_ - half_ || (fl & (kObstacle | kFrozen)) ||
+          (fl & (kCleanX | kCleanY)) != (kCleanX | kCleanY)) {
+        special_[j].push_back(i);
+      }
     }
   }
   PrecomputeGhosts();
@@ -237,69 +255,77 @@ void Solver::UpdateGhosts(const double* phi, double t) {
   }
 }
 
+// dJ/ds at one free node from its six x and six y differences (per cell).
+template <SpatialScheme S>
+inline double NodeRhs(const double* vx, const double* vy, double idx, double idy, double ue,
+                      double vn, double um, double sg, double lcost, double phi_tau) {
+  double xm, xp, ym, yp;
+  schemes::OneSided<S>(vx, &xm, &xp);
+  schemes::OneSided<S>(vy, &ym, &yp);
+  xm *= idx;
+  xp *= idx;
+  ym *= idy;
+  yp *= idy;
+  const double pe = 0.5 * (xm + xp), pn = 0.5 * (ym + yp);
+  const double ham = pe * ue + pn * vn + sg * um * std::sqrt(pe * pe + pn * pn);
+  const double ax = DissipationRate(xm, xp, ym, yp, ue, sg * um);
+  const double ay = DissipationRate(ym, yp, xm, xp, vn, sg * um);
+  return ham + 0.5 * (ax * (xp - xm) + ay * (yp - ym)) + lcost - phi_tau;
+}
+
 template <SpatialScheme S>
 void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, const float* v0,
                     const float* v1, double w, double* rhs) const {
+  constexpr int H = schemes::kHalfWidth<S>;
   const size_t row = static_cast<size_t>(j) * nx_;
   const double idx = inv_dx_m_[j], idy = inv_dy_m_, um = p_.u_max_mps, sg = sigma_;
-  const double w0 = 1.0 - w;
-  const double* dxr = dx_.data() + row;
-  const double* dyr = dy_.data() + row;
-  const double* lc = lcost_.data() + row;
-  const double* ph = phi + row;
-  const uint8_t* fl = flags_.data() + row;
-  double* out = rhs + row;
-  const float *pu0 = u0 + row, *pu1 = u1 + row, *pv0 = v0 + row, *pv1 = v1 + row;
-  const int H = half_;
-  auto hamiltonian = [&](int i, const double* vx, const double* vy) {
-    double xm, xp, ym, yp;
-    schemes::OneSided<S>(vx, &xm, &xp);
-    schemes::OneSided<S>(vy, &ym, &yp);
-    xm *= idx;
-    xp *= idx;
-    ym *= idy;
-    yp *= idy;
-    const double ue = w0 * pu0[i] + w * pu1[i];
-    const double vn = w0 * pv0[i] + w * pv1[i];
-    const double pe = 0.5 * (xm + xp), pn = 0.5 * (ym + yp);
-    const double ham = pe * ue + pn * vn + sg * um * std::sqrt(pe * pe + pn * pn);
-    const double ax = DissipationRate(xm, xp, ym, yp, ue, sg * um);
-    const double ay = DissipationRate(ym, yp, xm, xp, vn, sg * um);
-    const double diss = 0.5 * (ax * (xp - xm) + ay * (yp - ym));
-    return ham + diss + lc[i] - ph[i] * inv_tau_;
-  };
-  // Fast path: every node whose stencils stay inside the grid (rows j-H..j+H exist). Nodes near
-  // obstacles are recomputed below, so the loop has no branches and vectorises.
+  const double w0 = 1.0 - w, itau = inv_tau_;
+  const ptrdiff_t nx = nx_;
+  const double* __restrict dxr = dx_.data() + row;
+  const double* __restrict dyr = dy_.data() + row;
+  const double* __restrict lc = lcost_.data() + row;
+  const double* __restrict ph = phi + row;
+  double* __restrict out = rhs + row;
+  const float* __restrict pu0 = u0 + row, * __restrict pu1 = u1 + row;
+  const float* __restrict pv0 = v0 + row, * __restrict pv1 = v1 + row;
+  // Fast path: every node whose stencils stay inside the grid, with no branches so that it
+  // vectorises. Nodes whose stencils touch an obstacle, the frozen set or an edge are redone below.
   if (j >= H && j < ny_ - H) {
-    for (int i = H; i < nx_ - H; ++i) {
-      double vx[6], vy[6];
-      for (int k = 0; k < 6; ++k) {
+    const int iend = nx_ - H;
+#pragma GCC ivdep
+    for (int i = H; i < iend; ++i) {
+      double vx[6] = {0, 0, 0, 0, 0, 0}, vy[6] = {0, 0, 0, 0, 0, 0};
+      for (int k = 3 - H; k < 3 + H; ++k) {
         vx[k] = dxr[i + k - 3];
-        vy[k] = dyr[i + static_cast<ptrdiff_t>(k - 3) * nx_];
+        vy[k] = dyr[i + (k - 3) * nx];
       }
-      out[i] = hamiltonian(i, vx, vy);
+      const double ue = w0 * pu0[i] + w * pu1[i];
+      const double vn = w0 * pv0[i] + w * pv1[i];
+      out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
     }
   }
-  for (int i = 0; i < nx_; ++i) {
-    const uint8_t f = fl[i];
+  for (const int i : special_[j]) {
+    const size_t c = row + i;
+    const uint8_t f = flags_[c];
     if (f & kObstacle) {
       out[i] = 0;
     } else if (f & kFrozen) {
-      out[i] = p_.frozen_running_cost - ph[i] * inv_tau_;
-    } else if ((f & (kCleanX | kCleanY)) != (kCleanX | kCleanY) || j < H || j >= ny_ - H ||
-               i < H || i >= nx_ - H) {
-      double vx[6], vy[6];
+      out[i] = p_.frozen_running_cost - ph[i] * itau;
+    } else {
+      double vx[6] = {0, 0, 0, 0, 0, 0}, vy[6] = {0, 0, 0, 0, 0, 0};
       if (f & kCleanX) {
-        for (int k = 0; k < 6; ++k) vx[k] = dxr[i + k - 3];
+        for (int k = 3 - H; k < 3 + H; ++k) vx[k] = dxr[i + k - 3];
       } else {
         GatherSlow(phi, i, j, true, vx);
       }
       if (f & kCleanY) {
-        for (int k = 0; k < 6; ++k) vy[k] = dyr[i + static_cast<ptrdiff_t>(k - 3) * nx_];
+        for (int k = 3 - H; k < 3 + H; ++k) vy[k] = dyr[i + (k - 3) * nx];
       } else {
         GatherSlow(phi, i, j, false, vy);
       }
-      out[i] = hamiltonian(i, vx, vy);
+      const double ue = w0 * pu0[i] + w * pu1[i];
+      const double vn = w0 * pv0[i] + w * pv1[i];
+      out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
     }
   }
 }
@@ -375,14 +401,16 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   const int nout = static_cast<int>(out_times.size());
   std::vector<float> slices(static_cast<size_t>(nout) * n_);
   std::vector<double> phi = p_.terminal_value, tmp(n_), rhs(n_), stage(n_);
-  auto store = [&](int k) {
+  // Stores (1 - w) * a + w * b as output slice k.
+  auto store = [&](int k, const std::vector<double>& a, const std::vector<double>& b, double w) {
     float* s = slices.data() + static_cast<size_t>(k) * n_;
     for (size_t c = 0; c < n_; ++c) {
-      s[c] = (flags_[c] & kObstacle) ? std::numeric_limits<float>::infinity()
-                                     : static_cast<float>(phi[c]);
+      s[c] = (flags_[c] & kObstacle)
+                 ? std::numeric_limits<float>::infinity()
+                 : static_cast<float>(w == 1.0 ? b[c] : (1 - w) * a[c] + w * b[c]);
     }
   };
-  store(nout - 1);
+  store(nout - 1, phi, phi, 1.0);
 
   auto axpy = [&](std::vector<double>& dst, double a, const std::vector<double>& x, double b,
                   const std::vector<double>& y, double c, const std::vector<double>& r) {
@@ -399,48 +427,59 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   // is phi <- phi + dt * rhs.
   double t = p_.t_end_unix_s;
   int steps = 0;
-  for (int k = nout - 2; k >= 0; --k) {
-    const double t_target = out_times[k];
-    while (t > t_target + 1e-9) {
-      if (o_.cancel != nullptr && o_.cancel->load(std::memory_order_relaxed)) {
-        return absl::CancelledError("solve cancelled");
-      }
-      double a = AlphaMax(t, t);
-      double dt = a > 0 ? o_.cfl / a : (t - t_target);
-      a = AlphaMax(t, t - dt);
-      if (a > 0) dt = std::min(dt, o_.cfl / a);
-      if (t - dt < t_target + 1e-6 * dt) dt = t - t_target;
-      switch (o_.time_scheme) {
-        case TimeScheme::kRk1:
-          Rhs(phi, t, &rhs);
-          axpy(phi, 0.0, phi, 1.0, phi, dt, rhs);
-          break;
-        case TimeScheme::kRk2:
-          Rhs(phi, t, &rhs);
-          axpy(stage, 0.0, phi, 1.0, phi, dt, rhs);
-          Rhs(stage, t - dt, &rhs);
-          axpy(phi, 0.5, phi, 0.5, stage, dt, rhs);
-          break;
-        case TimeScheme::kRk3:
-          Rhs(phi, t, &rhs);
-          axpy(stage, 0.0, phi, 1.0, phi, dt, rhs);
-          Rhs(stage, t - dt, &rhs);
-          axpy(tmp, 0.75, phi, 0.25, stage, dt, rhs);
-          Rhs(tmp, t - 0.5 * dt, &rhs);
-          axpy(phi, 1.0 / 3.0, phi, 2.0 / 3.0, tmp, dt, rhs);
-          break;
-      }
-      t -= dt;
-      ++steps;
+  int next_out = nout - 2;  // next output slice to fill, going back in time
+  std::vector<double> prev(n_);
+  while (next_out >= 0) {
+    if (o_.cancel != nullptr && o_.cancel->load(std::memory_order_relaxed)) {
+      return absl::CancelledError("solve cancelled");
     }
-    t = t_target;
-    store(k);
+    const double t_stop = p_.t_start_unix_s;
+    double a = AlphaMax(t, t);
+    double dt = a > 0 ? o_.cfl / a : (t - t_stop);
+    a = AlphaMax(t, t - dt);
+    if (a > 0) dt = std::min(dt, o_.cfl / a);
+    if (o_.exact_output_times) {
+      const double t_next = out_times[next_out];
+      if (t - dt < t_next + 1e-6 * dt) dt = t - t_next;
+    } else if (t - dt < t_stop + 1e-6 * dt) {
+      dt = t - t_stop;
+    }
+    prev.swap(phi);  // prev = J at t; phi is overwritten by the step below
+    switch (o_.time_scheme) {
+      case TimeScheme::kRk1:
+        Rhs(prev, t, &rhs);
+        axpy(phi, 0.0, prev, 1.0, prev, dt, rhs);
+        break;
+      case TimeScheme::kRk2:
+        Rhs(prev, t, &rhs);
+        axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
+        Rhs(stage, t - dt, &rhs);
+        axpy(phi, 0.5, prev, 0.5, stage, dt, rhs);
+        break;
+      case TimeScheme::kRk3:
+        Rhs(prev, t, &rhs);
+        axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
+        Rhs(stage, t - dt, &rhs);
+        axpy(tmp, 0.75, prev, 0.25, stage, dt, rhs);
+        Rhs(tmp, t - 0.5 * dt, &rhs);
+        axpy(phi, 1.0 / 3.0, prev, 2.0 / 3.0, tmp, dt, rhs);
+        break;
+    }
+    const double t_new = t - dt;
+    ++steps;
+    // Output slices inside (t_new, t] are interpolated linearly between the two steps; the
+    // slice at t_new itself (always the case for t_start) is exact.
+    while (next_out >= 0 && out_times[next_out] >= t_new - 1e-6) {
+      const double w = std::clamp((t - out_times[next_out]) / dt, 0.0, 1.0);
+      store(next_out, prev, phi, w);
+      --next_out;
+    }
+    t = t_new;
   }
   if (stats != nullptr) {
     stats->steps = steps;
     stats->cell_stage_updates = stages_ * static_cast<int64_t>(n_);
-    stats->wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   ValueMeta meta;
   meta.kind = p_.kind;

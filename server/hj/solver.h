@@ -3,10 +3,11 @@
 //
 // Method (docs/numerics.md): local Lax-Friedrichs numerical Hamiltonian with first-order, ENO2,
 // WENO3 or WENO5 one-sided derivatives, TVD Runge-Kutta 1/2/3 in time, and an adaptive step
-// dt = cfl / max_x[(|v_e|+u_max)/dx_e + (|v_n|+u_max)/dy_n]. Steps are shortened to land on
-// every output time exactly. Work is split over latitude rows; the result is bit-identical for
-// any thread count. Domain edges and obstacle neighbours use linear extrapolation of the free
-// side (one-sided stencils), so obstacle values never enter a free node's update.
+// dt = cfl / max_x[(|v_e|+u_max)/dx_e + (|v_n|+u_max)/dy_n]. The last step lands on t_start;
+// intermediate output slices are interpolated between steps unless exact_output_times is set. Work
+// is split over latitude rows; the result is bit-identical for any thread count. Domain edges and
+// obstacle neighbours use linear extrapolation of the free side (one-sided stencils), so obstacle
+// values never enter a free node's update.
 #ifndef HITCHHIKE_SERVER_HJ_SOLVER_H_
 #define HITCHHIKE_SERVER_HJ_SOLVER_H_
 
@@ -27,6 +28,9 @@ struct SolverOptions {
   double cfl = 0.75;
   int threads = 1;
   double output_interval_s = 3600;
+  // If true, steps are shortened to land on every output time. Otherwise (default) only the
+  // last step is, and slices in between are linear in time between the two bracketing steps.
+  bool exact_output_times = false;
   std::string forecast_id;
   // Optional: set to true from another thread to abandon the solve (returns Cancelled).
   const std::atomic<bool>* cancel = nullptr;

@@ -42,9 +42,9 @@ ValueFunction::ValueFunction(LonLatGrid grid, std::vector<double> times, std::ve
 
 absl::Status ValueFunction::CheckQuery(double lon, double lat, double t) const {
   if (!grid_.Contains(lon, lat)) {
-    return absl::OutOfRangeError(absl::StrFormat(
-        "position (%g, %g) is outside the value grid [%g, %g] x [%g, %g]", lon, lat,
-        grid_.lon0_deg, grid_.lon_max_deg(), grid_.lat0_deg, grid_.lat_max_deg()));
+    return absl::OutOfRangeError(
+        absl::StrFormat("position (%g, %g) is outside the value grid [%g, %g] x [%g, %g]", lon, lat,
+                        grid_.lon0_deg, grid_.lon_max_deg(), grid_.lat0_deg, grid_.lat_max_deg()));
   }
   if (!(t >= t_start() - 1e-6 && t <= t_end() + 1e-6)) {
     return absl::OutOfRangeError(absl::StrFormat("time %s is outside the value function's %s .. %s",
@@ -132,8 +132,8 @@ MetricGradient ValueFunction::NodeGradient(int k, int i, int j) const {
   };
   const double phi = s[c];
   const bool hw = ok(i - 1, j), he = ok(i + 1, j), hs = ok(i, j - 1), hn = ok(i, j + 1);
-  const double dx = UpwindConsistent(hw, hw ? phi - s[c - 1] : 0, he, he ? s[c + 1] - phi : 0,
-                                     meta_.objective);
+  const double dx =
+      UpwindConsistent(hw, hw ? phi - s[c - 1] : 0, he, he ? s[c + 1] - phi : 0, meta_.objective);
   const double dy = UpwindConsistent(hs, hs ? phi - s[c - grid_.nlon] : 0, hn,
                                      hn ? s[c + grid_.nlon] - phi : 0, meta_.objective);
   MetricGradient g;

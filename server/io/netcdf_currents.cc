@@ -114,7 +114,7 @@ std::vector<double> NumAtt(int ncid, int varid, const char* name) {
   return v;
 }
 
-std::string Normalized(std::string_view s) {
+std::string Normalized(absl::string_view s) {
   std::string out;
   for (char c : absl::StripAsciiWhitespace(s)) {
     if (absl::ascii_isspace(static_cast<unsigned char>(c))) {
@@ -128,11 +128,16 @@ std::string Normalized(std::string_view s) {
 
 bool IsNumericType(nc_type t) { return t >= NC_BYTE && t <= NC_UINT64 && t != NC_CHAR; }
 
-bool IsMetresPerSecond(std::string_view units) {
+bool IsMetresPerSecond(absl::string_view units) {
   static const char* const kAccepted[] = {
-      "m s-1",           "m/s",          "m s^-1",         "meter second-1", "m.s-1",
-      "meters second-1", "metre second-1", "metres second-1", "m s**-1",     "meter/second",
-      "meters/second",   "metres/second", "metre/second",   "m sec-1",        "m/sec",
+      "m s-1",          "m/s",
+      "m s^-1",         "meter second-1",
+      "m.s-1",          "meters second-1",
+      "metre second-1", "metres second-1",
+      "m s**-1",        "meter/second",
+      "meters/second",  "metres/second",
+      "metre/second",   "m sec-1",
+      "m/sec",
   };
   const std::string u = Normalized(units);
   for (const char* a : kAccepted) {
@@ -234,9 +239,9 @@ absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, n
   for (int k = 0; k < n; ++k) {
     const double expected = x[0] + k * dx;
     if (std::abs(x[k] - expected) > tol) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: %s is not regularly spaced (node %d at %.8g, expected %.8g)", path, what, k, x[k],
-          expected));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: %s is not regularly spaced (node %d at %.8g, expected %.8g)", path,
+                          what, k, x[k], expected));
     }
   }
   RegularAxis a;
@@ -270,9 +275,9 @@ absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int dimid, const std::st
     }
     t[k] = tu->reference_unix_s + t[k] * tu->seconds_per_unit;
     if (k > 0 && !(t[k] > t[k - 1])) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: times are not strictly increasing (step %d: %s after %s)", path, k,
-          FormatRfc3339(t[k]), FormatRfc3339(t[k - 1])));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: times are not strictly increasing (step %d: %s after %s)", path, k,
+                          FormatRfc3339(t[k]), FormatRfc3339(t[k - 1])));
     }
   }
   return t;
@@ -286,8 +291,7 @@ absl::StatusOr<int> FindVelocityVar(int ncid, const std::string& path,
   if (!explicit_name.empty()) {
     if (nc_inq_varid(ncid, explicit_name.c_str(), &varid) == NC_NOERR) return varid;
     return absl::InvalidArgumentError(absl::StrCat(path, ": no variable '", explicit_name,
-                                                   "' (requested as the ", direction,
-                                                   " current)"));
+                                                   "' (requested as the ", direction, " current)"));
   }
   if (nc_inq_varid(ncid, default_name, &varid) == NC_NOERR) return varid;
   int nvars = 0;
@@ -298,9 +302,9 @@ absl::StatusOr<int> FindVelocityVar(int ncid, const std::string& path,
       if (Normalized(TextAtt(ncid, id, "standard_name").value_or("")) == w) return id;
     }
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat(path, ": no ", direction, " current variable (looked for ", default_name,
-                   ", standard_name ", standard_name, ")"));
+  return absl::InvalidArgumentError(absl::StrCat(path, ": no ", direction,
+                                                 " current variable (looked for ", default_name,
+                                                 ", standard_name ", standard_name, ")"));
 }
 
 // How raw stored numbers become m/s: raw*scale + offset, with `missing` raw values dropped.
@@ -370,8 +374,9 @@ absl::Status CheckVelocityVar(int ncid, int varid, const std::string& path) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": velocity variable '", name, "' is not numeric"));
   }
+  // Missing (or empty) units are taken as m/s.
   const std::optional<std::string> units = TextAtt(ncid, varid, "units");
-  if (units && !IsMetresPerSecond(*units)) {
+  if (units && !Normalized(*units).empty() && !IsMetresPerSecond(*units)) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": variable '", name,
                                                    "' has unsupported velocity units '", *units,
                                                    "' (need m s-1)"));
@@ -398,11 +403,11 @@ absl::StatusOr<FilePart> ReadOneFile(const std::string& path, const CurrentsRead
   const int ncid = *opened;
   NcCloser closer(ncid);
 
-  absl::StatusOr<int> uid = FindVelocityVar(ncid, path, options.u_var, "u",
-                                            "eastward_sea_water_velocity", "eastward");
+  absl::StatusOr<int> uid =
+      FindVelocityVar(ncid, path, options.u_var, "u", "eastward_sea_water_velocity", "eastward");
   if (!uid.ok()) return uid.status();
-  absl::StatusOr<int> vid = FindVelocityVar(ncid, path, options.v_var, "v",
-                                            "northward_sea_water_velocity", "northward");
+  absl::StatusOr<int> vid =
+      FindVelocityVar(ncid, path, options.v_var, "v", "northward_sea_water_velocity", "northward");
   if (!vid.ok()) return vid.status();
   if (absl::Status s = CheckVelocityVar(ncid, *uid, path); !s.ok()) return s;
   if (absl::Status s = CheckVelocityVar(ncid, *vid, path); !s.ok()) return s;
@@ -473,9 +478,10 @@ absl::StatusOr<FilePart> ReadOneFile(const std::string& path, const CurrentsRead
   absl::StatusOr<RegularAxis> ax_lon =
       FitRegularAxis(std::move(lon->values), true, lon->type, path, "longitude");
   if (!ax_lon.ok()) return ax_lon.status();
-  absl::StatusOr<LonLatGrid> grid = LonLatGrid::Create(ax_lon->x0, ax_lat->x0, ax_lon->dx,
-                                                       ax_lat->dx, ax_lon->n, ax_lat->n);
-  if (!grid.ok()) return absl::InvalidArgumentError(absl::StrCat(path, ": ", grid.status().message()));
+  absl::StatusOr<LonLatGrid> grid =
+      LonLatGrid::Create(ax_lon->x0, ax_lat->x0, ax_lon->dx, ax_lat->dx, ax_lon->n, ax_lat->n);
+  if (!grid.ok())
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", grid.status().message()));
   part.grid = *grid;
 
   // Read one time slice (depth level 0) at a time, in the variable's own dimension order.
@@ -501,9 +507,9 @@ absl::StatusOr<FilePart> ReadOneFile(const std::string& path, const CurrentsRead
       start[pos_time] = k;
       const int rc = nc_get_vara_double(ncid, varid, start.data(), count.data(), buf.data());
       if (rc != NC_NOERR) {
-        return absl::InvalidArgumentError(absl::StrFormat("%s: cannot read '%s' at time step %d: %s",
-                                                          path, VarName(ncid, varid), k,
-                                                          nc_strerror(rc)));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path, VarName(ncid, varid),
+                            k, nc_strerror(rc)));
       }
       float* slice = out + k * n;
       for (int j = 0; j < nlat; ++j) {
@@ -538,23 +544,23 @@ absl::StatusOr<FlowField> ReadCfCurrentsImpl(const std::vector<std::string>& pat
     }
     const double tol_deg = 1e-4 * std::min(all.grid.dlon_deg, all.grid.dlat_deg);
     if (!part->grid.SameNodes(all.grid, tol_deg)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(paths[f], ": grid (", GridText(part->grid), ") differs from ", paths[0],
-                       " (", GridText(all.grid), ")"));
+      return absl::InvalidArgumentError(absl::StrCat(paths[f], ": grid (", GridText(part->grid),
+                                                     ") differs from ", paths[0], " (",
+                                                     GridText(all.grid), ")"));
     }
     if (!(part->times.front() > all.times.back())) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          paths[f], ": first time ", FormatRfc3339(part->times.front()),
-          " is not after the last time ", FormatRfc3339(all.times.back()), " of ", paths[f - 1],
-          " (give files in time order, without overlap)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(paths[f], ": first time ", FormatRfc3339(part->times.front()),
+                       " is not after the last time ", FormatRfc3339(all.times.back()), " of ",
+                       paths[f - 1], " (give files in time order, without overlap)"));
     }
     all.times.insert(all.times.end(), part->times.begin(), part->times.end());
     all.u.insert(all.u.end(), part->u.begin(), part->u.end());
     all.v.insert(all.v.end(), part->v.begin(), part->v.end());
   }
-  absl::StatusOr<FlowField> flow = FlowField::Create(all.grid, std::move(all.times),
-                                                     std::move(all.u), std::move(all.v),
-                                                     absl::StrJoin(names, ","));
+  absl::StatusOr<FlowField> flow =
+      FlowField::Create(all.grid, std::move(all.times), std::move(all.u), std::move(all.v),
+                        absl::StrJoin(names, ","));
   if (!flow.ok()) {
     return absl::InvalidArgumentError(
         absl::StrCat(absl::StrJoin(paths, ", "), ": ", flow.status().message()));
@@ -567,6 +573,21 @@ std::string NcMessage(const netCDF::exceptions::NcException& e) {
   if (e.errorCode() != 0) return nc_strerror(e.errorCode());
   const std::vector<std::string> lines = absl::StrSplit(e.what(), '\n');
   return lines.empty() ? "NetCDF error" : lines[0];
+}
+
+// Clear messages for the common unwritable targets (HDF5 reports them all as EACCES).
+absl::Status CheckWritable(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": is a directory"));
+  }
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!std::filesystem::is_directory(dir, ec)) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot write ", path, ": directory ", dir.string(), " does not exist"));
+  }
+  return absl::OkStatus();
 }
 
 absl::Status WriteError(const std::string& path, int code, const std::string& message) {
@@ -631,6 +652,7 @@ absl::Status WriteCfCurrents(const FlowField& flow, const std::string& path,
   if (nt == 0 || n == 0 || flow.land_mask().size() != n) {
     return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": empty flow field"));
   }
+  if (absl::Status s = CheckWritable(path); !s.ok()) return s;
   // Written to a temporary name and renamed, so a failed write never leaves a partial file.
   const std::string tmp = path + ".tmp";
   try {

@@ -3,7 +3,6 @@
 #include <netcdf.h>
 
 #include <cerrno>
-#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -115,7 +114,8 @@ absl::StatusOr<int> FindVar(int ncid, const std::string& path, const char* name,
 // Reads a 1-D double coordinate of `len` values.
 absl::StatusOr<std::vector<double>> ReadCoord(int ncid, const std::string& path, const char* name,
                                               int dimid) {
-  absl::StatusOr<int> varid = FindVar(ncid, path, name, {dimid}, absl::StrCat("(", name, ")").c_str());
+  absl::StatusOr<int> varid =
+      FindVar(ncid, path, name, {dimid}, absl::StrCat("(", name, ")").c_str());
   if (!varid.ok()) return varid.status();
   size_t len = 0;
   nc_inq_dimlen(ncid, dimid, &len);
@@ -155,6 +155,21 @@ std::string NcMessage(const netCDF::exceptions::NcException& e) {
   if (e.errorCode() != 0) return nc_strerror(e.errorCode());
   const std::vector<std::string> lines = absl::StrSplit(e.what(), '\n');
   return lines.empty() ? "NetCDF error" : lines[0];
+}
+
+// Clear messages for the common unwritable targets (HDF5 reports them all as EACCES).
+absl::Status CheckWritable(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": is a directory"));
+  }
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!std::filesystem::is_directory(dir, ec)) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot write ", path, ": directory ", dir.string(), " does not exist"));
+  }
+  return absl::OkStatus();
 }
 
 absl::Status WriteError(const std::string& path, int code, const std::string& message) {
@@ -220,8 +235,8 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   value.setChunking(NcVar::nc_CHUNKED, chunks);
   value.setFill(true, kNanF);
   value.putAtt("long_name", m.kind == "reach"
-                                ? "value function J (reachable where J <= 0, time to reach = "
-                                  "t_end + J - t; J * u_max = closest approach otherwise)"
+                                ? "value function J (reachable where J <= 0; time to reach is "
+                                  "t_end + J - t)"
                                 : "value function J");
   value.putAtt("units", "s");
   NcVar ttr = f.addVar("ttr_s", ncFloat, dims3);
@@ -337,13 +352,14 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   if (!ax_lat.ok()) return ax_lat.status();
   absl::StatusOr<std::pair<double, double>> ax_lon = FitAxis(*lon, path, "longitude");
   if (!ax_lon.ok()) return ax_lon.status();
-  const Metric metric =
-      TextAtt(ncid, NC_GLOBAL, "grid_metric").value_or("sphere") == "planar" ? Metric::kPlanar
-                                                                              : Metric::kSphere;
+  const Metric metric = TextAtt(ncid, NC_GLOBAL, "grid_metric").value_or("sphere") == "planar"
+                            ? Metric::kPlanar
+                            : Metric::kSphere;
   absl::StatusOr<LonLatGrid> grid =
       LonLatGrid::Create(ax_lon->first, ax_lat->first, ax_lon->second, ax_lat->second,
                          static_cast<int>(lon->size()), static_cast<int>(lat->size()), metric);
-  if (!grid.ok()) return absl::InvalidArgumentError(absl::StrCat(path, ": ", grid.status().message()));
+  if (!grid.ok())
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", grid.status().message()));
   const size_t n = grid->size();
   const size_t nt = times->size();
 
@@ -379,8 +395,8 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   } else if (objective == "maximize") {
     meta.objective = Objective::kMaximize;
   } else {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": unknown objective '", objective,
-                                                   "' (need minimize or maximize)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": unknown objective '", objective, "' (need minimize or maximize)"));
   }
   meta.target.lon_deg = NumAtt(ncid, NC_GLOBAL, "target_lon_deg").value_or(0);
   meta.target.lat_deg = NumAtt(ncid, NC_GLOBAL, "target_lat_deg").value_or(0);
@@ -409,13 +425,15 @@ absl::Status WriteValueNetcdf(const ValueFunction& vf, const std::string& path) 
   const size_t n = vf.grid().size();
   const size_t nt = vf.times_unix_s().size();
   if (nt == 0 || n == 0) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": empty value function"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot write ", path, ": empty value function"));
   }
   if (vf.values().size() != nt * n || vf.obstacle().size() != n) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "cannot write %s: value function has %d values and %d obstacle flags for %d x %d nodes",
         path, vf.values().size(), vf.obstacle().size(), nt, n));
   }
+  if (absl::Status s = CheckWritable(path); !s.ok()) return s;
   // Written to a temporary name and renamed, so a failed write never leaves a partial file.
   const std::string tmp = path + ".tmp";
   try {

@@ -1,0 +1,83 @@
+// Solver benchmarks (issue: planning core, section 6). Reports wall time per solve and
+// cell-stage updates per second for the Gulf-of-Mexico-size case and the North-Atlantic-size
+// case, per scheme and thread count. Run: build/bench/hj_bench --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <tuple>
+
+#include "bench/eddy_field.h"
+#include "server/hj/reach_problem.h"
+#include "server/hj/solver.h"
+
+namespace hh {
+namespace {
+
+constexpr double kT0 = 1704067200.0;
+
+struct Case {
+  std::unique_ptr<FlowField> flow;
+  std::unique_ptr<HjProblem> problem;
+};
+
+// 0: Gulf of Mexico size, 240 x 150 at 1/12 deg. 1: North Atlantic size, 1441 x 661.
+const Case& GetCase(int which) {
+  static std::map<int, Case> cache;
+  auto it = cache.find(which);
+  if (it != cache.end()) return it->second;
+  const double d = 1.0 / 12.0;
+  const LonLatGrid g = which == 0 ? *LonLatGrid::Create(-98.0, 18.0, d, d, 240, 150)
+                                  : *LonLatGrid::Create(-100.0, 10.0, d, d, 1441, 661);
+  Case c;
+  c.flow =
+      std::make_unique<FlowField>(*bench::EddyField(g, kT0, 5.0, 2.0, which == 0 ? 40 : 400, 7));
+  const TargetDisk target{g.lon_deg(g.nlon / 2), g.lat_deg(g.nlat / 2), 20e3};
+  c.problem =
+      std::make_unique<HjProblem>(*MakeReachProblem(*c.flow, target, 0.1, kT0, 5 * 86400.0));
+  return cache.emplace(which, std::move(c)).first->second;
+}
+
+void BM_Solve(benchmark::State& state) {
+  const Case& c = GetCase(static_cast<int>(state.range(0)));
+  SolverOptions o;
+  o.scheme = static_cast<SpatialScheme>(state.range(1));
+  o.time_scheme = o.scheme == SpatialScheme::kFirstOrder ? TimeScheme::kRk1 : TimeScheme::kRk3;
+  o.threads = static_cast<int>(state.range(2));
+  int64_t updates = 0;
+  SolveStats st;
+  size_t slice_bytes = 0;
+  for (auto _ : state) {
+    auto vf = SolveBackward(*c.problem, *c.flow, o, &st);
+    if (!vf.ok()) state.SkipWithError(std::string(vf.status().message()).c_str());
+    updates += st.cell_stage_updates;
+    slice_bytes = vf->values().size() * sizeof(float) / vf->num_slices() / vf->grid().size();
+    benchmark::DoNotOptimize(vf);
+  }
+  state.counters["cell_stage_updates_per_s"] =
+      benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kIsRate);
+  state.counters["steps"] = st.steps;
+  state.counters["bytes_per_cell_per_slice"] = static_cast<double>(slice_bytes);
+  state.SetLabel(SchemeName(o.scheme) + "/" + SchemeName(o.time_scheme) +
+                 (state.range(0) == 0 ? " gom-240x150" : " natl-1441x661"));
+}
+
+void GomArgs(benchmark::internal::Benchmark* b) {
+  for (int s : {0, 2, 3}) {
+    for (int t : {1, 2}) b->Args({0, s, t});
+  }
+}
+
+BENCHMARK(BM_Solve)->Apply(GomArgs)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Solve)
+    ->Args({1, 2, 2})
+    ->Args({1, 3, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace hh
+
+BENCHMARK_MAIN();
