@@ -57,7 +57,8 @@ class Solver {
   template <SpatialScheme S>
   void RowRhs(int j, const double* phi, const float* u0, const float* u1, const float* v0,
               const float* v1, double w, double* rhs) const;
-  void GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
+  // Returns which sides of the centre are blocked: bit 0 the low side, bit 1 the high side.
+  int GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
   void UpdateGhosts(const double* phi, double t);
 
   const HjProblem& p_;
@@ -193,7 +194,7 @@ double Solver::AlphaMax(double t_hi, double t_lo) const {
 // one is defined (inflow part of the frozen boundary); obstacles, the edge and outflow frozen
 // nodes block the stencil, and differences beyond a block repeat the nearest valid one on the
 // same side (linear extrapolation of the free side), or 0.
-void Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const {
+int Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const {
   const ptrdiff_t stride = along_x ? 1 : nx_;
   const int pos = along_x ? i : j, len = along_x ? nx_ : ny_;
   const size_t c = g_.index(i, j);
@@ -232,6 +233,18 @@ void Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v
     open = open && ok[k + 4];
     v[k + 3] = open ? d(k) : v[k + 2];
   }
+  return (back_ok ? 0 : 1) | (fwd_ok ? 0 : 2);
+}
+
+// At a blocked side the extrapolation must follow the characteristics. Where the optimal motion
+// leaves the blocked side (information comes from the free side) the linear extrapolation above
+// is kept: it is accurate. Where the motion points into the blocked side (an obstacle, the domain
+// edge, an outflow part of the frozen set) linear extrapolation would take information from
+// downwind and is unstable; the ghost values there are set equal to the centre (zero differences),
+// a wall across which J can neither rise nor fall, which keeps the scheme monotone.
+inline void WallIfInflow(int blocked, double motion, double* v) {
+  if ((blocked & 2) && motion > 0) v[3] = v[4] = v[5] = 0;
+  if ((blocked & 1) && motion < 0) v[0] = v[1] = v[2] = 0;
 }
 
 // Ghost values for frozen nodes near free ones: J_b + lambda * sdf, where lambda is the normal
@@ -313,18 +326,28 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
       out[i] = p_.frozen_running_cost - ph[i] * itau;
     } else {
       double vx[6] = {0, 0, 0, 0, 0, 0}, vy[6] = {0, 0, 0, 0, 0, 0};
+      int bx = 0, by = 0;
       if (f & kCleanX) {
         for (int k = 3 - H; k < 3 + H; ++k) vx[k] = dxr[i + k - 3];
       } else {
-        GatherSlow(phi, i, j, true, vx);
+        bx = GatherSlow(phi, i, j, true, vx);
       }
       if (f & kCleanY) {
         for (int k = 3 - H; k < 3 + H; ++k) vy[k] = dyr[i + (k - 3) * nx];
       } else {
-        GatherSlow(phi, i, j, false, vy);
+        by = GatherSlow(phi, i, j, false, vy);
       }
       const double ue = w0 * pu0[i] + w * pu1[i];
       const double vn = w0 * pv0[i] + w * pv1[i];
+      if (bx | by) {
+        // Optimal motion f = v + sigma * u_max * p/|p| from the first-order differences.
+        const double pe = 0.5 * (vx[2] + vx[3]) * idx, pn = 0.5 * (vy[2] + vy[3]) * idy;
+        const double norm = std::sqrt(pe * pe + pn * pn);
+        const double fe = ue + (norm > 0 ? sg * um * pe / norm : 0.0);
+        const double fn = vn + (norm > 0 ? sg * um * pn / norm : 0.0);
+        WallIfInflow(bx, fe, vx);
+        WallIfInflow(by, fn, vy);
+      }
       out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
     }
   }

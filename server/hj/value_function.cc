@@ -55,9 +55,19 @@ absl::Status ValueFunction::CheckQuery(double lon, double lat, double t) const {
 }
 
 bool ValueFunction::IsObstacleAt(double lon, double lat) const {
-  const int i = std::clamp(static_cast<int>(std::lround(grid_.FracLon(lon))), 0, grid_.nlon - 1);
-  const int j = std::clamp(static_cast<int>(std::lround(grid_.FracLat(lat))), 0, grid_.nlat - 1);
-  return IsObstacleNode(i, j);
+  const double x = std::clamp(grid_.FracLon(lon), 0.0, grid_.nlon - 1.0);
+  const double y = std::clamp(grid_.FracLat(lat), 0.0, grid_.nlat - 1.0);
+  const int i0 = std::min(static_cast<int>(x), grid_.nlon - 2);
+  const int j0 = std::min(static_cast<int>(y), grid_.nlat - 2);
+  const double fx = x - i0, fy = y - j0;
+  // Only corners that carry interpolation weight count: a point on a cell edge or node belongs to
+  // the nodes it interpolates from.
+  for (int q = 0; q < 4; ++q) {
+    const int di = q & 1, dj = q >> 1;
+    const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy);
+    if (w > 0 && !IsObstacleNode(i0 + di, j0 + dj)) return false;
+  }
+  return true;
 }
 
 namespace {

@@ -8,7 +8,8 @@
 // - For reachability, J <= 0 means reachable and TTR(x, t) = T + J(x, t) - t; J > 0 means the
 //   target is out of reach by T and J * u_max is the closest approach in metres.
 // - Point queries interpolate bilinearly in space (over non-obstacle corners only) and linearly
-//   in time; a point whose nearest node is an obstacle is reported as an obstacle.
+//   in time. A point is an obstacle only if every node it interpolates from is one, so a vessel
+//   in a cell that touches the coast still gets an answer from the water nodes of that cell.
 #ifndef HITCHHIKE_SERVER_HJ_VALUE_FUNCTION_H_
 #define HITCHHIKE_SERVER_HJ_VALUE_FUNCTION_H_
 
