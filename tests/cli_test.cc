@@ -240,9 +240,11 @@ class CliTest : public ::testing::Test {
     RunResult r;
     const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
     std::string cmd = "exec " + ShellQuote(Binary());
-    for (const std::string& a : args) cmd += " " + ShellQuote(a);
+    for (const std::string& a : args) cmd.append(" ").append(ShellQuote(a));
     r.command = cmd;
-    cmd += " >" + ShellQuote(out) + " 2>" + ShellQuote(err) + " </dev/null";
+    cmd.append(" >").append(ShellQuote(out));
+    cmd.append(" 2>").append(ShellQuote(err));
+    cmd.append(" </dev/null");
     const int status = std::system(cmd.c_str());
     if (status != -1 && WIFEXITED(status)) {
       r.exited = true;
@@ -268,23 +270,37 @@ class CliTest : public ::testing::Test {
   std::string ZeroCurrents() {
     if (zero_.empty()) {
       zero_ = Path("zero.nc");
-      RunOk({"synth", "flow", "--kind", "zero", "--region", "-0.5,-0.5,0.5,0.5",
-             "--resolution-deg", "0.02", "--hours", "24", "--out", zero_});
+      RunOk({"synth", "flow", "--kind", "zero", "--region", "-0.5,-0.5,0.5,0.5", "--resolution-deg",
+             "0.02", "--hours", "24", "--out", zero_});
     }
     return zero_;
   }
 
   static std::vector<std::string> PlanArgs(const std::string& currents, double horizon_h,
                                            const std::string& out) {
-    return {"plan",        "--currents",          currents, "--target", "0,0",
-            "--target-radius-km", "10",           "--u-max", "1",       "--start",
-            kStart,        "--horizon-hours",     std::to_string(horizon_h),
-            "--threads",   "1",                   "--out",  out};
+    return {"plan",
+            "--currents",
+            currents,
+            "--target",
+            "0,0",
+            "--target-radius-km",
+            "10",
+            "--u-max",
+            "1",
+            "--start",
+            kStart,
+            "--horizon-hours",
+            std::to_string(horizon_h),
+            "--threads",
+            "1",
+            "--out",
+            out};
   }
 
   // A value function on the still-water field, target (0, 0), r = 10 km, u_max = 1 m/s.
   std::string ZeroValue(double horizon_h) {
-    const std::string out = Path("zero_value_" + std::to_string(static_cast<int>(horizon_h)) + ".nc");
+    const std::string out =
+        Path("zero_value_" + std::to_string(static_cast<int>(horizon_h)) + ".nc");
     if (!fs::exists(out)) RunOk(PlanArgs(ZeroCurrents(), horizon_h, out));
     return out;
   }
@@ -374,8 +390,9 @@ TEST_F(CliTest, SynthFlowEveryKindWritesAPlannableFile) {
       {"shear", {{0.1, 0.3, 1e-5 * m_per_deg * 0.3, 0}, {0.1, -0.2, -1e-5 * m_per_deg * 0.2, 0}}},
       // 0.5 m/s east in the band -0.2 .. 0.2, still outside.
       {"highway", {{0.1, 0, 0.5, 0}, {0.1, 0.4, 0, 0}, {0.1, -0.4, 0, 0}}},
-      // Peak 1 m/s: -1 m/s east at (x, y) = (0.5, 0), -1 m/s north at the box centre.
-      {"double-gyre", {{-0.25, -0.5, -1, 0}, {0, 0, 0, -1}}},
+      // Peak 1 m/s: u = -sin(pi x) cos(pi y) with x = 2 (lon + 0.5), y = lat + 0.5 on the box
+      // [-0.5, 0.5]^2 (the node at x = 0.48, y = 0), and -1 m/s north at the box centre.
+      {"double-gyre", {{-0.26, -0.5, -std::sin(0.48 * kPi), 0}, {0, 0, 0, -1}}},
   };
   for (const auto& [kind, probes] : kinds) {
     SCOPED_TRACE(kind);
@@ -452,7 +469,8 @@ TEST_F(CliTest, StillWaterQueryJsonMatchesClosedForm) {
 
 TEST_F(CliTest, StillWaterInsideTargetNeedsNoThrust) {
   const std::string value = ZeroValue(24);
-  for (const auto& [lon, lat] : {std::pair{0.0, 0.0}, std::pair{0.02, 0.01}, std::pair{-0.05, 0.05}}) {
+  for (const auto& [lon, lat] :
+       {std::pair{0.0, 0.0}, std::pair{0.02, 0.01}, std::pair{-0.05, 0.05}}) {
     SCOPED_TRACE(testing::Message() << lon << ", " << lat);
     ASSERT_LT(GreatCircleDistanceM(lon, lat, 0, 0), kRadiusM);
     JsonObject j = Query(value, lon, lat, "2024-01-01T06:00:00Z");
@@ -501,12 +519,15 @@ struct ErrorCase {
                                   // {out}
 };
 
+// Prints the case name (ctest shows it) instead of the struct's bytes.
+void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
+
 std::vector<std::string> PlanWith(const std::map<std::string, std::string>& overrides,
                                   const std::string& currents = "{zero}") {
   std::vector<std::string> args = {"plan"};
   const std::vector<std::pair<std::string, std::string>> defaults = {
-      {"--currents", currents}, {"--target", "0,0"},        {"--target-radius-km", "10"},
-      {"--u-max", "1"},         {"--start", kStart},        {"--horizon-hours", "12"},
+      {"--currents", currents}, {"--target", "0,0"}, {"--target-radius-km", "10"},
+      {"--u-max", "1"},         {"--start", kStart}, {"--horizon-hours", "12"},
       {"--threads", "1"},       {"--out", "{out}"}};
   for (const auto& [flag, value] : defaults) {
     args.push_back(flag);
@@ -545,7 +566,10 @@ class CliErrorTest : public CliTest, public ::testing::WithParamInterface<ErrorC
       const std::string p = Path("no_v.nc");
       WriteHandMadeCurrents(
           p, Axis(-0.5, 0.02, 51), Axis(-0.5, 0.02, 51), {0, 12, 24},
-          [](double, double) { return Velocity{0.1, 0.1}; }, /*write_v=*/false);
+          [](double, double) {
+            return Velocity{0.1, 0.1};
+          },
+          /*write_v=*/false);
       return p;
     }
     if (token == "{land}") {
@@ -576,7 +600,7 @@ TEST_P(CliErrorTest, ExitsTwoWithOneErrorLine) {
   std::vector<std::string> args;
   for (const std::string& a : GetParam().args) args.push_back(Resolve(a));
   ASSERT_FALSE(HasFailure()) << "could not prepare the inputs";
-  const bool writes_value = args[0] == "plan";
+  const bool writes_value = !args.empty() && args[0] == "plan";
   RunResult r = Run(args);
   ASSERT_TRUE(r.exited) << r.command << "\nkilled by signal " << r.signal << "\nstderr: " << r.err;
   EXPECT_EQ(r.exit_code, 2) << r.command << "\nstderr: " << r.err;
@@ -617,8 +641,7 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"QueryCurrentsFileAsValue", QueryWith("{zero}", "0", "0", kStart)},
         ErrorCase{"QueryOutsideGrid", QueryWith("{value}", "5", "0", kStart)},
         ErrorCase{"QueryTimeAfterValue", QueryWith("{value}", "0.1", "0", "2024-01-02T00:00:00Z")},
-        ErrorCase{"QueryTimeBeforeValue",
-                  QueryWith("{value}", "0.1", "0", "2023-12-31T23:00:00Z")},
+        ErrorCase{"QueryTimeBeforeValue", QueryWith("{value}", "0.1", "0", "2023-12-31T23:00:00Z")},
         ErrorCase{"QueryMalformedTime", QueryWith("{value}", "0.1", "0", "noon")},
         ErrorCase{"SynthUnknownKind",
                   {"synth", "flow", "--kind", "whirlpool", "--out", "{missing}"}},
@@ -629,7 +652,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST_F(CliTest, PlanGridDegResamples) {
   const std::string currents = ZeroCurrents();
-  for (const auto& [deg, text, nodes] : {std::tuple{0.05, "0.05", 21}, std::tuple{0.03, "0.03", 34}}) {
+  for (const auto& [deg, text, nodes] :
+       {std::tuple{0.05, "0.05", 21}, std::tuple{0.03, "0.03", 34}}) {
     SCOPED_TRACE(text);
     const std::string value = Path(std::string("grid_") + text + ".nc");
     std::vector<std::string> args = PlanArgs(currents, 24, value);
@@ -739,7 +763,8 @@ TEST_F(CliTest, DemoWritesAQueryableValueFile) {
   const std::string value = out_dir + "/demo_value.nc";
   ASSERT_TRUE(fs::exists(value));
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(predicted time-to-reach from \S+: ([0-9.]+) h)")))
+  ASSERT_TRUE(
+      std::regex_search(r.out, m, std::regex(R"(predicted time-to-reach from \S+: ([0-9.]+) h)")))
       << r.out;
   const double predicted_h = std::stod(m[1].str());
   JsonObject j = Query(value, -91.8, 24.3, kStart);

@@ -76,8 +76,8 @@ TEST(Heading, CrossCurrentCrabsSoThatGroundTrackPointsAtTarget) {
       EXPECT_LE(AngleDiffDeg(*a->heading_deg, want_heading), 1.0) << lon << "," << lat;
       // Ground track u + v versus the bearing to the centre: within the disk's angular offset.
       const double h = *a->heading_deg * kDegToRad;
-      const double track = NormalizeBearingDeg(
-          std::atan2(u * std::sin(h) + vx, u * std::cos(h) + vy) * kRadToDeg);
+      const double track =
+          NormalizeBearingDeg(std::atan2(u * std::sin(h) + vx, u * std::cos(h) + vy) * kRadToDeg);
       const double to_centre = NormalizeBearingDeg(std::atan2(dx, dy) * kRadToDeg);
       const double disk_offset_deg = std::asin(target.radius_m / std::hypot(dx, dy)) * kRadToDeg;
       EXPECT_LE(AngleDiffDeg(track, to_centre), disk_offset_deg + 1.0) << lon << "," << lat;

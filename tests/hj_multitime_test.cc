@@ -1,6 +1,6 @@
 // Multi-time reachability: one backward solve answers every start time. Along a closed-loop
-// track TTR falls by the elapsed time (2 % of TTR), and a time-varying uniform current gives start-time
-// dependent TTR that matches min{T : |x0 + int v - c| <= r + u*T}.
+// track TTR falls by the elapsed time (2 % of TTR), and a time-varying uniform current gives
+// start-time dependent TTR that matches min{T : |x0 + int v - c| <= r + u*T}.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -60,9 +60,7 @@ double OscillatingTtr(double x0, double y0, double cx, double cy, double r, doub
     const double w = 2 * kPi / period_s;
     return u0 * T - du / w * (std::cos(w * (t_start + T - kT0)) - std::cos(w * (t_start - kT0)));
   };
-  auto gap = [&](double T) {
-    return std::hypot(x0 + drift(T) - cx, y0 - cy) - (r + um * T);
-  };
+  auto gap = [&](double T) { return std::hypot(x0 + drift(T) - cx, y0 - cy) - (r + um * T); };
   double prev = 0;
   for (double T = 60; T < 30 * 86400.0; T += 60) {
     if (gap(T) <= 0) {
@@ -95,9 +93,8 @@ TEST(MultiTime, OscillatingUniformCurrentGivesStartTimeDependentTtr) {
   double ttr_min = 1e30, ttr_max = 0;
   for (double h = 0; h <= 24; h += 3) {
     const double t = kT0 + h * 3600;
-    const double exact =
-        OscillatingTtr(x0 * m, y0 * m, target.lon_deg * m, target.lat_deg * m, target.radius_m,
-                       um, u0, du, period_s, t);
+    const double exact = OscillatingTtr(x0 * m, y0 * m, target.lon_deg * m, target.lat_deg * m,
+                                        target.radius_m, um, u0, du, period_s, t);
     ASSERT_GT(exact, 0);
     auto a = QueryPoint(*vf, x0, y0, t);
     ASSERT_TRUE(a.ok() && a->ttr_s.has_value());

@@ -38,9 +38,8 @@ DiskWorld MakeWorld(const AnalyticFlow& truth, double horizon_s) {
   std::vector<uint8_t> mask(g->size(), 0);
   for (int j = 0; j < g->nlat; ++j) {
     for (int i = 0; i < g->nlon; ++i) {
-      mask[g->index(i, j)] =
-          GreatCircleDistanceM(g->lon_deg(i), g->lat_deg(j), w.ob_lon, w.ob_lat) <=
-          w.ob_radius_m + half_diag_m;
+      mask[g->index(i, j)] = GreatCircleDistanceM(g->lon_deg(i), g->lat_deg(j), w.ob_lon,
+                                                  w.ob_lat) <= w.ob_radius_m + half_diag_m;
     }
   }
   EXPECT_TRUE(w.flow.AddObstacles(mask).ok());
@@ -90,14 +89,14 @@ TEST(Obstacle, ClosedLoopGoesAroundWithoutEntering) {
     ASSERT_TRUE(p.ok());
     auto vf = SolveBackward(*p, w.flow, SolverOptions{});
     ASSERT_TRUE(vf.ok());
-    const Track track =
-        SimulateClosedLoop(*vf, truth.at, [&](double lon, double lat) { return w.InObstacle(lon, lat); },
-                           -0.7, 0.0, kT0, kT0 + horizon_s, 600.0);
+    const Track track = SimulateClosedLoop(
+        *vf, truth.at, [&](double lon, double lat) { return w.InObstacle(lon, lat); }, -0.7, 0.0,
+        kT0, kT0 + horizon_s, 600.0);
     ASSERT_EQ(track.status, TrackStatus::kArrived) << "cross " << cross_mps;
     double min_clearance_m = 1e30;
     for (const TrackPoint& q : track.points) {
-      min_clearance_m = std::min(
-          min_clearance_m, GreatCircleDistanceM(q.lon_deg, q.lat_deg, 0, 0) - w.ob_radius_m);
+      min_clearance_m = std::min(min_clearance_m,
+                                 GreatCircleDistanceM(q.lon_deg, q.lat_deg, 0, 0) - w.ob_radius_m);
     }
     EXPECT_GT(min_clearance_m, 0.0) << "cross " << cross_mps;
     const double elapsed = track.points.back().t_unix_s - kT0;

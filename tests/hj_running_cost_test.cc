@@ -132,7 +132,8 @@ TEST(RunningCost, MaximisingHeadingPointsUphill) {
   auto a = QueryPoint(*vf, 0.3, 0.2, kT0);
   ASSERT_TRUE(a.ok() && a->heading_deg.has_value());
   EXPECT_FALSE(a->ttr_s.has_value());  // not a reachability value
-  EXPECT_LE(std::abs(std::remainder(*a->heading_deg - InitialBearingDeg(0.3, 0.2, 0, 0), 360)), 1.0);
+  EXPECT_LE(std::abs(std::remainder(*a->heading_deg - InitialBearingDeg(0.3, 0.2, 0, 0), 360)),
+            1.0);
 }
 
 }  // namespace

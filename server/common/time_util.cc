@@ -5,6 +5,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/time/time.h"
@@ -14,22 +15,28 @@ namespace hh {
 absl::StatusOr<double> ParseRfc3339(std::string_view text) {
   absl::Time t;
   std::string err;
-  if (!absl::ParseTime(absl::RFC3339_full, std::string(text), &t, &err)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "not an RFC 3339 time (e.g. 2024-01-01T00:00:00Z): '", std::string(text), "'"));
+  const std::string in(text);
+  // Full form with seconds (and optional fraction), or the same without seconds.
+  if (!absl::ParseTime(absl::RFC3339_full, in, &t, &err) &&
+      !absl::ParseTime("%Y-%m-%d%ET%H:%M%Ez", in, &t, &err)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("not an RFC 3339 time (e.g. 2024-01-01T00:00:00Z): '", in, "'"));
   }
-  return absl::ToDoubleSeconds(t - absl::UnixEpoch());
+  // Whole seconds plus the fraction, so that representable values stay exact.
+  const int64_t whole = absl::ToUnixSeconds(t);
+  const int64_t nanos = absl::ToInt64Nanoseconds(t - absl::FromUnixSeconds(whole));
+  return static_cast<double>(whole) + static_cast<double>(nanos) * 1e-9;
 }
 
 std::string FormatRfc3339(double unix_s) {
-  const double whole = std::floor(unix_s);
-  const absl::Time t = absl::UnixEpoch() + absl::Seconds(unix_s);
-  if (unix_s - whole < 5e-4) {
-    return absl::FormatTime("%Y-%m-%dT%H:%M:%SZ",
-                            absl::FromUnixSeconds(static_cast<int64_t>(whole)),
-                            absl::UTCTimeZone());
-  }
-  return absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", t, absl::UTCTimeZone());
+  // Round to the nearest millisecond; print the fraction only when it is not zero.
+  const int64_t ms = std::llround(unix_s * 1000.0);
+  const int64_t sec = ms >= 0 ? ms / 1000 : -((-ms + 999) / 1000);
+  const int64_t frac = ms - sec * 1000;
+  const std::string base =
+      absl::FormatTime("%Y-%m-%dT%H:%M:%S", absl::FromUnixSeconds(sec), absl::UTCTimeZone());
+  if (frac == 0) return base + "Z";
+  return absl::StrFormat("%s.%03dZ", base, frac);
 }
 
 absl::StatusOr<CfTimeUnits> ParseCfTimeUnits(std::string_view units) {
@@ -76,6 +83,11 @@ absl::StatusOr<CfTimeUnits> ParseCfTimeUnits(std::string_view units) {
     }
   }
   const absl::CivilSecond cs(y, mo, d, h, mi, 0);
+  if (cs.year() != y || cs.month() != mo || cs.day() != d || cs.hour() != h || cs.minute() != mi ||
+      s < 0 || s >= 61) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("time reference '", ref, "' is not a valid date"));
+  }
   const absl::Time t = absl::FromCivil(cs, absl::UTCTimeZone());
   out.reference_unix_s = absl::ToDoubleSeconds(t - absl::UnixEpoch()) + s;
   return out;

@@ -2,8 +2,8 @@
 // the API and CLI speak RFC 3339.
 //
 // Contract: ParseRfc3339 accepts "YYYY-MM-DDTHH:MM[:SS[.fff]](Z|+hh:mm)" and returns a clear
-// InvalidArgument otherwise. FormatRfc3339 always writes UTC with a trailing "Z", whole seconds
-// unless the value has a fractional part.
+// InvalidArgument otherwise. FormatRfc3339 always writes UTC with a trailing "Z", rounded to the
+// nearest millisecond, and prints the milliseconds only when they are not zero.
 #ifndef HITCHHIKE_SERVER_COMMON_TIME_UTIL_H_
 #define HITCHHIKE_SERVER_COMMON_TIME_UTIL_H_
 

@@ -115,6 +115,14 @@ absl::Status FlowField::AddObstacles(const std::vector<uint8_t>& mask) {
       v_[k * n + c] = 0;
     }
   }
+  max_speed_mps_ = 0;
+  for (int k = 0; k < num_times(); ++k) {
+    for (size_t c = 0; c < n; ++c) {
+      if (land_[c]) continue;
+      max_speed_mps_ =
+          std::max(max_speed_mps_, std::hypot(static_cast<double>(u_[k * n + c]), v_[k * n + c]));
+    }
+  }
   return absl::OkStatus();
 }
 
