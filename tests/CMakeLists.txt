@@ -14,3 +14,8 @@ foreach(src ${HH_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   hh_test(${name} ${src})
 endforeach()
+
+# The CF layout must open in xarray without warnings (Debian's python3-xarray, see setup.sh).
+add_test(NAME CfFilesOpenInXarray
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cf_xarray_check.py
+                 $<TARGET_FILE:hitchhike> ${CMAKE_CURRENT_BINARY_DIR}/xarray_check)
