@@ -31,6 +31,7 @@
 #include "server/hj/value_function.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
+#include "tests/test_util.h"
 
 namespace hh {
 namespace {
@@ -193,24 +194,7 @@ class FlatJsonParser {
   size_t p_ = 0;
 };
 
-// Smallest absolute difference between two bearings, degrees.
-double AngleDiffDeg(double a, double b) {
-  const double d = std::fmod(std::abs(a - b), 360.0);
-  return std::min(d, 360.0 - d);
-}
-
-// Time to reach a disk of radius r whose centre is (dx, dy) metres away, at thrust speed u in a
-// constant current (vx, vy): the smallest T >= 0 with |d - v T| = r + u T; -1 if none.
-double ConstantCurrentTtrS(double dx, double dy, double r, double u, double vx, double vy) {
-  const double a = u * u - (vx * vx + vy * vy);
-  const double b = r * u + dx * vx + dy * vy;
-  const double c = dx * dx + dy * dy - r * r;
-  if (c <= 0) return 0;
-  const double disc = b * b + a * c;
-  if (disc < 0) return -1;
-  const double den = b + std::sqrt(disc);
-  return den > 0 ? c / den : -1;
-}
+using test::AngleDiffDeg;
 
 // ---- Fixture ----
 
@@ -739,7 +723,7 @@ TEST_F(CliTest, NorthToSouthLatitudeFile) {
   const double lon0 = -0.3, lat0 = -0.2;
   const double dx = (0 - lon0) * kDegToRad * kEarthRadiusM * std::cos(0.5 * lat0 * kDegToRad);
   const double dy = (0 - lat0) * kDegToRad * kEarthRadiusM;
-  const double expected = ConstantCurrentTtrS(dx, dy, kRadiusM, 1.0, 0.3, 0.2);
+  const double expected = test::ConstantCurrentTtr(dx, dy, kRadiusM, 1.0, 0.3, 0.2);
   ASSERT_GT(expected, 0);
   JsonObject j = Query(value, lon0, lat0, kStart);
   ASSERT_EQ(j["ttr_s"].kind, JsonValue::kNumber);

@@ -15,7 +15,7 @@
 namespace hh {
 namespace {
 
-using testing::kT0;
+using test::kT0;
 
 ValueFunction SolveUniform(const LonLatGrid& g, double vx, double vy, TargetDisk target,
                            double u_max, double horizon_s) {
@@ -28,7 +28,7 @@ ValueFunction SolveUniform(const LonLatGrid& g, double vx, double vy, TargetDisk
   return *std::move(vf);
 }
 
-double AngleDiffDeg(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
+using test::AngleDiffDeg;
 
 TEST(Heading, StillWaterPointsAtTargetOnTheSphere) {
   auto g = LonLatGrid::FromBounds(-1.5, 1.5, 44.0, 46.0, 151, 101);
@@ -70,7 +70,7 @@ TEST(Heading, CrossCurrentCrabsSoThatGroundTrackPointsAtTarget) {
       ASSERT_TRUE(a->reachable);
       ASSERT_TRUE(a->heading_deg.has_value());
       const double dx = (target.lon_deg - lon) * m, dy = (target.lat_deg - lat) * m;
-      const double T = testing::ConstantCurrentTtr(dx, dy, target.radius_m, u, vx, vy);
+      const double T = test::ConstantCurrentTtr(dx, dy, target.radius_m, u, vx, vy);
       const double want_heading =
           NormalizeBearingDeg(std::atan2(dx - vx * T, dy - vy * T) * kRadToDeg);
       EXPECT_LE(AngleDiffDeg(*a->heading_deg, want_heading), 1.0) << lon << "," << lat;

@@ -15,7 +15,7 @@
 namespace hh {
 namespace {
 
-using testing::kT0;
+using test::kT0;
 
 TEST(MultiTime, TtrFallsByElapsedTimeAlongClosedLoopTrack) {
   // The periodic double gyre of the demo: strong (1 m/s), time-varying, weak vessel (0.1 m/s).

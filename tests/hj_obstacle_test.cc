@@ -15,7 +15,7 @@
 namespace hh {
 namespace {
 
-using testing::kT0;
+using test::kT0;
 
 struct DiskWorld {
   LonLatGrid grid;

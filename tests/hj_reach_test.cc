@@ -14,8 +14,8 @@
 namespace hh {
 namespace {
 
-using testing::ConstantCurrentTtr;
-using testing::kT0;
+using test::ConstantCurrentTtr;
+using test::kT0;
 
 constexpr double kL = 111e3;  // the reference length scale, m
 

@@ -18,7 +18,7 @@
 namespace hh {
 namespace {
 
-using testing::kT0;
+using test::kT0;
 
 constexpr double kL = 100e3;  // growth length scale, m
 constexpr double kU = 1.0;    // m/s
@@ -41,27 +41,33 @@ struct Errors {
   double max_abs = 0, mean_abs = 0, scale = 0;
 };
 
-Errors Solve(int n, double horizon_s, double discount_tau, SpatialScheme scheme) {
-  auto g = LonLatGrid::FromBounds(-0.6, 0.6, -0.6, 0.6, n, n);
-  EXPECT_TRUE(g.ok());
-  auto flow = SampleFlow(ZeroFlow(), *g, {kT0});
-  EXPECT_TRUE(flow.ok());
+// Growth l = -(d/L)^2 around (0, 0), still water, zero terminal value.
+HjProblem GrowthProblem(const LonLatGrid& g, double horizon_s, double discount_tau) {
   HjProblem p;
   p.kind = "running-cost";
   p.objective = Objective::kMaximize;
   p.u_max_mps = kU;
   p.t_start_unix_s = kT0;
   p.t_end_unix_s = kT0 + horizon_s;
-  p.terminal_value.assign(g->size(), 0.0);
-  p.obstacle.assign(g->size(), 0);
-  p.running_cost.resize(g->size());
+  p.terminal_value.assign(g.size(), 0.0);
+  p.obstacle.assign(g.size(), 0);
+  p.running_cost.resize(g.size());
   p.discount_tau_s = discount_tau;
-  for (int j = 0; j < g->nlat; ++j) {
-    for (int i = 0; i < g->nlon; ++i) {
-      const double d = GreatCircleDistanceM(g->lon_deg(i), g->lat_deg(j), 0, 0);
-      p.running_cost[g->index(i, j)] = -(d / kL) * (d / kL);
+  for (int j = 0; j < g.nlat; ++j) {
+    for (int i = 0; i < g.nlon; ++i) {
+      const double d = GreatCircleDistanceM(g.lon_deg(i), g.lat_deg(j), 0, 0);
+      p.running_cost[g.index(i, j)] = -(d / kL) * (d / kL);
     }
   }
+  return p;
+}
+
+Errors Solve(int n, double horizon_s, double discount_tau, SpatialScheme scheme) {
+  auto g = LonLatGrid::FromBounds(-0.6, 0.6, -0.6, 0.6, n, n);
+  EXPECT_TRUE(g.ok());
+  auto flow = SampleFlow(ZeroFlow(), *g, {kT0});
+  EXPECT_TRUE(flow.ok());
+  const HjProblem p = GrowthProblem(*g, horizon_s, discount_tau);
   SolverOptions o;
   o.scheme = scheme;
   auto vf = SolveBackward(p, *flow, o);
@@ -113,20 +119,7 @@ TEST(RunningCost, GrowthClosedFormWithDiscount) {
 TEST(RunningCost, MaximisingHeadingPointsUphill) {
   auto g = LonLatGrid::FromBounds(-0.6, 0.6, -0.6, 0.6, 61, 61);
   auto flow = SampleFlow(ZeroFlow(), *g, {kT0});
-  HjProblem p;
-  p.kind = "running-cost";
-  p.objective = Objective::kMaximize;
-  p.u_max_mps = kU;
-  p.t_start_unix_s = kT0;
-  p.t_end_unix_s = kT0 + 5 * 3600.0;
-  p.terminal_value.assign(g->size(), 0.0);
-  p.obstacle.assign(g->size(), 0);
-  p.running_cost.resize(g->size());
-  for (size_t c = 0; c < g->size(); ++c) {
-    const int i = c % g->nlon, j = c / g->nlon;
-    const double d = GreatCircleDistanceM(g->lon_deg(i), g->lat_deg(j), 0, 0);
-    p.running_cost[c] = -(d / kL) * (d / kL);
-  }
+  const HjProblem p = GrowthProblem(*g, 5 * 3600.0, INFINITY);
   auto vf = SolveBackward(p, *flow, SolverOptions{});
   ASSERT_TRUE(vf.ok());
   auto a = QueryPoint(*vf, 0.3, 0.2, kT0);

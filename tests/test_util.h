@@ -11,7 +11,7 @@
 #include "server/hj/heading.h"
 #include "server/hj/value_function.h"
 
-namespace hh::testing {
+namespace hh::test {
 
 inline constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 
@@ -29,6 +29,9 @@ inline double ConstantCurrentTtr(double dx, double dy, double r, double u, doubl
   return C / den;
 }
 
-}  // namespace hh::testing
+// Smallest absolute difference between two bearings, degrees.
+inline double AngleDiffDeg(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
+
+}  // namespace hh::test
 
 #endif  // HITCHHIKE_TESTS_TEST_UTIL_H_
