@@ -23,8 +23,10 @@ if(HH_ARCH)
   add_compile_options(-march=${HH_ARCH})
 endif()
 if(HH_SANITIZE)
+  # GCC 12 reports spurious maybe-uninitialized warnings inside libstdc++ (std::regex,
+  # std::function) when sanitizers are on; they are not ours and not real.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
