@@ -3,6 +3,7 @@
 // case, per scheme and thread count. Run: build/bench/hj_bench --benchmark_repetitions=5
 // --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <map>
 #include <memory>
@@ -59,6 +60,9 @@ void BM_Solve(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kIsRate);
   state.counters["steps"] = st.steps;
   state.counters["bytes_per_cell_per_slice"] = static_cast<double>(slice_bytes);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["peak_rss_mb"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
   state.SetLabel(SchemeName(o.scheme) + "/" + SchemeName(o.time_scheme) +
                  (state.range(0) == 0 ? " gom-240x150" : " natl-1441x661"));
 }

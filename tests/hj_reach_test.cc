@@ -2,6 +2,7 @@
 // strong), the equatorial reference case, refinement order and the sphere metric.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -263,6 +264,47 @@ TEST(Threads, BitIdenticalForOneAndFourThreads) {
   const ValueFunction a = Solve(c, 1), b = Solve(c, 4);
   ASSERT_EQ(a.values().size(), b.values().size());
   EXPECT_EQ(0, std::memcmp(a.values().data(), b.values().data(), a.values().size() * 4));
+}
+
+}  // namespace
+}  // namespace hh
+
+namespace hh {
+namespace {
+
+using test::kT0;
+
+TEST(SolverGuards, BadOptionsAndRunawaySolvesAreErrors) {
+  auto grid = LonLatGrid::FromBounds(-0.5, 0.5, -0.5, 0.5, 21, 21);
+  ASSERT_TRUE(grid.ok());
+  auto flow = SampleFlow(ZeroFlow(), *grid, {kT0});
+  ASSERT_TRUE(flow.ok());
+  auto p = MakeReachProblem(*flow, TargetDisk{0, 0, 10e3}, 1.0, kT0, 3600 * 10.0);
+  ASSERT_TRUE(p.ok());
+  SolverOptions o;
+  o.cfl = 1.5;
+  EXPECT_EQ(SolveBackward(*p, *flow, o).status().code(), absl::StatusCode::kInvalidArgument);
+  o = SolverOptions{};
+  o.max_steps = 3;
+  EXPECT_EQ(SolveBackward(*p, *flow, o).status().code(), absl::StatusCode::kResourceExhausted);
+  o = SolverOptions{};
+  o.max_output_bytes = 1000;
+  EXPECT_EQ(SolveBackward(*p, *flow, o).status().code(), absl::StatusCode::kResourceExhausted);
+  std::atomic<bool> cancel{true};
+  o = SolverOptions{};
+  o.cancel = &cancel;
+  EXPECT_EQ(SolveBackward(*p, *flow, o).status().code(), absl::StatusCode::kCancelled);
+  HjProblem bad = *p;
+  bad.obstacle.pop_back();
+  EXPECT_EQ(SolveBackward(bad, *flow, SolverOptions{}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // The problem builder rejects what a user can get wrong.
+  EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{0, 0, -1}, 1.0, kT0, 3600).ok());
+  EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{0, 0, 1e4}, -1.0, kT0, 3600).ok());
+  EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{5, 0, 1e4}, 1.0, kT0, 3600).ok());
+  EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{0, 0, 1e4}, 1.0, kT0, 0).ok());
+  EXPECT_FALSE(
+      MakeReachProblem(*flow, TargetDisk{0.025, 0.025, 10}, 1.0, kT0, 3600).ok());  // no node
 }
 
 }  // namespace

@@ -422,6 +422,13 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   }
   out_times.push_back(p_.t_end_unix_s);
   const int nout = static_cast<int>(out_times.size());
+  const double slice_bytes = 4.0 * static_cast<double>(nout) * static_cast<double>(n_);
+  if (slice_bytes > o_.max_output_bytes) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d output slices of %d nodes need %.1f GB, above the %.1f GB limit; use a longer output "
+        "interval or a coarser grid",
+        nout, n_, slice_bytes / 1e9, o_.max_output_bytes / 1e9));
+  }
   std::vector<float> slices(static_cast<size_t>(nout) * n_);
   std::vector<double> phi = p_.terminal_value, tmp(n_), rhs(n_), stage(n_);
   // Stores (1 - w) * a + w * b as output slice k.
@@ -455,6 +462,11 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   while (next_out >= 0) {
     if (o_.cancel != nullptr && o_.cancel->load(std::memory_order_relaxed)) {
       return absl::CancelledError("solve cancelled");
+    }
+    if (steps >= o_.max_steps) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "solve needs more than %d steps (currents up to %.1f m/s on this grid); refusing",
+          o_.max_steps, f_.max_speed_mps()));
     }
     const double t_stop = p_.t_start_unix_s;
     double a = AlphaMax(t, t);

@@ -32,6 +32,9 @@ struct SolverOptions {
   // last step is, and slices in between are linear in time between the two bracketing steps.
   bool exact_output_times = false;
   std::string forecast_id;
+  // Guards against runaway solves (both return ResourceExhausted).
+  int max_steps = 1000000;
+  double max_output_bytes = 16e9;
   // Optional: set to true from another thread to abandon the solve (returns Cancelled).
   const std::atomic<bool>* cancel = nullptr;
 };
