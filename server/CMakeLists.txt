@@ -19,6 +19,7 @@ target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings a
 
 add_library(hh_io
   io/netcdf_currents.cc
+  io/netcdf_util.cc
   io/netcdf_value.cc
 )
 target_link_libraries(hh_io PUBLIC hh_core hh_netcdf)

@@ -3,11 +3,8 @@
 #include <netcdf.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cfloat>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <limits>
@@ -23,51 +20,25 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "absl/strings/str_split.h"
 #include "server/common/time_util.h"
+#include "server/io/netcdf_util.h"
 
 namespace hh {
 namespace {
+
+using netcdf_util::NcCloser;
+using netcdf_util::NumAtt;
+using netcdf_util::OpenForRead;
+using netcdf_util::PutCoordVars;
+using netcdf_util::TextAtt;
+using netcdf_util::WriteViaTempFile;
 
 constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
 // Decoded velocities beyond this magnitude are fill values that were not declared as such.
 constexpr double kMaxPlausibleMps = 1e10;
 
-// Closes a NetCDF id (C API) on scope exit.
-class NcCloser {
- public:
-  explicit NcCloser(int ncid) : ncid_(ncid) {}
-  ~NcCloser() { nc_close(ncid_); }
-  NcCloser(const NcCloser&) = delete;
-  NcCloser& operator=(const NcCloser&) = delete;
-
- private:
-  int ncid_;
-};
-
 std::string Basename(const std::string& path) {
   return std::filesystem::path(path).filename().string();
-}
-
-// Opens `path` read-only, mapping the usual failures to one-line statuses.
-absl::StatusOr<int> OpenForRead(const std::string& path) {
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (st.type() == std::filesystem::file_type::not_found) {
-    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-  }
-  if (std::filesystem::is_directory(st)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, " is a directory, not a NetCDF file"));
-  }
-  int ncid = -1;
-  const int rc = nc_open(path.c_str(), NC_NOWRITE, &ncid);
-  if (rc == NC_NOERR) return ncid;
-  if (rc == NC_ENOTNC || rc == NC_EHDFERR || rc == NC_ENOTBUILT) {
-    return absl::InvalidArgumentError(absl::StrCat(path, " is not a NetCDF file"));
-  }
-  if (rc == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-  if (rc == EACCES) return absl::PermissionDeniedError(absl::StrCat(path, ": permission denied"));
-  return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open: ", nc_strerror(rc)));
 }
 
 std::string DimName(int ncid, int dimid) {
@@ -80,38 +51,6 @@ std::string VarName(int ncid, int varid) {
   char name[NC_MAX_NAME + 1] = {0};
   if (nc_inq_varname(ncid, varid, name) != NC_NOERR) return "?";
   return name;
-}
-
-// A text attribute (NC_CHAR or the first NC_STRING), or nullopt if absent or not text.
-std::optional<std::string> TextAtt(int ncid, int varid, const char* name) {
-  nc_type type = NC_NAT;
-  size_t len = 0;
-  if (nc_inq_att(ncid, varid, name, &type, &len) != NC_NOERR) return std::nullopt;
-  if (type == NC_CHAR) {
-    std::string s(len, '\0');
-    if (len > 0 && nc_get_att_text(ncid, varid, name, s.data()) != NC_NOERR) return std::nullopt;
-    while (!s.empty() && s.back() == '\0') s.pop_back();
-    return s;
-  }
-  if (type == NC_STRING && len > 0) {
-    std::vector<char*> v(len, nullptr);
-    if (nc_get_att_string(ncid, varid, name, v.data()) != NC_NOERR) return std::nullopt;
-    std::string s = v[0] ? v[0] : "";
-    nc_free_string(len, v.data());
-    return s;
-  }
-  return std::nullopt;
-}
-
-// All values of a numeric attribute as doubles; empty if absent or not numeric.
-std::vector<double> NumAtt(int ncid, int varid, const char* name) {
-  nc_type type = NC_NAT;
-  size_t len = 0;
-  if (nc_inq_att(ncid, varid, name, &type, &len) != NC_NOERR) return {};
-  if (type == NC_CHAR || type == NC_STRING || len == 0) return {};
-  std::vector<double> v(len);
-  if (nc_get_att_double(ncid, varid, name, v.data()) != NC_NOERR) return {};
-  return v;
 }
 
 std::string Normalized(absl::string_view s) {
@@ -568,64 +507,55 @@ absl::StatusOr<FlowField> ReadCfCurrentsImpl(const std::vector<std::string>& pat
   return flow;
 }
 
-// One-line message for a NetCDF-C++ exception (its what() carries source file and line).
-std::string NcMessage(const netCDF::exceptions::NcException& e) {
-  if (e.errorCode() != 0) return nc_strerror(e.errorCode());
-  const std::vector<std::string> lines = absl::StrSplit(e.what(), '\n');
-  return lines.empty() ? "NetCDF error" : lines[0];
-}
-
-// Clear messages for the common unwritable targets (HDF5 reports them all as EACCES).
-absl::Status CheckWritable(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": is a directory"));
+// The whole file, written to `file` (WriteCfCurrents renames it into place).
+void WriteFile(const FlowField& flow, const std::map<std::string, std::string>& global_attrs,
+               const std::string& file) {
+  using netCDF::NcDim;
+  using netCDF::NcFile;
+  using netCDF::NcVar;
+  const LonLatGrid& g = flow.grid();
+  const size_t n = g.size();
+  const size_t nt = flow.times_unix_s().size();
+  NcFile f(file, NcFile::replace, NcFile::nc4classic);
+  const NcDim td = f.addDim("time");  // unlimited
+  const NcDim yd = f.addDim("lat", g.nlat);
+  const NcDim xd = f.addDim("lon", g.nlon);
+  NcVar tv, yv, xv;
+  PutCoordVars(f, td, yd, xd, &tv, &yv, &xv);
+  std::vector<size_t> chunks = {1, static_cast<size_t>(g.nlat), static_cast<size_t>(g.nlon)};
+  NcVar comp[2];
+  const char* names[2] = {"u", "v"};
+  const char* std_names[2] = {"eastward_sea_water_velocity", "northward_sea_water_velocity"};
+  const char* long_names[2] = {"eastward current", "northward current"};
+  for (int c = 0; c < 2; ++c) {
+    comp[c] = f.addVar(names[c], netCDF::ncFloat, std::vector<NcDim>{td, yd, xd});
+    comp[c].setChunking(NcVar::nc_CHUNKED, chunks);
+    comp[c].setFill(true, kNanF);  // writes _FillValue = NaNf
+    comp[c].putAtt("standard_name", std_names[c]);
+    comp[c].putAtt("long_name", long_names[c]);
+    comp[c].putAtt("units", "m s-1");
   }
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  if (!std::filesystem::is_directory(dir, ec)) {
-    return absl::NotFoundError(
-        absl::StrCat("cannot write ", path, ": directory ", dir.string(), " does not exist"));
-  }
-  return absl::OkStatus();
-}
+  f.putAtt("Conventions", "CF-1.8");
+  for (const auto& [key, value] : global_attrs) f.putAtt(key, value);
 
-absl::Status WriteError(const std::string& path, int code, const std::string& message) {
-  const std::string text = absl::StrCat("cannot write ", path, ": ", message);
-  switch (code) {
-    case ENOENT:
-      return absl::NotFoundError(text);
-    case EACCES:
-    case EPERM:
-    case EROFS:
-      return absl::PermissionDeniedError(text);
-    case ENOSPC:
-      return absl::ResourceExhaustedError(text);
-    default:
-      return absl::InternalError(text);
+  tv.putVar(std::vector<size_t>{0}, std::vector<size_t>{nt}, flow.times_unix_s().data());
+  std::vector<double> coord(g.nlat);
+  for (int j = 0; j < g.nlat; ++j) coord[j] = g.lat_deg(j);
+  yv.putVar(coord.data());
+  coord.resize(g.nlon);
+  for (int i = 0; i < g.nlon; ++i) coord[i] = g.lon_deg(i);
+  xv.putVar(coord.data());
+  const std::vector<uint8_t>& land = flow.land_mask();
+  std::vector<float> slice(n);
+  for (int c = 0; c < 2; ++c) {
+    for (size_t k = 0; k < nt; ++k) {
+      const float* src = c == 0 ? flow.u_slice(k) : flow.v_slice(k);
+      for (size_t q = 0; q < n; ++q) slice[q] = land[q] ? kNanF : src[q];
+      comp[c].putVar({k, 0, 0}, {1, static_cast<size_t>(g.nlat), static_cast<size_t>(g.nlon)},
+                     slice.data());
+    }
   }
-}
-
-void PutCoordVars(netCDF::NcFile& f, const netCDF::NcDim& td, const netCDF::NcDim& yd,
-                  const netCDF::NcDim& xd, netCDF::NcVar* tv, netCDF::NcVar* yv,
-                  netCDF::NcVar* xv) {
-  using netCDF::ncDouble;
-  *tv = f.addVar("time", ncDouble, td);
-  tv->putAtt("standard_name", "time");
-  tv->putAtt("long_name", "time");
-  tv->putAtt("units", "seconds since 1970-01-01 00:00:00");
-  tv->putAtt("calendar", "standard");
-  tv->putAtt("axis", "T");
-  *yv = f.addVar("lat", ncDouble, yd);
-  yv->putAtt("standard_name", "latitude");
-  yv->putAtt("long_name", "latitude");
-  yv->putAtt("units", "degrees_north");
-  yv->putAtt("axis", "Y");
-  *xv = f.addVar("lon", ncDouble, xd);
-  xv->putAtt("standard_name", "longitude");
-  xv->putAtt("long_name", "longitude");
-  xv->putAtt("units", "degrees_east");
-  xv->putAtt("axis", "X");
+  f.close();
 }
 
 }  // namespace
@@ -652,74 +582,8 @@ absl::Status WriteCfCurrents(const FlowField& flow, const std::string& path,
   if (nt == 0 || n == 0 || flow.land_mask().size() != n) {
     return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": empty flow field"));
   }
-  if (absl::Status s = CheckWritable(path); !s.ok()) return s;
-  // Written to a temporary name and renamed, so a failed write never leaves a partial file.
-  const std::string tmp = path + ".tmp";
-  try {
-    {
-      using netCDF::NcDim;
-      using netCDF::NcFile;
-      using netCDF::NcVar;
-      NcFile f(tmp, NcFile::replace, NcFile::nc4classic);
-      const NcDim td = f.addDim("time");  // unlimited
-      const NcDim yd = f.addDim("lat", g.nlat);
-      const NcDim xd = f.addDim("lon", g.nlon);
-      NcVar tv, yv, xv;
-      PutCoordVars(f, td, yd, xd, &tv, &yv, &xv);
-      std::vector<size_t> chunks = {1, static_cast<size_t>(g.nlat), static_cast<size_t>(g.nlon)};
-      NcVar comp[2];
-      const char* names[2] = {"u", "v"};
-      const char* std_names[2] = {"eastward_sea_water_velocity", "northward_sea_water_velocity"};
-      const char* long_names[2] = {"eastward current", "northward current"};
-      for (int c = 0; c < 2; ++c) {
-        comp[c] = f.addVar(names[c], netCDF::ncFloat, std::vector<NcDim>{td, yd, xd});
-        comp[c].setChunking(NcVar::nc_CHUNKED, chunks);
-        comp[c].setFill(true, kNanF);  // writes _FillValue = NaNf
-        comp[c].putAtt("standard_name", std_names[c]);
-        comp[c].putAtt("long_name", long_names[c]);
-        comp[c].putAtt("units", "m s-1");
-      }
-      f.putAtt("Conventions", "CF-1.8");
-      for (const auto& [key, value] : global_attrs) f.putAtt(key, value);
-
-      tv.putVar(std::vector<size_t>{0}, std::vector<size_t>{nt}, flow.times_unix_s().data());
-      std::vector<double> coord(g.nlat);
-      for (int j = 0; j < g.nlat; ++j) coord[j] = g.lat_deg(j);
-      yv.putVar(coord.data());
-      coord.resize(g.nlon);
-      for (int i = 0; i < g.nlon; ++i) coord[i] = g.lon_deg(i);
-      xv.putVar(coord.data());
-      const std::vector<uint8_t>& land = flow.land_mask();
-      std::vector<float> slice(n);
-      for (int c = 0; c < 2; ++c) {
-        for (size_t k = 0; k < nt; ++k) {
-          const float* src = c == 0 ? flow.u_slice(k) : flow.v_slice(k);
-          for (size_t q = 0; q < n; ++q) slice[q] = land[q] ? kNanF : src[q];
-          comp[c].putVar({k, 0, 0}, {1, static_cast<size_t>(g.nlat), static_cast<size_t>(g.nlon)},
-                         slice.data());
-        }
-      }
-      f.close();
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      return WriteError(path, err, std::strerror(err));
-    }
-    return absl::OkStatus();
-  } catch (const netCDF::exceptions::NcException& e) {
-    std::remove(tmp.c_str());
-    return WriteError(path, e.errorCode(), NcMessage(e));
-  } catch (const std::bad_alloc&) {
-    std::remove(tmp.c_str());
-    return absl::ResourceExhaustedError(absl::StrCat("cannot write ", path, ": out of memory"));
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    return absl::InternalError(absl::StrCat("cannot write ", path, ": ", e.what()));
-  } catch (...) {
-    std::remove(tmp.c_str());
-    return absl::InternalError(absl::StrCat("cannot write ", path, ": unknown error"));
-  }
+  return WriteViaTempFile(
+      path, [&flow, &global_attrs](const std::string& tmp) { WriteFile(flow, global_attrs, tmp); });
 }
 
 }  // namespace hh

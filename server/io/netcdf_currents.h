@@ -2,10 +2,13 @@
 // behind `hitchhike synth flow`.
 //
 // Reader contract:
-// - Dimensions (time, lat, lon); an extra singleton depth dimension is tolerated (level 0).
+// - Dimensions (time, lat, lon); one extra dimension (depth or any other) of any non-zero length
+//   is accepted, and only its level 0 is read.
 // - Coordinates: `time` with units "seconds|minutes|hours|days since <date>", `lat`/`latitude`,
-//   `lon`/`longitude`. Latitude may run north-to-south (flipped on read). Longitude must be
-//   regularly spaced; the grid is regular (spacing checked to 1e-4 of a cell).
+//   `lon`/`longitude`. Both axes must be regularly spaced (checked to 1e-4 of a cell, plus float32
+//   rounding for float coordinates). A descending axis (e.g. latitude north-to-south) is reversed
+//   on read. Longitudes that cross the dateline (..., 179, -179, ...) are unwrapped into one
+//   continuous range (e.g. 179, 181).
 // - Velocities: `u`/`v`, else the variables whose standard_name is eastward_sea_water_velocity /
 //   northward_sea_water_velocity, else the names in options. Units must be m s-1 (or m/s);
 //   scale_factor/add_offset are applied; _FillValue, missing_value and NaN become land.

@@ -2,12 +2,8 @@
 
 #include <netcdf.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <exception>
-#include <filesystem>
 #include <limits>
 #include <netcdf>
 #include <new>
@@ -19,78 +15,21 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_split.h"
 #include "server/common/time_util.h"
+#include "server/io/netcdf_util.h"
 
 namespace hh {
 namespace {
 
+using netcdf_util::FirstNumAtt;
+using netcdf_util::NcCloser;
+using netcdf_util::OpenForRead;
+using netcdf_util::PutCoordVars;
+using netcdf_util::TextAtt;
+using netcdf_util::WriteViaTempFile;
+
 constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInfF = std::numeric_limits<float>::infinity();
-
-// ---- Small NetCDF helpers (the reader uses the C API, which never throws). ----
-
-class NcCloser {
- public:
-  explicit NcCloser(int ncid) : ncid_(ncid) {}
-  ~NcCloser() { nc_close(ncid_); }
-  NcCloser(const NcCloser&) = delete;
-  NcCloser& operator=(const NcCloser&) = delete;
-
- private:
-  int ncid_;
-};
-
-absl::StatusOr<int> OpenForRead(const std::string& path) {
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (st.type() == std::filesystem::file_type::not_found) {
-    return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-  }
-  if (std::filesystem::is_directory(st)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, " is a directory, not a NetCDF file"));
-  }
-  int ncid = -1;
-  const int rc = nc_open(path.c_str(), NC_NOWRITE, &ncid);
-  if (rc == NC_NOERR) return ncid;
-  if (rc == NC_ENOTNC || rc == NC_EHDFERR || rc == NC_ENOTBUILT) {
-    return absl::InvalidArgumentError(absl::StrCat(path, " is not a NetCDF file"));
-  }
-  if (rc == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-  if (rc == EACCES) return absl::PermissionDeniedError(absl::StrCat(path, ": permission denied"));
-  return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open: ", nc_strerror(rc)));
-}
-
-std::optional<std::string> TextAtt(int ncid, int varid, const char* name) {
-  nc_type type = NC_NAT;
-  size_t len = 0;
-  if (nc_inq_att(ncid, varid, name, &type, &len) != NC_NOERR) return std::nullopt;
-  if (type == NC_CHAR) {
-    std::string s(len, '\0');
-    if (len > 0 && nc_get_att_text(ncid, varid, name, s.data()) != NC_NOERR) return std::nullopt;
-    while (!s.empty() && s.back() == '\0') s.pop_back();
-    return s;
-  }
-  if (type == NC_STRING && len > 0) {
-    std::vector<char*> v(len, nullptr);
-    if (nc_get_att_string(ncid, varid, name, v.data()) != NC_NOERR) return std::nullopt;
-    std::string s = v[0] ? v[0] : "";
-    nc_free_string(len, v.data());
-    return s;
-  }
-  return std::nullopt;
-}
-
-// The first value of a numeric global or variable attribute.
-std::optional<double> NumAtt(int ncid, int varid, const char* name) {
-  nc_type type = NC_NAT;
-  size_t len = 0;
-  if (nc_inq_att(ncid, varid, name, &type, &len) != NC_NOERR) return std::nullopt;
-  if (type == NC_CHAR || type == NC_STRING || len == 0) return std::nullopt;
-  std::vector<double> v(len);
-  if (nc_get_att_double(ncid, varid, name, v.data()) != NC_NOERR) return std::nullopt;
-  return v[0];
-}
 
 // Checks that `name` is a variable of exactly the dimensions `dims`.
 absl::StatusOr<int> FindVar(int ncid, const std::string& path, const char* name,
@@ -151,43 +90,6 @@ absl::StatusOr<std::pair<double, double>> FitAxis(const std::vector<double>& x,
   return std::make_pair(x[0], dx);
 }
 
-std::string NcMessage(const netCDF::exceptions::NcException& e) {
-  if (e.errorCode() != 0) return nc_strerror(e.errorCode());
-  const std::vector<std::string> lines = absl::StrSplit(e.what(), '\n');
-  return lines.empty() ? "NetCDF error" : lines[0];
-}
-
-// Clear messages for the common unwritable targets (HDF5 reports them all as EACCES).
-absl::Status CheckWritable(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot write ", path, ": is a directory"));
-  }
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  if (!std::filesystem::is_directory(dir, ec)) {
-    return absl::NotFoundError(
-        absl::StrCat("cannot write ", path, ": directory ", dir.string(), " does not exist"));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteError(const std::string& path, int code, const std::string& message) {
-  const std::string text = absl::StrCat("cannot write ", path, ": ", message);
-  switch (code) {
-    case ENOENT:
-      return absl::NotFoundError(text);
-    case EACCES:
-    case EPERM:
-    case EROFS:
-      return absl::PermissionDeniedError(text);
-    case ENOSPC:
-      return absl::ResourceExhaustedError(text);
-    default:
-      return absl::InternalError(text);
-  }
-}
-
 const char* ObjectiveName(Objective o) {
   return o == Objective::kMaximize ? "maximize" : "minimize";
 }
@@ -212,22 +114,8 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   const NcDim yd = f.addDim("lat", nlat);
   const NcDim xd = f.addDim("lon", nlon);
 
-  NcVar tv = f.addVar("time", ncDouble, td);
-  tv.putAtt("standard_name", "time");
-  tv.putAtt("long_name", "time");
-  tv.putAtt("units", "seconds since 1970-01-01 00:00:00");
-  tv.putAtt("calendar", "standard");
-  tv.putAtt("axis", "T");
-  NcVar yv = f.addVar("lat", ncDouble, yd);
-  yv.putAtt("standard_name", "latitude");
-  yv.putAtt("long_name", "latitude");
-  yv.putAtt("units", "degrees_north");
-  yv.putAtt("axis", "Y");
-  NcVar xv = f.addVar("lon", ncDouble, xd);
-  xv.putAtt("standard_name", "longitude");
-  xv.putAtt("long_name", "longitude");
-  xv.putAtt("units", "degrees_east");
-  xv.putAtt("axis", "X");
+  NcVar tv, yv, xv;
+  PutCoordVars(f, td, yd, xd, &tv, &yv, &xv);
 
   const std::vector<NcDim> dims3 = {td, yd, xd};
   std::vector<size_t> chunks = {1, nlat, nlon};
@@ -268,7 +156,7 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   f.putAtt("discount_tau_s", ncDouble, m.discount_tau_s);
   f.putAtt("creation_time", FormatRfc3339(m.created_unix_s));
   f.putAtt("history", absl::StrCat(FormatRfc3339(m.created_unix_s), " hitchhike: value function"));
-  // Not in the header's list: LonLatGrid::metric, needed to restore an equal ValueFunction.
+  // LonLatGrid::metric, needed to restore an equal ValueFunction.
   f.putAtt("grid_metric", g.metric == Metric::kPlanar ? "planar" : "sphere");
 
   tv.putVar(std::vector<size_t>{0}, std::vector<size_t>{nt}, vf.times_unix_s().data());
@@ -398,15 +286,15 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": unknown objective '", objective, "' (need minimize or maximize)"));
   }
-  meta.target.lon_deg = NumAtt(ncid, NC_GLOBAL, "target_lon_deg").value_or(0);
-  meta.target.lat_deg = NumAtt(ncid, NC_GLOBAL, "target_lat_deg").value_or(0);
-  meta.target.radius_m = NumAtt(ncid, NC_GLOBAL, "target_radius_m").value_or(0);
-  meta.u_max_mps = NumAtt(ncid, NC_GLOBAL, "u_max_mps").value_or(0);
+  meta.target.lon_deg = FirstNumAtt(ncid, NC_GLOBAL, "target_lon_deg").value_or(0);
+  meta.target.lat_deg = FirstNumAtt(ncid, NC_GLOBAL, "target_lat_deg").value_or(0);
+  meta.target.radius_m = FirstNumAtt(ncid, NC_GLOBAL, "target_radius_m").value_or(0);
+  meta.u_max_mps = FirstNumAtt(ncid, NC_GLOBAL, "u_max_mps").value_or(0);
   meta.spatial_scheme = TextAtt(ncid, NC_GLOBAL, "scheme").value_or("");
   meta.time_scheme = TextAtt(ncid, NC_GLOBAL, "time_scheme").value_or("");
-  meta.cfl = NumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
+  meta.cfl = FirstNumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
   meta.forecast_id = TextAtt(ncid, NC_GLOBAL, "forecast_id").value_or("");
-  meta.discount_tau_s = NumAtt(ncid, NC_GLOBAL, "discount_tau_s").value_or(0);
+  meta.discount_tau_s = FirstNumAtt(ncid, NC_GLOBAL, "discount_tau_s").value_or(0);
   if (const std::optional<std::string> created = TextAtt(ncid, NC_GLOBAL, "creation_time")) {
     absl::StatusOr<double> t = ParseRfc3339(*created);
     if (!t.ok()) {
@@ -433,30 +321,7 @@ absl::Status WriteValueNetcdf(const ValueFunction& vf, const std::string& path) 
         "cannot write %s: value function has %d values and %d obstacle flags for %d x %d nodes",
         path, vf.values().size(), vf.obstacle().size(), nt, n));
   }
-  if (absl::Status s = CheckWritable(path); !s.ok()) return s;
-  // Written to a temporary name and renamed, so a failed write never leaves a partial file.
-  const std::string tmp = path + ".tmp";
-  try {
-    WriteFile(vf, tmp);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      return WriteError(path, err, std::strerror(err));
-    }
-    return absl::OkStatus();
-  } catch (const netCDF::exceptions::NcException& e) {
-    std::remove(tmp.c_str());
-    return WriteError(path, e.errorCode(), NcMessage(e));
-  } catch (const std::bad_alloc&) {
-    std::remove(tmp.c_str());
-    return absl::ResourceExhaustedError(absl::StrCat("cannot write ", path, ": out of memory"));
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    return absl::InternalError(absl::StrCat("cannot write ", path, ": ", e.what()));
-  } catch (...) {
-    std::remove(tmp.c_str());
-    return absl::InternalError(absl::StrCat("cannot write ", path, ": unknown error"));
-  }
+  return WriteViaTempFile(path, [&vf](const std::string& tmp) { WriteFile(vf, tmp); });
 }
 
 absl::StatusOr<ValueFunction> ReadValueNetcdf(const std::string& path) {
