@@ -81,7 +81,9 @@ TEST(Dissipation, BoundsTheCharacteristicSpeedOverTheBox) {
       const double b = std::min(bm, bp) + (std::abs(bp - bm)) * (q / 7) / 6.0;
       const double h = std::hypot(a, b);
       if (h == 0) continue;
-      ASSERT_LE(std::abs(va + su * a / h), alpha + 1e-12);
+      ASSERT_LE(std::abs(va + su * a / h), alpha + 1e-12)
+          << am << " " << ap << " " << bm << " " << bp << " va " << va << " su " << su << " a " << a
+          << " b " << b;
     }
   }
 }

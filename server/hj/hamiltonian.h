@@ -18,7 +18,8 @@ namespace hh {
 // Never exceeds |v_a| + u_max.
 inline double DissipationRate(double am, double ap, double bm, double bp, double va, double su) {
   const double alo = std::min(am, ap), ahi = std::max(am, ap);
-  const double babs_lo = (bm <= 0 && bp >= 0) ? 0.0 : std::min(std::abs(bm), std::abs(bp));
+  const double babs_lo =
+      (std::min(bm, bp) <= 0 && std::max(bm, bp) >= 0) ? 0.0 : std::min(std::abs(bm), std::abs(bp));
   const double babs_hi = std::max(std::abs(bm), std::abs(bp));
   auto ratio = [](double a, double b) {
     const double h = std::sqrt(a * a + b * b);
