@@ -8,7 +8,7 @@ PACKAGES=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libnetcdf-c++4-dev libnetcdf-dev netcdf-bin libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-  python3-xarray python3-netcdf4
+  libsqlite3-dev sqlite3 python3-xarray python3-netcdf4
 )
 
 missing=()

@@ -24,6 +24,14 @@ add_library(hh_io
 )
 target_link_libraries(hh_io PUBLIC hh_core hh_netcdf)
 
+# Ingest (issue 3): forecast readers, bathymetry, the synthetic ocean. Each folder owns its
+# CMakeLists.txt and library target (hh_ingest, hh_bathy, hh_synth).
+foreach(dir ingest bathy synth)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
 add_executable(hitchhike cli/main.cc cli/commands.cc cli/demo.cc)
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
 target_link_libraries(hitchhike PRIVATE hh_core hh_io)

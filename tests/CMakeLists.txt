@@ -2,7 +2,9 @@ include(GoogleTest)
 
 function(hh_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hh_core hh_io GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE hh_core hh_io GTest::gtest_main GTest::gmock
+    $<TARGET_NAME_IF_EXISTS:hh_ingest> $<TARGET_NAME_IF_EXISTS:hh_bathy>
+    $<TARGET_NAME_IF_EXISTS:hh_synth> $<TARGET_NAME_IF_EXISTS:hh_storage>)
   target_compile_definitions(${name} PRIVATE
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     HH_BINARY_DIR="${PROJECT_BINARY_DIR}")
