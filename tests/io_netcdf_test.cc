@@ -572,7 +572,7 @@ TEST(ValueNetcdfTest, RoundTripMaximizeAndPlanar) {
   LonLatGrid planar = base.grid();
   planar.metric = Metric::kPlanar;
   ValueMeta meta = base.meta();
-  meta.discount_tau_s = 0;
+  meta.discount_tau_s = 6 * 3600.0;
   meta.forecast_id.clear();
   const ValueFunction vf(planar, base.times_unix_s(), base.values(), base.obstacle(), meta);
   const std::string path = TempPath("value.nc");
@@ -582,7 +582,7 @@ TEST(ValueNetcdfTest, RoundTripMaximizeAndPlanar) {
   EXPECT_EQ(back->grid().metric, Metric::kPlanar);
   EXPECT_EQ(back->meta().kind, "running-cost");
   EXPECT_EQ(back->meta().objective, Objective::kMaximize);
-  EXPECT_EQ(back->meta().discount_tau_s, 0);
+  EXPECT_EQ(back->meta().discount_tau_s, 6 * 3600.0);
   EXPECT_EQ(back->meta().forecast_id, "");
   EXPECT_EQ(back->values(), vf.values());
 }

@@ -153,7 +153,11 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   f.putAtt("start_time", FormatRfc3339(vf.t_start()));
   f.putAtt("end_time", FormatRfc3339(vf.t_end()));
   f.putAtt("forecast_id", m.forecast_id);
-  f.putAtt("discount_tau_s", ncDouble, m.discount_tau_s);
+  // No discount (0 or infinity) is written as an absent attribute: NetCDF tools show "Infinity"
+  // oddly.
+  if (std::isfinite(m.discount_tau_s) && m.discount_tau_s > 0) {
+    f.putAtt("discount_tau_s", ncDouble, m.discount_tau_s);
+  }
   f.putAtt("creation_time", FormatRfc3339(m.created_unix_s));
   f.putAtt("history", absl::StrCat(FormatRfc3339(m.created_unix_s), " hitchhike: value function"));
   // LonLatGrid::metric, needed to restore an equal ValueFunction.
@@ -294,7 +298,8 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   meta.time_scheme = TextAtt(ncid, NC_GLOBAL, "time_scheme").value_or("");
   meta.cfl = FirstNumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
   meta.forecast_id = TextAtt(ncid, NC_GLOBAL, "forecast_id").value_or("");
-  meta.discount_tau_s = FirstNumAtt(ncid, NC_GLOBAL, "discount_tau_s").value_or(0);
+  meta.discount_tau_s = FirstNumAtt(ncid, NC_GLOBAL, "discount_tau_s")
+                            .value_or(std::numeric_limits<double>::infinity());
   if (const std::optional<std::string> created = TextAtt(ncid, NC_GLOBAL, "creation_time")) {
     absl::StatusOr<double> t = ParseRfc3339(*created);
     if (!t.ok()) {
