@@ -1,0 +1,44 @@
+// Generic CF files: u / v found by standard_name, else by well-known names, else by the
+// user's --u-var / --v-var.
+#include "server/ingest/grid_reader.h"
+#include "server/ingest/reader.h"
+
+namespace hh {
+namespace {
+
+class CfReaderImpl : public ForecastReader {
+ public:
+  std::string name() const override { return "cf"; }
+  bool Recognises(int) const override { return true; }
+  absl::StatusOr<Forecast> Read(int ncid, const std::string& path,
+                                const ReadOptions& options) const override {
+    ingest::VelocityLookup u{
+        .standard_names = {"eastward_sea_water_velocity", "surface_eastward_sea_water_velocity",
+                           "eastward_sea_water_velocity_assuming_no_tide",
+                           "surface_geostrophic_eastward_sea_water_velocity"},
+        .standard_name_words = {{"eastward", "current"}},
+        .names = {"u", "water_u", "uo", "utotal", "ugos", "u_current", "ucur", "uvel"},
+        .direction = "eastward"};
+    ingest::VelocityLookup v{
+        .standard_names = {"northward_sea_water_velocity", "surface_northward_sea_water_velocity",
+                           "northward_sea_water_velocity_assuming_no_tide",
+                           "surface_geostrophic_northward_sea_water_velocity"},
+        .standard_name_words = {{"northward", "current"}},
+        .names = {"v", "water_v", "vo", "vtotal", "vgos", "v_current", "vcur", "vvel"},
+        .direction = "northward"};
+    absl::StatusOr<int> uid = ingest::FindVelocity(ncid, path, options.u_var, u);
+    if (!uid.ok()) return uid.status();
+    absl::StatusOr<int> vid = ingest::FindVelocity(ncid, path, options.v_var, v);
+    if (!vid.ok()) return vid.status();
+    return ingest::ReadGridded(ncid, path, *uid, *vid, name(), options);
+  }
+};
+
+}  // namespace
+
+const ForecastReader& CfReader() {
+  static const CfReaderImpl* const kReader = new CfReaderImpl();
+  return *kReader;
+}
+
+}  // namespace hh

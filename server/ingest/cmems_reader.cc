@@ -1,0 +1,45 @@
+// Copernicus Marine files: uo / vo (or utotal / vtotal), NaN or packed-short fill, int64 time,
+// scalar or dimensioned depth.
+#include "server/ingest/grid_reader.h"
+#include "server/ingest/reader.h"
+
+namespace hh {
+namespace {
+
+class CmemsReaderImpl : public ForecastReader {
+ public:
+  std::string name() const override { return "cmems"; }
+  bool Recognises(int ncid) const override {
+    return (ingest::HasVar(ncid, "uo") && ingest::HasVar(ncid, "vo")) ||
+           (ingest::HasVar(ncid, "utotal") && ingest::HasVar(ncid, "vtotal"));
+  }
+  absl::StatusOr<Forecast> Read(int ncid, const std::string& path,
+                                const ReadOptions& options) const override {
+    ingest::VelocityLookup u{.standard_names = {},
+                             .standard_name_words = {},
+                             .names = {"uo", "utotal"},
+                             .direction = "eastward"};
+    ingest::VelocityLookup v{.standard_names = {},
+                             .standard_name_words = {},
+                             .names = {"vo", "vtotal"},
+                             .direction = "northward"};
+    if (!ingest::HasVar(ncid, "uo") || !ingest::HasVar(ncid, "vo")) {
+      u.names = {"utotal"};
+      v.names = {"vtotal"};
+    }
+    absl::StatusOr<int> uid = ingest::FindVelocity(ncid, path, options.u_var, u);
+    if (!uid.ok()) return uid.status();
+    absl::StatusOr<int> vid = ingest::FindVelocity(ncid, path, options.v_var, v);
+    if (!vid.ok()) return vid.status();
+    return ingest::ReadGridded(ncid, path, *uid, *vid, name(), options);
+  }
+};
+
+}  // namespace
+
+const ForecastReader& CmemsReader() {
+  static const CmemsReaderImpl* const kReader = new CmemsReaderImpl();
+  return *kReader;
+}
+
+}  // namespace hh

@@ -1,0 +1,268 @@
+#include "server/ingest/grid_reader.h"
+
+#include <netcdf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "server/common/time_util.h"
+#include "server/ingest/curvilinear.h"
+#include "server/ingest/errors.h"
+#include "server/ingest/nc_decode.h"
+#include "server/ingest/nc_dims.h"
+#include "server/io/netcdf_util.h"
+
+namespace hh::ingest {
+namespace {
+
+using netcdf_util::TextAtt;
+
+std::optional<double> ParseDateText(const std::string& text) {
+  if (absl::StatusOr<double> t = ParseRfc3339(text); t.ok()) return *t;
+  // "YYYY-MM-DD[ HH:MM:SS]" as CF reference dates.
+  if (absl::StatusOr<CfTimeUnits> u = ParseCfTimeUnits(absl::StrCat("seconds since ", text));
+      u.ok()) {
+    return u->reference_unix_s;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+bool HasVar(int ncid, const char* name) {
+  int varid = -1;
+  return nc_inq_varid(ncid, name, &varid) == NC_NOERR;
+}
+
+absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
+                                 const std::string& explicit_name, const VelocityLookup& lookup) {
+  int varid = -1;
+  if (!explicit_name.empty()) {
+    if (nc_inq_varid(ncid, explicit_name.c_str(), &varid) == NC_NOERR) return varid;
+    return IngestError(IngestReason::kMissingVariable,
+                       absl::StrCat(path, ": no variable '", explicit_name, "' (requested as the ",
+                                    lookup.direction, " current)"));
+  }
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (const std::string& want : lookup.standard_names) {
+    for (int id = 0; id < nvars; ++id) {
+      if (Normalized(TextAtt(ncid, id, "standard_name").value_or("")) == want) return id;
+    }
+  }
+  for (const std::vector<std::string>& words : lookup.standard_name_words) {
+    for (int id = 0; id < nvars; ++id) {
+      const std::string sn = Normalized(TextAtt(ncid, id, "standard_name").value_or(""));
+      const bool all = std::all_of(words.begin(), words.end(), [&sn](const std::string& w) {
+        return sn.find(w) != std::string::npos;
+      });
+      if (all && !sn.empty()) return id;
+    }
+  }
+  for (const std::string& name : lookup.names) {
+    if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
+  }
+  return IngestError(
+      IngestReason::kMissingVariable,
+      absl::StrCat(path, ": no ", lookup.direction, " current variable (looked for ",
+                   absl::StrJoin(lookup.names, ", "), " and standard_name ",
+                   absl::StrJoin(lookup.standard_names, ", "), "; use --u-var/--v-var)"));
+}
+
+std::string ProductName(int ncid, const std::string& fallback) {
+  for (const char* att : {"product_id", "product", "source", "title"}) {
+    const std::string v(absl::StripAsciiWhitespace(TextAtt(ncid, NC_GLOBAL, att).value_or("")));
+    if (!v.empty()) return v;
+  }
+  return fallback;
+}
+
+std::optional<double> ReferenceTime(int ncid) {
+  for (const char* name : {"forecast_reference_time", "time_run", "reftime"}) {
+    int varid = -1;
+    if (nc_inq_varid(ncid, name, &varid) != NC_NOERR) continue;
+    absl::StatusOr<std::vector<double>> t = ReadTimes(ncid, varid, "");
+    if (t.ok() && !t->empty()) return t->front();
+  }
+  for (const char* att : {"forecast_reference_time", "time_origin", "field_date"}) {
+    if (std::optional<std::string> text = TextAtt(ncid, NC_GLOBAL, att)) {
+      if (std::optional<double> t = ParseDateText(std::string(absl::StripAsciiWhitespace(*text)))) {
+        return t;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+absl::Status SpeedError(const std::string& path, int ncid, int varid, double value, size_t k) {
+  return IngestError(IngestReason::kSpeedOutOfRange,
+                     absl::StrFormat("%s: '%s' is %g m/s at time step %d (limit %g m/s; wrong "
+                                     "units or undeclared fill value?)",
+                                     path, VarName(ncid, varid), value, k, kMaxCurrentMps));
+}
+
+absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const LonLatGrid& grid,
+                                        std::vector<double> times, std::vector<float> u,
+                                        std::vector<float> v, const std::string& source,
+                                        const ReadOptions& options) {
+  Forecast f;
+  f.source = source;
+  f.product = ProductName(ncid, source);
+  const std::string base = std::filesystem::path(path).filename().string();
+  absl::StatusOr<FlowField> flow =
+      FlowField::Create(grid, std::move(times), std::move(u), std::move(v), base);
+  if (!flow.ok()) {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": ", flow.status().message()));
+  }
+  if (flow->land_fraction() >= 1.0) {
+    return IngestError(IngestReason::kAllLand,
+                       absl::StrCat(path, ": no ocean node (every current value is fill or NaN)"));
+  }
+  f.flow = std::move(*flow);
+  f.files = {path};
+  if (options.issued_unix_s) {
+    f.issue_unix_s = *options.issued_unix_s;
+  } else if (std::optional<double> ref = ReferenceTime(ncid)) {
+    f.issue_unix_s = *ref;
+  } else {
+    f.issue_unix_s = f.flow.times_unix_s().front();
+  }
+  return f;
+}
+
+absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid, int vid,
+                                     const std::string& source, const ReadOptions& options) {
+  const std::string uname = VarName(ncid, uid), vname = VarName(ncid, vid);
+  const std::vector<int> dims = VarDims(ncid, uid);
+  if (VarDims(ncid, vid) != dims) {
+    return IngestError(
+        IngestReason::kStaggeredGrid,
+        absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
+                     ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
+  }
+  absl::StatusOr<double> uscale = VelocityScale(ncid, uid, path);
+  if (!uscale.ok()) return uscale.status();
+  absl::StatusOr<double> vscale = VelocityScale(ncid, vid, path);
+  if (!vscale.ok()) return vscale.status();
+
+  const int ndims = static_cast<int>(dims.size());
+  int pos_time = -1, pos_lat = -1, pos_lon = -1, pos_other = -1;
+  bool bad_dims = ndims < 2 || ndims > 4;
+  for (int d = 0; d < ndims && !bad_dims; ++d) {
+    int* slot = &pos_other;
+    switch (ClassifyDim(ncid, dims[d])) {
+      case AxisKind::kTime:
+        slot = &pos_time;
+        break;
+      case AxisKind::kLat:
+        slot = &pos_lat;
+        break;
+      case AxisKind::kLon:
+        slot = &pos_lon;
+        break;
+      case AxisKind::kOther:
+        break;
+    }
+    if (*slot >= 0) bad_dims = true;
+    *slot = d;
+  }
+  if (pos_lat < 0 || pos_lon < 0) {
+    if (HasCurvilinearCoords(ncid, uid)) {
+      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, source, options);
+    }
+    bad_dims = true;
+  }
+  if (bad_dims) {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": '", uname, "' has dimensions ", DimList(ncid, dims),
+                                    ", expected (time, [depth,] lat, lon)"));
+  }
+  if (pos_other >= 0 && DimLen(ncid, dims[pos_other]) == 0) {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": dimension '", DimName(ncid, dims[pos_other]), "' of '",
+                                    uname, "' is empty"));
+  }
+
+  // Times: the time dimension's coordinate, else a scalar `time` variable.
+  int tvar = -1;
+  if (pos_time >= 0) {
+    tvar = CoordVar(ncid, dims[pos_time]);
+  } else if (nc_inq_varid(ncid, "time", &tvar) != NC_NOERR || !VarDims(ncid, tvar).empty()) {
+    tvar = -1;
+  }
+  if (tvar < 0) {
+    return IngestError(IngestReason::kBadTime,
+                       absl::StrCat(path, ": no time coordinate for '", uname, "'"));
+  }
+  absl::StatusOr<std::vector<double>> times = ReadTimes(ncid, tvar, path);
+  if (!times.ok()) return times.status();
+  if (absl::Status s = CheckTimeOrder(*times, path); !s.ok()) return s;
+
+  bool lat_float = false, lon_float = false;
+  absl::StatusOr<std::vector<double>> lat = ReadCoordValues(ncid, dims[pos_lat], path, &lat_float);
+  if (!lat.ok()) return lat.status();
+  absl::StatusOr<std::vector<double>> lon = ReadCoordValues(ncid, dims[pos_lon], path, &lon_float);
+  if (!lon.ok()) return lon.status();
+  absl::StatusOr<RegularAxis> ax_lat =
+      FitRegularAxis(std::move(*lat), false, lat_float, path, "latitude");
+  if (!ax_lat.ok()) return ax_lat.status();
+  absl::StatusOr<RegularAxis> ax_lon =
+      FitRegularAxis(std::move(*lon), true, lon_float, path, "longitude");
+  if (!ax_lon.ok()) return ax_lon.status();
+  absl::StatusOr<LonLatGrid> grid =
+      LonLatGrid::Create(ax_lon->x0, ax_lat->x0, ax_lon->dx, ax_lat->dx, ax_lon->n, ax_lat->n);
+  if (!grid.ok()) {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": ", grid.status().message()));
+  }
+
+  // Read one time slice (surface level) at a time, in the variable's own dimension order.
+  const size_t n = grid->size();
+  const size_t nt = times->size();
+  const size_t file_nlat = DimLen(ncid, dims[pos_lat]), file_nlon = DimLen(ncid, dims[pos_lon]);
+  std::vector<size_t> start(ndims, 0), count(ndims, 1);
+  count[pos_lat] = file_nlat;
+  count[pos_lon] = file_nlon;
+  if (pos_other >= 0) start[pos_other] = SurfaceLevel(ncid, dims[pos_other]);
+  std::vector<size_t> stride(ndims, 1);
+  for (int d = ndims - 2; d >= 0; --d) stride[d] = stride[d + 1] * count[d + 1];
+  const size_t s_lat = stride[pos_lat], s_lon = stride[pos_lon];
+  std::vector<double> buf(file_nlat * file_nlon);
+  std::vector<float> uv[2];
+  for (int c = 0; c < 2; ++c) {
+    const int varid = c == 0 ? uid : vid;
+    const Packing packing = ReadPacking(ncid, varid, c == 0 ? *uscale : *vscale);
+    uv[c].resize(nt * n);
+    for (size_t k = 0; k < nt; ++k) {
+      if (pos_time >= 0) start[pos_time] = k;
+      const int rc = nc_get_vara_double(ncid, varid, start.data(), count.data(), buf.data());
+      if (rc != NC_NOERR) {
+        return IngestError(IngestReason::kTruncated,
+                           absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path,
+                                           VarName(ncid, varid), k, nc_strerror(rc)));
+      }
+      float* slice = uv[c].data() + k * n;
+      for (int j = 0; j < ax_lat->n; ++j) {
+        const size_t jj = ax_lat->file_index[j];
+        for (int i = 0; i < ax_lon->n; ++i) {
+          const size_t ii = ax_lon->file_index[i];
+          const double value = Decode(buf[jj * s_lat + ii * s_lon], packing);
+          if (std::abs(value) > kMaxCurrentMps) return SpeedError(path, ncid, varid, value, k);
+          slice[grid->index(i, j)] = static_cast<float>(value);
+        }
+      }
+    }
+  }
+
+  return FinishForecast(ncid, path, *grid, std::move(*times), std::move(uv[0]), std::move(uv[1]),
+                        source, options);
+}
+
+}  // namespace hh::ingest

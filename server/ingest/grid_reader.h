@@ -1,0 +1,67 @@
+// The reading engine shared by all forecast families: finds the velocity variables, decodes one
+// file's surface currents on a regular lon/lat grid into a single-file Forecast.
+//
+// Contract (see reader.h for the overall rules):
+// - u and v must have the same dimensions; otherwise STAGGERED_GRID ("unsupported: staggered
+//   grid"). Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time
+//   dimension may be absent when a scalar time variable exists. Of the extra dimension the level
+//   nearest the surface (smallest |coordinate|, else level 0) is read.
+// - 2-D (curvilinear) lon/lat coordinates on the same points as u/v are regridded bilinearly
+//   onto a regular grid at options.regrid_deg (0: the mean native spacing), see regrid.h.
+// - Values are decoded (scale_factor/add_offset, _FillValue/missing_value/NaN as land, cm/s to
+//   m/s); a decoded non-land |u| or |v| above kMaxCurrentMps is SPEED_OUT_OF_RANGE; a file
+//   without one ocean node is ALL_LAND.
+#ifndef HITCHHIKE_SERVER_INGEST_GRID_READER_H_
+#define HITCHHIKE_SERVER_INGEST_GRID_READER_H_
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/ingest/forecast.h"
+#include "server/ingest/reader.h"
+
+namespace hh::ingest {
+
+inline constexpr double kMaxCurrentMps = 10.0;
+
+// True if the file has a variable of that name.
+bool HasVar(int ncid, const char* name);
+
+// A velocity component: `explicit_name` if not empty (MISSING_VARIABLE if absent), else the first
+// variable whose standard_name is in `standard_names`, or contains every word of one of
+// `standard_name_words`, else the first of `names` present.
+struct VelocityLookup {
+  std::vector<std::string> standard_names;
+  std::vector<std::vector<std::string>> standard_name_words;
+  std::vector<std::string> names;
+  const char* direction = "eastward";
+};
+absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
+                                 const std::string& explicit_name, const VelocityLookup& lookup);
+
+// The provider's product name (global product_id, product, source or title), else `fallback`.
+std::string ProductName(int ncid, const std::string& fallback);
+
+// A forecast reference time in the file, if any (see reader.h).
+std::optional<double> ReferenceTime(int ncid);
+
+// SPEED_OUT_OF_RANGE for a decoded `value` of variable `varid` at time step k.
+absl::Status SpeedError(const std::string& path, int ncid, int varid, double value, size_t k);
+
+// The single-file Forecast from decoded arrays (land as NaN): FlowField, ALL_LAND check,
+// product name and issue time.
+absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const LonLatGrid& grid,
+                                        std::vector<double> times, std::vector<float> u,
+                                        std::vector<float> v, const std::string& source,
+                                        const ReadOptions& options);
+
+// Reads one file, with u and v already chosen. Sets source, product, issue time, files, flow.
+absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid, int vid,
+                                     const std::string& source, const ReadOptions& options);
+
+}  // namespace hh::ingest
+
+#endif  // HITCHHIKE_SERVER_INGEST_GRID_READER_H_

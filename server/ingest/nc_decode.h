@@ -1,0 +1,64 @@
+// Decoding helpers shared by the forecast readers: velocity units, packing and fill values,
+// regular coordinate axes and CF time axes.
+//
+// Contract: pure functions over NetCDF C-API ids; nothing throws. Failures are IngestError
+// statuses (errors.h) whose message names the file.
+#ifndef HITCHHIKE_SERVER_INGEST_NC_DECODE_H_
+#define HITCHHIKE_SERVER_INGEST_NC_DECODE_H_
+
+#include <netcdf.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace hh::ingest {
+
+std::string VarName(int ncid, int varid);
+std::string DimName(int ncid, int dimid);
+// Lower case, whitespace collapsed to single spaces.
+std::string Normalized(absl::string_view s);
+
+// Metres per second per unit of `units` (1 for m/s forms, 0.01 for cm/s forms), or nullopt.
+std::optional<double> VelocityUnitScale(absl::string_view units);
+// The velocity variable's unit scale from its `units` (else `Unit`) attribute; missing or empty
+// units are taken as m/s. UNKNOWN_UNITS otherwise.
+absl::StatusOr<double> VelocityScale(int ncid, int varid, const std::string& path);
+
+// raw*scale + offset in m/s (the unit scale folded in); `missing` raw values and NaN are land.
+struct Packing {
+  double scale = 1;
+  double offset = 0;
+  std::vector<double> missing;
+};
+Packing ReadPacking(int ncid, int varid, double unit_scale);
+// NaN for fill; otherwise the decoded value.
+double Decode(double raw, const Packing& p);
+
+// A regular axis: node k is at x0 + k*dx (dx > 0) after an optional reversal of the file order.
+// `keep` selects which file nodes are used (in file order; empty = all).
+struct RegularAxis {
+  double x0 = 0;
+  double dx = 0;
+  int n = 0;
+  bool reversed = false;
+  std::vector<int> file_index;  // axis node -> index in the file's dimension
+};
+// Longitudes are unwrapped (jumps of more than 180 deg are removed). Latitude nodes with
+// |lat| > 89 are dropped. Spacing must be regular to 1e-4 of a cell plus float32 rounding.
+absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, bool is_float,
+                                           const std::string& path, const char* what);
+
+// Decoded times (unix s) of a time coordinate variable, unsorted and unchecked for order.
+// BAD_TIME if units or calendar cannot be decoded or a value is not finite.
+absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path);
+
+// Checks that times are strictly increasing: DUPLICATE_TIME or NON_MONOTONIC_TIME otherwise.
+absl::Status CheckTimeOrder(const std::vector<double>& t, const std::string& what);
+
+}  // namespace hh::ingest
+
+#endif  // HITCHHIKE_SERVER_INGEST_NC_DECODE_H_

@@ -1,0 +1,144 @@
+#include "server/ingest/reader.h"
+
+#include <netcdf.h>
+
+#include <algorithm>
+#include <exception>
+#include <limits>
+#include <new>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "server/common/time_util.h"
+#include "server/ingest/errors.h"
+#include "server/ingest/file_check.h"
+#include "server/io/netcdf_util.h"
+
+namespace hh {
+namespace {
+
+constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
+
+absl::StatusOr<const ForecastReader*> PickReader(int ncid, const std::string& path,
+                                                 const std::string& source) {
+  const ForecastReader* const all[] = {&HycomReader(), &CmemsReader(), &CfReader()};
+  for (const ForecastReader* r : all) {
+    if (source == "auto" ? r->Recognises(ncid) : source == r->name()) return r;
+  }
+  return IngestError(IngestReason::kUnsupported, absl::StrCat(path, ": unknown source '", source,
+                                                              "' (need hycom, cmems, cf or auto)"));
+}
+
+absl::StatusOr<Forecast> ReadOne(const std::string& path, const ReadOptions& options) {
+  absl::StatusOr<int> ncid = ingest::OpenChecked(path);
+  if (!ncid.ok()) return ncid.status();
+  netcdf_util::NcCloser closer(*ncid);
+  absl::StatusOr<const ForecastReader*> reader = PickReader(*ncid, path, options.source);
+  if (!reader.ok()) return reader.status();
+  return (*reader)->Read(*ncid, path, options);
+}
+
+std::string GridText(const LonLatGrid& g) {
+  return absl::StrFormat("%d x %d nodes, lon %g..%g, lat %g..%g", g.nlon, g.nlat, g.lon0_deg,
+                         g.lon_max_deg(), g.lat0_deg, g.lat_max_deg());
+}
+
+// Merges single-file forecasts of one cycle along time.
+absl::StatusOr<Forecast> Merge(std::vector<Forecast> parts) {
+  std::sort(parts.begin(), parts.end(), [](const Forecast& a, const Forecast& b) {
+    return a.valid_start_unix_s() < b.valid_start_unix_s();
+  });
+  const LonLatGrid& grid = parts[0].flow.grid();
+  struct Step {
+    double t;
+    size_t part;
+    int k;
+  };
+  std::vector<Step> steps;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const LonLatGrid& g = parts[p].flow.grid();
+    if (!g.SameNodes(grid, 1e-4 * std::min(grid.dlon_deg, grid.dlat_deg))) {
+      return IngestError(IngestReason::kGridMismatch,
+                         absl::StrCat(parts[p].files[0], ": grid (", GridText(g), ") differs from ",
+                                      parts[0].files[0], " (", GridText(grid), ")"));
+    }
+    for (int k = 0; k < parts[p].flow.num_times(); ++k) {
+      steps.push_back({parts[p].flow.times_unix_s()[k], p, k});
+    }
+  }
+  std::stable_sort(steps.begin(), steps.end(),
+                   [](const Step& a, const Step& b) { return a.t < b.t; });
+  const size_t n = grid.size();
+  std::vector<double> times;
+  std::vector<float> u, v;
+  u.reserve(steps.size() * n);
+  v.reserve(steps.size() * n);
+  for (size_t s = 0; s < steps.size(); ++s) {
+    const Step& st = steps[s];
+    if (s > 0 && st.t == steps[s - 1].t) {
+      return IngestError(IngestReason::kDuplicateTime,
+                         absl::StrCat(parts[st.part].files[0], ": time ", FormatRfc3339(st.t),
+                                      " is also in ", parts[steps[s - 1].part].files[0]));
+    }
+    times.push_back(st.t);
+    const FlowField& f = parts[st.part].flow;
+    const std::vector<uint8_t>& land = f.land_mask();
+    for (size_t q = 0; q < n; ++q) {
+      u.push_back(land[q] ? kNanF : f.u_slice(st.k)[q]);
+      v.push_back(land[q] ? kNanF : f.v_slice(st.k)[q]);
+    }
+  }
+  Forecast out;
+  out.source = parts[0].source;
+  out.product = parts[0].product;
+  out.issue_unix_s = parts[0].issue_unix_s;
+  for (const Forecast& p : parts) {
+    out.files.push_back(p.files[0]);
+    out.issue_unix_s = std::min(out.issue_unix_s, p.issue_unix_s);
+  }
+  std::vector<std::string> ids;
+  for (const Forecast& p : parts) ids.push_back(p.flow.source_id());
+  absl::StatusOr<FlowField> flow = FlowField::Create(grid, std::move(times), std::move(u),
+                                                     std::move(v), absl::StrJoin(ids, ","));
+  if (!flow.ok())
+    return IngestError(IngestReason::kUnsupported, std::string(flow.status().message()));
+  if (flow->land_fraction() >= 1.0) {
+    return IngestError(IngestReason::kAllLand,
+                       absl::StrCat(absl::StrJoin(out.files, ", "), ": no ocean node"));
+  }
+  out.flow = std::move(*flow);
+  return out;
+}
+
+absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
+                                          const ReadOptions& options) {
+  if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
+  std::vector<Forecast> parts;
+  for (const std::string& path : paths) {
+    absl::StatusOr<Forecast> f = ReadOne(path, options);
+    if (!f.ok()) return f.status();
+    parts.push_back(std::move(*f));
+  }
+  if (parts.size() == 1) return std::move(parts[0]);
+  return Merge(std::move(parts));
+}
+
+}  // namespace
+
+absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
+                                      const ReadOptions& options) {
+  const std::string what = absl::StrJoin(paths, ", ");
+  try {
+    return ReadForecastImpl(paths, options);
+  } catch (const std::bad_alloc&) {
+    return IngestError(IngestReason::kUnsupported, absl::StrCat(what, ": out of memory"));
+  } catch (const std::exception& e) {
+    return IngestError(IngestReason::kUnsupported, absl::StrCat(what, ": ", e.what()));
+  } catch (...) {
+    return IngestError(IngestReason::kUnsupported, absl::StrCat(what, ": unknown error"));
+  }
+}
+
+}  // namespace hh

@@ -1,0 +1,57 @@
+// Forecast readers: turn one or more NetCDF files of one forecast cycle into a Forecast.
+//
+// Contract:
+// - ReadForecast opens every path, picks a reader (options.source, or the first reader whose
+//   Recognises() accepts the file: HYCOM = water_u/water_v, CMEMS = uo/vo or utotal/vtotal, else
+//   generic CF), reads each file and merges them along time (same grid; duplicate times are
+//   errors; time steps are sorted).
+// - The result satisfies forecast.h: regular grid (rows south to north, longitudes increasing,
+//   unwrapped across 0/360 or the antimeridian), surface level only, u/v in m/s, fill and NaN
+//   as land, strictly increasing times, |u|,|v| <= 10 m/s, at least one ocean node.
+// - Rows poleward of +-89 deg are dropped (LonLatGrid does not represent them).
+// - Curvilinear files (2-D lon/lat on the u/v points) are regridded bilinearly (regrid.h);
+//   staggered C-grids (u and v on different dimensions) are STAGGERED_GRID.
+// - Issue time: options.issued_unix_s if given; else a forecast reference time in the file
+//   (a `forecast_reference_time`, `time_run` or `reftime` variable, or a global attribute
+//   `forecast_reference_time`, `time_origin` or `field_date`); else the first valid time.
+// - Every failure carries an IngestReason (errors.h); no exception escapes.
+#ifndef HITCHHIKE_SERVER_INGEST_READER_H_
+#define HITCHHIKE_SERVER_INGEST_READER_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/ingest/forecast.h"
+
+namespace hh {
+
+struct ReadOptions {
+  std::string source = "auto";  // hycom|cmems|cf|auto
+  std::string u_var, v_var;     // explicit variable names (optional)
+  std::optional<double> issued_unix_s;
+  double regrid_deg = 0;  // target spacing for curvilinear grids; 0 = mean native spacing
+};
+
+absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
+                                      const ReadOptions& options);
+
+// One file family. Read() reads one already opened file into a single-file Forecast.
+class ForecastReader {
+ public:
+  virtual ~ForecastReader() = default;
+  virtual std::string name() const = 0;
+  virtual bool Recognises(int ncid) const = 0;
+  virtual absl::StatusOr<Forecast> Read(int ncid, const std::string& path,
+                                        const ReadOptions& options) const = 0;
+};
+
+// The readers, one per family (static instances).
+const ForecastReader& HycomReader();
+const ForecastReader& CmemsReader();
+const ForecastReader& CfReader();
+
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_INGEST_READER_H_

@@ -1,0 +1,38 @@
+// Bilinear regridding from a curvilinear grid (2-D lon/lat on the same points as u/v) onto a
+// regular LonLatGrid.
+//
+// Contract:
+// - PlanRegrid takes node coordinates lon/lat (ny*nx, row-major, longitudes already unwrapped
+//   into one continuous range) and builds a regular target grid covering their bounding box at
+//   `grid_deg` spacing (0: the mean distance between neighbouring source nodes, in degrees).
+// - Each target node inside a source cell gets the bilinear value of the cell's four corners at
+//   the inverse-bilinear position (exact for linear fields on parallelogram cells). A target node
+//   outside every source cell, or whose cell has a NaN corner, is NaN (land): land can grow by up
+//   to one source cell, never shrink.
+#ifndef HITCHHIKE_SERVER_INGEST_REGRID_H_
+#define HITCHHIKE_SERVER_INGEST_REGRID_H_
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/geo/lonlat_grid.h"
+
+namespace hh::ingest {
+
+struct RegridPlan {
+  LonLatGrid grid;
+  // Per target node: the four source indices (-1: no source cell) and weights.
+  std::vector<int> src[4];
+  std::vector<double> w[4];
+};
+
+absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon_deg,
+                                      const std::vector<double>& lat_deg, int ny, int nx,
+                                      double grid_deg);
+
+// dst has plan.grid.size() values; src has ny*nx values (NaN for land).
+void ApplyRegrid(const RegridPlan& plan, const double* src, float* dst);
+
+}  // namespace hh::ingest
+
+#endif  // HITCHHIKE_SERVER_INGEST_REGRID_H_
