@@ -1,0 +1,12 @@
+# hh_storage: the forecast catalog (SQLite) and checksummed, memory-mappable blob files (issue 3).
+find_package(SQLite3 REQUIRED)
+
+add_library(hh_storage
+  fs_util.cc
+  hash.cc
+  blob.cc
+  forecast_blob.cc
+  catalog.cc
+  inbox.cc
+)
+target_link_libraries(hh_storage PUBLIC hh_core SQLite::SQLite3)

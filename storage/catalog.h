@@ -1,0 +1,171 @@
+// Catalog: the forecast catalog of one data directory (embedded default: SQLite + blob files).
+//
+// Layout: DATA/catalog.sqlite (one row per forecast), DATA/blobs/<id>.hhb (blob.h format),
+// DATA/catalog.lock (the writer lock).
+//
+// Contract:
+// - Ingest is atomic and idempotent. The blob is written to blobs/<id>.hhb.tmp, fsynced,
+//   renamed to blobs/<id>.hhb, the directory fsynced, then the row inserted in one transaction.
+//   A crash at any point leaves either no row (any blob without a row, and every *.tmp, is
+//   removed by the next Open) or the full row with a valid blob. Ingesting a content hash that
+//   is already catalogued writes nothing and reports the existing id.
+// - Forecast ids are "fc-<source>-<issue yyyymmddThhmmZ>-<first 8 hex digits of the hash>".
+// - Readers take snapshot(): an immutable CatalogSnapshot swapped atomically after every change.
+//   Lookups on a snapshot never wait for an ingest; writers (Ingest, Delete, Pin, Unpin,
+//   ApplyRetention) are serialised among themselves.
+// - A pinned forecast is never deleted: Delete() refuses it and ApplyRetention() skips it.
+//   Pinning is a flag (not a count), persisted in the catalog.
+// - At most one open Catalog per data directory (across processes): Open takes an exclusive
+//   flock on DATA/catalog.lock and fails with FailedPrecondition while another holds it, so
+//   recovery never removes a blob another writer is about to commit. The lock is released when
+//   the Catalog is destroyed or its process dies. Do not use a Catalog across fork().
+#ifndef HITCHHIKE_STORAGE_CATALOG_H_
+#define HITCHHIKE_STORAGE_CATALOG_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "server/ingest/forecast.h"
+#include "storage/blob.h"
+
+struct sqlite3;
+
+namespace hh::storage {
+
+struct ForecastEntry {
+  std::string id;
+  std::string source;
+  std::string product;
+  double issue_unix_s = 0;
+  double valid_start_unix_s = 0;
+  double valid_end_unix_s = 0;
+  // Node hull of the grid; lon_max_deg may exceed 180 (grids keep their own longitude range).
+  double lon_min_deg = 0, lon_max_deg = 0, lat_min_deg = 0, lat_max_deg = 0;
+  int nlon = 0, nlat = 0, num_times = 0;
+  std::string content_hash;
+  std::string blob_path;  // absolute
+  int64_t blob_bytes = 0;
+  bool pinned = false;
+  double ingested_unix_s = 0;
+  std::vector<std::string> files;
+};
+
+// A lon/lat box in degrees; lon_max_deg >= lon_min_deg (use e.g. 170..190 across the date line).
+struct Region {
+  double lon_min_deg = 0, lon_max_deg = 0, lat_min_deg = 0, lat_max_deg = 0;
+};
+
+// True if the entry's grid hull contains the region (longitudes compared modulo 360).
+bool EntryCoversRegion(const ForecastEntry& e, const Region& r);
+
+class CatalogSnapshot {
+ public:
+  explicit CatalogSnapshot(std::vector<ForecastEntry> entries);
+
+  // Newest issue first (ties: id ascending).
+  const std::vector<ForecastEntry>& entries() const { return entries_; }
+  int64_t total_blob_bytes() const { return total_bytes_; }
+  const ForecastEntry* Get(const std::string& id) const;
+  // The newest-issued forecast whose grid contains `region` and whose valid times contain
+  // t_unix_s; nullptr if none. Optionally restricted to one source ("" = any).
+  const ForecastEntry* LatestCovering(const Region& region, double t_unix_s,
+                                      const std::string& source = "") const;
+  // Forecasts of `source` ("" = any) issued within [t0, t1], newest first.
+  std::vector<const ForecastEntry*> List(const std::string& source, double t0_unix_s,
+                                         double t1_unix_s) const;
+
+ private:
+  std::vector<ForecastEntry> entries_;
+  std::unordered_map<std::string, size_t> by_id_;
+  // Flat copies of the coverage keys, in entries_ order, for a cache-friendly scan.
+  struct Key {
+    double valid_start, valid_end, lon_min, lon_max, lat_min, lat_max;
+  };
+  std::vector<Key> keys_;
+  int64_t total_bytes_ = 0;
+};
+
+enum class IngestStep {
+  kTempWritten,   // blob written to the temp file (not yet synced)
+  kTempSynced,    // temp file fsynced
+  kRenamed,       // temp renamed to the final blob name
+  kDirSynced,     // blobs/ directory fsynced
+  kBeforeCommit,  // row inserted, transaction not yet committed
+  kCommitted,     // transaction committed (snapshot not yet swapped)
+};
+
+// Test hooks. on_step runs after each step (a test may raise(SIGKILL) there); write_fault is
+// passed to WriteBlobFile (e.g. return ENOSPC to simulate a full disk).
+struct IngestHooks {
+  std::function<void(IngestStep)> on_step;
+  WriteFault write_fault;
+};
+
+struct IngestResult {
+  std::string id;
+  bool already_present = false;  // the content hash was catalogued already; nothing written
+};
+
+// 0 means "no limit".
+struct RetentionPolicy {
+  int max_cycles_per_source = 0;  // keep the newest N issues per source
+  int64_t max_total_bytes = 0;    // then delete oldest forecasts until blobs fit the budget
+};
+
+class Catalog {
+ public:
+  // Creates DATA/, DATA/blobs/ and the schema as needed, removes stray *.tmp and unreferenced
+  // blobs, and loads the first snapshot.
+  static absl::StatusOr<std::unique_ptr<Catalog>> Open(const std::string& data_dir);
+  ~Catalog();
+  Catalog(const Catalog&) = delete;
+  Catalog& operator=(const Catalog&) = delete;
+
+  const std::string& data_dir() const { return data_dir_; }
+  std::shared_ptr<const CatalogSnapshot> snapshot() const;
+
+  // `forecast` is parsed and validated; `content_hash` is HashFiles() of its source files.
+  absl::StatusOr<IngestResult> Ingest(const Forecast& forecast, const std::string& content_hash,
+                                      const IngestHooks& hooks = {});
+  // Maps the forecast's blob (checksum verified) / copies it into an owning Forecast.
+  absl::StatusOr<std::shared_ptr<const MappedBlob>> OpenBlob(const std::string& id) const;
+  absl::StatusOr<Forecast> LoadForecast(const std::string& id) const;
+
+  // Removes the row, then the blob. NotFound for unknown ids, FailedPrecondition if pinned.
+  absl::Status Delete(const std::string& id);
+  absl::Status Pin(const std::string& id);
+  absl::Status Unpin(const std::string& id);
+  // Returns the ids it deleted. Pinned forecasts are kept even if the budget stays exceeded.
+  absl::StatusOr<std::vector<std::string>> ApplyRetention(const RetentionPolicy& policy);
+
+ private:
+  Catalog() = default;
+  absl::Status Recover();
+  absl::Status Refresh();  // reloads the snapshot from the database
+  absl::Status SetPinned(const std::string& id, bool pinned);
+  absl::Status DeleteLocked(const std::string& id);
+  std::string BlobPath(const std::string& id) const;
+
+  std::string data_dir_;
+  sqlite3* db_ = nullptr;
+  int lock_fd_ = -1;                // holds flock(LOCK_EX) on DATA/catalog.lock
+  std::mutex write_mu_;             // serialises writers
+  mutable std::mutex snapshot_mu_;  // guards snapshot_ (held only to copy/swap the pointer)
+  std::shared_ptr<const CatalogSnapshot> snapshot_;
+};
+
+// "fc-<source>-<yyyymmddThhmmZ>-<8 hex>". InvalidArgument unless source is [a-z0-9_]+ (at most
+// 32 characters) and the hash has at least 8 hex digits.
+absl::StatusOr<std::string> MakeForecastId(const std::string& source, double issue_unix_s,
+                                           const std::string& content_hash);
+
+}  // namespace hh::storage
+
+#endif  // HITCHHIKE_STORAGE_CATALOG_H_

@@ -1,0 +1,67 @@
+#include "storage/fs_util.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+#include "absl/strings/str_cat.h"
+
+namespace hh::storage {
+
+absl::Status ErrnoError(const std::string& what) {
+  return absl::InternalError(absl::StrCat(what, ": ", std::strerror(errno)));
+}
+
+absl::StatusOr<std::vector<std::string>> ListDirectory(const std::string& dir) {
+  DIR* d = ::opendir(dir.c_str());
+  if (d == nullptr) return ErrnoError(absl::StrCat("cannot list ", dir));
+  std::vector<std::string> names;
+  errno = 0;
+  while (const dirent* de = ::readdir(d)) {
+    const std::string name = de->d_name;
+    if (name != "." && name != "..") names.push_back(name);
+    errno = 0;
+  }
+  const int err = errno;
+  ::closedir(d);
+  if (err != 0) {
+    errno = err;
+    return ErrnoError(absl::StrCat("cannot list ", dir));
+  }
+  return names;
+}
+
+absl::Status FsyncPath(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) return ErrnoError(absl::StrCat("cannot open ", path, " for fsync"));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) {
+    errno = err;
+    return ErrnoError(absl::StrCat("cannot fsync ", path));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status MakeDir(const std::string& path) {
+  if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST) {
+    return ErrnoError(absl::StrCat("cannot create ", path));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> AbsolutePath(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path abs = std::filesystem::absolute(path, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot resolve ", path, ": ", ec.message()));
+  return abs.lexically_normal().string();
+}
+
+}  // namespace hh::storage

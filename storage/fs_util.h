@@ -1,0 +1,27 @@
+// Small POSIX file-system helpers shared by storage/ (no exceptions, absl::Status errors).
+//
+// Contract: ListDirectory returns the entry names of a directory (without "." and ".."), in no
+// particular order. FsyncPath opens a file or directory read-only and fsyncs it. MakeDir
+// succeeds if the directory exists already. AbsolutePath makes a path absolute against the
+// current directory and normalises it lexically (no symlink resolution).
+#ifndef HITCHHIKE_STORAGE_FS_UTIL_H_
+#define HITCHHIKE_STORAGE_FS_UTIL_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace hh::storage {
+
+// InternalError "<what>: <strerror(errno)>".
+absl::Status ErrnoError(const std::string& what);
+absl::StatusOr<std::vector<std::string>> ListDirectory(const std::string& dir);
+absl::Status FsyncPath(const std::string& path, bool directory);
+absl::Status MakeDir(const std::string& path);
+absl::StatusOr<std::string> AbsolutePath(const std::string& path);
+
+}  // namespace hh::storage
+
+#endif  // HITCHHIKE_STORAGE_FS_UTIL_H_
