@@ -32,6 +32,8 @@ foreach(dir ingest bathy synth)
   endif()
 endforeach()
 
-add_executable(hitchhike cli/main.cc cli/commands.cc cli/demo.cc)
+add_executable(hitchhike cli/main.cc cli/commands.cc cli/data_commands.cc cli/synth_commands.cc
+                         cli/demo.cc)
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
-target_link_libraries(hitchhike PRIVATE hh_core hh_io)
+target_link_libraries(hitchhike PRIVATE hh_core hh_io hh_ingest hh_bathy hh_storage
+                      hh_synth)

@@ -31,6 +31,7 @@
 #include "server/hj/value_function.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
+#include "tests/cli_util.h"
 #include "tests/test_util.h"
 
 namespace hh {
@@ -49,46 +50,9 @@ constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
     ASSERT_EQ(nc_rc_, NC_NOERR) << #expr << ": " << nc_strerror(nc_rc_); \
   } while (0)
 
-std::string Binary() { return std::string(HH_BINARY_DIR) + "/server/hitchhike"; }
-
-// ---- Running the binary ----
-
-struct RunResult {
-  bool exited = false;  // false: killed by a signal (a crash)
-  int exit_code = -1;
-  int signal = 0;
-  std::string out, err;
-  std::string command;
-};
-
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
-    }
-  }
-  return q + "'";
-}
-
-std::string ReadWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> NonEmptyLines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::stringstream ss(text);
-  std::string line;
-  while (std::getline(ss, line)) {
-    if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
-  }
-  return lines;
-}
+using test::Binary;
+using test::NonEmptyLines;
+using test::RunResult;
 
 // ---- A tolerant parser for the flat JSON object `query --json` prints ----
 
@@ -221,24 +185,7 @@ class CliTest : public ::testing::Test {
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
   RunResult Run(const std::vector<std::string>& args) {
-    RunResult r;
-    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
-    std::string cmd = "exec " + ShellQuote(Binary());
-    for (const std::string& a : args) cmd.append(" ").append(ShellQuote(a));
-    r.command = cmd;
-    cmd.append(" >").append(ShellQuote(out));
-    cmd.append(" 2>").append(ShellQuote(err));
-    cmd.append(" </dev/null");
-    const int status = std::system(cmd.c_str());
-    if (status != -1 && WIFEXITED(status)) {
-      r.exited = true;
-      r.exit_code = WEXITSTATUS(status);
-    } else if (status != -1 && WIFSIGNALED(status)) {
-      r.signal = WTERMSIG(status);
-    }
-    r.out = ReadWhole(out);
-    r.err = ReadWhole(err);
-    return r;
+    return test::RunCommand(Binary(), args, dir_.string());
   }
 
   // Runs and requires exit code 0.

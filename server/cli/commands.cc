@@ -10,12 +10,15 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "server/cli/data_commands.h"
 #include "server/common/time_util.h"
 #include "server/flow/analytic.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
+#include "server/ingest/errors.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
 
@@ -23,7 +26,9 @@ namespace hh::cli {
 namespace {
 
 int Fail(const absl::Status& s) {
-  std::fprintf(stderr, "error: %s\n", std::string(s.message()).c_str());
+  const std::string reason = IngestReasonName(s);
+  std::fprintf(stderr, "error: %s%s\n", reason.empty() ? "" : (reason + ": ").c_str(),
+               std::string(s.message()).c_str());
   return s.code() == absl::StatusCode::kInternal ? 1 : 2;
 }
 
@@ -93,7 +98,29 @@ int RunPlan(const PlanArgs& a) {
   if (!(a.cfl > 0 && a.cfl <= 1))
     return FailMsg(absl::StrFormat("--cfl must be in (0, 1], got %g", a.cfl));
 
-  auto flow = ReadCfCurrents(a.currents, CurrentsReadOptions{a.u_var, a.v_var});
+  absl::StatusOr<FlowField> flow = absl::InvalidArgumentError(
+      "give either --currents FILE... or --data-dir DIR --forecast ID|latest");
+  std::string forecast_id;
+  if (!a.currents.empty() && !a.data_dir.empty()) {
+    return FailMsg("--currents and --data-dir are alternatives; give one");
+  }
+  if (!a.currents.empty()) {
+    ReadOptions ro;
+    ro.u_var = a.u_var;
+    ro.v_var = a.v_var;
+    auto fc = ReadForecast(a.currents, ro);
+    if (!fc.ok()) return Fail(fc.status());
+    flow = std::move(fc->flow);
+    if (a.obstacles_min_depth_m >= 0) {
+      return FailMsg("--obstacles-min-depth-m needs --data-dir with an imported bathymetry");
+    }
+  } else if (!a.data_dir.empty()) {
+    auto fc = LoadPlanningForecast(a.data_dir, a.forecast, (*target)[0], (*target)[1], *start,
+                                   a.obstacles_min_depth_m);
+    if (!fc.ok()) return Fail(fc.status());
+    forecast_id = fc->flow.source_id();
+    flow = std::move(fc->flow);
+  }
   if (!flow.ok()) return Fail(flow.status());
   if (a.grid_deg != 0) {
     auto resampled = ResampleFlow(*flow, a.grid_deg);
@@ -112,6 +139,7 @@ int RunPlan(const PlanArgs& a) {
   opt.cfl = a.cfl;
   opt.threads = a.threads;
   opt.output_interval_s = a.output_interval_minutes * 60.0;
+  opt.forecast_id = forecast_id;
   SolveStats stats;
   auto vf = SolveBackward(*problem, *flow, opt, &stats);
   if (!vf.ok()) return Fail(vf.status());

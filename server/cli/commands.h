@@ -24,6 +24,10 @@ struct PlanArgs {
   double output_interval_minutes = 60;
   std::string u_var, v_var;
   std::string out;
+  // Alternatively, a catalogued forecast (issue 3): --data-dir DIR --forecast ID|latest.
+  std::string data_dir;
+  std::string forecast;
+  double obstacles_min_depth_m = -1;  // < 0: the imported bathymetry's setting, if any
 };
 int RunPlan(const PlanArgs& a);
 

@@ -4,6 +4,8 @@
 #include <cstdio>
 
 #include "server/cli/commands.h"
+#include "server/cli/data_commands.h"
+#include "server/cli/synth_commands.h"
 
 int main(int argc, char** argv) {
   using hh::cli::DemoArgs;
@@ -15,7 +17,11 @@ int main(int argc, char** argv) {
 
   PlanArgs plan;
   CLI::App* p = app.add_subcommand("plan", "solve multi-time reachability to a target");
-  p->add_option("--currents", plan.currents, "CF NetCDF currents file (repeatable)")->required();
+  p->add_option("--currents", plan.currents, "CF NetCDF currents file (repeatable)");
+  p->add_option("--data-dir", plan.data_dir, "plan on a catalogued forecast instead");
+  p->add_option("--forecast", plan.forecast, "forecast id, or latest (with --data-dir)");
+  p->add_option("--obstacles-min-depth-m", plan.obstacles_min_depth_m,
+                "obstacles where shallower than this (needs an imported bathymetry)");
   p->add_option("--target", plan.target, "target centre LON,LAT in degrees")->required();
   p->add_option("--target-radius-km", plan.target_radius_km, "target radius in km")->required();
   p->add_option("--u-max", plan.u_max_mps, "maximum thrust speed in m/s")->required();
@@ -61,6 +67,48 @@ int main(int argc, char** argv) {
   s->add_option("--band-lat", sf.band_lat, "highway latitude band LAT0,LAT1");
   s->add_option("--out", sf.out, "output NetCDF")->required();
 
+  hh::cli::IngestArgs ingest;
+  CLI::App* in = app.add_subcommand("ingest", "read, validate and catalogue forecast files");
+  in->add_option("files", ingest.files, "NetCDF files of one forecast cycle")->required();
+  in->add_option("--data-dir", ingest.data_dir, "data directory")->required();
+  in->add_option("--source", ingest.source, "hycom|cmems|cf (default: detect)");
+  in->add_option("--issued", ingest.issued, "issue time, RFC 3339, if the files lack one");
+  in->add_option("--u-var", ingest.u_var, "name of the eastward current variable");
+  in->add_option("--v-var", ingest.v_var, "name of the northward current variable");
+  in->add_flag("--json", ingest.json, "print JSON");
+
+  hh::cli::ForecastsArgs fca;
+  CLI::App* fc = app.add_subcommand("forecasts", "list, show or delete catalogued forecasts");
+  fc->add_option("action", fca.action, "list|show|delete")->required();
+  fc->add_option("id", fca.id, "forecast id (show, delete)");
+  fc->add_option("--data-dir", fca.data_dir, "data directory")->required();
+  fc->add_flag("--json", fca.json, "print JSON");
+
+  hh::cli::BathymetryImportArgs bia;
+  CLI::App* bathy = app.add_subcommand("bathymetry", "bathymetry and obstacles");
+  bathy->require_subcommand(1);
+  CLI::App* bimp = bathy->add_subcommand("import", "store a bathymetry for obstacle masks");
+  bimp->add_option("file", bia.file, "ETOPO5, GEBCO or CF elevation/depth NetCDF")->required();
+  bimp->add_option("--data-dir", bia.data_dir, "data directory")->required();
+  bimp->add_option("--min-depth-m", bia.min_depth_m, "obstacle depth threshold (default 150)");
+
+  hh::cli::SynthOceanArgs so;
+  CLI::App* socean = synth->add_subcommand("ocean", "realistic synthetic truth and forecasts");
+  socean->add_option("--region", so.region, "LON0,LAT0,LON1,LAT1");
+  socean->add_option("--start", so.start, "first day, RFC 3339 (00Z)");
+  socean->add_option("--days", so.days, "number of days (default 6)");
+  socean->add_option("--resolution-deg", so.resolution_deg, "grid spacing (default 0.0833)");
+  socean->add_option("--bathymetry", so.bathymetry, "land from this bathymetry (elevation >= 0)");
+  socean->add_option("--format", so.format, "hycom|cmems (default hycom)");
+  socean->add_option("--seed", so.seed, "random seed (default 1)");
+  socean->add_option("--out-dir", so.out_dir, "output directory")->required();
+
+  hh::cli::ForecastErrorArgs fe;
+  CLI::App* ferr = app.add_subcommand("forecast-error", "forecast RMSE and vector correlation");
+  ferr->add_option("--truth", fe.truth, "hindcast files (merged in time)")->required();
+  ferr->add_option("--forecast", fe.forecast, "forecast files, one forecast each")->required();
+  ferr->add_flag("--json", fe.json, "print JSON");
+
   DemoArgs demo;
   CLI::App* d = app.add_subcommand("demo", "plan a demo mission on an analytic double gyre");
   d->add_option("--threads", demo.threads, "solver threads (default 2)");
@@ -78,5 +126,10 @@ int main(int argc, char** argv) {
   if (q->parsed()) return hh::cli::RunQuery(query);
   if (s->parsed()) return hh::cli::RunSynthFlow(sf);
   if (d->parsed()) return hh::cli::RunDemo(demo);
+  if (in->parsed()) return hh::cli::RunIngest(ingest);
+  if (socean->parsed()) return hh::cli::RunSynthOcean(so);
+  if (ferr->parsed()) return hh::cli::RunForecastError(fe);
+  if (fc->parsed()) return hh::cli::RunForecasts(fca);
+  if (bimp->parsed()) return hh::cli::RunBathymetryImport(bia);
   return 2;
 }
