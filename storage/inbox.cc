@@ -54,9 +54,16 @@ absl::Status MoveTo(const std::string& from, const std::string& to) {
   return absl::OkStatus();
 }
 
+// The stable reason code: the ingest readers attach one as a payload (server/ingest/errors.h,
+// read here by its type URL so that storage does not depend on ingest); else the status code.
+std::string ReasonCode(const absl::Status& why) {
+  const auto payload = why.GetPayload("type.hitchhike/ingest.reason");
+  if (payload.has_value() && !payload->empty()) return std::string(*payload);
+  return absl::StatusCodeToString(why.code());
+}
+
 absl::Status WriteReason(const std::string& path, const absl::Status& why) {
-  const std::string text =
-      absl::StrCat(absl::StatusCodeToString(why.code()), ": ", why.message(), "\n");
+  const std::string text = absl::StrCat(ReasonCode(why), ": ", why.message(), "\n");
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return ErrnoError(absl::StrCat("cannot write ", tmp));

@@ -8,7 +8,8 @@
 //   mtime (the newest mtime inside a directory) is less than min_age_s old.
 // - Every other entry ends in exactly one place: accepted (ingested or duplicate) -> moved to
 //   DATA/archive/; rejected (reader error, symlink, invalid forecast) -> moved to DATA/failed/
-//   with DATA/failed/<name>.reason beside it ("<StatusCode>: <message>\n"). If the catalog itself
+//   with DATA/failed/<name>.reason beside it ("<CODE>: <message>\n", CODE the ingest reason such
+//   as NOT_NETCDF when the reader attached one, else the status code). If the catalog itself
 //   fails (e.g. disk full) the entry stays in the inbox and is reported as kDeferred with that
 //   status, to be retried. Name clashes in archive/ and failed/ get a ".1", ".2", ... suffix.
 //   Nothing is deleted and nothing is skipped silently: every entry appears in the report.

@@ -16,6 +16,7 @@
 #include "server/ingest/reader.h"
 #include "storage/catalog.h"
 #include "storage/hash.h"
+#include "storage/inbox.h"
 
 namespace hh::cli {
 namespace {
@@ -177,6 +178,45 @@ int RunBathymetryImport(const BathymetryImportArgs& a) {
               a.file.c_str(), bathy->grid.nlon, bathy->grid.nlat,
               100.0 * ocean / std::max<size_t>(1, bathy->elevation_m.size()),
               bathy->sign_convention_note.c_str(), a.min_depth_m);
+  return 0;
+}
+
+int RunInbox(const InboxArgs& a) {
+  auto catalog = OpenCatalog(a.data_dir);
+  if (!catalog.ok()) return Fail(catalog.status());
+  const storage::ForecastReader reader = [](const std::vector<std::string>& paths)
+      -> absl::StatusOr<std::pair<Forecast, std::string>> {
+    auto fc = ReadForecast(paths, ReadOptions{});
+    if (!fc.ok()) return fc.status();
+    auto hash = storage::HashFiles(paths);
+    if (!hash.ok()) return hash.status();
+    return std::make_pair(*std::move(fc), *std::move(hash));
+  };
+  auto items = storage::ProcessInbox(**catalog, reader, storage::InboxOptions{a.min_age_s});
+  if (!items.ok()) return Fail(items.status());
+  std::vector<std::string> rows;
+  for (const storage::InboxItem& it : *items) {
+    const char* outcome = it.outcome == storage::InboxOutcome::kIngested    ? "ingested"
+                          : it.outcome == storage::InboxOutcome::kDuplicate ? "duplicate"
+                          : it.outcome == storage::InboxOutcome::kRejected  ? "rejected"
+                                                                            : "deferred";
+    const std::string reason = IngestReasonName(it.status);
+    if (a.json) {
+      rows.push_back(absl::StrFormat(
+          "{\"name\": %s, \"outcome\": \"%s\", \"forecast_id\": %s, \"reason\": %s, "
+          "\"message\": %s, \"moved_to\": %s}",
+          JsonString(it.name), outcome, JsonString(it.forecast_id), JsonString(reason),
+          JsonString(std::string(it.status.message())), JsonString(it.moved_to)));
+    } else {
+      std::printf("%-9s %s%s%s\n", outcome, it.name.c_str(),
+                  it.forecast_id.empty() ? "" : (" -> " + it.forecast_id).c_str(),
+                  it.status.ok() ? ""
+                                 : (" (" + (reason.empty() ? "" : reason + ": ") +
+                                    std::string(it.status.message()) + ")")
+                                       .c_str());
+    }
+  }
+  if (a.json) std::printf("{\"items\": [%s]}\n", absl::StrJoin(rows, ", ").c_str());
   return 0;
 }
 

@@ -37,6 +37,16 @@ struct BathymetryImportArgs {
 };
 int RunBathymetryImport(const BathymetryImportArgs& a);
 
+struct InboxArgs {
+  std::string data_dir;
+  double min_age_s = 10;  // entries modified more recently are left for the next run
+  bool json = false;
+};
+// Ingests everything in DATA/inbox/ once (for a cron job or a manual run): accepted cycles move
+// to archive/, rejected ones to failed/ with a .reason file. Exit 0 even if some were rejected
+// (they are reported); exit 2 only if the inbox itself cannot be processed.
+int RunInbox(const InboxArgs& a);
+
 // For `plan --data-dir DIR --forecast ID|latest`: loads the forecast (latest = the newest one
 // covering the target at the start time) and, when `min_depth_m` >= 0 or a bathymetry was
 // imported, adds its obstacles (shallower than min_depth_m, default the imported setting).

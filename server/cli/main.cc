@@ -84,6 +84,12 @@ int main(int argc, char** argv) {
   fc->add_option("--data-dir", fca.data_dir, "data directory")->required();
   fc->add_flag("--json", fca.json, "print JSON");
 
+  hh::cli::InboxArgs inbox;
+  CLI::App* inb = app.add_subcommand("inbox", "ingest every cycle dropped into DATA/inbox/");
+  inb->add_option("--data-dir", inbox.data_dir, "data directory")->required();
+  inb->add_option("--min-age-s", inbox.min_age_s, "leave entries younger than this (default 10)");
+  inb->add_flag("--json", inbox.json, "print JSON");
+
   hh::cli::BathymetryImportArgs bia;
   CLI::App* bathy = app.add_subcommand("bathymetry", "bathymetry and obstacles");
   bathy->require_subcommand(1);
@@ -130,6 +136,7 @@ int main(int argc, char** argv) {
   if (socean->parsed()) return hh::cli::RunSynthOcean(so);
   if (ferr->parsed()) return hh::cli::RunForecastError(fe);
   if (fc->parsed()) return hh::cli::RunForecasts(fca);
+  if (inb->parsed()) return hh::cli::RunInbox(inbox);
   if (bimp->parsed()) return hh::cli::RunBathymetryImport(bia);
   return 2;
 }
