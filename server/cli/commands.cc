@@ -116,9 +116,8 @@ int RunPlan(const PlanArgs& a) {
     }
   } else if (!a.data_dir.empty()) {
     auto fc = LoadPlanningForecast(a.data_dir, a.forecast, (*target)[0], (*target)[1], *start,
-                                   a.obstacles_min_depth_m);
+                                   a.obstacles_min_depth_m, &forecast_id);
     if (!fc.ok()) return Fail(fc.status());
-    forecast_id = fc->flow.source_id();
     flow = std::move(fc->flow);
   }
   if (!flow.ok()) return Fail(flow.status());

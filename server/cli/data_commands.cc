@@ -222,7 +222,8 @@ int RunInbox(const InboxArgs& a) {
 
 absl::StatusOr<Forecast> LoadPlanningForecast(const std::string& data_dir,
                                               const std::string& forecast, double lon, double lat,
-                                              double start_unix_s, double obstacles_min_depth_m) {
+                                              double start_unix_s, double obstacles_min_depth_m,
+                                              std::string* forecast_id) {
   auto catalog = OpenCatalog(data_dir);
   if (!catalog.ok()) return catalog.status();
   const auto snap = (*catalog)->snapshot();
@@ -238,6 +239,7 @@ absl::StatusOr<Forecast> LoadPlanningForecast(const std::string& data_dir,
   }
   auto fc = (*catalog)->LoadForecast(id);
   if (!fc.ok()) return fc.status();
+  *forecast_id = id;
   // Bathymetry obstacles: the flag wins; otherwise the imported setting, if any.
   double min_depth = obstacles_min_depth_m;
   const fs::path dir = BathymetryDir(data_dir);

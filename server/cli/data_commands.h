@@ -50,10 +50,12 @@ int RunInbox(const InboxArgs& a);
 // For `plan --data-dir DIR --forecast ID|latest`: loads the forecast (latest = the newest one
 // covering the target at the start time) and, when `min_depth_m` >= 0 or a bathymetry was
 // imported, adds its obstacles (shallower than min_depth_m, default the imported setting).
+// *forecast_id receives the catalog id.
 absl::StatusOr<Forecast> LoadPlanningForecast(const std::string& data_dir,
                                               const std::string& forecast, double target_lon_deg,
                                               double target_lat_deg, double start_unix_s,
-                                              double obstacles_min_depth_m);
+                                              double obstacles_min_depth_m,
+                                              std::string* forecast_id);
 
 }  // namespace hh::cli
 
