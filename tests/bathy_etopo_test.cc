@@ -14,6 +14,7 @@
 #include "server/bathy/distance.h"
 #include "server/flow/flow_field.h"
 #include "server/geo/lonlat_grid.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 
 namespace hh {
@@ -163,7 +164,7 @@ class RtofsMaskTest : public EtopoWaTest {
  protected:
   void SetUp() override {
     EtopoWaTest::SetUp();
-    absl::StatusOr<FlowField> f = ReadCfCurrents({kRtofs}, {"water_u", "water_v"});
+    absl::StatusOr<FlowField> f = ReadCurrents({kRtofs}, {.u_var = "water_u", .v_var = "water_v"});
     ASSERT_TRUE(f.ok()) << f.status();
     flow_ = *std::move(f);
   }

@@ -29,6 +29,7 @@
 #include "server/geo/lonlat_grid.h"
 #include "server/geo/sphere.h"
 #include "server/hj/value_function.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
 #include "tests/cli_util.h"
@@ -331,7 +332,7 @@ TEST_F(CliTest, SynthFlowEveryKindWritesAPlannableFile) {
     RunResult r = RunOk({"synth", "flow", "--kind", kind, "--region", "-0.5,-0.5,0.5,0.5",
                          "--resolution-deg", "0.02", "--hours", "24", "--out", file});
     ASSERT_TRUE(fs::exists(file));
-    absl::StatusOr<FlowField> flow = ReadCfCurrents({file});
+    absl::StatusOr<FlowField> flow = ReadCurrents({file});
     ASSERT_TRUE(flow.ok()) << flow.status();
     EXPECT_EQ(flow->grid().nlon, 51);
     EXPECT_EQ(flow->grid().nlat, 51);
@@ -658,7 +659,7 @@ TEST_F(CliTest, NorthToSouthLatitudeFile) {
         return la > 0.29 ? Velocity{NAN, NAN} : Velocity{0.3, 0.2};
       },
       /*write_v=*/true));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({file});
+  absl::StatusOr<FlowField> flow = ReadCurrents({file});
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_GT(flow->grid().dlat_deg, 0);
   EXPECT_NEAR(flow->grid().lat0_deg, -0.5, 1e-9);

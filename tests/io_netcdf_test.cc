@@ -19,6 +19,8 @@
 #include "server/flow/flow_field.h"
 #include "server/geo/lonlat_grid.h"
 #include "server/hj/value_function.h"
+#include "server/ingest/errors.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
 
@@ -192,7 +194,7 @@ TEST(CfCurrentsTest, WriteReadRoundTrip) {
   ASSERT_TRUE(
       WriteCfCurrents(flow, path, {{"title", "rotation test"}, {"source", "unit test"}}).ok());
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
-  absl::StatusOr<FlowField> back = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> back = ReadCurrents({path});
   ASSERT_TRUE(back.ok()) << back.status();
   ExpectSameFlow(flow, *back);
   EXPECT_TRUE(back->IsLandNode(0, 0));
@@ -260,7 +262,7 @@ TEST(CfCurrentsTest, ReadsCfVariantFile) {
   const std::string path = TempPath("variant.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
 
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_TRUE(flow.ok()) << flow.status();
   const LonLatGrid& g = flow->grid();
   EXPECT_EQ(g.nlon, 4);
@@ -297,7 +299,7 @@ TEST(CfCurrentsTest, ReadsCfVariantFile) {
   EXPECT_NEAR(flow->v_slice(1)[g.index(1, 1)], (1000 + 100 + 10 - 500) * 0.001 + 0.5, 1e-6);
 }
 
-TEST(CfCurrentsTest, MissingValueNanAndHugeBecomeLand) {
+TEST(CfCurrentsTest, MissingValueAndNanBecomeLandHugeIsRejected) {
   RawSpec s;
   s.time = {0, 1.5};
   s.time_type = NC_FLOAT;
@@ -307,16 +309,19 @@ TEST(CfCurrentsTest, MissingValueNanAndHugeBecomeLand) {
   s.u.data.assign(2 * 3 * 4, 0.25);
   s.u.data[0 * 12 + 0 * 4 + 1] = -999;                                      // (1, 0)
   s.u.data[1 * 12 + 1 * 4 + 2] = std::numeric_limits<double>::quiet_NaN();  // (2, 1)
-  s.u.data[1 * 12 + 2 * 4 + 3] = 1e20;                                      // (3, 2)
   const std::string path = TempPath("missing.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_THAT(flow->times_unix_s(), ::testing::ElementsAre(kT0, kT0 + 5400));
   EXPECT_TRUE(flow->IsLandNode(1, 0));
   EXPECT_TRUE(flow->IsLandNode(2, 1));
-  EXPECT_TRUE(flow->IsLandNode(3, 2));
-  EXPECT_EQ(flow->land_fraction() * flow->grid().size(), 3);
+  EXPECT_EQ(flow->land_fraction() * flow->grid().size(), 2);
+  // An undeclared fill value (1e20) is not silently land: it fails the 10 m/s check.
+  s.u.data[1 * 12 + 2 * 4 + 3] = 1e20;
+  const std::string huge = TempPath("huge.nc");
+  ASSERT_NO_FATAL_FAILURE(WriteRaw(huge, s));
+  EXPECT_EQ(IngestReasonName(ReadCurrents({huge}).status()), "SPEED_OUT_OF_RANGE");
   EXPECT_FLOAT_EQ(flow->u_slice(1)[flow->grid().index(0, 0)], 0.25f);
   EXPECT_FLOAT_EQ(flow->v_slice(1)[flow->grid().index(0, 0)], 0.1f);
 }
@@ -328,13 +333,14 @@ TEST(CfCurrentsTest, ExplicitVariableNames) {
   s.u.data.assign(24, 0.5);
   const std::string path = TempPath("named.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> plain = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> plain = ReadCurrents({path});
   ASSERT_FALSE(plain.ok());
   EXPECT_THAT(plain.status().message(), HasSubstr("eastward"));
-  absl::StatusOr<FlowField> named = ReadCfCurrents({path}, {"east_vel", "north_vel"});
+  absl::StatusOr<FlowField> named =
+      ReadCurrents({path}, {.u_var = "east_vel", .v_var = "north_vel"});
   ASSERT_TRUE(named.ok()) << named.status();
   EXPECT_FLOAT_EQ(named->u_slice(0)[0], 0.5f);
-  absl::StatusOr<FlowField> wrong = ReadCfCurrents({path}, {"east_vel", "nope"});
+  absl::StatusOr<FlowField> wrong = ReadCurrents({path}, {.u_var = "east_vel", .v_var = "nope"});
   ASSERT_FALSE(wrong.ok());
   EXPECT_THAT(wrong.status().message(), HasSubstr("'nope'"));
 }
@@ -344,7 +350,7 @@ TEST(CfCurrentsTest, LongitudesKeptAsGiven) {
   s.lon = {200, 210, 220, 230};
   const std::string path = TempPath("lon360.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_DOUBLE_EQ(flow->grid().lon0_deg, 200);
   EXPECT_DOUBLE_EQ(flow->grid().dlon_deg, 10);
@@ -352,7 +358,7 @@ TEST(CfCurrentsTest, LongitudesKeptAsGiven) {
   // Crossing the antimeridian: 170, 175, 180, -175 is unwrapped to 170..185.
   s.lon = {170, 175, 180, -175};
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  flow = ReadCfCurrents({path});
+  flow = ReadCurrents({path});
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_DOUBLE_EQ(flow->grid().lon0_deg, 170);
   EXPECT_DOUBLE_EQ(flow->grid().lon_max_deg(), 185);
@@ -371,7 +377,7 @@ TEST(CfCurrentsTest, FloatCoordinatesAtTwelfthDegree) {
   s.lat = {-10, -10 + 1 / 12.0, -10 + 2 / 12.0};
   const std::string path = TempPath("float.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_EQ(flow->grid().nlon, 720);
   EXPECT_NEAR(flow->grid().lon0_deg, 300, 1e-9);
@@ -382,15 +388,14 @@ TEST(CfCurrentsTest, FloatCoordinatesAtTwelfthDegree) {
 
 TEST(CfCurrentsTest, RejectsUnsupportedUnits) {
   RawSpec s;
-  s.u.units = "cm/s";
-  const std::string path = TempPath("cms.nc");
+  s.u.units = "knots per fortnight";
+  const std::string path = TempPath("units.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_FALSE(flow.ok());
   EXPECT_EQ(flow.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(flow.status().message(), HasSubstr("unsupported velocity units"));
+  EXPECT_EQ(IngestReasonName(flow.status()), "UNKNOWN_UNITS");
   EXPECT_THAT(flow.status().message(), HasSubstr(path));
-  EXPECT_THAT(flow.status().message(), HasSubstr("cm/s"));
 }
 
 TEST(CfCurrentsTest, RejectsMissingV) {
@@ -398,7 +403,7 @@ TEST(CfCurrentsTest, RejectsMissingV) {
   s.v.name.clear();
   const std::string path = TempPath("nov.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_FALSE(flow.ok());
   EXPECT_EQ(flow.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(flow.status().message(), HasSubstr("no northward current variable"));
@@ -411,7 +416,7 @@ TEST(CfCurrentsTest, RejectsIrregularLatitude) {
   s.lat = {40, 41, 42.5};
   const std::string path = TempPath("irregular.nc");
   ASSERT_NO_FATAL_FAILURE(WriteRaw(path, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_FALSE(flow.ok());
   EXPECT_THAT(flow.status().message(), HasSubstr("latitude is not regularly spaced"));
 }
@@ -419,19 +424,20 @@ TEST(CfCurrentsTest, RejectsIrregularLatitude) {
 TEST(CfCurrentsTest, RejectsNonNetcdfFile) {
   const std::string path = TempPath("text.nc");
   std::ofstream(path) << "this is not a NetCDF file\n";
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_FALSE(flow.ok());
   EXPECT_EQ(flow.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(flow.status().message(), path + " is not a NetCDF file");
+  EXPECT_THAT(flow.status().message(), HasSubstr(path + " is not a NetCDF file"));
+  EXPECT_EQ(IngestReasonName(flow.status()), "NOT_NETCDF");
 }
 
 TEST(CfCurrentsTest, MissingFileIsNotFound) {
   const std::string path = TempPath("does_not_exist.nc");
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({path});
+  absl::StatusOr<FlowField> flow = ReadCurrents({path});
   ASSERT_FALSE(flow.ok());
   EXPECT_EQ(flow.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(flow.status().message(), HasSubstr(path));
-  EXPECT_FALSE(ReadCfCurrents({}).ok());
+  EXPECT_FALSE(ReadCurrents({}).ok());
 }
 
 TEST(CfCurrentsTest, ConcatenatesFilesAlongTime) {
@@ -445,16 +451,16 @@ TEST(CfCurrentsTest, ConcatenatesFilesAlongTime) {
   const std::string a = TempPath("a.nc"), b = TempPath("b.nc");
   ASSERT_TRUE(WriteCfCurrents(*first, a).ok());
   ASSERT_TRUE(WriteCfCurrents(*second, b).ok());
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({a, b});
+  absl::StatusOr<FlowField> flow = ReadCurrents({a, b});
   ASSERT_TRUE(flow.ok()) << flow.status();
   ExpectSameFlow(*whole, *flow);
   EXPECT_EQ(flow->source_id(), std::filesystem::path(a).filename().string() + "," +
                                    std::filesystem::path(b).filename().string());
 
-  // Reversed order: b's times are not after a's.
-  absl::StatusOr<FlowField> reversed = ReadCfCurrents({b, a});
-  ASSERT_FALSE(reversed.ok());
-  EXPECT_THAT(reversed.status().message(), HasSubstr("is not after the last time"));
+  // The files of a cycle may come in any order: they are sorted by time.
+  absl::StatusOr<FlowField> reversed = ReadCurrents({b, a});
+  ASSERT_TRUE(reversed.ok()) << reversed.status();
+  ExpectSameFlow(*whole, *reversed);
 }
 
 TEST(CfCurrentsTest, RejectsMismatchedGrids) {
@@ -465,7 +471,7 @@ TEST(CfCurrentsTest, RejectsMismatchedGrids) {
   s.lat = {40, 41, 42, 43};
   s.u.data.clear();
   ASSERT_NO_FATAL_FAILURE(WriteRaw(b, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({a, b});
+  absl::StatusOr<FlowField> flow = ReadCurrents({a, b});
   ASSERT_FALSE(flow.ok());
   EXPECT_EQ(flow.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(flow.status().message(), HasSubstr(b + ": grid"));
@@ -478,16 +484,17 @@ TEST(CfCurrentsTest, RejectsNonIncreasingTimes) {
   ASSERT_NO_FATAL_FAILURE(WriteRaw(a, s));  // 0, 3600
   s.time = {3600, 7200};                    // overlaps a's last time
   ASSERT_NO_FATAL_FAILURE(WriteRaw(b, s));
-  absl::StatusOr<FlowField> flow = ReadCfCurrents({a, b});
+  absl::StatusOr<FlowField> flow = ReadCurrents({a, b});
   ASSERT_FALSE(flow.ok());
-  EXPECT_THAT(flow.status().message(), HasSubstr(b));
-  EXPECT_THAT(flow.status().message(), HasSubstr("is not after"));
+  EXPECT_EQ(IngestReasonName(flow.status()), "DUPLICATE_TIME");
 
   s.time = {7200, 7200};  // not increasing within one file
   ASSERT_NO_FATAL_FAILURE(WriteRaw(c, s));
-  flow = ReadCfCurrents({c});
+  flow = ReadCurrents({c});
   ASSERT_FALSE(flow.ok());
-  EXPECT_THAT(flow.status().message(), HasSubstr("not strictly increasing"));
+  EXPECT_TRUE(IngestReasonName(flow.status()) == "DUPLICATE_TIME" ||
+              IngestReasonName(flow.status()) == "NON_MONOTONIC_TIME")
+      << flow.status();
 }
 
 TEST(CfCurrentsTest, WriteFailureIsAStatus) {

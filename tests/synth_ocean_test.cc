@@ -11,6 +11,7 @@
 
 #include "gtest/gtest.h"
 #include "server/flow/flow_field.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/synth/forecast_error.h"
 #include "server/synth/synth_writer.h"
@@ -282,7 +283,7 @@ TEST_P(SynthFilesTest, FilesReadBackThroughTheCfReader) {
                 : "forecasts/20240102/cmems_synth_fc_20240102_000-048h.nc");
   std::vector<std::string> paths;
   for (const std::string& f : m.truth_files) paths.push_back(dir + "/" + f);
-  const absl::StatusOr<FlowField> read = ReadCfCurrents(paths);
+  const absl::StatusOr<FlowField> read = ReadCurrents(paths);
   ASSERT_TRUE(read.ok()) << read.status();
   const FlowField truth = *SynthesizeTruth(o);
   ASSERT_EQ(read->num_times(), truth.num_times());
@@ -294,7 +295,7 @@ TEST_P(SynthFilesTest, FilesReadBackThroughTheCfReader) {
     ASSERT_EQ(read->u_slice(0)[q], truth.u_slice(0)[q]) << q;
     ASSERT_EQ(read->v_slice(0)[q], truth.v_slice(0)[q]) << q;
   }
-  const absl::StatusOr<FlowField> fc = ReadCfCurrents({dir + "/" + m.forecasts[1].files[0]});
+  const absl::StatusOr<FlowField> fc = ReadCurrents({dir + "/" + m.forecasts[1].files[0]});
   ASSERT_TRUE(fc.ok()) << fc.status();
   EXPECT_EQ(fc->num_times(), 17);
   EXPECT_EQ(fc->times_unix_s().front(), m.forecasts[1].issue_unix_s);

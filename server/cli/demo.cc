@@ -1,6 +1,6 @@
 // `hitchhike demo`: the README's first command until the server exists. Writes an analytic,
 // periodic double gyre as CF NetCDF, plans a mission on it through the same file path a user
-// would (ReadCfCurrents -> SolveBackward -> WriteValueNetcdf -> ReadValueNetcdf), then follows
+// would (ReadCurrents -> SolveBackward -> WriteValueNetcdf -> ReadValueNetcdf), then follows
 // the closed-loop track on the true gyre and prints headings and time-to-reach along it.
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "server/hj/heading.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
+#include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
 #include "server/sim/closed_loop.h"
@@ -43,7 +44,7 @@ int RunDemo(const DemoArgs& a) {
     std::fprintf(stderr, "error: %s\n", std::string(s.message()).c_str());
     return 1;
   }
-  auto flow = ReadCfCurrents({currents});
+  auto flow = ReadCurrents({currents});
   if (!flow.ok()) return 1;
   const double start_lon = -91.8, start_lat = 24.3, u_max = 0.1;
   const TargetDisk target{-90.6, 25.3, 20e3};

@@ -141,4 +141,11 @@ absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
   }
 }
 
+absl::StatusOr<FlowField> ReadCurrents(const std::vector<std::string>& paths,
+                                       const ReadOptions& options) {
+  absl::StatusOr<Forecast> fc = ReadForecast(paths, options);
+  if (!fc.ok()) return fc.status();
+  return std::move(fc->flow);
+}
+
 }  // namespace hh

@@ -30,12 +30,16 @@ namespace hh {
 struct ReadOptions {
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string u_var, v_var;     // explicit variable names (optional)
-  std::optional<double> issued_unix_s;
+  std::optional<double> issued_unix_s = std::nullopt;
   double regrid_deg = 0;  // target spacing for curvilinear grids; 0 = mean native spacing
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
                                       const ReadOptions& options);
+
+// The currents alone, ReadForecast(paths, options).flow, for callers that need no metadata.
+absl::StatusOr<FlowField> ReadCurrents(const std::vector<std::string>& paths,
+                                       const ReadOptions& options = {});
 
 // One file family. Read() reads one already opened file into a single-file Forecast.
 class ForecastReader {
