@@ -10,6 +10,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "server/cli/cli_errors.h"
 #include "server/cli/data_commands.h"
 #include "server/common/time_util.h"
 #include "server/flow/analytic.h"
@@ -24,15 +25,6 @@
 
 namespace hh::cli {
 namespace {
-
-int Fail(const absl::Status& s) {
-  const std::string reason = IngestReasonName(s);
-  std::fprintf(stderr, "error: %s%s\n", reason.empty() ? "" : (reason + ": ").c_str(),
-               std::string(s.message()).c_str());
-  return s.code() == absl::StatusCode::kInternal ? 1 : 2;
-}
-
-int FailMsg(const std::string& m) { return Fail(absl::InvalidArgumentError(m)); }
 
 absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& text, size_t count,
                                                  const std::string& flag) {

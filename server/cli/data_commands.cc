@@ -11,6 +11,7 @@
 #include "absl/strings/str_join.h"
 #include "server/bathy/bathymetry.h"
 #include "server/bathy/coarsen.h"
+#include "server/cli/cli_errors.h"
 #include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
@@ -22,13 +23,6 @@ namespace hh::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-int Fail(const absl::Status& s) {
-  const std::string reason = IngestReasonName(s);
-  std::fprintf(stderr, "error: %s%s\n", reason.empty() ? "" : (reason + ": ").c_str(),
-               std::string(s.message()).c_str());
-  return s.code() == absl::StatusCode::kInternal || s.code() == absl::StatusCode::kDataLoss ? 1 : 2;
-}
 
 std::string JsonString(const std::string& s) {
   std::string out = "\"";

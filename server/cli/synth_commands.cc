@@ -9,6 +9,7 @@
 #include "absl/strings/str_split.h"
 #include "server/bathy/bathymetry.h"
 #include "server/bathy/coarsen.h"
+#include "server/cli/cli_errors.h"
 #include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
@@ -17,17 +18,6 @@
 #include "server/synth/synthetic_ocean.h"
 
 namespace hh::cli {
-namespace {
-
-int Fail(const absl::Status& s) {
-  const std::string reason = IngestReasonName(s);
-  std::fprintf(stderr, "error: %s%s\n", reason.empty() ? "" : (reason + ": ").c_str(),
-               std::string(s.message()).c_str());
-  return s.code() == absl::StatusCode::kInternal ? 1 : 2;
-}
-
-}  // namespace
-
 int RunSynthOcean(const SynthOceanArgs& a) {
   std::vector<std::string> parts = absl::StrSplit(a.region, ',');
   double r[4];
