@@ -68,11 +68,14 @@ absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
   for (const std::string& name : lookup.names) {
     if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
   }
+  const std::string by_standard_name =
+      lookup.standard_names.empty()
+          ? ""
+          : absl::StrCat(" and standard_name ", absl::StrJoin(lookup.standard_names, ", "));
   return IngestError(
       IngestReason::kMissingVariable,
       absl::StrCat(path, ": no ", lookup.direction, " current variable (looked for ",
-                   absl::StrJoin(lookup.names, ", "), " and standard_name ",
-                   absl::StrJoin(lookup.standard_names, ", "), "; use --u-var/--v-var)"));
+                   absl::StrJoin(lookup.names, ", "), by_standard_name, "; use --u-var/--v-var)"));
 }
 
 std::string ProductName(int ncid, const std::string& fallback) {
