@@ -7,9 +7,11 @@
 
 #include <map>
 #include <memory>
+#include <random>
 #include <tuple>
 
 #include "bench/eddy_field.h"
+#include "server/hj/heading.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
 
@@ -66,6 +68,24 @@ void BM_Solve(benchmark::State& state) {
   state.SetLabel(SchemeName(o.scheme) + "/" + SchemeName(o.time_scheme) +
                  (state.range(0) == 0 ? " gom-240x150" : " natl-1441x661"));
 }
+
+// One heading/TTR answer from a solved GoM value function (what a server request will cost
+// in-process): random water points and times.
+void BM_QueryPoint(benchmark::State& state) {
+  const Case& c = GetCase(0);
+  static const ValueFunction vf = *SolveBackward(*c.problem, *c.flow, SolverOptions{});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  const LonLatGrid& g = vf.grid();
+  for (auto _ : state) {
+    const double lon = g.lon0_deg + U(rng) * (g.lon_max_deg() - g.lon0_deg);
+    const double lat = g.lat0_deg + U(rng) * (g.lat_max_deg() - g.lat0_deg);
+    const double t = vf.t_start() + U(rng) * (vf.t_end() - vf.t_start());
+    auto a = QueryPoint(vf, lon, lat, t);
+    benchmark::DoNotOptimize(a);
+  }
+}
+BENCHMARK(BM_QueryPoint)->Unit(benchmark::kNanosecond);
 
 void GomArgs(benchmark::internal::Benchmark* b) {
   for (int s : {0, 2, 3}) {
