@@ -88,8 +88,6 @@ ErrorStats CompareWithClosedForm(const Case& c, const ValueFunction& vf, int edg
       if (gap > 0 && near_unreachable(i, j)) continue;
       const double ttr = vf.t_end() + s0[g.index(i, j)] - vf.t_start();
       const double err = std::abs(ttr - exact);
-      if (getenv("HH_DEBUG") && err > 0.01 * kL / c.u_max)
-        std::printf("  (%g,%g) exact %g got %g\n", g.lon_deg(i), g.lat_deg(j), exact, ttr);
       e.max_abs_s = std::max(e.max_abs_s, err);
       e.mean_abs_s += err;
       ++e.count;
