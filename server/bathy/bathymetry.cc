@@ -39,17 +39,8 @@ std::string Lower(const std::string& s) {
   return absl::AsciiStrToLower(absl::StripAsciiWhitespace(s));
 }
 
-std::string VarName(int ncid, int varid) {
-  char name[NC_MAX_NAME + 1] = {0};
-  if (nc_inq_varname(ncid, varid, name) != NC_NOERR) return "?";
-  return name;
-}
-
-std::string DimName(int ncid, int dimid) {
-  char name[NC_MAX_NAME + 1] = {0};
-  if (nc_inq_dimname(ncid, dimid, name) != NC_NOERR) return "?";
-  return name;
-}
+using netcdf_util::DimName;
+using netcdf_util::VarName;
 
 bool IsNumericType(nc_type t) { return t >= NC_BYTE && t <= NC_UINT64 && t != NC_CHAR; }
 

@@ -18,18 +18,6 @@ namespace hh::ingest {
 using netcdf_util::NumAtt;
 using netcdf_util::TextAtt;
 
-std::string VarName(int ncid, int varid) {
-  char name[NC_MAX_NAME + 1] = {0};
-  if (nc_inq_varname(ncid, varid, name) != NC_NOERR) return "?";
-  return name;
-}
-
-std::string DimName(int ncid, int dimid) {
-  char name[NC_MAX_NAME + 1] = {0};
-  if (nc_inq_dimname(ncid, dimid, name) != NC_NOERR) return "?";
-  return name;
-}
-
 std::string Normalized(absl::string_view s) {
   std::string out;
   for (char c : absl::StripAsciiWhitespace(s)) {

@@ -14,11 +14,12 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "server/io/netcdf_util.h"
 
 namespace hh::ingest {
 
-std::string VarName(int ncid, int varid);
-std::string DimName(int ncid, int dimid);
+using netcdf_util::DimName;
+using netcdf_util::VarName;
 // Lower case, whitespace collapsed to single spaces.
 std::string Normalized(absl::string_view s);
 

@@ -159,4 +159,16 @@ absl::Status WriteViaTempFile(const std::string& path,
   }
 }
 
+std::string VarName(int ncid, int varid) {
+  char name[NC_MAX_NAME + 1] = {0};
+  if (nc_inq_varname(ncid, varid, name) != NC_NOERR) return "?";
+  return name;
+}
+
+std::string DimName(int ncid, int dimid) {
+  char name[NC_MAX_NAME + 1] = {0};
+  if (nc_inq_dimname(ncid, dimid, name) != NC_NOERR) return "?";
+  return name;
+}
+
 }  // namespace hh::netcdf_util

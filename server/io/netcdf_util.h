@@ -47,6 +47,10 @@ std::vector<double> NumAtt(int ncid, int varid, const char* name);
 // The first value of a numeric attribute, or nullopt where NumAtt would be empty.
 std::optional<double> FirstNumAtt(int ncid, int varid, const char* name);
 
+// Names of a variable and a dimension, "?" if the id is invalid.
+std::string VarName(int ncid, int varid);
+std::string DimName(int ncid, int dimid);
+
 // One-line message for a NetCDF-C++ exception (its what() carries source file and line).
 std::string NcMessage(const netCDF::exceptions::NcException& e);
 
