@@ -26,11 +26,7 @@ class CfReaderImpl : public ForecastReader {
         .standard_name_words = {{"northward", "current"}},
         .names = {"v", "water_v", "vo", "vtotal", "vgos", "v_current", "vcur", "vvel"},
         .direction = "northward"};
-    absl::StatusOr<int> uid = ingest::FindVelocity(ncid, path, options.u_var, u);
-    if (!uid.ok()) return uid.status();
-    absl::StatusOr<int> vid = ingest::FindVelocity(ncid, path, options.v_var, v);
-    if (!vid.ok()) return vid.status();
-    return ingest::ReadGridded(ncid, path, *uid, *vid, name(), options);
+    return ingest::ReadWithLookups(ncid, path, u, v, name(), options);
   }
 };
 

@@ -27,11 +27,7 @@ class CmemsReaderImpl : public ForecastReader {
       u.names = {"utotal"};
       v.names = {"vtotal"};
     }
-    absl::StatusOr<int> uid = ingest::FindVelocity(ncid, path, options.u_var, u);
-    if (!uid.ok()) return uid.status();
-    absl::StatusOr<int> vid = ingest::FindVelocity(ncid, path, options.v_var, v);
-    if (!vid.ok()) return vid.status();
-    return ingest::ReadGridded(ncid, path, *uid, *vid, name(), options);
+    return ingest::ReadWithLookups(ncid, path, u, v, name(), options);
   }
 };
 

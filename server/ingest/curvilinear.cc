@@ -63,19 +63,8 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": ", plan.status().message()));
   }
-  int tvar = -1;
-  if (pos_time >= 0) {
-    tvar = CoordVar(ncid, dims[pos_time]);
-  } else if (nc_inq_varid(ncid, "time", &tvar) != NC_NOERR || !VarDims(ncid, tvar).empty()) {
-    tvar = -1;
-  }
-  if (tvar < 0) {
-    return IngestError(IngestReason::kBadTime,
-                       absl::StrCat(path, ": no time coordinate for '", uname, "'"));
-  }
-  absl::StatusOr<std::vector<double>> times = ReadTimes(ncid, tvar, path);
+  absl::StatusOr<std::vector<double>> times = ReadValidTimes(ncid, dims, pos_time, path, uname);
   if (!times.ok()) return times.status();
-  if (absl::Status s = CheckTimeOrder(*times, path); !s.ok()) return s;
 
   const size_t n = plan->grid.size(), nt = times->size();
   std::vector<size_t> start(ndims, 0), count(ndims, 1);

@@ -140,6 +140,35 @@ absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const
   return f;
 }
 
+absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<int>& dims,
+                                                   int pos_time, const std::string& path,
+                                                   const std::string& uname) {
+  int tvar = -1;
+  if (pos_time >= 0) {
+    tvar = CoordVar(ncid, dims[pos_time]);
+  } else if (nc_inq_varid(ncid, "time", &tvar) != NC_NOERR || !VarDims(ncid, tvar).empty()) {
+    tvar = -1;
+  }
+  if (tvar < 0) {
+    return IngestError(IngestReason::kBadTime,
+                       absl::StrCat(path, ": no time coordinate for '", uname, "'"));
+  }
+  absl::StatusOr<std::vector<double>> times = ReadTimes(ncid, tvar, path);
+  if (!times.ok()) return times.status();
+  if (absl::Status s = CheckTimeOrder(*times, path); !s.ok()) return s;
+  return times;
+}
+
+absl::StatusOr<Forecast> ReadWithLookups(int ncid, const std::string& path, const VelocityLookup& u,
+                                         const VelocityLookup& v, const std::string& source,
+                                         const ReadOptions& options) {
+  absl::StatusOr<int> uid = FindVelocity(ncid, path, options.u_var, u);
+  if (!uid.ok()) return uid.status();
+  absl::StatusOr<int> vid = FindVelocity(ncid, path, options.v_var, v);
+  if (!vid.ok()) return vid.status();
+  return ReadGridded(ncid, path, *uid, *vid, source, options);
+}
+
 absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid, int vid,
                                      const std::string& source, const ReadOptions& options) {
   const std::string uname = VarName(ncid, uid), vname = VarName(ncid, vid);
@@ -193,20 +222,8 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                                     uname, "' is empty"));
   }
 
-  // Times: the time dimension's coordinate, else a scalar `time` variable.
-  int tvar = -1;
-  if (pos_time >= 0) {
-    tvar = CoordVar(ncid, dims[pos_time]);
-  } else if (nc_inq_varid(ncid, "time", &tvar) != NC_NOERR || !VarDims(ncid, tvar).empty()) {
-    tvar = -1;
-  }
-  if (tvar < 0) {
-    return IngestError(IngestReason::kBadTime,
-                       absl::StrCat(path, ": no time coordinate for '", uname, "'"));
-  }
-  absl::StatusOr<std::vector<double>> times = ReadTimes(ncid, tvar, path);
+  absl::StatusOr<std::vector<double>> times = ReadValidTimes(ncid, dims, pos_time, path, uname);
   if (!times.ok()) return times.status();
-  if (absl::Status s = CheckTimeOrder(*times, path); !s.ok()) return s;
 
   bool lat_float = false, lon_float = false;
   absl::StatusOr<std::vector<double>> lat = ReadCoordValues(ncid, dims[pos_lat], path, &lat_float);

@@ -58,6 +58,19 @@ absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const
                                         std::vector<float> v, const std::string& source,
                                         const ReadOptions& options);
 
+// The valid times of variable `uname` whose dimensions are `dims`: the coordinate of
+// dims[pos_time], or a scalar `time` variable when pos_time < 0; BAD_TIME if neither exists,
+// NON_MONOTONIC_TIME / DUPLICATE_TIME if they are not strictly increasing.
+absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<int>& dims,
+                                                   int pos_time, const std::string& path,
+                                                   const std::string& uname);
+
+// A family's Read(): finds u and v with the lookups (explicit names in options win), then
+// ReadGridded.
+absl::StatusOr<Forecast> ReadWithLookups(int ncid, const std::string& path, const VelocityLookup& u,
+                                         const VelocityLookup& v, const std::string& source,
+                                         const ReadOptions& options);
+
 // Reads one file, with u and v already chosen. Sets source, product, issue time, files, flow.
 absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid, int vid,
                                      const std::string& source, const ReadOptions& options);
