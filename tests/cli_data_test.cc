@@ -141,37 +141,8 @@ std::vector<std::string> SortedFiles(const fs::path& dir, bool recursive) {
 
 // ---- Fixture ----
 
-class CliDataTest : public ::testing::Test {
+class CliDataTest : public test::CliFixture {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(Binary())) << "build the whole tree first: missing " << Binary();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info->name();
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    }
-    dir_ =
-        fs::path(::testing::TempDir()) / ("hh_cli_data_" + name + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  RunResult Run(const std::vector<std::string>& args) {
-    return test::RunCommand(Binary(), args, dir_.string());
-  }
-  RunResult RunOk(const std::vector<std::string>& args) {
-    RunResult r = Run(args);
-    EXPECT_TRUE(r.exited && r.exit_code == 0)
-        << r.command << "\nexit " << r.exit_code << " signal " << r.signal << "\nstdout: " << r.out
-        << "\nstderr: " << r.err;
-    return r;
-  }
   // Requires exit 2 and exactly one stderr line "error: ..." containing `needle`.
   void ExpectBadInput(const std::vector<std::string>& args, const std::string& needle = "") {
     RunResult r = Run(args);
@@ -215,8 +186,6 @@ class CliDataTest : public ::testing::Test {
             "0.2",  "--start",  "2024-10-29T00:00:00Z", "--horizon-hours",    "48", "--out",
             out};
   }
-
-  fs::path dir_;
 };
 
 // ---- ingest, forecasts list/show/delete ----

@@ -163,41 +163,8 @@ using test::AngleDiffDeg;
 
 // ---- Fixture ----
 
-class CliTest : public ::testing::Test {
+class CliTest : public test::CliFixture {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(Binary()))
-        << "the hitchhike binary is missing at " << Binary()
-        << ": build the whole tree (ninja -C build) before running ctest";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name) {
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    }
-    dir_ = fs::path(::testing::TempDir()) / ("hh_cli_" + name + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
-  RunResult Run(const std::vector<std::string>& args) {
-    return test::RunCommand(Binary(), args, dir_.string());
-  }
-
-  // Runs and requires exit code 0.
-  RunResult RunOk(const std::vector<std::string>& args) {
-    RunResult r = Run(args);
-    EXPECT_TRUE(r.exited && r.exit_code == 0)
-        << r.command << "\nexit " << r.exit_code << " signal " << r.signal << "\nstdout: " << r.out
-        << "\nstderr: " << r.err;
-    return r;
-  }
-
   // A still-water field on [-0.5, 0.5]^2 at 0.02 deg, 2024-01-01 .. 2024-01-02 every 3 h.
   std::string ZeroCurrents() {
     if (zero_.empty()) {
@@ -251,7 +218,6 @@ class CliTest : public ::testing::Test {
     return *obj;
   }
 
-  fs::path dir_;
   std::string zero_;
 };
 

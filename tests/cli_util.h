@@ -3,9 +3,13 @@
 #ifndef HITCHHIKE_TESTS_CLI_UTIL_H_
 #define HITCHHIKE_TESTS_CLI_UTIL_H_
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -76,6 +80,46 @@ inline RunResult RunCommand(const std::string& binary, const std::vector<std::st
   r.err = ReadWhole(err);
   return r;
 }
+
+// A test with its own scratch directory (kept when the test fails) and the binary at hand.
+class CliFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(std::filesystem::exists(Binary()))
+        << "the hitchhike binary is missing at " << Binary()
+        << ": build the whole tree (ninja -C build) before running ctest";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           ("hh_cli_" + name + "_" + std::to_string(getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) std::filesystem::remove_all(dir_, ec);
+  }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  RunResult Run(const std::vector<std::string>& args) {
+    return RunCommand(Binary(), args, dir_.string());
+  }
+
+  // Runs and requires exit code 0.
+  RunResult RunOk(const std::vector<std::string>& args) {
+    RunResult r = Run(args);
+    EXPECT_TRUE(r.exited && r.exit_code == 0)
+        << r.command << "\nexit " << r.exit_code << " signal " << r.signal << "\nstdout: " << r.out
+        << "\nstderr: " << r.err;
+    return r;
+  }
+
+  std::filesystem::path dir_;
+};
 
 }  // namespace hh::test
 
