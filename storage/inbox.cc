@@ -13,6 +13,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "server/ingest/errors.h"
 #include "storage/fs_util.h"
 
 namespace hh::storage {
@@ -54,10 +55,10 @@ absl::Status MoveTo(const std::string& from, const std::string& to) {
   return absl::OkStatus();
 }
 
-// The stable reason code: the ingest readers attach one as a payload (server/ingest/errors.h,
-// read here by its type URL so that storage does not depend on ingest); else the status code.
+// The stable reason code: the ingest readers attach one as a payload (server/ingest/errors.h;
+// only its type URL is used, so storage does not link the readers); else the status code.
 std::string ReasonCode(const absl::Status& why) {
-  const auto payload = why.GetPayload("type.hitchhike/ingest.reason");
+  const auto payload = why.GetPayload(kIngestReasonTypeUrl);
   if (payload.has_value() && !payload->empty()) return std::string(*payload);
   return absl::StatusCodeToString(why.code());
 }

@@ -61,14 +61,19 @@ size_t DimLen(int ncid, int dimid) {
   return len;
 }
 
-// True if a variable named in u's `coordinates` attribute (or lat/lon/latitude/longitude) is 2-D.
-bool HasCurvilinearCoords(int ncid, int uid) {
+// Names that may hold u's 2-D coordinates: its `coordinates` attribute, then the usual names.
+std::vector<std::string> CoordCandidates(int ncid, int uid) {
   std::vector<std::string> names =
       absl::StrSplit(TextAtt(ncid, uid, "coordinates").value_or(""), ' ', absl::SkipEmpty());
   for (const char* n : {"lat", "lon", "latitude", "longitude", "nav_lat", "nav_lon"}) {
     names.push_back(n);
   }
-  for (const std::string& n : names) {
+  return names;
+}
+
+// True if a variable named in u's `coordinates` attribute (or lat/lon/latitude/longitude) is 2-D.
+bool HasCurvilinearCoords(int ncid, int uid) {
+  for (const std::string& n : CoordCandidates(ncid, uid)) {
     int varid = -1;
     if (nc_inq_varid(ncid, n.c_str(), &varid) != NC_NOERR) continue;
     if (VarDims(ncid, varid).size() == 2) return true;
@@ -112,12 +117,7 @@ size_t SurfaceLevel(int ncid, int dimid) {
 }
 
 int Find2dCoord(int ncid, int uid, bool want_lat) {
-  std::vector<std::string> names =
-      absl::StrSplit(TextAtt(ncid, uid, "coordinates").value_or(""), ' ', absl::SkipEmpty());
-  for (const char* n : {"lat", "lon", "latitude", "longitude", "nav_lat", "nav_lon"}) {
-    names.push_back(n);
-  }
-  for (const std::string& n : names) {
+  for (const std::string& n : CoordCandidates(ncid, uid)) {
     int varid = -1;
     if (nc_inq_varid(ncid, n.c_str(), &varid) != NC_NOERR) continue;
     if (VarDims(ncid, varid).size() != 2) continue;
