@@ -1,5 +1,8 @@
 include(GoogleTest)
 
+set(HH_TEST_TMPDIR ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+file(MAKE_DIRECTORY ${HH_TEST_TMPDIR})
+
 function(hh_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hh_core hh_io GTest::gtest_main GTest::gmock
@@ -8,7 +11,10 @@ function(hh_test name)
   target_compile_definitions(${name} PRIVATE
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     HH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Scratch files go under this build tree, not a shared /tmp: two test runs at once (a CI clone
+  # and a developer tree, or the Release and ASan builds) must never see each other's files.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "TEST_TMPDIR=${HH_TEST_TMPDIR}")
 endfunction()
 
 file(GLOB HH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
