@@ -14,6 +14,7 @@ add_library(hh_core
   sim/closed_loop.cc
   sim/simulator.cc
   sim/controllers.cc
+  sim/controller_factory.cc
 )
 target_include_directories(hh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings absl::str_format
