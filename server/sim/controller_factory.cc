@@ -17,7 +17,7 @@ absl::StatusOr<std::unique_ptr<Controller>> MakeController(std::string_view name
   if (name == "mtr") return std::make_unique<MtrController>(config.solver);
   if (name == "naive") return std::make_unique<NaiveController>();
   if (name == "floating") return std::make_unique<FloatingController>();
-  return absl::InvalidArgumentError(absl::StrCat("unknown controller \"", name, "\" (known: ",
+  return absl::InvalidArgumentError(absl::StrCat("unknown controller \"", std::string(name), "\" (known: ",
                                                  absl::StrJoin(ControllerNames(), ", "), ")"));
 }
 
