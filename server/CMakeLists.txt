@@ -1,3 +1,6 @@
+# The closed-loop simulator and its controllers (issue 5): every sim/*.cc.
+file(GLOB HH_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cc)
+
 # Planning core library: everything the CLI, the server and the tests link against.
 add_library(hh_core
   common/thread_pool.cc
@@ -11,10 +14,7 @@ add_library(hh_core
   hj/solver.cc
   hj/value_function.cc
   hj/heading.cc
-  sim/closed_loop.cc
-  sim/simulator.cc
-  sim/controllers.cc
-  sim/controller_factory.cc
+  ${HH_SIM_SOURCES}
 )
 target_include_directories(hh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings absl::str_format
@@ -36,8 +36,9 @@ foreach(dir ingest bathy synth wire metrics auth rest serving daemon eval)
   endif()
 endforeach()
 
-add_executable(hitchhike cli/main.cc cli/commands.cc cli/data_commands.cc cli/synth_commands.cc
-                         cli/demo.cc cli/client_commands.cc cli/admin_commands.cc)
+# The `hitchhike` CLI: every cli/*.cc (one file per command family).
+file(GLOB HH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
+add_executable(hitchhike ${HH_CLI_SOURCES})
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
 target_link_libraries(hitchhike PRIVATE hh_core hh_io hh_ingest hh_bathy hh_storage
-                      hh_synth hh_client hh_auth)
+                      hh_synth hh_client hh_auth hh_eval)

@@ -1,3 +1,5 @@
-# hh_eval (issue 5): statistics for evaluating heading controllers over simulated missions.
-add_library(hh_eval metrics.cc)
-target_link_libraries(hh_eval PUBLIC hh_core)
+# hh_eval (issue 5): evaluating heading controllers over simulated missions — forecast and truth
+# sources, mission generation, the evaluation runner and its reports, and their statistics.
+file(GLOB HH_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(hh_eval ${HH_EVAL_SOURCES})
+target_link_libraries(hh_eval PUBLIC hh_core hh_io hh_ingest hh_storage hh_synth)
