@@ -50,3 +50,7 @@ if(HH_API_PROTOS)
   hh_proto_library(hh_api GRPC DIR ${CMAKE_CURRENT_SOURCE_DIR} PROTOS ${HH_API_PROTOS}
                    DEPS hh_googleapis)
 endif()
+
+# hh_eval_proto: the records `hitchhike eval navigation` writes (journal, results.json).
+hh_proto_library(hh_eval_proto DIR ${CMAKE_CURRENT_SOURCE_DIR}
+                 PROTOS hitchhike/eval/v1/navigation.proto)

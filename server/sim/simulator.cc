@@ -103,6 +103,7 @@ absl::StatusOr<Result> Simulate(const Mission& m, const FlowField& truth, Foreca
   const double t_end = m.start_unix_s + m.t_max_s;
   const std::vector<double> issues = IssueTimes(m.start_unix_s, t_end, o);
   size_t next_issue = 0;
+  std::string last_cycle_id;
   double centre_m;
   res.min_distance_m = EdgeDistanceM(s.lon_deg, s.lat_deg, m.target, &centre_m);
   if (centre_m <= m.target.radius_m) {
@@ -125,9 +126,12 @@ absl::StatusOr<Result> Simulate(const Mission& m, const FlowField& truth, Foreca
     while (next_issue < issues.size() && issues[next_issue] <= s.t_unix_s + 1e-6) {
       auto cycle = forecasts.CycleIssuedAt(issues[next_issue]);
       if (!cycle.ok()) return cycle.status();
-      if (absl::Status st = controller.OnForecast(*cycle, m); !st.ok()) return st;
-      res.forecast_issues_seen.push_back(issues[next_issue]);
       ++next_issue;
+      // A source with a missing cycle hands back the newest older one: nothing new to plan on.
+      if (!last_cycle_id.empty() && cycle->id == last_cycle_id) continue;
+      last_cycle_id = cycle->id;
+      if (absl::Status st = controller.OnForecast(*cycle, m); !st.ok()) return st;
+      res.forecast_issues_seen.push_back(cycle->issue_unix_s);
     }
     if (s.t_unix_s >= t_end - 1e-6) {
       res.status = Status::kTimeout;

@@ -10,7 +10,9 @@
 // - Forecasts: cycles are issued at `forecast_hour_utc` every `forecast_interval_s`. The cycle
 //   issued at or before the start is delivered before the first decision; every later cycle is
 //   delivered before the first decision at a time >= its issue time, never earlier. Each
-//   delivery calls Controller::OnForecast (a replan); Decide is called at every step.
+//   delivery calls Controller::OnForecast (a replan); Decide is called at every step. A cycle
+//   with the same id as the one delivered last (a source that lacks a cycle returns the newest
+//   older one) is not delivered again.
 // - Status, checked after every step, in this order: stranded when the new position is land or
 //   an obstacle of the truth (the first step that enters land, not later); out of domain when
 //   the truth cannot be sampled there (outside its grid or time span); success when the
@@ -122,7 +124,7 @@ struct Result {
   double arrival_unix_s = std::numeric_limits<double>::quiet_NaN();
   // Closest great-circle distance to the target disk's edge (0 once inside).
   double min_distance_m = std::numeric_limits<double>::infinity();
-  std::vector<double> forecast_issues_seen;  // issue times delivered, in order
+  std::vector<double> forecast_issues_seen;  // issue times of the cycles delivered, in order
 };
 
 // Issue times of the schedule from the last one at or before t0 up to t1.

@@ -1,0 +1,179 @@
+#include "server/eval/missions.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_format.h"
+#include "server/bathy/distance.h"
+#include "server/geo/sphere.h"
+#include "server/hj/heading.h"
+#include "server/hj/reach_problem.h"
+#include "server/sim/controllers.h"
+#include "server/synth/random.h"
+
+namespace hh::eval {
+namespace {
+
+// splitmix64: decorrelates the streams of neighbouring (seed, index) pairs.
+uint64_t MixSeed(uint64_t seed, uint64_t index) {
+  uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Full thrust, a fresh random heading every hold period: an admissible control.
+class RandomHeadingController : public sim::Controller {
+ public:
+  RandomHeadingController(std::vector<double> headings_deg, double t0_unix_s, double hold_s)
+      : headings_(std::move(headings_deg)), t0_(t0_unix_s), hold_s_(hold_s) {}
+  std::string name() const override { return "random-heading"; }
+  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
+    return absl::OkStatus();
+  }
+  sim::Control Decide(const sim::VesselState& s, const sim::Mission&) override {
+    const size_t k = std::min(headings_.size() - 1,
+                              static_cast<size_t>(std::max(0.0, (s.t_unix_s - t0_) / hold_s_)));
+    return sim::Control{headings_[k], 1.0};
+  }
+
+ private:
+  std::vector<double> headings_;
+  double t0_, hold_s_;
+};
+
+// A source that is never asked for anything useful (the path and hindsight controllers ignore
+// forecasts); it hands out the truth.
+class NoForecasts : public sim::ForecastSource {
+ public:
+  explicit NoForecasts(const FlowField& truth) : truth_(truth) {}
+  absl::StatusOr<sim::ForecastCycle> CycleIssuedAt(double issue_unix_s) override {
+    return sim::ForecastCycle{"truth", issue_unix_s, nullptr};
+  }
+
+ private:
+  const FlowField& truth_;
+};
+
+}  // namespace
+
+sim::Control FixedValueController::Decide(const sim::VesselState& s, const sim::Mission& m) {
+  auto a = QueryPoint(*vf_, s.lon_deg, s.lat_deg, s.t_unix_s);
+  if (a.ok() && a->heading_deg) return sim::Control{*a->heading_deg, a->thrust_fraction};
+  return sim::NaiveController().Decide(s, m);
+}
+
+absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth, const MissionGenOptions& o) {
+  const LonLatGrid& g = truth.grid();
+  const std::vector<float> dist_km = DistanceToObstacleKm(g, truth.land_mask());
+  std::vector<size_t> nodes;
+  for (int j = 0; j < g.nlat; ++j) {
+    const double lat = g.lat_deg(j);
+    if (lat < o.lat0_deg || lat > o.lat1_deg) continue;
+    for (int i = 0; i < g.nlon; ++i) {
+      const double lon = g.lon_deg(i);
+      if (lon < o.lon0_deg || lon > o.lon1_deg) continue;
+      // Keep a cell's width from the grid edge too, so a start never begins out of domain.
+      if (i == 0 || j == 0 || i == g.nlon - 1 || j == g.nlat - 1) continue;
+      const size_t q = g.index(i, j);
+      if (truth.land_mask()[q] || dist_km[q] < o.min_land_distance_km) continue;
+      nodes.push_back(q);
+    }
+  }
+  if (nodes.empty()) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "no water node of the truth's grid in the region lon %.3f..%.3f lat %.3f..%.3f is at "
+        "least %.1f km from land",
+        o.lon0_deg, o.lon1_deg, o.lat0_deg, o.lat1_deg, o.min_land_distance_km));
+  }
+  return nodes;
+}
+
+absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
+                                                 const std::vector<size_t>& start_nodes,
+                                                 const MissionGenOptions& o, int index) {
+  if (start_nodes.empty()) return absl::InvalidArgumentError("no start nodes");
+  if (!(o.window_end_unix_s >= o.window_start_unix_s) || !(o.lead_max_s >= o.lead_min_s) ||
+      !(o.lead_min_s > 0) || !(o.lead_max_s <= o.t_max_s) || !(o.target_radius_deg > 0) ||
+      !(o.u_max_mps > 0) || !(o.control_hold_s > 0) || o.max_attempts < 1) {
+    return absl::InvalidArgumentError(
+        "mission generation needs window_end >= window_start, 0 < lead_min <= lead_max <= "
+        "t_max, a positive radius, u_max and hold time, and max_attempts >= 1");
+  }
+  if (!truth.CoversTime(o.window_start_unix_s) ||
+      !truth.CoversTime(o.window_end_unix_s + o.t_max_s)) {
+    return absl::OutOfRangeError(
+        "the truth must cover the start window plus t_max (every mission's whole span)");
+  }
+  const LonLatGrid& g = truth.grid();
+  synth::Rng rng(MixSeed(o.seed, static_cast<uint64_t>(index)));
+  const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
+  double cos_max = 0;
+  for (size_t q : start_nodes) cos_max = std::max(cos_max, g.cos_lat(static_cast<int>(q / g.nlon)));
+  NoForecasts no_forecasts(truth);
+
+  for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
+    // 1. Start: a node drawn by area (rejection on cos(lat)), jittered within its cell.
+    size_t q;
+    do {
+      q = start_nodes[std::min(start_nodes.size() - 1,
+                               static_cast<size_t>(rng.Uniform() * start_nodes.size()))];
+    } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+    const int i = static_cast<int>(q % g.nlon), j = static_cast<int>(q / g.nlon);
+    sim::Mission m;
+    m.start_lon_deg = g.lon_deg(i) + rng.Uniform(-0.5, 0.5) * g.dlon_deg;
+    m.start_lat_deg = g.lat_deg(j) + rng.Uniform(-0.5, 0.5) * g.dlat_deg;
+    m.start_unix_s = std::floor(rng.Uniform(o.window_start_unix_s, o.window_end_unix_s + 1e-9));
+    m.start_unix_s = std::min(m.start_unix_s, o.window_end_unix_s);
+    m.u_max_mps = o.u_max_mps;
+    m.t_max_s = o.t_max_s;
+    // 2. An admissible path on the truth for lead L; its end is the target.
+    const double lead_s = rng.Uniform(o.lead_min_s, o.lead_max_s);
+    std::vector<double> headings(static_cast<size_t>(std::ceil(lead_s / o.control_hold_s)) + 1);
+    for (double& h : headings) h = rng.Uniform(0, 360);
+    if (truth.IsLandAt(m.start_lon_deg, m.start_lat_deg)) continue;
+    sim::Mission path = m;
+    path.t_max_s = lead_s;
+    // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
+    path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
+    RandomHeadingController walker(headings, m.start_unix_s, o.control_hold_s);
+    auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
+    if (!walked.ok()) return walked.status();
+    if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain
+    const sim::TrackSample& end = walked->track.back();
+    m.target = TargetDisk{end.lon_deg, end.lat_deg, radius_m};
+    if (GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, end.lon_deg, end.lat_deg) <
+        2 * radius_m) {
+      continue;
+    }
+    // 3. The truth solve (best in hindsight) and its closed loop must reach the target.
+    auto problem = MakeReachProblem(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s);
+    if (!problem.ok()) continue;  // e.g. the target centre is a land node of the grid
+    SolverOptions so = o.solver;
+    so.forecast_id = "truth";
+    auto vf = SolveBackward(*problem, truth, so);
+    if (!vf.ok()) return vf.status();
+    auto value = std::make_shared<const ValueFunction>(*std::move(vf));
+    auto at_start = QueryPoint(*value, m.start_lon_deg, m.start_lat_deg, m.start_unix_s);
+    if (!at_start.ok() || !at_start->reachable || !at_start->ttr_s) continue;
+    FixedValueController hindsight(value);
+    auto run = sim::Simulate(m, truth, no_forecasts, hindsight, o.sim);
+    if (!run.ok()) return run.status();
+    if (run->status != sim::Status::kSuccess) continue;
+    GeneratedMission out;
+    out.index = index;
+    out.mission = m;
+    out.lead_s = lead_s;
+    out.hindsight_ttr_s = *at_start->ttr_s;
+    out.attempts = attempt;
+    out.hindsight = *std::move(run);
+    out.truth_value = std::move(value);
+    return out;
+  }
+  return absl::ResourceExhaustedError(
+      absl::StrFormat("mission %d: no feasible mission in %d draws (region too close to land or "
+                      "the domain edge for these leads?)",
+                      index, o.max_attempts));
+}
+
+}  // namespace hh::eval

@@ -1,0 +1,90 @@
+// Mission generation for the navigation evaluation (issue 5 §3, the seed's §5.3 protocol):
+// random missions that are feasible on the TRUE currents.
+//
+// Method (docs/results.md): mission `index` is drawn from its own random stream (seed, index), so
+// a set does not depend on the thread count and a resumed run regenerates the same missions.
+//  1. Start time uniform in the window; start point uniform in area over the region's water
+//     nodes at least `min_land_distance_km` from land.
+//  2. A lead L uniform in [lead_min, lead_max]. An admissible path is integrated on the truth
+//     (the simulator's RK4) from the start for L under full thrust with a heading drawn afresh
+//     every `control_hold_s`; its end point is the target centre. The target therefore lies in
+//     the true forward reachable set at lead L (a forward-sampling test, not a forward solve).
+//     Paths that strand or leave the domain, and targets within 2 radii of the start, are redrawn.
+//  3. One backward multi-time reachability solve on the truth to that target (from the start
+//     time over t_max) gives best in hindsight; the mission is kept only if the best-in-hindsight
+//     closed loop (heading from that value function, simulated on the truth) reaches the target
+//     within t_max. Otherwise it is redrawn (up to max_attempts).
+// The truth solve is returned with the mission: it IS the best-in-hindsight planner, so the
+// evaluation solves the truth once per target.
+#ifndef HITCHHIKE_SERVER_EVAL_MISSIONS_H_
+#define HITCHHIKE_SERVER_EVAL_MISSIONS_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/flow/flow_field.h"
+#include "server/hj/solver.h"
+#include "server/hj/value_function.h"
+#include "server/sim/simulator.h"
+
+namespace hh::eval {
+
+struct MissionGenOptions {
+  double lon0_deg = 0, lat0_deg = 0, lon1_deg = 0, lat1_deg = 0;  // start region
+  double window_start_unix_s = 0, window_end_unix_s = 0;          // start times
+  uint64_t seed = 1;
+  double min_land_distance_km = 20;
+  double lead_min_s = 20 * 3600.0, lead_max_s = 120 * 3600.0;
+  double target_radius_deg = 0.1;  // of great circle
+  double u_max_mps = 0.1;
+  double t_max_s = 150 * 3600.0;
+  double control_hold_s = 12 * 3600.0;
+  int max_attempts = 50;
+  sim::SimOptions sim;   // step of the path and of the hindsight check
+  SolverOptions solver;  // the truth solve
+};
+
+struct GeneratedMission {
+  int index = 0;
+  sim::Mission mission;
+  double lead_s = 0;           // lead of the admissible path the target came from
+  double hindsight_ttr_s = 0;  // TTR at the start on the truth solve
+  int attempts = 0;            // draws used (1 = the first was feasible)
+  sim::Result hindsight;       // the best-in-hindsight closed loop (a success)
+  std::shared_ptr<const ValueFunction> truth_value;  // best in hindsight's value function
+};
+
+// Nodes of the truth's grid usable as starts: water at least min_land_distance_km from land and
+// inside the region. Computed once per run. FailedPrecondition when there is none.
+absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth,
+                                               const MissionGenOptions& options);
+
+// Mission `index`. The truth must cover [window start, window end + t_max]. ResourceExhausted
+// after max_attempts infeasible draws.
+absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
+                                                 const std::vector<size_t>& start_nodes,
+                                                 const MissionGenOptions& options, int index);
+
+// Best in hindsight: the heading from one fixed value function (the truth solve); forecasts are
+// ignored. Falls back to naive where the value function cannot answer.
+class FixedValueController : public sim::Controller {
+ public:
+  explicit FixedValueController(std::shared_ptr<const ValueFunction> vf,
+                                std::string name = "hindsight")
+      : vf_(std::move(vf)), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
+    return absl::OkStatus();
+  }
+  sim::Control Decide(const sim::VesselState& s, const sim::Mission& m) override;
+
+ private:
+  std::shared_ptr<const ValueFunction> vf_;
+  std::string name_;
+};
+
+}  // namespace hh::eval
+
+#endif  // HITCHHIKE_SERVER_EVAL_MISSIONS_H_

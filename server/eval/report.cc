@@ -1,0 +1,154 @@
+#include "server/eval/report.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace hh::eval {
+namespace {
+
+absl::Status WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.flush();
+    if (!f) return absl::InternalError(absl::StrCat("cannot write ", tmp));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot rename ", tmp, ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+std::string Pct(double f) { return std::isfinite(f) ? absl::StrFormat("%.1f %%", 100 * f) : "–"; }
+
+std::string PValue(double p) {
+  if (!std::isfinite(p)) return "–";
+  return p < 1e-4 ? absl::StrFormat("%.1e", p) : absl::StrFormat("%.4f", p);
+}
+
+// GeoJSON numbers: plain decimal degrees, 5 decimals (about 1 m).
+std::string Coord(double lon, double lat) { return absl::StrFormat("[%.5f,%.5f]", lon, lat); }
+
+std::string LineFeature(const evalpb::MissionRecord& rec, const evalpb::ControllerRun& run) {
+  std::string coords;
+  for (int k = 0; k < run.track_size(); ++k) {
+    if (k) coords += ",";
+    coords += Coord(run.track(k).lon_deg(), run.track(k).lat_deg());
+  }
+  std::string hours;
+  for (int k = 0; k < run.track_size(); ++k) {
+    if (k) hours += ",";
+    hours += absl::StrFormat("%.3f", run.track(k).hours());
+  }
+  return absl::StrFormat(
+      "{\"type\":\"Feature\",\"geometry\":{\"type\":\"LineString\",\"coordinates\":[%s]},"
+      "\"properties\":{\"mission\":%d,\"controller\":\"%s\",\"status\":\"%s\","
+      "\"travel_time_hours\":%.3f,\"start_time\":\"%s\",\"hours\":[%s]}}",
+      coords, rec.index(), run.controller(), run.status(), run.travel_time_hours(),
+      rec.start_time(), hours);
+}
+
+}  // namespace
+
+std::string MarkdownTable(const evalpb::Results& r) {
+  const evalpb::RunOptions& o = r.options();
+  std::string out = absl::StrFormat(
+      "Truth `%s`, forecast `%s`; %d missions, seed %d, starts %s to %s in lon %.2f..%.2f lat "
+      "%.2f..%.2f; u_max %.2f m/s, target radius %.2f deg, T_max %.0f h, targets at %.0f-%.0f h "
+      "lead.\n\n",
+      o.truth(), o.forecast(), r.missions(), o.seed(), o.window_start(), o.window_end(),
+      o.lon0_deg(), o.lon1_deg(), o.lat0_deg(), o.lat1_deg(), o.u_max_mps(), o.target_radius_deg(),
+      o.t_max_hours(), o.lead_min_hours(), o.lead_max_hours());
+  absl::StrAppend(&out, absl::StrFormat("Mean forecast RMSE over the missions: %.3f m/s. ",
+                                        r.mean_forecast_rmse_mps()));
+  std::string leads;
+  for (const auto& e : r.forecast_error_by_lead()) {
+    const double h = e.lead_hours();
+    if (std::fabs(h - std::round(h / 24) * 24) > 1e-6 || h > 120.5) continue;
+    absl::StrAppend(
+        &leads, leads.empty() ? "" : ", ",
+        absl::StrFormat("%.0f h %.3f m/s (rho^2 %.2f)", h, e.rmse_mps(), e.vector_correlation()));
+  }
+  if (!leads.empty()) absl::StrAppend(&out, "Forecast error by lead: ", leads, ".");
+  absl::StrAppend(&out,
+                  "\n\n| Controller | Success | Stranded | Timeout | Out of domain | rho mean "
+                  "(median, p90) | Mean min distance | p vs naive |\n|---|---|---|---|---|---|---|"
+                  "---|\n");
+  for (const auto& c : r.controllers()) {
+    const std::string rho = c.rho_count() > 0
+                                ? absl::StrFormat("%.3f (%.3f, %.3f), n=%d", c.rho_mean(),
+                                                  c.rho_median(), c.rho_p90(), c.rho_count())
+                                : "–";
+    absl::StrAppend(&out,
+                    absl::StrFormat("| %s | %s | %s | %s | %s | %s | %.1f km (%.3f deg) | %s |\n",
+                                    c.controller(), Pct(c.success_rate()), Pct(c.stranding_rate()),
+                                    Pct(c.timeout_rate()), Pct(c.out_of_domain_rate()), rho,
+                                    c.mean_min_distance_m() / 1000, c.mean_min_distance_deg(),
+                                    PValue(c.p_value_vs_naive())));
+  }
+  absl::StrAppend(&out, absl::StrFormat("\n%.1f missions/min on %d threads (%.0f s).\n",
+                                        r.missions_per_minute(), r.threads(), r.wall_s()));
+  return out;
+}
+
+absl::Status WriteReports(const std::string& dir, const evalpb::Results& results,
+                          const std::vector<evalpb::MissionRecord>& records) {
+  google::protobuf::util::JsonPrintOptions jo;
+  jo.preserve_proto_field_names = true;
+  jo.always_print_primitive_fields = true;
+  jo.add_whitespace = true;
+  std::string json;
+  if (auto s = google::protobuf::util::MessageToJsonString(results, &json, jo); !s.ok()) {
+    return absl::InternalError(std::string(s.message()));
+  }
+  if (absl::Status s = WriteAtomically(dir + "/results.json", json); !s.ok()) return s;
+
+  std::string csv =
+      "mission,controller,status,travel_time_hours,rho,min_distance_m,min_distance_deg,"
+      "forecasts_seen,forecast_rmse_mps,start_time,start_lon_deg,start_lat_deg,target_lon_deg,"
+      "target_lat_deg,target_radius_m,hindsight_ttr_hours,lead_hours\n";
+  std::string features;
+  for (const auto& rec : records) {
+    auto row = [&](const evalpb::ControllerRun& run) {
+      const bool both = run.status() == "success" && rec.hindsight().status() == "success";
+      const std::string rho = both
+                                  ? absl::StrFormat("%.5f", run.travel_time_hours() /
+                                                                rec.hindsight().travel_time_hours())
+                                  : "";
+      absl::StrAppend(
+          &csv, absl::StrFormat(
+                    "%d,%s,%s,%.4f,%s,%.1f,%.6f,%d,%.5f,%s,%.6f,%.6f,%.6f,%.6f,%.1f,"
+                    "%.4f,%.4f\n",
+                    rec.index(), run.controller(), run.status(), run.travel_time_hours(), rho,
+                    run.min_distance_m(), run.min_distance_m() / 111194.93, run.forecasts_seen(),
+                    rec.forecast_rmse_mps(), rec.start_time(), rec.start_lon_deg(),
+                    rec.start_lat_deg(), rec.target_lon_deg(), rec.target_lat_deg(),
+                    rec.target_radius_m(), rec.hindsight_ttr_hours(), rec.lead_hours()));
+      absl::StrAppend(&features, features.empty() ? "" : ",\n", LineFeature(rec, run));
+    };
+    row(rec.hindsight());
+    for (const auto& run : rec.runs()) row(run);
+    absl::StrAppend(&features, ",\n",
+                    absl::StrFormat("{\"type\":\"Feature\",\"geometry\":{\"type\":\"Point\","
+                                    "\"coordinates\":%s},\"properties\":{\"mission\":%d,"
+                                    "\"target\":true,\"radius_m\":%.1f}}",
+                                    Coord(rec.target_lon_deg(), rec.target_lat_deg()), rec.index(),
+                                    rec.target_radius_m()));
+  }
+  if (absl::Status s = WriteAtomically(dir + "/missions.csv", csv); !s.ok()) return s;
+  if (absl::Status s = WriteAtomically(dir + "/table.md", MarkdownTable(results)); !s.ok()) {
+    return s;
+  }
+  return WriteAtomically(
+      dir + "/tracks.geojson",
+      absl::StrCat("{\"type\":\"FeatureCollection\",\"features\":[\n", features, "\n]}\n"));
+}
+
+}  // namespace hh::eval
