@@ -171,6 +171,32 @@ TEST(Simulator, ForecastsAreNotVisibleBeforeTheyAreIssued) {
   }
 }
 
+// A source that lacks every cycle after the first hands back the first one again: it is
+// delivered once, not replanned on every day.
+class OnlyFirstCycle : public ForecastSource {
+ public:
+  explicit OnlyFirstCycle(std::shared_ptr<const FlowField> f) : f_(std::move(f)) {}
+  absl::StatusOr<ForecastCycle> CycleIssuedAt(double issue) override {
+    if (first_ < 0) first_ = issue;
+    return ForecastCycle{"the-only-cycle", first_, f_};
+  }
+
+ private:
+  std::shared_ptr<const FlowField> f_;
+  double first_ = -1;
+};
+
+TEST(Simulator, ACycleAlreadyDeliveredIsNotDeliveredAgain) {
+  auto truth = Sampled(ZeroFlow(), -1, 1, -1, 1, 0.1, 80);
+  OnlyFirstCycle src(truth);
+  RecordingController c;
+  auto r = Simulate(FarMission(0, 0, 60), *truth, src, c);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(c.deliveries_.size(), 1u);
+  ASSERT_EQ(r->forecast_issues_seen.size(), 1u);
+  EXPECT_DOUBLE_EQ(r->forecast_issues_seen[0], kT0);
+}
+
 TEST(Controllers, StillWaterEveryControllerButFloatingReachesAFeasibleTarget) {
   auto truth = Sampled(ZeroFlow(), -1, 1, -1, 1, 0.05, 100);
   TruthSource src(truth);
