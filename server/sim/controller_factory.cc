@@ -17,8 +17,13 @@ absl::StatusOr<std::unique_ptr<Controller>> MakeController(std::string_view name
   if (name == "mtr") return std::make_unique<MtrController>(config.solver);
   if (name == "naive") return std::make_unique<NaiveController>();
   if (name == "floating") return std::make_unique<FloatingController>();
-  return absl::InvalidArgumentError(absl::StrCat("unknown controller \"", std::string(name), "\" (known: ",
-                                                 absl::StrJoin(ControllerNames(), ", "), ")"));
+  if (name == "waypoint") {
+    return std::make_unique<WaypointController>(config.solver, config.waypoint_lookahead_s);
+  }
+  if (name == "classic") return std::make_unique<ClassicHjController>(config.solver);
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown controller \"", std::string(name),
+                   "\" (known: ", absl::StrJoin(ControllerNames(), ", "), ")"));
 }
 
 }  // namespace hh::sim
