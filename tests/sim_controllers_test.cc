@@ -341,5 +341,38 @@ TEST(ControllerFactory, EveryNameConstructsAndUnknownIsInvalid) {
   EXPECT_NE(bad.status().message().find("waypoint"), std::string::npos);
 }
 
+TEST(SolveCache, ControllersOfOneMissionShareSolvesWithIdenticalTracks) {
+  // The highway mission under mtr, waypoint and classic, with and without one shared cache:
+  // the tracks are bit-identical, and each daily arrival is solved once for all three.
+  auto truth = Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
+  TruthSource src(truth);
+  Mission m;
+  m.start_unix_s = kT0;
+  m.target = TargetDisk{2.0, 0, 5000};
+  m.u_max_mps = 0.5;
+  m.t_max_s = 100 * 3600;
+  ControllerConfig shared = FastConfig();
+  shared.cache = std::make_shared<SolveCache>();
+  int arrivals = 0;
+  for (const char* name : {"mtr", "waypoint", "classic"}) {
+    auto plain = MakeController(name, FastConfig());
+    auto cached = MakeController(name, shared);
+    ASSERT_TRUE(plain.ok() && cached.ok());
+    auto a = Simulate(m, *truth, src, **plain);
+    auto b = Simulate(m, *truth, src, **cached);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->track.size(), b->track.size()) << name;
+    for (size_t k = 0; k < a->track.size(); ++k) {
+      ASSERT_EQ(a->track[k].lon_deg, b->track[k].lon_deg) << name << " step " << k;
+      ASSERT_EQ(a->track[k].lat_deg, b->track[k].lat_deg) << name << " step " << k;
+    }
+    arrivals = static_cast<int>(a->forecast_issues_seen.size());
+  }
+  ASSERT_GE(arrivals, 3);
+  // mtr solved every arrival (misses); waypoint and classic's first solves of those arrivals hit.
+  EXPECT_GE(shared.cache->hits(), 2 * arrivals);
+  EXPECT_LE(shared.cache->misses(), arrivals + 8);
+}
+
 }  // namespace
 }  // namespace hh::sim

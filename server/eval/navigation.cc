@@ -142,8 +142,11 @@ absl::StatusOr<evalpb::MissionRecord> EvaluateMission(const NavigationRun& run,
                                   run.generation.sim);
   if (!rmse.ok()) return rmse.status();
   rec.set_forecast_rmse_mps(*rmse);
+  // The controllers of this mission share their multi-time solves (one per forecast arrival).
+  sim::ControllerConfig config = run.controller_config;
+  config.cache = std::make_shared<sim::SolveCache>();
   for (const std::string& name : run.controllers) {
-    auto ctrl = sim::MakeController(name, run.controller_config);
+    auto ctrl = sim::MakeController(name, config);
     if (!ctrl.ok()) return ctrl.status();
     auto r = sim::Simulate(m, *run.truth, *run.forecasts, **ctrl, run.generation.sim);
     if (!r.ok()) {

@@ -14,13 +14,23 @@ const std::vector<std::string>& ControllerNames() {
 
 absl::StatusOr<std::unique_ptr<Controller>> MakeController(std::string_view name,
                                                            const ControllerConfig& config) {
-  if (name == "mtr") return std::make_unique<MtrController>(config.solver);
+  if (name == "mtr") {
+    auto c = std::make_unique<MtrController>(config.solver);
+    c->set_solve_cache(config.cache);
+    return c;
+  }
   if (name == "naive") return std::make_unique<NaiveController>();
   if (name == "floating") return std::make_unique<FloatingController>();
   if (name == "waypoint") {
-    return std::make_unique<WaypointController>(config.solver, config.waypoint_lookahead_s);
+    auto c = std::make_unique<WaypointController>(config.solver, config.waypoint_lookahead_s);
+    c->set_solve_cache(config.cache);
+    return c;
   }
-  if (name == "classic") return std::make_unique<ClassicHjController>(config.solver);
+  if (name == "classic") {
+    auto c = std::make_unique<ClassicHjController>(config.solver);
+    c->set_solve_cache(config.cache);
+    return c;
+  }
   return absl::InvalidArgumentError(
       absl::StrCat("unknown controller \"", std::string(name),
                    "\" (known: ", absl::StrJoin(ControllerNames(), ", "), ")"));

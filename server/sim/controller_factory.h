@@ -17,6 +17,7 @@
 #include "absl/status/statusor.h"
 #include "server/hj/solver.h"
 #include "server/sim/simulator.h"
+#include "server/sim/solve_cache.h"
 
 namespace hh::sim {
 
@@ -24,6 +25,8 @@ struct ControllerConfig {
   SolverOptions solver;
   // Waypoint tracking: the vessel steers at the planned path's point this far ahead in time.
   double waypoint_lookahead_s = 3 * 3600.0;
+  // Optional: multi-time solves shared by the controllers of one mission (solve_cache.h).
+  std::shared_ptr<SolveCache> cache;
 };
 
 const std::vector<std::string>& ControllerNames();

@@ -31,6 +31,8 @@
 //   arrived: the forecast was wrong) first re-plans from the current state on the latest
 //   forecast (two more solves). Naive where no plan answers: a flat gradient (e.g. J = -r when
 //   the centre is reachable before T*), no forecast, or a forecast with under an hour left.
+// The HJ controllers take an optional SolveCache (solve_cache.h) shared by the controllers of one
+// mission; "solves" counts include cache hits.
 // Controllers are single-threaded objects: one per simulated vessel.
 #ifndef HITCHHIKE_SERVER_SIM_CONTROLLERS_H_
 #define HITCHHIKE_SERVER_SIM_CONTROLLERS_H_
@@ -44,6 +46,7 @@
 #include "server/hj/solver.h"
 #include "server/hj/value_function.h"
 #include "server/sim/simulator.h"
+#include "server/sim/solve_cache.h"
 
 namespace hh::sim {
 
@@ -72,13 +75,15 @@ class MtrController : public Controller {
   std::string name() const override { return name_; }
   absl::Status OnForecast(const ForecastCycle& cycle, const Mission& m) override;
   Control Decide(const VesselState& s, const Mission& m) override;
-  // Number of solves so far (one per forecast arrival).
+  // Number of plans so far (one per forecast arrival).
   int replans() const { return replans_; }
+  void set_solve_cache(std::shared_ptr<SolveCache> cache) { cache_ = std::move(cache); }
 
  private:
   SolverOptions solver_;
   std::string name_;
-  std::optional<ValueFunction> vf_;
+  std::shared_ptr<const ValueFunction> vf_;
+  std::shared_ptr<SolveCache> cache_;
   double now_unix_s_ = 0;
   int replans_ = 0;
 };
@@ -104,9 +109,11 @@ class WaypointController : public Controller {
   // The current plan (empty before the first successful one), first point = its start.
   const std::vector<Waypoint>& waypoints() const { return path_; }
   int solves() const { return solves_; }
+  void set_solve_cache(std::shared_ptr<SolveCache> cache) { cache_ = std::move(cache); }
 
  private:
   SolverOptions solver_;
+  std::shared_ptr<SolveCache> cache_;
   double lookahead_s_;
   std::shared_ptr<const FlowField> flow_;  // the forecast the plan was made on
   std::vector<Waypoint> path_;
@@ -125,8 +132,10 @@ class ClassicHjController : public Controller {
   const ValueFunction* fixed_time_value() const { return vf_ ? &*vf_ : nullptr; }
   int solves() const { return solves_; }
   int plans() const { return plans_; }
+  void set_solve_cache(std::shared_ptr<SolveCache> cache) { cache_ = std::move(cache); }
 
  private:
+  std::shared_ptr<SolveCache> cache_;
   absl::Status Plan(const VesselState& s, const Mission& m);
 
   SolverOptions solver_;
