@@ -227,6 +227,92 @@ TEST(SynthOceanTest, ForecastErrorCalibration) {
   EXPECT_GT(c.rho2_0h, c.rho2_71h);
 }
 
+// Issue 5 §4 "low-error" setting: the forecast is the truth for the first day, then perturbed.
+TEST(SynthOceanTest, ErrorFreeHoursGiveTheTruthThenErrors) {
+  SyntheticOceanOptions o = Region(1);
+  o.days = 4;
+  o.forecast_horizon_days = 3;
+  o.error_free_hours = 24;
+  const FlowField truth = *SynthesizeTruth(o);
+  const FlowField fc = *SynthesizeForecast(o, 1);
+  const std::vector<LeadStats> stats = *ForecastErrorByLead(truth, fc);
+  const size_t n = truth.grid().size();
+  bool saw_48h = false;
+  for (const LeadStats& s : stats) {
+    if (s.lead_h < 24) {
+      // ForecastErrorByLead samples the truth bilinearly at the forecast's nodes, which leaves
+      // ~1e-15 of rounding; the slices themselves are bit-identical (below).
+      EXPECT_LT(s.rmse_mps, 1e-12) << s.lead_h << " h";
+      const int kf = static_cast<int>(std::lround(s.lead_h / 3));
+      const int kt = 8 + kf;  // the truth slice at the same time (issue day 1, 3 h steps)
+      ASSERT_EQ(fc.times_unix_s()[kf], truth.times_unix_s()[kt]);
+      EXPECT_TRUE(std::equal(fc.u_slice(kf), fc.u_slice(kf) + n, truth.u_slice(kt)));
+      EXPECT_TRUE(std::equal(fc.v_slice(kf), fc.v_slice(kf) + n, truth.v_slice(kt)));
+    } else {
+      EXPECT_GT(s.rmse_mps, 0.0) << s.lead_h << " h";
+    }
+    if (s.lead_h == 48) {
+      saw_48h = true;
+      EXPECT_GT(s.rmse_mps, 0.05);
+    }
+  }
+  EXPECT_TRUE(saw_48h);
+}
+
+TEST(SynthOceanTest, ErrorFreeWindowErrorsGrowFromTheWindowsEnd) {
+  SyntheticOceanOptions o = Region(1);
+  o.days = 4;
+  o.forecast_horizon_days = 3;
+  const FlowField truth = *SynthesizeTruth(o);
+  const std::vector<LeadStats> plain = *ForecastErrorByLead(truth, *SynthesizeForecast(o, 0));
+  o.error_free_hours = 24;
+  const std::vector<LeadStats> late = *ForecastErrorByLead(truth, *SynthesizeForecast(o, 0));
+  ASSERT_EQ(plain.size(), late.size());
+  double rmse_plain_48 = -1, rmse_late_48 = -1;
+  for (size_t k = 0; k < plain.size(); ++k) {
+    if (plain[k].lead_h == 48) rmse_plain_48 = plain[k].rmse_mps;
+    if (late[k].lead_h == 48) rmse_late_48 = late[k].rmse_mps;
+  }
+  ASSERT_GT(rmse_plain_48, 0);
+  ASSERT_GT(rmse_late_48, 0.05);
+  EXPECT_LT(rmse_late_48, rmse_plain_48);  // 24 h of error growth instead of 48 h
+}
+
+TEST(SynthOceanTest, ErrorScaleZeroGivesTheTruthAtEveryLead) {
+  SyntheticOceanOptions o = Region(2);
+  o.days = 3;
+  o.forecast_horizon_days = 2;
+  o.error_scale = 0;
+  const FlowField truth = *SynthesizeTruth(o);
+  for (int d = 0; d < o.days; ++d) {
+    const FlowField fc = *SynthesizeForecast(o, d);
+    const std::vector<LeadStats> stats = *ForecastErrorByLead(truth, fc);
+    ASSERT_FALSE(stats.empty());
+    for (const LeadStats& s : stats) EXPECT_LT(s.rmse_mps, 1e-12) << "day " << d << " " << s.lead_h;
+    // Bit-identical where both exist.
+    const size_t n = truth.grid().size();
+    for (int kf = 0; kf < fc.num_times(); ++kf) {
+      const int kt = d * 8 + kf;
+      if (kt >= truth.num_times()) break;
+      ASSERT_TRUE(std::equal(fc.u_slice(kf), fc.u_slice(kf) + n, truth.u_slice(kt))) << kf;
+      ASSERT_TRUE(std::equal(fc.v_slice(kf), fc.v_slice(kf) + n, truth.v_slice(kt))) << kf;
+    }
+  }
+  // A half scale gives smaller errors than the calibrated one, and both are > 0.
+  o.error_scale = 0.5;
+  const std::vector<LeadStats> half = *ForecastErrorByLead(truth, *SynthesizeForecast(o, 0));
+  o.error_scale = 1;
+  const std::vector<LeadStats> full = *ForecastErrorByLead(truth, *SynthesizeForecast(o, 0));
+  ASSERT_EQ(half.size(), full.size());
+  EXPECT_GT(half.back().rmse_mps, 0.0);
+  EXPECT_LT(half.back().rmse_mps, full.back().rmse_mps);
+  o.error_scale = -1;
+  EXPECT_FALSE(SynthesizeForecast(o, 0).ok());
+  o.error_scale = 1;
+  o.error_free_hours = -1;
+  EXPECT_FALSE(SynthesizeTruth(o).ok());
+}
+
 // Small with a land strip in the south-west corner.
 SyntheticOceanOptions SmallWithLand(uint64_t seed) {
   SyntheticOceanOptions o = Small(seed);
@@ -302,6 +388,8 @@ TEST_P(SynthFilesTest, FilesReadBackThroughTheCfReader) {
   const std::string manifest = Bytes(m.manifest_path);
   EXPECT_NE(manifest.find(m.forecasts[1].files[0]), std::string::npos);
   EXPECT_NE(manifest.find("\"start\": \"2024-01-01T00:00:00Z\""), std::string::npos);
+  EXPECT_NE(manifest.find("\"error_scale\": 1,"), std::string::npos);
+  EXPECT_NE(manifest.find("\"error_free_hours\": 0,"), std::string::npos);
   fs::remove_all(dir);
 }
 

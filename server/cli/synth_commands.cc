@@ -32,6 +32,14 @@ int RunSynthOcean(const SynthOceanArgs& a) {
   auto format = ParseSynthFormat(a.format);
   if (!format.ok()) return Fail(format.status());
   if (a.out_dir.empty()) return Fail(absl::InvalidArgumentError("--out-dir is required"));
+  if (!(a.error_scale >= 0) || !std::isfinite(a.error_scale)) {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrFormat("--error-scale must be a number >= 0, got %g", a.error_scale)));
+  }
+  if (!(a.error_free_hours >= 0) || !std::isfinite(a.error_free_hours)) {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrFormat("--error-free-hours must be a number >= 0, got %g", a.error_free_hours)));
+  }
   SyntheticOceanOptions o;
   o.lon0_deg = r[0];
   o.lat0_deg = r[1];
@@ -41,6 +49,8 @@ int RunSynthOcean(const SynthOceanArgs& a) {
   o.days = a.days;
   o.resolution_deg = a.resolution_deg;
   o.seed = a.seed;
+  o.error_scale = a.error_scale;
+  o.error_free_hours = a.error_free_hours;
   if (!a.bathymetry.empty()) {
     auto grid = SyntheticOceanGrid(o);
     if (!grid.ok()) return Fail(grid.status());

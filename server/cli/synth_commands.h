@@ -16,6 +16,8 @@ struct SynthOceanArgs {
   std::string bathymetry;  // optional: land from this file (elevation >= 0)
   std::string format = "hycom";
   uint64_t seed = 1;
+  double error_scale = 1.0;     // multiplies the calibrated forecast errors; >= 0
+  double error_free_hours = 0;  // forecasts equal the truth for leads below this; >= 0
   std::string out_dir;
 };
 int RunSynthOcean(const SynthOceanArgs& a);

@@ -21,16 +21,23 @@ constexpr double kEarthOmegaPerS = 7.2921e-5;
 // kErrorScale, calibrated on a 10 x 6 degree region at 1/12 degree (tests/synth_ocean_test.cc:
 // seed 1 gives RMSE 0.24 m/s over 0-120 h and rho^2 0.65 at 71 h; other seeds scatter).
 constexpr double kErrorScale = 2.0;
-// Position errors are fractions of the feature's size (eddy radius, jet width).
-double PosErr(double tau) { return kErrorScale * (0.08 + 0.12 * tau); }
-double AmpErr(double tau) { return kErrorScale * (0.08 + 0.06 * tau); }
-double RadiusErr(double tau) { return kErrorScale * (0.04 + 0.03 * tau); }
-double JetPhaseErrRad(double tau) { return kErrorScale * (0.08 + 0.10 * tau); }
-double JetOffsetErr(double tau) { return kErrorScale * (0.08 + 0.12 * tau); }
-double JetSpeedErr(double tau) { return kErrorScale * (0.04 + 0.03 * tau); }
-double OscPhaseErrRad(double tau) { return kErrorScale * (0.3 + 0.4 * tau); }
+// Position errors are fractions of the feature's size (eddy radius, jet width). `s` is
+// SyntheticOceanOptions::error_scale (1 = calibrated).
+double PosErr(double tau, double s) { return s * kErrorScale * (0.08 + 0.12 * tau); }
+double AmpErr(double tau, double s) { return s * kErrorScale * (0.08 + 0.06 * tau); }
+double RadiusErr(double tau, double s) { return s * kErrorScale * (0.04 + 0.03 * tau); }
+double JetPhaseErrRad(double tau, double s) { return s * kErrorScale * (0.08 + 0.10 * tau); }
+double JetOffsetErr(double tau, double s) { return s * kErrorScale * (0.08 + 0.12 * tau); }
+double JetSpeedErr(double tau, double s) { return s * kErrorScale * (0.04 + 0.03 * tau); }
+double OscPhaseErrRad(double tau, double s) { return s * kErrorScale * (0.3 + 0.4 * tau); }
 // Weight of the true small-scale noise in a forecast (the rest is the forecast's own noise).
-double NoiseSkill(double tau) { return std::exp(-tau / 1.5); }
+// The noise error's RMS is proportional to sqrt(1 - skill), so scaling it by s maps
+// 1 - skill to s^2 (1 - skill) (saturating at skill 0).
+double NoiseSkill(double tau, double s) {
+  const double skill = std::exp(-tau / 1.5);
+  if (s == 1.0) return skill;
+  return std::clamp(1.0 - s * s * (1.0 - skill), 0.0, 1.0);
+}
 
 double Sech2(double q) {
   const double c = std::cosh(std::min(std::abs(q), 30.0));
@@ -48,11 +55,12 @@ JetState MakeJetState(const Jet& jet, const ForecastErrors* e, double tau) {
       std::cos(jet.angle_rad), std::sin(jet.angle_rad), jet.offset_km, jet.speed_mps, jet.width_km,
       jet.core_xi_km,          jet.core_len_km,         jet.modes};
   if (e != nullptr) {
-    s.offset_km += JetOffsetErr(tau) * jet.width_km * e->jet_offset;
-    s.speed_mps *= std::max(0.5, 1.0 + JetSpeedErr(tau) * e->jet_speed);
+    const double k = e->error_scale;
+    s.offset_km += JetOffsetErr(tau, k) * jet.width_km * e->jet_offset;
+    s.speed_mps *= std::max(0.5, 1.0 + JetSpeedErr(tau, k) * e->jet_speed);
     for (size_t m = 0; m < s.modes.size(); ++m) {
-      s.modes[m].phase_rad += JetPhaseErrRad(tau) * e->jet_phase[m];
-      s.modes[m].amp_km *= std::max(0.3, 1.0 + AmpErr(tau) * e->jet_amp[m]);
+      s.modes[m].phase_rad += JetPhaseErrRad(tau, k) * e->jet_phase[m];
+      s.modes[m].amp_km *= std::max(0.3, 1.0 + AmpErr(tau, k) * e->jet_amp[m]);
     }
   }
   return s;
@@ -242,7 +250,15 @@ void EvaluateSlice(const OceanModel& m, const ForecastErrors* e, const SynthComp
                    float* u_out, float* v_out) {
   const size_t n = g.size();
   const double t_day = (t_unix_s - m.start_unix_s) / kDayS;
-  const double tau = e != nullptr ? std::max(0.0, t_day - e->issue_day) : 0.0;
+  // Error-free forecasts (scale 0, or a lead inside the error-free window) ARE the truth: take
+  // the truth's path so that they are bit-identical to it.
+  if (e != nullptr &&
+      (e->error_scale == 0 || t_unix_s - m.start_unix_s - e->issue_day * kDayS < e->error_free_s)) {
+    e = nullptr;
+  }
+  // The forecast knows the ocean up to issue + error-free window; errors grow from there.
+  const double known_day = e != nullptr ? e->issue_day + e->error_free_s / kDayS : 0.0;
+  const double tau = e != nullptr ? std::max(0.0, t_day - known_day) : 0.0;
   std::vector<double> x(g.nlon), y(g.nlat);
   for (int i = 0; i < g.nlon; ++i) x[i] = (g.lon_deg(i) - m.lon_c_deg) * m.km_per_deg_lon;
   for (int j = 0; j < g.nlat; ++j) y[j] = (g.lat_deg(j) - m.lat_c_deg) * m.km_per_deg_lat;
@@ -266,18 +282,18 @@ void EvaluateSlice(const OceanModel& m, const ForecastErrors* e, const SynthComp
   if (comp.eddies) {
     for (size_t k = 0; k < m.eddies.size(); ++k) {
       const Eddy& ed = m.eddies[k];
-      // A forecast knows nothing about eddies born after its issue time.
-      if (e != nullptr && ed.birth_day > e->issue_day) continue;
+      // A forecast knows nothing about eddies born after its issue time (+ error-free window).
+      if (e != nullptr && ed.birth_day > known_day) continue;
       double amp = LifeEnvelope(ed, t_day);
       if (amp <= 0) continue;
       double cx = ed.x0_km + ed.drift_x_kmpd * (t_day - ed.birth_day);
       double cy = ed.y0_km + ed.drift_y_kmpd * (t_day - ed.birth_day);
       double radius = ed.radius_km;
       if (e != nullptr) {
-        cx += PosErr(tau) * ed.radius_km * e->eddy_dx[k];
-        cy += PosErr(tau) * ed.radius_km * e->eddy_dy[k];
-        amp *= std::max(0.2, 1.0 + AmpErr(tau) * e->eddy_amp[k]);
-        radius *= std::max(0.5, 1.0 + RadiusErr(tau) * e->eddy_radius[k]);
+        cx += PosErr(tau, e->error_scale) * ed.radius_km * e->eddy_dx[k];
+        cy += PosErr(tau, e->error_scale) * ed.radius_km * e->eddy_dy[k];
+        amp *= std::max(0.2, 1.0 + AmpErr(tau, e->error_scale) * e->eddy_amp[k]);
+        radius *= std::max(0.5, 1.0 + RadiusErr(tau, e->error_scale) * e->eddy_radius[k]);
       }
       // Eddies are weaker inside the jet (they are shed from it, not riding on it).
       const double jq = JetCross(jet, cx, cy, t_day, nullptr) / (jet.width_km + radius);
@@ -317,7 +333,7 @@ void EvaluateSlice(const OceanModel& m, const ForecastErrors* e, const SynthComp
   }
 
   if (comp.noise) {
-    const double skill = e != nullptr ? NoiseSkill(tau) : 1.0;
+    const double skill = e != nullptr ? NoiseSkill(tau, e->error_scale) : 1.0;
     const double own = std::sqrt(std::max(0.0, 1 - skill * skill));
     auto add_modes = [&](const std::vector<NoiseMode>& modes, double weight) {
       if (weight <= 0) return;
@@ -344,9 +360,9 @@ void EvaluateSlice(const OceanModel& m, const ForecastErrors* e, const SynthComp
     double phase = m.osc.inertial_phase_rad, amp = m.osc.inertial_mps;
     double tide_phase = m.osc.tide_phase_rad;
     if (e != nullptr) {
-      phase += OscPhaseErrRad(tau) * e->osc_phase;
-      tide_phase += 0.2 * OscPhaseErrRad(tau) * e->osc_phase;
-      amp *= std::max(0.0, 1.0 + AmpErr(tau) * e->osc_amp);
+      phase += OscPhaseErrRad(tau, e->error_scale) * e->osc_phase;
+      tide_phase += 0.2 * OscPhaseErrRad(tau, e->error_scale) * e->osc_phase;
+      amp *= std::max(0.0, 1.0 + AmpErr(tau, e->error_scale) * e->osc_amp);
     }
     // Inertial: clockwise in the northern hemisphere. M2: a 2:1 tidal ellipse.
     const double arg = m.osc.inertial_omega_per_day * t_day + phase;

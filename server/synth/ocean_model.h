@@ -54,6 +54,9 @@ struct ForecastErrors {
   std::vector<double> jet_phase, jet_amp;
   double jet_offset, jet_speed, osc_phase, osc_amp;
   std::vector<NoiseMode> noise;  // the forecast's own (wrong) small scales
+  // SyntheticOceanOptions::error_scale and error_free_hours (in seconds); see synthetic_ocean.h.
+  double error_scale = 1.0;
+  double error_free_s = 0;
 };
 
 OceanModel DrawOceanModel(const SyntheticOceanOptions& options, const LonLatGrid& grid);
@@ -63,7 +66,8 @@ ForecastErrors DrawForecastErrors(const OceanModel& model, uint64_t seed, int is
 std::vector<float> CoastFactor(const LonLatGrid& grid, const std::vector<uint8_t>& land,
                                double fade_km);
 
-// Velocities at time t for the truth (errors == nullptr) or a forecast.
+// Velocities at time t for the truth (errors == nullptr) or a forecast. A forecast with
+// error_scale 0, or at a lead below error_free_s, takes the truth's path (bit-identical).
 void EvaluateSlice(const OceanModel& model, const ForecastErrors* errors,
                    const SynthComponents& components, const LonLatGrid& grid,
                    const std::vector<float>& coast, double t_unix_s, float* u, float* v);

@@ -330,7 +330,9 @@ absl::StatusOr<SynthManifest> WriteSyntheticOcean(const SyntheticOceanOptions& o
       "},\n  \"resolution_deg\": ", options.resolution_deg,
       ",\n  \"start\": ", JsonString(FormatRfc3339(options.start_unix_s)),
       ",\n  \"days\": ", options.days, ",\n  \"step_hours\": ", options.output_step_hours,
-      ",\n  \"forecast_horizon_days\": ", options.forecast_horizon_days, ",\n  \"truth\": [\n    ",
+      ",\n  \"forecast_horizon_days\": ", options.forecast_horizon_days,
+      ",\n  \"error_scale\": ", options.error_scale,
+      ",\n  \"error_free_hours\": ", options.error_free_hours, ",\n  \"truth\": [\n    ",
       absl::StrJoin(truth_json, ",\n    "), "\n  ],\n  \"forecasts\": [\n",
       absl::StrJoin(fc_json, ",\n"), "\n  ]\n}\n");
   manifest.manifest_path = (fs::path(out_dir) / "manifest.json").string();

@@ -28,6 +28,12 @@ absl::Status Validate(const SyntheticOceanOptions& o) {
     return absl::InvalidArgumentError("output step must be a divisor of 24 hours");
   }
   if (!(o.coast_fade_km > 0)) return absl::InvalidArgumentError("coast fade must be > 0 km");
+  if (!(o.error_scale >= 0) || !std::isfinite(o.error_scale)) {
+    return absl::InvalidArgumentError("forecast error scale must be a finite number >= 0");
+  }
+  if (!(o.error_free_hours >= 0) || !std::isfinite(o.error_free_hours)) {
+    return absl::InvalidArgumentError("forecast error-free hours must be a finite number >= 0");
+  }
   return absl::OkStatus();
 }
 
@@ -42,7 +48,11 @@ absl::StatusOr<FlowField> Synthesize(const SyntheticOceanOptions& o, int issue_d
   }
   const synth::OceanModel model = synth::DrawOceanModel(o, g);
   synth::ForecastErrors errors;
-  if (issue_day >= 0) errors = synth::DrawForecastErrors(model, o.seed, issue_day);
+  if (issue_day >= 0) {
+    errors = synth::DrawForecastErrors(model, o.seed, issue_day);
+    errors.error_scale = o.error_scale;
+    errors.error_free_s = o.error_free_hours * 3600.0;
+  }
   const std::vector<float> coast = synth::CoastFactor(g, o.land_mask, o.coast_fade_km);
   const size_t n = g.size();
   std::vector<float> u(times.size() * n), v(times.size() * n);

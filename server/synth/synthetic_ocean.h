@@ -10,6 +10,10 @@
 //   to 1 at coast_fade_km from the nearest land node. Land nodes are land (NaN) in the fields.
 // - Truth times: start + k*step for k in [0, days*24/step); forecast n (n in [0, days)) is issued
 //   at start + n days and covers [issue, issue + horizon] at the same step.
+// - Forecast errors: error_scale multiplies the calibrated error magnitudes (0 = every forecast
+//   is the truth, bit for bit, eddies born after issue included). For leads < error_free_hours
+//   a forecast is the truth bit for bit; after it the errors grow as if the lead were
+//   lead - error_free_hours, and only eddies born after issue + error_free_hours are unknown.
 // - Everything is a pure function of the options: the same options give identical fields.
 #ifndef HITCHHIKE_SERVER_SYNTH_SYNTHETIC_OCEAN_H_
 #define HITCHHIKE_SERVER_SYNTH_SYNTHETIC_OCEAN_H_
@@ -44,6 +48,8 @@ struct SyntheticOceanOptions {
   int forecast_horizon_days = 5;
   int output_step_hours = 3;
   SynthComponents components;
+  double error_scale = 1.0;     // multiplies the calibrated forecast errors; >= 0
+  double error_free_hours = 0;  // forecasts equal the truth for leads below this; >= 0
 };
 
 absl::StatusOr<LonLatGrid> SyntheticOceanGrid(const SyntheticOceanOptions& options);
