@@ -100,9 +100,10 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
               2 * radius_m);
     EXPECT_GE(m->lead_s, g.lead_min_s);
     EXPECT_LE(m->lead_s, g.lead_max_s);
-    // The target came from a path of length `lead`, so the optimum is no slower (plus a
-    // discretisation allowance of one hour).
-    EXPECT_LE(m->hindsight_ttr_s, m->lead_s + 3600) << "mission " << i;
+    // The target came from a path of length `lead`, so the exact optimum is no slower. The
+    // solver's TTR on this jet-and-eddy field at 0.05 deg runs up to ~15 % long (numerical
+    // dissipation; docs/results.md), hence the allowance.
+    EXPECT_LE(m->hindsight_ttr_s, 1.2 * m->lead_s + 3600) << "mission " << i;
     EXPECT_EQ(m->hindsight.status, sim::Status::kSuccess);
     // Independent check: MTR replanning every day on the truth reaches it too.
     sim::TruthSource truth_source(truth);

@@ -8,6 +8,7 @@
 #include "server/cli/admin_commands.h"
 #include "server/cli/cli_errors.h"
 #include "server/cli/client_commands.h"
+#include "server/cli/eval_commands.h"
 #include "server/cli/commands.h"
 #include "server/cli/data_commands.h"
 #include "server/cli/synth_commands.h"
@@ -113,6 +114,10 @@ int main(int argc, char** argv) {
   socean->add_option("--bathymetry", so.bathymetry, "land from this bathymetry (elevation >= 0)");
   socean->add_option("--format", so.format, "hycom|cmems (default hycom)");
   socean->add_option("--seed", so.seed, "random seed (default 1)");
+  socean->add_option("--error-scale", so.error_scale,
+                     "multiplies the forecast errors (default 1; 0 = forecasts are the truth)");
+  socean->add_option("--error-free-hours", so.error_free_hours,
+                     "forecasts equal the truth for leads below this (default 0)");
   socean->add_option("--out-dir", so.out_dir, "output directory")->required();
 
   hh::cli::ForecastErrorArgs fe;
@@ -134,6 +139,9 @@ int main(int argc, char** argv) {
   ck->add_option("--operator", ack.operator_id, "operator id")->required();
   ck->add_flag("--admin", ack.admin, "the key may also import forecasts (admin role)");
 
+  hh::cli::EvalNavigationArgs ena;
+  CLI::App* enav = hh::cli::AddEvalCommands(app, &ena);
+
   const hh::cli::ClientCommands client = hh::cli::RegisterClientCommands(app, fc);
 
   try {
@@ -152,6 +160,7 @@ int main(int argc, char** argv) {
   if (socean->parsed()) return hh::cli::RunSynthOcean(so);
   if (ferr->parsed()) return hh::cli::RunForecastError(fe);
   if (ck->parsed()) return hh::cli::RunAdminCreateKey(ack);
+  if (enav->parsed()) return hh::cli::RunEvalNavigation(ena);
   if (std::optional<int> rc = hh::cli::RunClientCommands(client, fca)) return *rc;
   if (fc->parsed()) {
     if (fca.data_dir.empty()) return hh::cli::FailMsg("--data-dir is required");

@@ -22,37 +22,26 @@ uint64_t MixSeed(uint64_t seed, uint64_t index) {
   return z ^ (z >> 31);
 }
 
-// Full thrust, a fresh random heading every hold period: an admissible control.
-class RandomHeadingController : public sim::Controller {
+// A constant heading and thrust fraction: an admissible control.
+class ConstantController : public sim::Controller {
  public:
-  RandomHeadingController(std::vector<double> headings_deg, double t0_unix_s, double hold_s)
-      : headings_(std::move(headings_deg)), t0_(t0_unix_s), hold_s_(hold_s) {}
-  std::string name() const override { return "random-heading"; }
+  explicit ConstantController(sim::Control c) : c_(c) {}
+  std::string name() const override { return "constant"; }
   absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
     return absl::OkStatus();
   }
-  sim::Control Decide(const sim::VesselState& s, const sim::Mission&) override {
-    const size_t k = std::min(headings_.size() - 1,
-                              static_cast<size_t>(std::max(0.0, (s.t_unix_s - t0_) / hold_s_)));
-    return sim::Control{headings_[k], 1.0};
-  }
+  sim::Control Decide(const sim::VesselState&, const sim::Mission&) override { return c_; }
 
  private:
-  std::vector<double> headings_;
-  double t0_, hold_s_;
+  sim::Control c_;
 };
 
-// A source that is never asked for anything useful (the path and hindsight controllers ignore
-// forecasts); it hands out the truth.
+// The path and best-in-hindsight controllers ignore forecasts: a source with nothing in it.
 class NoForecasts : public sim::ForecastSource {
  public:
-  explicit NoForecasts(const FlowField& truth) : truth_(truth) {}
   absl::StatusOr<sim::ForecastCycle> CycleIssuedAt(double issue_unix_s) override {
-    return sim::ForecastCycle{"truth", issue_unix_s, nullptr};
+    return sim::ForecastCycle{"none", issue_unix_s, nullptr};
   }
-
- private:
-  const FlowField& truth_;
 };
 
 }  // namespace
@@ -95,10 +84,10 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
   if (start_nodes.empty()) return absl::InvalidArgumentError("no start nodes");
   if (!(o.window_end_unix_s >= o.window_start_unix_s) || !(o.lead_max_s >= o.lead_min_s) ||
       !(o.lead_min_s > 0) || !(o.lead_max_s <= o.t_max_s) || !(o.target_radius_deg > 0) ||
-      !(o.u_max_mps > 0) || !(o.control_hold_s > 0) || o.max_attempts < 1) {
+      !(o.u_max_mps > 0) || o.max_attempts < 1) {
     return absl::InvalidArgumentError(
         "mission generation needs window_end >= window_start, 0 < lead_min <= lead_max <= "
-        "t_max, a positive radius, u_max and hold time, and max_attempts >= 1");
+        "t_max, a positive radius and u_max, and max_attempts >= 1");
   }
   if (!truth.CoversTime(o.window_start_unix_s) ||
       !truth.CoversTime(o.window_end_unix_s + o.t_max_s)) {
@@ -110,7 +99,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
   const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
   double cos_max = 0;
   for (size_t q : start_nodes) cos_max = std::max(cos_max, g.cos_lat(static_cast<int>(q / g.nlon)));
-  NoForecasts no_forecasts(truth);
+  NoForecasts no_forecasts;
 
   for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
     // 1. Start: a node drawn by area (rejection on cos(lat)), jittered within its cell.
@@ -129,14 +118,14 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     m.t_max_s = o.t_max_s;
     // 2. An admissible path on the truth for lead L; its end is the target.
     const double lead_s = rng.Uniform(o.lead_min_s, o.lead_max_s);
-    std::vector<double> headings(static_cast<size_t>(std::ceil(lead_s / o.control_hold_s)) + 1);
-    for (double& h : headings) h = rng.Uniform(0, 360);
+    const double heading_deg = rng.Uniform(0, 360);
+    const double thrust = std::sqrt(rng.Uniform());
     if (truth.IsLandAt(m.start_lon_deg, m.start_lat_deg)) continue;
     sim::Mission path = m;
     path.t_max_s = lead_s;
     // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
     path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
-    RandomHeadingController walker(headings, m.start_unix_s, o.control_hold_s);
+    ConstantController walker(sim::Control{heading_deg, thrust});
     auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
     if (!walked.ok()) return walked.status();
     if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain

@@ -6,10 +6,13 @@
 //  1. Start time uniform in the window; start point uniform in area over the region's water
 //     nodes at least `min_land_distance_km` from land.
 //  2. A lead L uniform in [lead_min, lead_max]. An admissible path is integrated on the truth
-//     (the simulator's RK4) from the start for L under full thrust with a heading drawn afresh
-//     every `control_hold_s`; its end point is the target centre. The target therefore lies in
-//     the true forward reachable set at lead L (a forward-sampling test, not a forward solve).
-//     Paths that strand or leave the domain, and targets within 2 radii of the start, are redrawn.
+//     (the simulator's RK4) from the start for L with a constant heading theta ~ U[0, 360) and
+//     thrust fraction f = sqrt(U[0, 1]); its end point is the target centre. The target
+//     therefore lies in the true forward reachable set at lead L (forward sampling, not a
+//     forward solve). In a uniform current these endpoints are uniform in area over the
+//     reachable disk (radius u_max L around the drift point); in a varying current they cover
+//     the set approximately (paths that turn are not sampled). Paths that strand or leave the
+//     domain, and targets within 2 radii of the start, are redrawn.
 //  3. One backward multi-time reachability solve on the truth to that target (from the start
 //     time over t_max) gives best in hindsight; the mission is kept only if the best-in-hindsight
 //     closed loop (heading from that value function, simulated on the truth) reaches the target
@@ -40,7 +43,6 @@ struct MissionGenOptions {
   double target_radius_deg = 0.1;  // of great circle
   double u_max_mps = 0.1;
   double t_max_s = 150 * 3600.0;
-  double control_hold_s = 12 * 3600.0;
   int max_attempts = 50;
   sim::SimOptions sim;   // step of the path and of the hindsight check
   SolverOptions solver;  // the truth solve

@@ -1,0 +1,41 @@
+// `hitchhike eval navigation` (issue 5 §4): the closed-loop evaluation of heading controllers
+// over generated missions; see server/eval/navigation.h and docs/results.md. Exit codes as
+// cli_errors.h (2 for anything the user can fix).
+#ifndef HITCHHIKE_SERVER_CLI_EVAL_COMMANDS_H_
+#define HITCHHIKE_SERVER_CLI_EVAL_COMMANDS_H_
+
+#include <cstdint>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace hh::cli {
+
+struct EvalNavigationArgs {
+  std::string truth, forecast, region, start_window, out;
+  int missions = 10;
+  uint64_t seed = 1;
+  std::string controllers = "mtr,naive,floating,waypoint,classic";
+  int threads = 2;
+  double u_max_mps = 0.1;
+  double target_radius_deg = 0.1;
+  double t_max_hours = 150;
+  std::string lead_hours = "20,120";
+  double min_land_distance_km = 20;
+  double dt_s = 600;
+  int forecast_hour_utc = 0;
+  double forecast_horizon_hours = 120;  // persistence forecasts only
+  std::string scheme = "weno3";
+  double output_interval_s = 3600;
+  bool quiet = false;
+};
+
+// Adds `eval navigation` to app; returns the subcommand (parsed() after app.parse()).
+CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* args);
+int RunEvalNavigation(const EvalNavigationArgs& args);
+
+}  // namespace hh::cli
+
+#endif  // HITCHHIKE_SERVER_CLI_EVAL_COMMANDS_H_

@@ -1,0 +1,149 @@
+// `hitchhike eval navigation` as a script runs it (issue 5 §4; the 10-mission smoke run CI does):
+// a synthetic ocean with the real ETOPO5 Gulf coast, every report file, the flags' errors, and a
+// run killed with SIGKILL mid-way that resumes to the same records as an uninterrupted one.
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "hitchhike/eval/v1/navigation.pb.h"
+#include "tests/cli_util.h"
+
+namespace hh::test {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kEtopoGulf =
+    std::string(HH_SHARED_DATA_DIR) + "/bathymetry/etopo5_gulf-of-mexico.nc";
+
+class CliEvalTest : public CliFixture {
+ protected:
+  // A small eastern-Gulf ocean with the Florida coast: 5 days at 0.1 deg, forecasts exact for the
+  // first day.
+  void MakeOcean() {
+    RunOk({"synth", "ocean", "--region", "-88,23,-82,28", "--start", "2024-01-01T00:00:00Z",
+           "--days", "5", "--resolution-deg", "0.1", "--bathymetry", kEtopoGulf, "--seed", "5",
+           "--error-free-hours", "24", "--out-dir", Path("ocean")});
+  }
+  std::vector<std::string> EvalArgs(const std::string& out, int missions) {
+    return {"eval",           "navigation",
+            "--truth",        Path("ocean"),
+            "--forecast",     Path("ocean"),
+            "--region",       "-87.5,24,-84.5,27",
+            "--start-window", "2024-01-01T00:00:00Z,2024-01-02T00:00:00Z",
+            "--missions",     std::to_string(missions),
+            "--seed",         "3",
+            "--controllers",  "mtr,naive,floating",
+            "--t-max-hours",  "72",
+            "--lead-hours",   "20,48",
+            "--threads",      "2",
+            "--out",          out};
+  }
+};
+
+hitchhike::eval::v1::Results ReadResults(const std::string& path) {
+  hitchhike::eval::v1::Results r;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(ReadWhole(path), &r).ok()) << path;
+  return r;
+}
+
+TEST_F(CliEvalTest, TenMissionSmokeRunWritesEveryReport) {
+  MakeOcean();
+  RunResult r = RunOk(EvalArgs(Path("run"), 10));
+  EXPECT_NE(r.err.find("10/10 missions"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ETA"), std::string::npos) << r.err;
+  for (const char* f : {"options.json", "journal.jsonl", "results.json", "missions.csv", "table.md",
+                        "tracks.geojson"}) {
+    EXPECT_TRUE(fs::exists(Path("run/") + f)) << f;
+  }
+  const auto res = ReadResults(Path("run/results.json"));
+  EXPECT_EQ(res.missions(), 10);
+  ASSERT_EQ(res.controllers_size(), 4);  // hindsight, mtr, naive, floating
+  EXPECT_EQ(res.controllers(0).controller(), "hindsight");
+  EXPECT_EQ(res.controllers(0).success_rate(), 1.0);  // every mission is feasible in hindsight
+  EXPECT_GT(res.missions_per_minute(), 0);
+  // Forecasts are exact for the first day: zero error at leads below 24 h, not after.
+  ASSERT_GT(res.forecast_error_by_lead_size(), 10);
+  EXPECT_EQ(res.forecast_error_by_lead(0).lead_hours(), 0);
+  EXPECT_LT(res.forecast_error_by_lead(0).rmse_mps(), 1e-6);
+  bool later_error = false;
+  for (const auto& e : res.forecast_error_by_lead()) {
+    if (e.lead_hours() >= 48 && e.rmse_mps() > 0.02) later_error = true;
+  }
+  EXPECT_TRUE(later_error);
+  // The table on stdout is the one in table.md.
+  EXPECT_EQ(r.out, ReadWhole(Path("run/table.md")));
+  EXPECT_NE(r.out.find("| mtr |"), std::string::npos);
+  EXPECT_EQ(NonEmptyLines(ReadWhole(Path("run/missions.csv"))).size(), 1u + 10 * 4);
+  EXPECT_EQ(NonEmptyLines(ReadWhole(Path("run/journal.jsonl"))).size(), 10u);
+
+  // A rerun with the same options finds everything done and writes the same results.
+  const std::string csv = ReadWhole(Path("run/missions.csv"));
+  const std::string tracks = ReadWhole(Path("run/tracks.geojson"));
+  fs::remove(Path("run/missions.csv"));
+  RunResult again = RunOk(EvalArgs(Path("run"), 10));
+  EXPECT_NE(again.err.find("10 resumed"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadWhole(Path("run/missions.csv")), csv);
+  EXPECT_EQ(ReadWhole(Path("run/tracks.geojson")), tracks);
+}
+
+TEST_F(CliEvalTest, KilledRunResumesToTheSameRecords) {
+  MakeOcean();
+  RunOk(EvalArgs(Path("whole"), 6));
+  // The same run, SIGKILLed once two missions are in its journal, then run again.
+  std::string cmd = absl::StrCat("exec ", ShellQuote(Binary()));
+  for (const std::string& a : EvalArgs(Path("killed"), 6))
+    absl::StrAppend(&cmd, " ", ShellQuote(a));
+  const std::string journal = Path("killed/journal.jsonl");
+  const std::string script = absl::StrCat(
+      "(", cmd, " >/dev/null 2>&1 & p=$!; for i in $(seq 1 6000); do n=$(cat ", ShellQuote(journal),
+      " 2>/dev/null | wc -l); [ \"$n\" -ge 2 ] && break; sleep 0.01; done; ",
+      "kill -9 $p; wait $p)");
+  ASSERT_NE(std::system(absl::StrCat("sh -c ", ShellQuote(script), " 2>/dev/null").c_str()), -1);
+  const size_t before = NonEmptyLines(ReadWhole(journal)).size();
+  ASSERT_GE(before, 2u);
+  ASSERT_LT(before, 6u) << "the run finished before it could be killed";
+  RunResult resumed = RunOk(EvalArgs(Path("killed"), 6));
+  EXPECT_NE(resumed.err.find(std::to_string(before) + " resumed"), std::string::npos)
+      << resumed.err;
+  EXPECT_EQ(ReadWhole(Path("killed/missions.csv")), ReadWhole(Path("whole/missions.csv")));
+  EXPECT_EQ(ReadWhole(Path("killed/tracks.geojson")), ReadWhole(Path("whole/tracks.geojson")));
+}
+
+TEST_F(CliEvalTest, BadFlagsAreUserErrors) {
+  MakeOcean();
+  auto expect_error = [&](std::vector<std::string> args, const std::string& needle) {
+    RunResult r = Run(args);
+    EXPECT_TRUE(r.exited) << "crashed: " << r.command;
+    EXPECT_EQ(r.exit_code, 2) << r.command << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  };
+  auto with = [&](const std::string& flag, const std::string& value) {
+    std::vector<std::string> a = EvalArgs(Path("bad"), 2);
+    for (size_t i = 0; i + 1 < a.size(); ++i) {
+      if (a[i] == flag) a[i + 1] = value;
+    }
+    return a;
+  };
+  expect_error(with("--region", "-87,24,-85"), "--region");
+  expect_error(with("--start-window", "2024-01-02T00:00:00Z,2024-01-01T00:00:00Z"), "END");
+  expect_error(with("--controllers", "mtr,teleport"), "teleport");
+  expect_error(with("--truth", Path("nowhere")), "nowhere");
+  expect_error(with("--lead-hours", "50,20"), "--lead-hours");
+  // Starts in a window the truth cannot carry for t_max.
+  expect_error(with("--start-window", "2024-01-04T00:00:00Z,2024-01-05T00:00:00Z"), "cover");
+  // No water node that far from land (the grid holds the Florida coast).
+  std::vector<std::string> far = EvalArgs(Path("bad"), 2);
+  far.push_back("--min-land-distance-km");
+  far.push_back("3000");
+  expect_error(far, "from land");
+  // Another run's directory.
+  RunOk(EvalArgs(Path("one"), 1));
+  std::vector<std::string> other = EvalArgs(Path("one"), 1);
+  other.push_back("--u-max");
+  other.push_back("0.2");
+  expect_error(other, "different options");
+}
+}  // namespace
+}  // namespace hh::test
