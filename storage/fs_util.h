@@ -3,7 +3,9 @@
 // Contract: ListDirectory returns the entry names of a directory (without "." and ".."), in no
 // particular order. FsyncPath opens a file or directory read-only and fsyncs it. MakeDir
 // succeeds if the directory exists already. AbsolutePath makes a path absolute against the
-// current directory and normalises it lexically (no symlink resolution).
+// current directory and normalises it lexically (no symlink resolution). WriteFileAtomically
+// writes PATH.tmp, fsyncs it and renames it over PATH, so a reader sees the old or the new
+// contents, never a part (the .tmp is removed on failure).
 #ifndef HITCHHIKE_STORAGE_FS_UTIL_H_
 #define HITCHHIKE_STORAGE_FS_UTIL_H_
 
@@ -21,6 +23,7 @@ absl::StatusOr<std::vector<std::string>> ListDirectory(const std::string& dir);
 absl::Status FsyncPath(const std::string& path, bool directory);
 absl::Status MakeDir(const std::string& path);
 absl::StatusOr<std::string> AbsolutePath(const std::string& path);
+absl::Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
 }  // namespace hh::storage
 

@@ -76,18 +76,7 @@ std::string ReasonCode(const absl::Status& why) {
 }
 
 absl::Status WriteReason(const std::string& path, const absl::Status& why) {
-  const std::string text = absl::StrCat(ReasonCode(why), ": ", why.message(), "\n");
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return ErrnoError(absl::StrCat("cannot write ", tmp));
-  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) &&
-                  ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    return ErrnoError(absl::StrCat("cannot write ", path));
-  }
-  return absl::OkStatus();
+  return WriteFileAtomically(path, absl::StrCat(ReasonCode(why), ": ", why.message(), "\n"));
 }
 
 // Collects the files of one inbox entry; sets *in_progress when it must be deferred.

@@ -12,23 +12,14 @@
 #include "server/sim/controller_factory.h"
 #include "server/sim/controllers.h"
 #include "server/sim/simulator.h"
+#include "tests/sim_test_util.h"
 #include "tests/test_util.h"
 
 namespace hh::sim {
 namespace {
 
 using test::kT0;
-
-std::shared_ptr<const FlowField> Sampled(const AnalyticFlow& a, double lon0, double lon1,
-                                         double lat0, double lat1, double d_deg, double hours) {
-  auto g = LonLatGrid::FromBounds(lon0, lon1, lat0, lat1,
-                                  static_cast<int>(std::lround((lon1 - lon0) / d_deg)) + 1,
-                                  static_cast<int>(std::lround((lat1 - lat0) / d_deg)) + 1);
-  EXPECT_TRUE(g.ok());
-  auto f = SampleFlow(a, *g, EvenTimes(kT0, hours * 3600, 3600));
-  EXPECT_TRUE(f.ok()) << f.status();
-  return std::make_shared<const FlowField>(*std::move(f));
-}
+using test::Sampled;
 
 SolverOptions Fast() {
   SolverOptions o;

@@ -19,6 +19,7 @@
 #include "server/eval/metrics.h"
 #include "server/geo/sphere.h"
 #include "server/synth/forecast_error.h"
+#include "storage/fs_util.h"
 
 namespace hh::eval {
 namespace {
@@ -42,20 +43,6 @@ bool FromJson(const std::string& json, google::protobuf::Message* m) {
   return google::protobuf::util::JsonStringToMessage(json, m, o).ok();
 }
 
-absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) return absl::InternalError(absl::StrCat("cannot write ", tmp));
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("cannot rename ", tmp, ": ", ec.message()));
-  return absl::OkStatus();
-}
-
 // options.json: written on the first run; a resumed run must have the same options.
 absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOptions& options) {
   const std::string path = dir + "/options.json";
@@ -74,7 +61,7 @@ absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOption
     }
     return absl::OkStatus();
   }
-  return WriteFileAtomically(path, ToJsonLine(options) + "\n");
+  return storage::WriteFileAtomically(path, ToJsonLine(options) + "\n");
 }
 
 // Reads the journal's complete records and rewrites it without a torn last line.
@@ -91,7 +78,7 @@ absl::StatusOr<std::map<int, evalpb::MissionRecord>> LoadJournal(const std::stri
     out[r.index()] = r;
     absl::StrAppend(&kept, line, "\n");
   }
-  if (absl::Status s = WriteFileAtomically(path, kept); !s.ok()) return s;
+  if (absl::Status s = storage::WriteFileAtomically(path, kept); !s.ok()) return s;
   return out;
 }
 

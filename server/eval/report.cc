@@ -3,28 +3,13 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "storage/fs_util.h"
 
 namespace hh::eval {
 namespace {
-
-absl::Status WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) return absl::InternalError(absl::StrCat("cannot write ", tmp));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("cannot rename ", tmp, ": ", ec.message()));
-  return absl::OkStatus();
-}
 
 std::string Pct(double f) { return std::isfinite(f) ? absl::StrFormat("%.1f %%", 100 * f) : "–"; }
 
@@ -108,7 +93,7 @@ absl::Status WriteReports(const std::string& dir, const evalpb::Results& results
   if (auto s = google::protobuf::util::MessageToJsonString(results, &json, jo); !s.ok()) {
     return absl::InternalError(std::string(s.message()));
   }
-  if (absl::Status s = WriteAtomically(dir + "/results.json", json); !s.ok()) return s;
+  if (absl::Status s = storage::WriteFileAtomically(dir + "/results.json", json); !s.ok()) return s;
 
   std::string csv =
       "mission,controller,status,travel_time_hours,rho,min_distance_m,min_distance_deg,"
@@ -142,11 +127,12 @@ absl::Status WriteReports(const std::string& dir, const evalpb::Results& results
                                     Coord(rec.target_lon_deg(), rec.target_lat_deg()), rec.index(),
                                     rec.target_radius_m()));
   }
-  if (absl::Status s = WriteAtomically(dir + "/missions.csv", csv); !s.ok()) return s;
-  if (absl::Status s = WriteAtomically(dir + "/table.md", MarkdownTable(results)); !s.ok()) {
+  if (absl::Status s = storage::WriteFileAtomically(dir + "/missions.csv", csv); !s.ok()) return s;
+  if (absl::Status s = storage::WriteFileAtomically(dir + "/table.md", MarkdownTable(results));
+      !s.ok()) {
     return s;
   }
-  return WriteAtomically(
+  return storage::WriteFileAtomically(
       dir + "/tracks.geojson",
       absl::StrCat("{\"type\":\"FeatureCollection\",\"features\":[\n", features, "\n]}\n"));
 }
