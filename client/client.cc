@@ -167,6 +167,11 @@ absl::StatusOr<v1::ExportValueResponse> Client::ExportValue(const v1::ExportValu
   });
 }
 
+absl::StatusOr<v1::Operation> Client::CreateWhatIf(const v1::CreateWhatIfRequest& req) {
+  return Call<v1::Operation>(
+      [&](grpc::ClientContext* c, v1::Operation* r) { return planning_->CreateWhatIf(c, req, r); });
+}
+
 absl::StatusOr<v1::Mission> Client::CreateMission(const v1::CreateMissionRequest& req) {
   return Call<v1::Mission>(
       [&](grpc::ClientContext* c, v1::Mission* r) { return missions_->CreateMission(c, req, r); });
@@ -290,9 +295,24 @@ absl::StatusOr<v1::Operation> Client::GetOperation(const std::string& name) {
 
 absl::StatusOr<v1::Operation> Client::WaitOperation(const std::string& name, double timeout_s,
                                                     double poll_interval_s) {
+  return WaitOperation(name, timeout_s, poll_interval_s, nullptr);
+}
+
+absl::StatusOr<v1::Operation> Client::CancelOperation(const std::string& name) {
+  v1::CancelOperationRequest req;
+  req.set_name(name);
+  return Call<v1::Operation>([&](grpc::ClientContext* c, v1::Operation* r) {
+    return operations_->CancelOperation(c, req, r);
+  });
+}
+
+absl::StatusOr<v1::Operation> Client::WaitOperation(
+    const std::string& name, double timeout_s, double poll_interval_s,
+    const std::function<void(const v1::Operation&)>& on_poll) {
   const absl::Time end = absl::Now() + absl::Seconds(timeout_s);
   while (true) {
     absl::StatusOr<v1::Operation> op = GetOperation(name);
+    if (op.ok() && on_poll) on_poll(*op);
     if (!op.ok() || op->done()) return op;
     if (absl::Now() + absl::Seconds(poll_interval_s) > end) {
       return absl::DeadlineExceededError(

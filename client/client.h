@@ -17,6 +17,7 @@
 #ifndef HITCHHIKE_CLIENT_CLIENT_H_
 #define HITCHHIKE_CLIENT_CLIENT_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -70,6 +71,9 @@ class Client {
       const hitchhike::v1::HeadingScheduleRequest& request);
   absl::StatusOr<hitchhike::v1::ExportValueResponse> ExportValue(
       const hitchhike::v1::ExportValueRequest& request);
+  // A what-if operation (metadata WhatIfMetadata, response WhatIfResult).
+  absl::StatusOr<hitchhike::v1::Operation> CreateWhatIf(
+      const hitchhike::v1::CreateWhatIfRequest& request);
 
   // MissionService. ListMissions returns all pages (page_token of the request is the start).
   absl::StatusOr<hitchhike::v1::Mission> CreateMission(
@@ -103,6 +107,11 @@ class Client {
   absl::StatusOr<hitchhike::v1::Operation> GetOperation(const std::string& name);
   absl::StatusOr<hitchhike::v1::Operation> WaitOperation(const std::string& name, double timeout_s,
                                                          double poll_interval_s = 1.0);
+  // Like WaitOperation, calling on_poll with every operation polled (the last one included).
+  absl::StatusOr<hitchhike::v1::Operation> WaitOperation(
+      const std::string& name, double timeout_s, double poll_interval_s,
+      const std::function<void(const hitchhike::v1::Operation&)>& on_poll);
+  absl::StatusOr<hitchhike::v1::Operation> CancelOperation(const std::string& name);
 
  private:
   Client(ClientOptions options, std::shared_ptr<grpc::Channel> channel);

@@ -89,6 +89,7 @@ class Planning final : public v1::PlanningService::CallbackService {
   HH_METHOD(PlanningService, GetTimeToReach, v1::TimeToReachRequest, v1::TimeToReachResponse)
   HH_METHOD(PlanningService, ExportValue, v1::ExportValueRequest, v1::ExportValueResponse)
   HH_METHOD(PlanningService, GetHeadingSchedule, v1::HeadingScheduleRequest, v1::HeadingSchedule)
+  HH_METHOD(PlanningService, CreateWhatIf, v1::CreateWhatIfRequest, v1::Operation)
 
  private:
   Ptr p_;

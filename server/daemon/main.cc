@@ -56,6 +56,18 @@ int main(int argc, char** argv) {
   app.add_option("--rate-admin-burst", o.rates.admin.burst, "admin burst per key");
   app.add_option("--tls-cert", o.tls_cert, "PEM certificate (with --tls-key: TLS on both ports)");
   app.add_option("--tls-key", o.tls_key, "PEM private key");
+  app.add_option("--whatif-workers", o.backend.whatif.workers, "what-if operations run at once");
+  app.add_option("--whatif-max-queue", o.backend.whatif.max_queue,
+                 "what-ifs waiting, all operators (more: RESOURCE_EXHAUSTED)");
+  app.add_option("--whatif-per-tenant", o.backend.whatif.per_tenant,
+                 "what-ifs queued or running per operator (more: RESOURCE_EXHAUSTED)");
+  app.add_option("--whatif-nice", o.backend.whatif.nice, "CPU nice value of what-if threads");
+  app.add_option("--whatif-max-runs", o.backend.whatif_limits.max_runs,
+                 "most runs (starts x ensemble members) in one what-if");
+  app.add_option("--whatif-max-members", o.backend.whatif_limits.max_members,
+                 "most ensemble members in one what-if");
+  app.add_option("--whatif-max-t-max-hours", o.backend.whatif_limits.max_t_max_hours,
+                 "largest t_max_hours of a what-if");
   std::string ports_file;
   app.add_option("--ports-file", ports_file,
                  "once serving, write \"GRPC_PORT HTTP_PORT\" here (for port 0)");
@@ -64,6 +76,7 @@ int main(int argc, char** argv) {
   o.rates.query = {200, 400};
   o.rates.vessel_poll = {1, 20};
   o.rates.admin = {2, 10};
+  o.backend.whatif.nice = 15;  // below solves: a what-if never delays heading queries
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

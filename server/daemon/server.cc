@@ -200,6 +200,14 @@ absl::Status Daemon::Start() {
   if (auto g = metrics_.AddCallbackGauge("hh_solves_running", "solve jobs running"); g.ok()) {
     (*g)->WithLabels({}).Set([b] { return static_cast<double>(b->running_jobs()); });
   }
+  if (auto g = metrics_.AddCallbackGauge("hh_whatif_queue_depth", "what-if operations waiting");
+      g.ok()) {
+    (*g)->WithLabels({}).Set([b] { return static_cast<double>(b->whatif()->queue_depth()); });
+  }
+  if (auto g = metrics_.AddCallbackGauge("hh_whatifs_running", "what-if operations running");
+      g.ok()) {
+    (*g)->WithLabels({}).Set([b] { return static_cast<double>(b->whatif()->running()); });
+  }
   if (auto g = metrics_.AddCallbackGauge("hh_last_solve_duration_seconds",
                                          "wall time of the last finished solve");
       g.ok()) {

@@ -7,6 +7,7 @@ add_library(hh_serving
   isochrones.cc
   api.cc
   pipeline.cc
+  whatif.cc
 )
 target_link_libraries(hh_serving PUBLIC hh_core hh_io hh_ingest hh_bathy hh_storage hh_api
                       hh_wire hh_auth hh_metrics hh_rest)

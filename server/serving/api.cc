@@ -136,6 +136,7 @@ Api::Api(Backend* backend, ApiLimits limits) : backend_(backend), limits_(limits
   methods_[ps + "GetTimeToReach"] = Bind(this, &Api::GetTimeToReach);
   methods_[ps + "ExportValue"] = Bind(this, &Api::ExportValue);
   methods_[ps + "GetHeadingSchedule"] = Bind(this, &Api::GetHeadingSchedule);
+  methods_[ps + "CreateWhatIf"] = Bind(this, &Api::CreateWhatIf);
   const std::string os = "/hitchhike.v1.OperationsService/";
   methods_[os + "GetOperation"] = Bind(this, &Api::GetOperation);
   methods_[os + "ListOperations"] = Bind(this, &Api::ListOperations);
@@ -700,6 +701,24 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
   auto bytes = wire::EncodeHeadingSchedule(msg);
   if (!bytes.ok()) return bytes.status();
   out->set_sbd_message(*std::move(bytes));
+  return absl::OkStatus();
+}
+
+// ---- What-if ----
+
+absl::Status Api::CreateWhatIf(const Caller& c, const v1::CreateWhatIfRequest& r,
+                               v1::Operation* out) {
+  if (absl::Status s = CheckOwner(c, "mission", r.mission(), "missions"); !s.ok()) return s;
+  for (int i = 0; i < r.starts_size(); ++i) {
+    const std::string field = absl::StrCat("starts[", i, "]");
+    v1::LonLat p;
+    p.set_lon_deg(r.starts(i).lon_deg());
+    p.set_lat_deg(r.starts(i).lat_deg());
+    if (absl::Status s = CheckPosition(field.c_str(), p); !s.ok()) return s;
+  }
+  auto op = backend_->CreateWhatIf(c.operator_id, r);
+  if (!op.ok()) return op.status();
+  *out = *std::move(op);
   return absl::OkStatus();
 }
 

@@ -95,6 +95,10 @@ class Api {
                            hitchhike::v1::ExportValueResponse* out);
   absl::Status GetHeadingSchedule(const Caller& c, const hitchhike::v1::HeadingScheduleRequest& r,
                                   hitchhike::v1::HeadingSchedule* out);
+  // A what-if operation on a mission the caller owns (whatif.h; per-operator and queue limits
+  // give RESOURCE_EXHAUSTED).
+  absl::Status CreateWhatIf(const Caller& c, const hitchhike::v1::CreateWhatIfRequest& r,
+                            hitchhike::v1::Operation* out);
 
   absl::Status GetOperation(const Caller& c, const hitchhike::v1::GetOperationRequest& r,
                             hitchhike::v1::Operation* out);

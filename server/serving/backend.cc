@@ -78,6 +78,7 @@ void Backend::Shutdown() {
   shutting_down_.store(true);
   if (scheduler_) scheduler_->Shutdown();
   if (importer_) importer_->Shutdown();
+  if (whatif_) whatif_->Shutdown();
 }
 
 absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
@@ -101,6 +102,7 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
   b->importer_ =
       std::make_unique<Scheduler>(SchedulerOptions{.workers = 1, .nice = 5},
                                   [self](const JobInfo& info) { self->OnJobChange(info); });
+  b->whatif_ = std::make_unique<WhatIfRunner>(b->options_.whatif);
   // Jobs that were queued or running when the last process stopped run again, under their ids.
   auto jobs = b->registry_->LoadJobs();
   if (!jobs.ok()) return jobs.status();
@@ -654,7 +656,28 @@ absl::StatusOr<std::string> Backend::SubmitImport(
       id);
 }
 
+absl::StatusOr<Operation> Backend::CreateWhatIf(const std::string& operator_id,
+                                                const hitchhike::v1::CreateWhatIfRequest& r) {
+  std::optional<Mission> m = GetMission(r.mission());
+  if (!m) return absl::NotFoundError("mission " + r.mission() + " not found");
+  if (m->value_state() != Mission::READY) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "mission ", r.mission(), " has no value function yet (value_state ",
+        Mission::ValueState_Name(m->value_state()), "); a what-if needs a READY mission",
+        m->value_error().empty() ? "" : ": ", m->value_error()));
+  }
+  WhatIfTarget target{m->name(), m->target().lon_deg(), m->target().lat_deg(), m->target_radius_m(),
+                      m->u_max_mps()};
+  WhatIfCatalog cat;
+  cat.entries = catalog_->snapshot()->entries();
+  cat.load = [this](const std::string& id) { return FlowFor(id); };
+  auto plan = PrepareWhatIf(r, target, cat, options_.whatif_limits, Now());
+  if (!plan.ok()) return plan.status();
+  return whatif_->Submit(operator_id, *std::move(plan));
+}
+
 absl::StatusOr<Operation> Backend::GetOperation(const std::string& name) const {
+  if (auto w = whatif_->Get(name); w.ok()) return w;
   Operation op;
   op.set_name(name);
   absl::StatusOr<JobInfo> live = scheduler_->Get(name);
@@ -702,6 +725,7 @@ std::vector<Operation> Backend::ListOperations(const std::string& mission) const
       for (const auto& [id, j] : imports_) ids.push_back(id);
     }
   }
+  for (const std::string& id : whatif_->Names(mission)) ids.push_back(id);
   std::vector<Operation> out;
   for (const std::string& id : ids) {
     if (auto op = GetOperation(id); op.ok()) out.push_back(*std::move(op));
@@ -710,12 +734,14 @@ std::vector<Operation> Backend::ListOperations(const std::string& mission) const
 }
 
 std::string Backend::OperationMission(const std::string& name) const {
+  if (std::string w = whatif_->MissionOf(name); !w.empty()) return w;
   std::lock_guard<std::mutex> l(mu_);
   auto it = solves_.find(name);
   return it == solves_.end() ? "" : it->second.mission();
 }
 
 absl::Status Backend::CancelOperation(const std::string& name) {
+  if (!whatif_->MissionOf(name).empty()) return whatif_->Cancel(name);
   absl::Status s = scheduler_->Cancel(name);
   if (absl::IsNotFound(s)) s = importer_->Cancel(name);
   return s;

@@ -38,6 +38,7 @@
 #include "server/serving/registry.h"
 #include "server/serving/scheduler.h"
 #include "server/serving/snapshot.h"
+#include "server/serving/whatif.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {
@@ -63,6 +64,9 @@ struct BackendOptions {
   std::function<void(const JobInfo& info, const std::string& kind)> on_job;
   // The clock (unix seconds, UTC).
   std::function<double()> now;
+  // What-if operations (whatif.h): their own workers, queue bound and per-operator limit.
+  WhatIfRunnerOptions whatif;
+  WhatIfLimits whatif_limits;
 };
 
 class Backend {
@@ -114,6 +118,14 @@ class Backend {
       const std::string& filename,
       std::function<absl::StatusOr<hitchhike::v1::ImportForecastResponse>()> fn);
 
+  // What-ifs (whatif.h): validates the request against the mission (NOT_FOUND when unknown,
+  // FAILED_PRECONDITION while its value function is not READY) and the catalogue, and queues
+  // it as an operation of `operator_id`. What-if operations are served by GetOperation,
+  // ListOperations, CancelOperation and OperationMission like solves.
+  absl::StatusOr<hitchhike::v1::Operation> CreateWhatIf(
+      const std::string& operator_id, const hitchhike::v1::CreateWhatIfRequest& request);
+  WhatIfRunner* whatif() { return whatif_.get(); }
+
   int queue_depth() const { return scheduler_->queue_depth(); }
   int running_jobs() const { return scheduler_->running(); }
   // Seconds spent in the last finished solve (for metrics), and a count of finished solves.
@@ -141,7 +153,8 @@ class Backend {
   std::unique_ptr<storage::Catalog> catalog_;
   std::unique_ptr<Registry> registry_;
   std::unique_ptr<Scheduler> scheduler_;
-  std::unique_ptr<Scheduler> importer_;  // imports never wait behind solves
+  std::unique_ptr<Scheduler> importer_;   // imports never wait behind solves
+  std::unique_ptr<WhatIfRunner> whatif_;  // what-ifs never wait behind solves either
   SnapshotHolder snapshot_;
 
   mutable std::mutex mu_;  // guards everything below
