@@ -41,4 +41,4 @@ file(GLOB HH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(hitchhike ${HH_CLI_SOURCES})
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
 target_link_libraries(hitchhike PRIVATE hh_core hh_io hh_ingest hh_bathy hh_storage
-                      hh_synth hh_client hh_auth hh_eval)
+                      hh_synth hh_client hh_auth hh_eval hh_serving)

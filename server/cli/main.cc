@@ -8,10 +8,11 @@
 #include "server/cli/admin_commands.h"
 #include "server/cli/cli_errors.h"
 #include "server/cli/client_commands.h"
-#include "server/cli/eval_commands.h"
 #include "server/cli/commands.h"
 #include "server/cli/data_commands.h"
+#include "server/cli/eval_commands.h"
 #include "server/cli/synth_commands.h"
+#include "server/cli/whatif_commands.h"
 
 int main(int argc, char** argv) {
   using hh::cli::DemoArgs;
@@ -143,6 +144,7 @@ int main(int argc, char** argv) {
   CLI::App* enav = hh::cli::AddEvalCommands(app, &ena);
 
   const hh::cli::ClientCommands client = hh::cli::RegisterClientCommands(app, fc);
+  hh::cli::RegisterWhatIfCommand(app);  // runs from its own callback (whatif_commands.h)
 
   try {
     app.parse(argc, argv);
