@@ -22,6 +22,7 @@
 #include "client/client.h"
 #include "google/rpc/status.pb.h"
 #include "server/cli/cli_errors.h"
+#include "server/cli/rpc_output.h"
 
 namespace hh::cli {
 namespace v1 = ::hitchhike::v1;
@@ -99,21 +100,6 @@ ClientCommands::~ClientCommands() = default;
 
 namespace {
 
-// ---- Errors ----
-
-bool IsInternal(absl::StatusCode code) {
-  return code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kInternal ||
-         code == absl::StatusCode::kUnknown || code == absl::StatusCode::kDataLoss ||
-         code == absl::StatusCode::kDeadlineExceeded;
-}
-
-// A failed call: "error: CODE: message", exit 1 for IsInternal codes, 2 otherwise.
-int FailRpc(const absl::Status& s) {
-  const std::string message = absl::StrCat(absl::StatusCodeToString(s.code()), ": ", s.message());
-  Fail(absl::Status(s.code(), message));
-  return IsInternal(s.code()) ? 1 : 2;
-}
-
 // ---- Parsing ----
 
 absl::Status ParseTime(const std::string& flag, const std::string& text, Timestamp* out) {
@@ -179,20 +165,6 @@ absl::Status WriteFile(const std::string& path, const std::string& bytes) {
 }
 
 // ---- Output ----
-
-// Prints `m` as one line of JSON (the REST representation).
-int PrintJson(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.preserve_proto_field_names = true;
-  opts.always_print_primitive_fields = true;
-  std::string json;
-  if (!google::protobuf::util::MessageToJsonString(m, &json, opts).ok()) {
-    return Fail(
-        absl::InternalError(absl::StrCat("cannot print the ", m.GetTypeName(), " answer as JSON")));
-  }
-  std::printf("%s\n", json.c_str());
-  return 0;
-}
 
 std::string TimeText(const Timestamp& t) {
   if (t.seconds() == 0 && t.nanos() == 0) return "-";

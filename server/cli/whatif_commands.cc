@@ -20,6 +20,7 @@
 #include "client/client.h"
 #include "server/bathy/data_dir_obstacles.h"
 #include "server/cli/cli_errors.h"
+#include "server/cli/rpc_output.h"
 #include "server/serving/whatif.h"
 #include "storage/catalog.h"
 
@@ -40,30 +41,6 @@ struct WhatIfArgs {
   uint64_t seed = 0;
   bool wait = false, json = false;
 };
-
-bool IsInternal(absl::StatusCode code) {
-  return code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kInternal ||
-         code == absl::StatusCode::kUnknown || code == absl::StatusCode::kDataLoss ||
-         code == absl::StatusCode::kDeadlineExceeded;
-}
-
-int FailRpc(const absl::Status& s) {
-  Fail(absl::Status(s.code(), absl::StrCat(absl::StatusCodeToString(s.code()), ": ", s.message())));
-  return IsInternal(s.code()) ? 1 : 2;
-}
-
-int PrintJson(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.preserve_proto_field_names = true;
-  opts.always_print_primitive_fields = true;
-  std::string json;
-  if (!google::protobuf::util::MessageToJsonString(m, &json, opts).ok()) {
-    return Fail(
-        absl::InternalError(absl::StrCat("cannot print the ", m.GetTypeName(), " as JSON")));
-  }
-  std::printf("%s\n", json.c_str());
-  return 0;
-}
 
 absl::Status ParseStart(const std::string& text, v1::WhatIfStart* out) {
   std::vector<std::string> p = absl::StrSplit(text, absl::MaxSplits(',', 2));
