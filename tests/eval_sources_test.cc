@@ -2,6 +2,8 @@
 // grammar and its errors, the synthetic-ocean directory (truth files merged, the forecast cycle
 // issued at or before the asked time), persistence, and the catalogue (a hindcast assembled from
 // cycles, the newest-at-or-before rule, one source of several).
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
 #include "server/eval/sources.h"
@@ -26,8 +29,10 @@ namespace fs = std::filesystem;
 constexpr double kDay = 86400.0;
 constexpr double kHour = 3600.0;
 
+// Per process: ctest runs the tests of this file in parallel processes.
 std::string FreshDir(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("hh_eval_sources_" + name);
+  const fs::path p = fs::path(::testing::TempDir()) /
+                     absl::StrCat("hh_eval_sources_", name, "_", static_cast<int>(getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();

@@ -524,12 +524,19 @@ TEST_F(ServerE2eTest, SigtermDrainsAndExitsZero) {
   ASSERT_NO_FATAL_FAILURE(ImportGofs());
   ASSERT_NO_FATAL_FAILURE(CreateMission());
   WaitReady();
-  // A request in flight when SIGTERM arrives still completes.
+  // A request in flight when SIGTERM arrives still completes. How long an export takes on this
+  // machine right now (sanitizers, parallel tests) is measured first, and SIGTERM is sent a
+  // third of the way into the second one, so that it is in flight and not yet answered.
+  const std::string export_path = absl::StrCat(kMission, ":export?format=NETCDF");
+  const auto w0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(Rest("GET", export_path, acme_).status, 200);
+  const auto took = std::chrono::steady_clock::now() - w0;
   std::thread slow([&] {
-    RestResult r = Rest("GET", absl::StrCat(kMission, ":export?format=NETCDF"), acme_);
+    RestResult r = Rest("GET", export_path, acme_);
     EXPECT_EQ(r.status, 200) << r.body.substr(0, 200);
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(
+      std::max<std::chrono::steady_clock::duration>(std::chrono::milliseconds(5), took / 3));
   const auto t0 = std::chrono::steady_clock::now();
   server_->Kill(SIGTERM);
   slow.join();
