@@ -3,8 +3,9 @@
 # two synthetic forecast cycles (2024-01-01 and 2024-01-02, 5-day horizon each) on the ~216x156
 # 1/12-degree GoM grid with ETOPO5 land. The first cycle is ingested before the server starts.
 #   1. gRPC ComputeHeading via bench/load_gen at concurrency 1/16/64
-#   1b. the same gRPC load at concurrency 16/64 with a what-if running (CreateWhatIf: mtr, 4 starts
-#      x 4 ensemble members near m1), p99 next to the baseline; the what-if is cancelled after
+#   1b. the same gRPC load at concurrency 16/64 with a what-if running (CreateWhatIf: classic HJ,
+#      8 starts x 8 ensemble members near m1), p99 next to the baseline; each what-if is cancelled
+#      after its load run
 #   2. REST computeHeading via wrk -t2 at 16/64 connections
 #   3. hot swap: import the second cycle during gRPC load at concurrency 16, wait for the
 #      mission's value_version 2 (the query time is valid in both cycles: expect 0 errors)
@@ -109,30 +110,35 @@ for c in 1 16 64; do
   BASE_P99[$c]=$(grep -o 'p99_ms=[0-9.]*' <<<"$out" | cut -d= -f2)
 done
 
-echo "== gRPC ComputeHeading with a what-if running (mtr, 4 starts x 4 members, t_max 120 h)"
+echo "== gRPC ComputeHeading with a what-if running (classic HJ, 8 starts x 8 members, t_max 120 h)"
 whatif_progress() {  # $1 = operation name
   api "localhost:$P/v1/$1" | grep -o '"progressPercent":[0-9.]*\|"progress_percent":[0-9.]*\|"state":"[A-Z]*"' |
     tr '\n' ' '
 }
-WHATIF=$(api -XPOST "localhost:$P/v1/$M:whatIf" -d '{"starts":[
-  {"lon_deg":-87.3,"lat_deg":25.9,"start_time":"2024-01-02T06:00:00Z"},
-  {"lon_deg":-88.0,"lat_deg":25.0,"start_time":"2024-01-02T06:00:00Z"},
-  {"lon_deg":-87.0,"lat_deg":24.5,"start_time":"2024-01-02T06:00:00Z"},
-  {"lon_deg":-86.0,"lat_deg":26.5,"start_time":"2024-01-02T06:00:00Z"}],
-  "controller":"mtr","t_max_hours":120,"ensemble":{"members":4,"error_rmse_mps":0.1,"seed":"1"}}' |
-  grep -o '"name":"operations/[^"]*"' | head -1 | cut -d'"' -f4)
-[[ -n $WHATIF ]] || { echo "CreateWhatIf failed" >&2; exit 1; }
-echo "what-if $WHATIF created"
-sleep 1
+# One fresh what-if per load level. Runs share their multi-time solves (one per forecast cycle),
+# so the what-if is made heavy on purpose: classic HJ replans (two solves) whenever its T* passes
+# on a perturbed ensemble member, and 64 runs keep the what-if worker busy through the load.
+create_whatif() {
+  local starts="" lon
+  for lon in -88.5 -88.2 -87.9 -87.6 -87.3 -87.0 -86.7 -86.4; do
+    starts+="{\"lon_deg\":$lon,\"lat_deg\":25.9,\"start_time\":\"2024-01-02T06:00:00Z\"},"
+  done
+  api -XPOST "localhost:$P/v1/$M:whatIf" -d "{\"starts\":[${starts%,}],\"controller\":\"classic\",
+    \"t_max_hours\":120,\"ensemble\":{\"members\":8,\"error_rmse_mps\":0.2,\"seed\":\"1\"}}" |
+    grep -o '"name":"operations/[^"]*"' | head -1 | cut -d'"' -f4
+}
 for c in 16 64; do
-  echo "-- what-if before: $(whatif_progress "$WHATIF")"
+  WHATIF=$(create_whatif)
+  [[ -n $WHATIF ]] || { echo "CreateWhatIf failed" >&2; exit 1; }
+  sleep 1
+  echo "-- what-if $WHATIF before: $(whatif_progress "$WHATIF")"
   out=$(load $c "$WARMUP_S")
   echo "$out"
   echo "-- what-if after:  $(whatif_progress "$WHATIF")"
   echo "concurrency=$c heading p99_ms baseline=${BASE_P99[$c]} with_whatif=$(grep -o 'p99_ms=[0-9.]*' <<<"$out" | cut -d= -f2)"
+  api -XPOST "localhost:$P/v1/$WHATIF:cancel" -d '{}' >/dev/null
+  echo "-- what-if cancelled: $(whatif_progress "$WHATIF")"
 done
-api -XPOST "localhost:$P/v1/$WHATIF:cancel" -d '{}' >/dev/null
-echo "what-if cancelled: $(whatif_progress "$WHATIF")"
 
 echo "== REST computeHeading (wrk -t2, ${WARMUP_S}s warm-up, ${DURATION_S}s)"
 cat >"$TMP/heading.lua" <<LUA

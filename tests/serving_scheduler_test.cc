@@ -1,5 +1,9 @@
 // Scheduler: deduplication, bounded workers and queue, cancellation, failure states.
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -125,6 +129,22 @@ TEST(Scheduler, FailureStateCarriesTheMessageAndProgressIsVisible) {
   std::lock_guard<std::mutex> l(mu);
   EXPECT_EQ(states,
             (std::vector<JobState>{JobState::kQueued, JobState::kRunning, JobState::kFailed}));
+}
+
+TEST(Scheduler, WorkersRunNicedAndOptionallyInTheIdleClass) {
+  for (bool idle : {false, true}) {
+    std::atomic<int> policy{-1}, nice{-100};
+    Scheduler s(SchedulerOptions{.workers = 1, .nice = 7, .idle_class = idle});
+    ASSERT_TRUE(s.Submit("k", [&](const JobContext&) {
+                   policy = sched_getscheduler(0);
+                   nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+                   return absl::OkStatus();
+                 }).ok());
+    s.WaitIdle();
+    EXPECT_EQ(policy.load(), idle ? SCHED_IDLE : SCHED_OTHER) << "idle_class " << idle;
+    // The process may already run niced (CI); the worker is at least 7 and never below it.
+    EXPECT_GE(nice.load(), 7);
+  }
 }
 
 }  // namespace

@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
   app.add_option("--whatif-per-tenant", o.backend.whatif.per_tenant,
                  "what-ifs queued or running per operator (more: RESOURCE_EXHAUSTED)");
   app.add_option("--whatif-nice", o.backend.whatif.nice, "CPU nice value of what-if threads");
+  app.add_option("--whatif-sched-idle", o.backend.whatif.idle_class,
+                 "what-if threads in the SCHED_IDLE class: CPU only when queries leave some "
+                 "(default true)");
   app.add_option("--whatif-max-runs", o.backend.whatif_limits.max_runs,
                  "most runs (starts x ensemble members) in one what-if");
   app.add_option("--whatif-max-members", o.backend.whatif_limits.max_members,

@@ -1,5 +1,6 @@
 #include "server/serving/scheduler.h"
 
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -127,6 +128,12 @@ void Scheduler::Notify(const JobInfo& info) {
 void Scheduler::Worker() {
   // Per-thread nice value (Linux: setpriority on the thread id).
   setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), options_.nice);
+  if (options_.idle_class) {
+    // pid 0 = the calling thread. Failure (e.g. a kernel without it) leaves the nice value.
+    sched_param param{};
+    param.sched_priority = 0;
+    sched_setscheduler(0, SCHED_IDLE, &param);
+  }
   for (;;) {
     std::shared_ptr<Job> job;
     {

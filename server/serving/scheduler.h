@@ -5,7 +5,8 @@
 // - Submit(key, fn) queues a job; while a job with the same key is queued or running, Submit
 //   returns that job's id instead (deduplication). Ids are "operations/<n>-<random>".
 // - At most `workers` jobs run at once; the queue holds at most `max_queue` jobs (more:
-//   ResourceExhausted). Worker threads run at a lower CPU priority (nice +`nice`), so a solve
+//   ResourceExhausted). Worker threads run at a lower CPU priority (nice +`nice`, or the
+//   SCHED_IDLE class with idle_class), so a solve
 //   never starves the query threads of a 2-core machine.
 // - Jobs see a cancel flag and report progress in [0, 1]; Cancel(id) sets the flag of a
 //   running job and drops a queued one (state kCancelled). A job's final state is kSucceeded
@@ -54,6 +55,9 @@ struct SchedulerOptions {
   int workers = 1;
   int max_queue = 1000;
   int nice = 10;
+  // Linux SCHED_IDLE for the workers: they run only on CPU time nothing else wants (what-ifs),
+  // instead of merely at a lower nice (solves, which must finish).
+  bool idle_class = false;
   // Finished jobs kept for Get/List (oldest forgotten first).
   int keep_finished = 1000;
 };

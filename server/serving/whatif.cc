@@ -321,6 +321,7 @@ WhatIfRunner::WhatIfRunner(WhatIfRunnerOptions options) : options_(std::move(opt
       SchedulerOptions{.workers = std::max(1, options_.workers),
                        .max_queue = std::max(0, options_.max_queue),
                        .nice = options_.nice,
+                       .idle_class = options_.idle_class,
                        .keep_finished = std::max(1, options_.keep_finished)},
       [this](const JobInfo& info) { OnChange(info); });
 }

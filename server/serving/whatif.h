@@ -5,7 +5,7 @@
 // - The engine (PrepareWhatIf + RunWhatIf): request -> validated plan -> runs -> WhatIfResult.
 //   The server's jobs and `hitchhike whatif --data-dir` (offline) both call it, so the same
 //   request on the same catalogue gives the same result bit for bit.
-// - WhatIfRunner: the operations. Its own Scheduler (separate from solves: `workers` nice'd
+// - WhatIfRunner: the operations. Its own Scheduler (separate from solves: `workers` SCHED_IDLE
 //   threads, at most `max_queue` queued what-ifs, more -> RESOURCE_EXHAUSTED), a per-operator
 //   limit of queued + running what-ifs (more -> RESOURCE_EXHAUSTED), progress, cancel.
 //
@@ -111,6 +111,8 @@ struct WhatIfRunnerOptions {
   int max_queue = 16;
   int per_tenant = 2;
   int nice = 10;
+  // SCHED_IDLE workers (scheduler.h): a what-if only uses CPU time the queries leave over.
+  bool idle_class = true;
   // Finished what-ifs kept for GetOperation (oldest forgotten first).
   int keep_finished = 100;
   // Test hook: runs a plan instead of RunWhatIf.
