@@ -153,6 +153,26 @@ TEST(EvalSourcesTest, ParsesEveryFormAndRejectsTheRest) {
   fs::remove_all(empty);
 }
 
+TEST(EvalSourcesTest, BrokenManifestsAreClearErrors) {
+  const std::string dir = FreshDir("broken");
+  auto truth_error = [&](const std::string& manifest) {
+    std::ofstream(dir + "/manifest.json") << manifest;
+    auto spec = ParseSourceSpec(dir);
+    if (!spec.ok()) return spec.status();
+    return LoadTruth(*spec, 0, 1).status();
+  };
+  absl::Status s = truth_error(R"({"start": "2024-01-01T00:00:00Z", )");
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_NE(s.message().find("not JSON"), std::string::npos) << s;
+  EXPECT_EQ(s.message().find('\n'), std::string::npos) << s;  // one line
+  s = truth_error(R"({"start": 3, "days": 1, "truth": [], "forecasts": []})");
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_NE(s.message().find("not a synthetic-ocean manifest"), std::string::npos) << s;
+  s = truth_error(
+      R"({"start": "2024-01-01T00:00:00Z", "days": 2, "truth": ["a.nc"], "forecasts": []})");
+  EXPECT_NE(s.message().find("1 truth files for 2 days"), std::string::npos) << s;
+}
+
 TEST(EvalSourcesTest, SynthDirTruthIsTheSynthesizedTruth) {
   const SourceSpec spec = *ParseSourceSpec(SynthDir());
   const SyntheticOceanOptions o = Ocean();

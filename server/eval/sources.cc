@@ -1,5 +1,8 @@
 #include "server/eval/sources.h"
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -57,162 +60,6 @@ bool IsDir(const fs::path& p) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A minimal JSON reader, enough for manifest.json (objects, arrays, strings, numbers, literals).
-
-struct Json {
-  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
-  Type type = Type::kNull;
-  bool b = false;
-  double number = 0;
-  std::string str;
-  std::vector<Json> items;
-  std::vector<std::pair<std::string, Json>> members;
-
-  const Json* Get(const std::string& key) const {
-    for (const auto& [k, v] : members) {
-      if (k == key) return &v;
-    }
-    return nullptr;
-  }
-};
-
-class JsonParser {
- public:
-  explicit JsonParser(const std::string& text) : s_(text) {}
-
-  absl::StatusOr<Json> ParseDocument() {
-    Json out;
-    if (!Value(&out, 0)) return Error();
-    Space();
-    if (pos_ != s_.size()) return Error();
-    return out;
-  }
-
- private:
-  absl::Status Error() const {
-    return absl::InvalidArgumentError(absl::StrFormat("malformed JSON at byte %d", pos_));
-  }
-  void Space() {
-    while (pos_ < s_.size() &&
-           (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\r' || s_[pos_] == '\t')) {
-      ++pos_;
-    }
-  }
-  bool Eat(char c) {
-    Space();
-    if (pos_ < s_.size() && s_[pos_] == c) {
-      ++pos_;
-      return true;
-    }
-    return false;
-  }
-  bool Literal(const char* word) {
-    const std::string w(word);
-    if (s_.compare(pos_, w.size(), w) != 0) return false;
-    pos_ += w.size();
-    return true;
-  }
-  bool String(std::string* out) {
-    if (!Eat('"')) return false;
-    out->clear();
-    while (pos_ < s_.size() && s_[pos_] != '"') {
-      char c = s_[pos_++];
-      if (c == '\\') {
-        if (pos_ >= s_.size()) return false;
-        const char e = s_[pos_++];
-        switch (e) {
-          case 'n':
-            c = '\n';
-            break;
-          case 't':
-            c = '\t';
-            break;
-          case 'r':
-            c = '\r';
-            break;
-          case 'b':
-            c = '\b';
-            break;
-          case 'f':
-            c = '\f';
-            break;
-          case 'u': {
-            if (pos_ + 4 > s_.size()) return false;
-            const int code = std::stoi(s_.substr(pos_, 4), nullptr, 16);
-            pos_ += 4;
-            if (code >= 0x80) return false;  // manifests are ASCII
-            c = static_cast<char>(code);
-            break;
-          }
-          default:
-            c = e;
-            break;  // \" \\ \/
-        }
-      }
-      out->push_back(c);
-    }
-    return Eat('"');
-  }
-  bool Value(Json* out, int depth) {
-    if (depth > 32) return false;
-    Space();
-    if (pos_ >= s_.size()) return false;
-    const char c = s_[pos_];
-    if (c == '{') {
-      ++pos_;
-      out->type = Json::Type::kObject;
-      if (Eat('}')) return true;
-      do {
-        std::string key;
-        Json v;
-        if (!String(&key) || !Eat(':') || !Value(&v, depth + 1)) return false;
-        out->members.emplace_back(std::move(key), std::move(v));
-      } while (Eat(','));
-      return Eat('}');
-    }
-    if (c == '[') {
-      ++pos_;
-      out->type = Json::Type::kArray;
-      if (Eat(']')) return true;
-      do {
-        Json v;
-        if (!Value(&v, depth + 1)) return false;
-        out->items.push_back(std::move(v));
-      } while (Eat(','));
-      return Eat(']');
-    }
-    if (c == '"') {
-      out->type = Json::Type::kString;
-      return String(&out->str);
-    }
-    if (Literal("true")) {
-      out->type = Json::Type::kBool;
-      out->b = true;
-      return true;
-    }
-    if (Literal("false")) {
-      out->type = Json::Type::kBool;
-      return true;
-    }
-    if (Literal("null")) return true;
-    const size_t start = pos_;
-    while (pos_ < s_.size() &&
-           std::string_view("+-0123456789.eE").find(s_[pos_]) != std::string_view::npos) {
-      ++pos_;
-    }
-    if (pos_ == start) return false;
-    char* end = nullptr;
-    const std::string num = s_.substr(start, pos_ - start);
-    out->number = std::strtod(num.c_str(), &end);
-    out->type = Json::Type::kNumber;
-    return end == num.c_str() + num.size();
-  }
-
-  const std::string& s_;
-  size_t pos_ = 0;
-};
-
-// ---------------------------------------------------------------------------------------------
 // Synthetic-ocean directories.
 
 struct SynthCycle {
@@ -232,46 +79,54 @@ absl::StatusOr<SynthDir> ReadSynthDir(const std::string& dir) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", path.string()));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  absl::StatusOr<Json> doc = JsonParser(text).ParseDocument();
   auto bad = [&](const std::string& why) {
     return absl::InvalidArgumentError(absl::StrCat(path.string(), ": ", why));
   };
-  if (!doc.ok()) return bad(std::string(doc.status().message()));
-  const Json* start = doc->Get("start");
-  const Json* days = doc->Get("days");
-  const Json* truth = doc->Get("truth");
-  const Json* forecasts = doc->Get("forecasts");
-  if (start == nullptr || start->type != Json::Type::kString || days == nullptr ||
-      days->type != Json::Type::kNumber || truth == nullptr || truth->type != Json::Type::kArray ||
-      forecasts == nullptr || forecasts->type != Json::Type::kArray) {
+  google::protobuf::Struct doc;
+  if (auto st = google::protobuf::util::JsonStringToMessage(text, &doc); !st.ok()) {
+    const std::string why(st.message());
+    return bad(absl::StrCat("not JSON: ", why.substr(0, why.find('\n'))));
+  }
+  using google::protobuf::Value;
+  auto field = [&](const google::protobuf::Struct& o, const char* key,
+                   Value::KindCase kind) -> const Value* {
+    auto it = o.fields().find(key);
+    return it != o.fields().end() && it->second.kind_case() == kind ? &it->second : nullptr;
+  };
+  const Value* start = field(doc, "start", Value::kStringValue);
+  const Value* days = field(doc, "days", Value::kNumberValue);
+  const Value* truth = field(doc, "truth", Value::kListValue);
+  const Value* forecasts = field(doc, "forecasts", Value::kListValue);
+  if (!start || !days || !truth || !forecasts) {
     return bad("not a synthetic-ocean manifest (needs start, days, truth and forecasts)");
   }
   SynthDir out;
-  absl::StatusOr<double> t0 = ParseRfc3339(start->str);
+  absl::StatusOr<double> t0 = ParseRfc3339(start->string_value());
   if (!t0.ok()) return bad(absl::StrCat("bad start: ", std::string(t0.status().message())));
   out.start_unix_s = *t0;
-  out.days = static_cast<int>(days->number);
-  for (const Json& f : truth->items) {
-    if (f.type != Json::Type::kString) return bad("truth entries must be file names");
-    out.truth_paths.push_back((fs::path(dir) / f.str).string());
+  out.days = static_cast<int>(days->number_value());
+  for (const Value& f : truth->list_value().values()) {
+    if (f.kind_case() != Value::kStringValue) return bad("truth entries must be file names");
+    out.truth_paths.push_back((fs::path(dir) / f.string_value()).string());
   }
   if (static_cast<int>(out.truth_paths.size()) != out.days) {
     return bad(absl::StrFormat("%d truth files for %d days", out.truth_paths.size(), out.days));
   }
-  for (const Json& f : forecasts->items) {
-    const Json* issue = f.Get("issue");
-    const Json* files = f.Get("files");
-    if (issue == nullptr || issue->type != Json::Type::kString || files == nullptr ||
-        files->type != Json::Type::kArray || files->items.empty()) {
+  for (const Value& f : forecasts->list_value().values()) {
+    const Value* issue =
+        f.has_struct_value() ? field(f.struct_value(), "issue", Value::kStringValue) : nullptr;
+    const Value* files =
+        f.has_struct_value() ? field(f.struct_value(), "files", Value::kListValue) : nullptr;
+    if (!issue || !files || files->list_value().values().empty()) {
       return bad("forecast entries need an issue time and files");
     }
     SynthCycle c;
-    absl::StatusOr<double> t = ParseRfc3339(issue->str);
+    absl::StatusOr<double> t = ParseRfc3339(issue->string_value());
     if (!t.ok()) return bad(absl::StrCat("bad issue time: ", std::string(t.status().message())));
     c.issue_unix_s = *t;
-    for (const Json& p : files->items) {
-      if (p.type != Json::Type::kString) return bad("forecast files must be file names");
-      c.paths.push_back((fs::path(dir) / p.str).string());
+    for (const Value& p : files->list_value().values()) {
+      if (p.kind_case() != Value::kStringValue) return bad("forecast files must be file names");
+      c.paths.push_back((fs::path(dir) / p.string_value()).string());
     }
     out.cycles.push_back(std::move(c));
   }
