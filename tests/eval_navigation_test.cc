@@ -74,6 +74,19 @@ MissionGenOptions Gen() {
   return g;
 }
 
+class ConstantControl : public sim::Controller {
+ public:
+  explicit ConstantControl(sim::Control c) : c_(c) {}
+  std::string name() const override { return "constant"; }
+  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
+    return absl::OkStatus();
+  }
+  sim::Control Decide(const sim::VesselState&, const sim::Mission&) override { return c_; }
+
+ private:
+  sim::Control c_;
+};
+
 TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw) {
   auto truth = Truth();
   const MissionGenOptions g = Gen();
@@ -100,10 +113,23 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
               2 * radius_m);
     EXPECT_GE(m->lead_s, g.lead_min_s);
     EXPECT_LE(m->lead_s, g.lead_max_s);
-    // The target came from a path of length `lead`, so the exact optimum is no slower. The
-    // solver's TTR on this jet-and-eddy field at 0.05 deg runs up to ~15 % long (numerical
-    // dissipation; docs/results.md), hence the allowance.
-    EXPECT_LE(m->hindsight_ttr_s, 1.2 * m->lead_s + 3600) << "mission " << i;
+    // The target is in the true forward reachable set at `lead`: the recorded constant control,
+    // integrated on the truth from the start for `lead`, ends on the target centre.
+    EXPECT_GE(m->path_control.thrust_fraction, 0.0);
+    EXPECT_LE(m->path_control.thrust_fraction, 1.0);
+    sim::Mission path = ms;
+    path.t_max_s = m->lead_s;
+    path.target = TargetDisk{ms.start_lon_deg + 180, -ms.start_lat_deg, 1.0};  // never reached
+    ConstantControl walker(m->path_control);
+    sim::TruthSource ignored(truth);
+    auto walked = sim::Simulate(path, *truth, ignored, walker, g.sim);
+    ASSERT_TRUE(walked.ok()) << walked.status();
+    EXPECT_EQ(walked->status, sim::Status::kTimeout) << "the path stranded or left the domain";
+    EXPECT_LT(GreatCircleDistanceM(walked->track.back().lon_deg, walked->track.back().lat_deg,
+                                   ms.target.lon_deg, ms.target.lat_deg),
+              1.0);
+    // (The solver's TTR to it may exceed the lead: on this small, jet-crossed domain its
+    // dissipation and edge closures make TTR long; best in hindsight still arrives.)
     EXPECT_EQ(m->hindsight.status, sim::Status::kSuccess);
     // Independent check: MTR replanning every day on the truth reaches it too.
     sim::TruthSource truth_source(truth);

@@ -14,14 +14,6 @@
 namespace hh::eval {
 namespace {
 
-// splitmix64: decorrelates the streams of neighbouring (seed, index) pairs.
-uint64_t MixSeed(uint64_t seed, uint64_t index) {
-  uint64_t z = seed * 0x9E3779B97F4A7C15ull + index + 0x632BE59BD9B4E019ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 // A constant heading and thrust fraction: an admissible control.
 class ConstantController : public sim::Controller {
  public:
@@ -95,7 +87,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
         "the truth must cover the start window plus t_max (every mission's whole span)");
   }
   const LonLatGrid& g = truth.grid();
-  synth::Rng rng(MixSeed(o.seed, static_cast<uint64_t>(index)));
+  synth::Rng rng(synth::MixSeed(o.seed, static_cast<uint64_t>(index)));
   const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
   double cos_max = 0;
   for (size_t q : start_nodes) cos_max = std::max(cos_max, g.cos_lat(static_cast<int>(q / g.nlon)));
@@ -153,6 +145,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     out.index = index;
     out.mission = m;
     out.lead_s = lead_s;
+    out.path_control = sim::Control{heading_deg, thrust};
     out.hindsight_ttr_s = *at_start->ttr_s;
     out.attempts = attempt;
     out.hindsight = *std::move(run);

@@ -52,6 +52,7 @@ struct GeneratedMission {
   int index = 0;
   sim::Mission mission;
   double lead_s = 0;           // lead of the admissible path the target came from
+  sim::Control path_control;   // its constant heading and thrust fraction
   double hindsight_ttr_s = 0;  // TTR at the start on the truth solve
   int attempts = 0;            // draws used (1 = the first was feasible)
   sim::Result hindsight;       // the best-in-hindsight closed loop (a success)
