@@ -39,9 +39,7 @@ class NoForecasts : public sim::ForecastSource {
 }  // namespace
 
 sim::Control FixedValueController::Decide(const sim::VesselState& s, const sim::Mission& m) {
-  auto a = QueryPoint(*vf_, s.lon_deg, s.lat_deg, s.t_unix_s);
-  if (a.ok() && a->heading_deg) return sim::Control{*a->heading_deg, a->thrust_fraction};
-  return sim::NaiveController().Decide(s, m);
+  return sim::GradientControl(vf_.get(), s, m);
 }
 
 absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth, const MissionGenOptions& o) {

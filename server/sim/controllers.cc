@@ -119,6 +119,14 @@ Control NaiveController::Decide(const VesselState& s, const Mission& m) {
   return Control{InitialBearingDeg(s.lon_deg, s.lat_deg, m.target.lon_deg, m.target.lat_deg), 1.0};
 }
 
+Control GradientControl(const ValueFunction* vf, const VesselState& s, const Mission& m) {
+  if (vf != nullptr) {
+    auto a = QueryPoint(*vf, s.lon_deg, s.lat_deg, s.t_unix_s);
+    if (a.ok() && a->heading_deg) return Control{*a->heading_deg, a->thrust_fraction};
+  }
+  return NaiveController().Decide(s, m);
+}
+
 absl::Status MtrController::OnForecast(const ForecastCycle& cycle, const Mission& m) {
   auto vf = SolveMultiTime(cycle, m, now_unix_s_, solver_, cache_.get());
   if (!vf.ok()) return vf.status();
@@ -130,11 +138,7 @@ absl::Status MtrController::OnForecast(const ForecastCycle& cycle, const Mission
 
 Control MtrController::Decide(const VesselState& s, const Mission& m) {
   now_unix_s_ = s.t_unix_s;
-  if (vf_) {
-    auto a = QueryPoint(*vf_, s.lon_deg, s.lat_deg, s.t_unix_s);
-    if (a.ok() && a->heading_deg) return Control{*a->heading_deg, a->thrust_fraction};
-  }
-  return NaiveController().Decide(s, m);
+  return GradientControl(vf_.get(), s, m);
 }
 
 std::optional<double> CrabHeadingDeg(double bearing_deg, double ce, double cn, double speed) {
@@ -219,11 +223,7 @@ Control ClassicHjController::Decide(const VesselState& s, const Mission& m) {
     // Not there by T*: the forecast was wrong. Re-plan from here on the latest forecast.
     if (!Plan(s, m).ok()) vf_.reset();
   }
-  if (vf_) {
-    auto a = QueryPoint(*vf_, s.lon_deg, s.lat_deg, s.t_unix_s);
-    if (a.ok() && a->heading_deg) return Control{*a->heading_deg, a->thrust_fraction};
-  }
-  return NaiveController().Decide(s, m);
+  return GradientControl(vf_ ? &*vf_ : nullptr, s, m);
 }
 
 }  // namespace hh::sim

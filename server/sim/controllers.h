@@ -68,6 +68,10 @@ class FloatingController : public Controller {
   Control Decide(const VesselState&, const Mission&) override { return Control{}; }
 };
 
+// The heading and thrust from a value function's gradient at the vessel (hj/heading.h); the
+// naive control where there is no value function or it gives no heading there.
+Control GradientControl(const ValueFunction* vf, const VesselState& s, const Mission& m);
+
 class MtrController : public Controller {
  public:
   explicit MtrController(SolverOptions solver = {}, std::string name = "mtr")
