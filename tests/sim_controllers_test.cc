@@ -144,15 +144,9 @@ TEST(Controllers, UniformCrossCurrentWaypointAndClassicCrabNaiveIsLate) {
 TEST(Controllers, InACurrentHighwayNaiveFailsWhereWaypointAndClassicSucceed) {
   // As in sim_simulator_test: an eastward 1 m/s highway between 0.2 and 0.4 N, the target 2 deg
   // east: straight at 0.5 m/s takes ~123 h > T_max = 100 h; riding the highway takes ~70 h.
-  auto truth = Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
+  auto truth = test::HighwayTruth();
   TruthSource src(truth);
-  Mission m;
-  m.start_lon_deg = 0;
-  m.start_lat_deg = 0;
-  m.start_unix_s = kT0;
-  m.target = TargetDisk{2.0, 0, 5000};
-  m.u_max_mps = 0.5;
-  m.t_max_s = 100 * 3600;
+  const Mission m = test::HighwayMission();
   NaiveController naive;
   auto rn = Simulate(m, *truth, src, naive);
   ASSERT_TRUE(rn.ok());
@@ -335,13 +329,9 @@ TEST(ControllerFactory, EveryNameConstructsAndUnknownIsInvalid) {
 TEST(SolveCache, ControllersOfOneMissionShareSolvesWithIdenticalTracks) {
   // The highway mission under mtr, waypoint and classic, with and without one shared cache:
   // the tracks are bit-identical, and each daily arrival is solved once for all three.
-  auto truth = Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
+  auto truth = test::HighwayTruth();
   TruthSource src(truth);
-  Mission m;
-  m.start_unix_s = kT0;
-  m.target = TargetDisk{2.0, 0, 5000};
-  m.u_max_mps = 0.5;
-  m.t_max_s = 100 * 3600;
+  const Mission m = test::HighwayMission();
   ControllerConfig shared = FastConfig();
   shared.cache = std::make_shared<SolveCache>();
   int arrivals = 0;

@@ -218,15 +218,9 @@ TEST(Controllers, StillWaterEveryControllerButFloatingReachesAFeasibleTarget) {
 TEST(Controllers, InACurrentHighwayNaiveFailsWhereMtrSucceeds) {
   // Still water except an eastward 1 m/s "highway" between 0.2 and 0.4 N. The target is 2 deg
   // east: straight at 0.5 m/s takes ~123 h > T_max = 100 h; riding the highway takes ~70 h.
-  auto truth = Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
+  auto truth = test::HighwayTruth();
   TruthSource src(truth);
-  Mission m;
-  m.start_lon_deg = 0;
-  m.start_lat_deg = 0;
-  m.start_unix_s = kT0;
-  m.target = TargetDisk{2.0, 0, 5000};
-  m.u_max_mps = 0.5;
-  m.t_max_s = 100 * 3600;
+  const Mission m = test::HighwayMission();
   NaiveController naive;
   MtrController mtr;
   auto rn = Simulate(m, *truth, src, naive);

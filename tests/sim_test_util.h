@@ -9,6 +9,7 @@
 
 #include "server/flow/analytic.h"
 #include "server/flow/flow_field.h"
+#include "server/sim/simulator.h"
 #include "tests/test_util.h"
 
 namespace hh::test {
@@ -25,6 +26,23 @@ inline std::shared_ptr<const FlowField> Sampled(const AnalyticFlow& a, double lo
   auto f = SampleFlow(a, *g, EvenTimes(kT0, hours * 3600, 3600));
   EXPECT_TRUE(f.ok()) << f.status();
   return std::make_shared<const FlowField>(*std::move(f));
+}
+
+// The current-highway case: still water except an eastward 1 m/s highway between 0.2 and 0.4 N.
+// The target is 2 deg east of the start: straight at 0.5 m/s takes ~123 h > T_max = 100 h, riding
+// the highway ~70 h, so naive-to-target times out where a planner succeeds.
+inline std::shared_ptr<const FlowField> HighwayTruth() {
+  return Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
+}
+inline sim::Mission HighwayMission() {
+  sim::Mission m;
+  m.start_lon_deg = 0;
+  m.start_lat_deg = 0;
+  m.start_unix_s = kT0;
+  m.target = TargetDisk{2.0, 0, 5000};
+  m.u_max_mps = 0.5;
+  m.t_max_s = 100 * 3600;
+  return m;
 }
 
 }  // namespace hh::test
