@@ -40,38 +40,14 @@ std::string HeadingBody(double lon, double lat, const std::string& time) {
                       time, R"("})");
 }
 
-class ServerE2eTest : public CliFixture {
+class ServerE2eTest : public ServerFixture {
  protected:
-  void SetUp() override {
-    CliFixture::SetUp();
-    if (HasFatalFailure()) return;
-    ASSERT_TRUE(std::filesystem::exists(DaemonBinary())) << DaemonBinary();
-    data_ = Path("D");
-    acme_ = MakeKey("acme", true);
-    other_ = MakeKey("other", false);
-    ASSERT_FALSE(acme_.empty());
-    ASSERT_FALSE(other_.empty());
-  }
-
-  std::string MakeKey(const std::string& op, bool admin) {
-    std::vector<std::string> args = {"admin", "create-key", "--data-dir", data_, "--operator", op};
-    if (admin) args.push_back("--admin");
-    RunResult r = RunOk(args);
-    std::vector<std::string> lines = NonEmptyLines(r.out);
-    return lines.size() == 1 ? lines[0] : "";
-  }
-
   void StartServer(std::vector<std::string> extra = {}) {
     server_ = std::make_unique<ServerProcess>();
     std::string error;
     ASSERT_TRUE(
         server_->Start(data_, Path(absl::StrCat("server", ++starts_, ".log")), extra, &error))
         << error;
-  }
-
-  RestResult Rest(const std::string& method, const std::string& path, const std::string& key,
-                  const std::string& body = "") {
-    return RestCall(server_->http_port(), method, path, key, body);
   }
 
   void ImportGofs() {
@@ -132,8 +108,6 @@ class ServerE2eTest : public CliFixture {
     return files;
   }
 
-  std::string data_, acme_, other_;
-  std::unique_ptr<ServerProcess> server_;
   int starts_ = 0;
 };
 

@@ -197,6 +197,37 @@ inline void PrepareContext(grpc::ClientContext* ctx, const std::string& key,
                     std::chrono::milliseconds(static_cast<int64_t>(deadline_s * 1000)));
 }
 
+// A test with a data dir D, API keys for the operators "acme" (admin) and "other", and a
+// ServerProcess slot. Rest() calls the running server's REST port.
+class ServerFixture : public CliFixture {
+ protected:
+  void SetUp() override {
+    CliFixture::SetUp();
+    if (HasFatalFailure()) return;
+    ASSERT_TRUE(std::filesystem::exists(DaemonBinary())) << DaemonBinary();
+    data_ = Path("D");
+    acme_ = MakeKey("acme", true);
+    other_ = MakeKey("other", false);
+    ASSERT_FALSE(acme_.empty());
+    ASSERT_FALSE(other_.empty());
+  }
+
+  std::string MakeKey(const std::string& op, bool admin) {
+    std::vector<std::string> args = {"admin", "create-key", "--data-dir", data_, "--operator", op};
+    if (admin) args.push_back("--admin");
+    std::vector<std::string> lines = NonEmptyLines(RunOk(args).out);
+    return lines.size() == 1 ? lines[0] : "";
+  }
+
+  RestResult Rest(const std::string& method, const std::string& path, const std::string& key,
+                  const std::string& body = "") {
+    return RestCall(server_->http_port(), method, path, key, body);
+  }
+
+  std::string data_, acme_, other_;
+  std::unique_ptr<ServerProcess> server_;
+};
+
 }  // namespace hh::test
 
 #endif  // HITCHHIKE_TESTS_SERVER_UTIL_H_

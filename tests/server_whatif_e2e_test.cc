@@ -48,31 +48,8 @@ constexpr char kWhatIfBody[] =
     R"("controller":"mtr","t_max_hours":120,)"
     R"("ensemble":{"members":3,"error_rmse_mps":0.1,"seed":"5"}})";
 
-class ServerWhatIfE2eTest : public CliFixture {
+class ServerWhatIfE2eTest : public ServerFixture {
  protected:
-  void SetUp() override {
-    CliFixture::SetUp();
-    if (HasFatalFailure()) return;
-    ASSERT_TRUE(std::filesystem::exists(DaemonBinary())) << DaemonBinary();
-    data_ = Path("D");
-    acme_ = MakeKey("acme", true);
-    other_ = MakeKey("other", false);
-    ASSERT_FALSE(acme_.empty());
-    ASSERT_FALSE(other_.empty());
-  }
-
-  std::string MakeKey(const std::string& op, bool admin) {
-    std::vector<std::string> args = {"admin", "create-key", "--data-dir", data_, "--operator", op};
-    if (admin) args.push_back("--admin");
-    std::vector<std::string> lines = NonEmptyLines(RunOk(args).out);
-    return lines.size() == 1 ? lines[0] : "";
-  }
-
-  RestResult Rest(const std::string& method, const std::string& path, const std::string& key,
-                  const std::string& body = "") {
-    return RestCall(server_->http_port(), method, path, key, body);
-  }
-
   // A server with the two synthetic cycles imported and mission m1 READY.
   void StartWithReadyMission() {
     RunOk({"synth", "ocean", "--region", "-90,24,-88,26", "--start", "2024-01-01T00:00:00Z",
@@ -140,9 +117,6 @@ class ServerWhatIfE2eTest : public CliFixture {
     }
     return a;
   }
-
-  std::string data_, acme_, other_;
-  std::unique_ptr<ServerProcess> server_;
 };
 
 void ExpectSameRuns(const v1::WhatIfResult& got, const v1::WhatIfResult& want,
