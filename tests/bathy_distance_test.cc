@@ -1,4 +1,4 @@
-// DistanceToObstacleKm against exact haversine distances.
+// DistanceToObstacleKm (per node and at any point) against exact haversine distances.
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -75,6 +75,38 @@ TEST(BathyDistanceTest, MatchesBruteForceOnARandomMask) {
       ExpectKm(d[g->index(i, j)], best / 1000.0, "random", i, j);
     }
   }
+}
+
+// The point version, at points between nodes (and outside the grid's rows), against brute force.
+TEST(BathyDistanceTest, PointDistanceMatchesBruteForceBetweenNodes) {
+  absl::StatusOr<LonLatGrid> g = LonLatGrid::Create(-90, 20, 0.1, 0.08, 80, 70);
+  ASSERT_TRUE(g.ok());
+  std::mt19937 rng(3);
+  std::bernoulli_distribution obstacle(0.005);
+  std::vector<uint8_t> mask(g->size(), 0);
+  for (auto& m : mask) m = obstacle(rng);
+  std::uniform_real_distribution<double> lon(-90.5, -81.6), lat(19.5, 26.0);
+  const std::vector<float> nodes = DistanceToObstacleKm(*g, mask);
+  for (int k = 0; k < 400; ++k) {
+    const double x = lon(rng), y = lat(rng);
+    double best = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < g->nlat; ++j) {
+      for (int i = 0; i < g->nlon; ++i) {
+        if (mask[g->index(i, j)]) {
+          best = std::min(best, GreatCircleDistanceM(x, y, g->lon_deg(i), g->lat_deg(j)));
+        }
+      }
+    }
+    EXPECT_NEAR(DistanceToObstacleKm(*g, mask, x, y), best / 1000.0, 1e-9) << x << ", " << y;
+  }
+  // At a node it is the node's value.
+  for (int k = 0; k < 50; ++k) {
+    const int i = static_cast<int>(rng() % g->nlon), j = static_cast<int>(rng() % g->nlat);
+    ExpectKm(nodes[g->index(i, j)], DistanceToObstacleKm(*g, mask, g->lon_deg(i), g->lat_deg(j)),
+             "point at node", i, j);
+  }
+  EXPECT_TRUE(std::isinf(DistanceToObstacleKm(*g, std::vector<uint8_t>(g->size(), 0), -85, 23)));
+  EXPECT_TRUE(std::isnan(DistanceToObstacleKm(*g, std::vector<uint8_t>(3, 0), -85, 23)));
 }
 
 TEST(BathyDistanceTest, NoObstacleIsInfinityAndSizeMismatchIsEmpty) {

@@ -1,6 +1,7 @@
 #include "server/bathy/distance.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -63,6 +64,30 @@ std::vector<float> DistanceToObstacleKm(const LonLatGrid& grid, const std::vecto
     }
   }
   return out;
+}
+
+double DistanceToObstacleKm(const LonLatGrid& grid, const std::vector<uint8_t>& mask,
+                            double lon_deg, double lat_deg) {
+  if (mask.size() != grid.size()) return std::numeric_limits<double>::quiet_NaN();
+  const double m_per_deg = kEarthRadiusM * kDegToRad;
+  double best_m = std::numeric_limits<double>::infinity();
+  // The row nearest to the point's latitude first, then outwards on both sides.
+  const int nearest = std::clamp(static_cast<int>(std::lround(grid.FracLat(lat_deg))), 0,
+                                 std::max(0, grid.nlat - 1));
+  int below = nearest, above = nearest + 1;
+  while (below >= 0 || above < grid.nlat) {
+    const double d_below = below >= 0 ? std::fabs(lat_deg - grid.lat_deg(below)) : 1e300;
+    const double d_above = above < grid.nlat ? std::fabs(grid.lat_deg(above) - lat_deg) : 1e300;
+    const int j = d_below <= d_above ? below-- : above++;
+    // No point of row j is closer than the meridian distance to its latitude.
+    if (std::min(d_below, d_above) * m_per_deg > best_m) break;
+    for (int i = 0; i < grid.nlon; ++i) {
+      if (!mask[grid.index(i, j)]) continue;
+      best_m = std::min(best_m,
+                        GreatCircleDistanceM(lon_deg, lat_deg, grid.lon_deg(i), grid.lat_deg(j)));
+    }
+  }
+  return best_m / 1000.0;
 }
 
 }  // namespace hh

@@ -25,6 +25,13 @@ namespace hh {
 // mask.size() must equal grid.size(); otherwise the result is empty.
 std::vector<float> DistanceToObstacleKm(const LonLatGrid& grid, const std::vector<uint8_t>& mask);
 
+// The same distance for one point anywhere (not only a node): the minimum haversine distance from
+// (lon_deg, lat_deg) to any obstacle node, in km (double); +inf with no obstacle, NaN when
+// mask.size() != grid.size(). Rows are visited in order of increasing |dlat| with the same
+// meridian bound; every obstacle node of a visited row is tried. Cost O(nlon * rows visited).
+double DistanceToObstacleKm(const LonLatGrid& grid, const std::vector<uint8_t>& mask,
+                            double lon_deg, double lat_deg);
+
 }  // namespace hh
 
 #endif  // HITCHHIKE_SERVER_BATHY_DISTANCE_H_
