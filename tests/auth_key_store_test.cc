@@ -15,6 +15,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/auth/key_store.h"
+#include "tests/temp_dir.h"
 
 namespace hh::auth {
 namespace {
@@ -22,14 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string ScratchDir(const std::string& name) {
-  const char* base = std::getenv("TEST_TMPDIR");
-  fs::path dir = fs::path(base && *base ? base : "/tmp") /
-                 ("auth_key_store_" + std::to_string(::getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string ScratchDir(const std::string& name) { return test::FreshTestDir(name); }
 
 // A manual monotonic clock shared by a test and its KeyStores.
 struct FakeClock {

@@ -11,6 +11,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/bathy/bathymetry.h"
+#include "tests/temp_dir.h"
 
 namespace hh {
 namespace {
@@ -38,10 +39,7 @@ struct Spec {
   std::vector<double> data;  // file order
 };
 
-std::string TempPath(const std::string& suffix) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + "hh_bathy_" + info->name() + "_" + suffix;
-}
+std::string TempPath(const std::string& suffix) { return test::TestTempDir() + "/" + suffix; }
 
 void PutText(int ncid, int varid, const char* name, const std::string& value) {
   NC_OK(nc_put_att_text(ncid, varid, name, value.size(), value.c_str()));

@@ -2,8 +2,6 @@
 // grammar and its errors, the synthetic-ocean directory (truth files merged, the forecast cycle
 // issued at or before the asked time), persistence, and the catalogue (a hindcast assembled from
 // cycles, the newest-at-or-before rule, one source of several).
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -21,6 +19,7 @@
 #include "server/synth/synth_writer.h"
 #include "server/synth/synthetic_ocean.h"
 #include "storage/catalog.h"
+#include "tests/temp_dir.h"
 
 namespace hh::eval {
 namespace {
@@ -29,14 +28,8 @@ namespace fs = std::filesystem;
 constexpr double kDay = 86400.0;
 constexpr double kHour = 3600.0;
 
-// Per process: ctest runs the tests of this file in parallel processes.
-std::string FreshDir(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) /
-                     absl::StrCat("hh_eval_sources_", name, "_", static_cast<int>(getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+// This test's own directory (tests/temp_dir.h: per test and process, removed when it passes).
+std::string FreshDir(const std::string& name) { return test::FreshTestDir(name); }
 
 // 2 x 2 degrees at 0.1 degree, 3 days, 2-day forecasts.
 SyntheticOceanOptions Ocean(uint64_t seed = 3) {
@@ -55,7 +48,7 @@ SyntheticOceanOptions Ocean(uint64_t seed = 3) {
 // Written once for the whole suite.
 const std::string& SynthDir() {
   static const std::string* dir = [] {
-    auto* d = new std::string(FreshDir("synth"));
+    auto* d = new std::string(test::SharedTempDir("synth"));
     const absl::StatusOr<SynthManifest> m = WriteSyntheticOcean(Ocean(), SynthFormat::kHycom, *d);
     EXPECT_TRUE(m.ok()) << m.status();
     return d;

@@ -16,6 +16,7 @@
 #include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
+#include "tests/temp_dir.h"
 
 namespace hh {
 namespace {
@@ -23,7 +24,7 @@ namespace {
 const std::string kData = HH_SHARED_DATA_DIR;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-std::string Temp(const std::string& name) { return ::testing::TempDir() + "/ingest_" + name; }
+std::string Temp(const std::string& name) { return test::TestTempDir() + "/" + name; }
 
 std::string Reason(const std::vector<std::string>& paths, const ReadOptions& o = {}) {
   absl::StatusOr<Forecast> f = ReadForecast(paths, o);
@@ -176,7 +177,7 @@ TEST(IngestErrorsTest, NotNetcdfEmptyMissing) {
   EXPECT_EQ(ReadForecast({Temp("does_not_exist.nc")}, {}).status().code(),
             absl::StatusCode::kNotFound);
   EXPECT_EQ(Reason({}), "NOT_FOUND");
-  EXPECT_EQ(Reason({::testing::TempDir()}), "NOT_NETCDF");
+  EXPECT_EQ(Reason({test::TestTempDir()}), "NOT_NETCDF");
 }
 
 // No h5py/h5import on the build machine: an HDF5 signature and a version-2 superblock whose

@@ -23,6 +23,7 @@
 #include "server/ingest/reader.h"
 #include "server/io/netcdf_currents.h"
 #include "server/io/netcdf_value.h"
+#include "tests/temp_dir.h"
 
 namespace hh {
 namespace {
@@ -40,10 +41,7 @@ constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
   } while (0)
 
 // A per-test file name under the test temp dir.
-std::string TempPath(const std::string& suffix) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + "hh_io_" + info->name() + "_" + suffix;
-}
+std::string TempPath(const std::string& suffix) { return test::TestTempDir() + "/" + suffix; }
 
 // ---- Hand-made files through the NetCDF C API ----
 

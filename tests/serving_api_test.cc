@@ -10,6 +10,7 @@
 #include "server/serving/api.h"
 #include "server/serving/names.h"
 #include "server/wire/sbd.h"
+#include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
 namespace hh::serving {
@@ -22,10 +23,7 @@ using test::kT0;
 class ApiTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "/serving_api_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = test::FreshTestDir("api");
     BackendOptions o;
     o.data_dir = dir_ + "/data";
     o.now = [] { return kT0 + 3600; };

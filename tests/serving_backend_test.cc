@@ -10,6 +10,7 @@
 #include "server/io/netcdf_currents.h"
 #include "server/serving/backend.h"
 #include "server/serving/names.h"
+#include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
 namespace hh::serving {
@@ -18,12 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::kT0;
 
-std::string FreshDir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/serving_backend_" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string FreshDir(const std::string& name) { return test::FreshTestDir(name); }
 
 // A uniform eastward current over 90..88 W, 24..26 N for 48 h from `t0`, as a CF file.
 std::string WriteForecast(const std::string& dir, const std::string& name, double t0,

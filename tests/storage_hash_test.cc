@@ -4,6 +4,7 @@
 
 #include "gtest/gtest.h"
 #include "storage/hash.h"
+#include "tests/temp_dir.h"
 
 namespace hh::storage {
 namespace {
@@ -29,9 +30,7 @@ void Write(const std::string& path, const std::string& text) {
 }
 
 TEST(StorageHashTest, HashFilesDependsOnContentAndOrder) {
-  const std::string dir = ::testing::TempDir() + "/storage_hash";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = test::TestTempDir();
   Write(dir + "/a", "first step");
   Write(dir + "/b", "second step");
   Write(dir + "/c", "first step");

@@ -11,6 +11,7 @@
 #include "server/flow/analytic.h"
 #include "storage/hash.h"
 #include "storage/inbox.h"
+#include "tests/temp_dir.h"
 
 namespace hh::storage {
 namespace {
@@ -19,9 +20,7 @@ namespace fs = std::filesystem;
 constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 
 std::string FreshDir(const std::string& name) {
-  const std::string dir =
-      fs::path(::testing::TempDir() + "/storage_inbox_" + name).lexically_normal().string();
-  fs::remove_all(dir);
+  const std::string dir = test::FreshTestDir(name);
   fs::create_directories(dir + "/inbox");
   return dir;
 }

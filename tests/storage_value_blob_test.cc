@@ -8,6 +8,7 @@
 #include "server/flow/analytic.h"
 #include "server/hj/solver.h"
 #include "storage/value_blob.h"
+#include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
 namespace hh::storage {
@@ -36,8 +37,7 @@ ValueFunction Solve() {
 }
 
 TEST(ValueBlob, PublishAndMapRoundTripsBitForBit) {
-  const std::string dir = ::testing::TempDir() + "/storage_value_blob";
-  fs::remove_all(dir);
+  const std::string dir = test::TestTempDir() + "/store";
   const ValueFunction vf = Solve();
   auto path = PublishValueBlob(dir + "/values/acme/m1", "v000001.hhb", vf,
                                {{"mission", "operators/acme/missions/m1"}});
@@ -63,8 +63,7 @@ TEST(ValueBlob, PublishAndMapRoundTripsBitForBit) {
 }
 
 TEST(ValueBlob, CorruptionIsDataLoss) {
-  const std::string dir = ::testing::TempDir() + "/storage_value_blob_bad";
-  fs::remove_all(dir);
+  const std::string dir = test::TestTempDir() + "/store";
   auto path = PublishValueBlob(dir, "v1.hhb", Solve());
   ASSERT_TRUE(path.ok());
   {
@@ -76,8 +75,7 @@ TEST(ValueBlob, CorruptionIsDataLoss) {
 }
 
 TEST(ValueBlob, AFailedWriteLeavesNoFile) {
-  const std::string dir = ::testing::TempDir() + "/storage_value_blob_full";
-  fs::remove_all(dir);
+  const std::string dir = test::TestTempDir() + "/store";
   auto path = PublishValueBlob(dir, "v1.hhb", Solve(), {}, [](size_t) { return ENOSPC; });
   EXPECT_TRUE(absl::IsResourceExhausted(path.status())) << path.status();
   EXPECT_FALSE(fs::exists(dir + "/v1.hhb"));

@@ -16,6 +16,7 @@
 #include "server/synth/forecast_error.h"
 #include "server/synth/synth_writer.h"
 #include "server/synth/synthetic_ocean.h"
+#include "tests/temp_dir.h"
 
 namespace hh {
 namespace {
@@ -45,11 +46,9 @@ SyntheticOceanOptions Small(uint64_t seed = 1) {
   return o;
 }
 
+// Not created: WriteSyntheticOcean creates it.
 std::string TempDir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string test = info->name();  // "Case/Param" for parameterized tests
-  std::replace(test.begin(), test.end(), '/', '_');
-  const fs::path p = fs::path(::testing::TempDir()) / ("hh_synth_" + test + "_" + name);
+  const fs::path p = fs::path(test::TestTempDir()) / name;
   fs::remove_all(p);
   return p.string();
 }
