@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/serving/scheduler.h"
+#include "tests/wait_util.h"
 
 namespace hh::serving {
 namespace {
@@ -24,7 +25,7 @@ TEST(Scheduler, DeduplicatesQueuedAndRunningJobsByKey) {
   Scheduler s(SchedulerOptions{.workers = 1});
   auto blocker = [&](const JobContext&) {
     ++runs;
-    while (!release.load()) std::this_thread::sleep_for(1ms);
+    test::WaitUntil([&] { return release.load(); }, "the test to release the job");
     return absl::OkStatus();
   };
   auto a = s.Submit("k", blocker);
@@ -67,11 +68,11 @@ TEST(Scheduler, BoundedQueueRejectsWithResourceExhausted) {
   std::atomic<bool> release{false};
   Scheduler s(SchedulerOptions{.workers = 1, .max_queue = 2});
   auto wait = [&](const JobContext&) {
-    while (!release.load()) std::this_thread::sleep_for(1ms);
+    test::WaitUntil([&] { return release.load(); }, "the test to release the job");
     return absl::OkStatus();
   };
   ASSERT_TRUE(s.Submit("running", wait).ok());
-  while (s.running() == 0) std::this_thread::sleep_for(1ms);
+  ASSERT_TRUE(test::WaitUntil([&] { return s.running() > 0; }, "the first job to run"));
   ASSERT_TRUE(s.Submit("q1", wait).ok());
   ASSERT_TRUE(s.Submit("q2", wait).ok());
   auto full = s.Submit("q3", wait);
@@ -86,11 +87,11 @@ TEST(Scheduler, CancelDropsQueuedJobsAndSignalsRunningOnes) {
   Scheduler s(SchedulerOptions{.workers = 1});
   std::vector<JobState> seen;
   auto running = s.Submit("r", [](const JobContext& ctx) {
-    while (!ctx.cancel->load()) std::this_thread::sleep_for(1ms);
+    test::WaitUntil([&] { return ctx.cancel->load(); }, "the job's cancel flag");
     return absl::CancelledError("saw the flag");
   });
   ASSERT_TRUE(running.ok());
-  while (s.running() == 0) std::this_thread::sleep_for(1ms);
+  ASSERT_TRUE(test::WaitUntil([&] { return s.running() > 0; }, "the job to run"));
   auto queued = s.Submit("q", [&](const JobContext&) {
     ran_queued = true;
     return absl::OkStatus();
@@ -108,18 +109,18 @@ TEST(Scheduler, CancelDropsQueuedJobsAndSignalsRunningOnes) {
 TEST(Scheduler, FailureStateCarriesTheMessageAndProgressIsVisible) {
   std::vector<JobState> states;
   std::mutex mu;
+  std::atomic<bool> release{false};  // outlives the scheduler and its job
   Scheduler s(SchedulerOptions{.workers = 1}, [&](const JobInfo& j) {
     std::lock_guard<std::mutex> l(mu);
     states.push_back(j.state);
   });
-  std::atomic<bool> release{false};
   auto id = s.Submit("f", [&](const JobContext& ctx) {
     ctx.progress(0.5);
-    while (!release.load()) std::this_thread::sleep_for(1ms);
+    test::WaitUntil([&] { return release.load(); }, "the test to release the job");
     return absl::InternalError("solver exploded");
   });
   ASSERT_TRUE(id.ok());
-  while (s.Get(*id)->progress < 0.5) std::this_thread::sleep_for(1ms);
+  ASSERT_TRUE(test::WaitUntil([&] { return s.Get(*id)->progress >= 0.5; }, "progress 0.5"));
   EXPECT_EQ(s.Get(*id)->state, JobState::kRunning);
   release = true;
   s.WaitIdle();

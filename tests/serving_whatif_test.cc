@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "server/flow/analytic.h"
@@ -17,7 +18,9 @@
 #include "server/serving/api.h"
 #include "server/serving/names.h"
 #include "server/serving/whatif.h"
+#include "tests/temp_dir.h"
 #include "tests/test_util.h"
+#include "tests/wait_util.h"
 
 namespace hh::serving {
 namespace {
@@ -35,10 +38,7 @@ class WhatIfTest : public ::testing::Test {
   void Open(WhatIfRunnerOptions ro) {
     api_.reset();
     backend_.reset();
-    dir_ = ::testing::TempDir() + "/serving_whatif_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = test::FreshTestDir("whatif");
     BackendOptions o;
     o.data_dir = dir_ + "/data";
     o.now = [] { return kT0 + 3600; };
@@ -325,15 +325,16 @@ TEST_F(WhatIfTest, ProgressRisesMonotonicallyTo100) {
   ASSERT_TRUE(op.ok());
   double last = -1;
   int rises = 0;
-  for (;;) {
-    const v1::Operation o = Get(op->name());
-    const double p = Meta(o).progress_percent();
-    EXPECT_GE(p, last);
-    if (p > last && last >= 0) ++rises;
-    last = p;
-    if (o.done()) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  ASSERT_TRUE(test::WaitUntil(
+      [&] {
+        const v1::Operation o = Get(op->name());
+        const double p = Meta(o).progress_percent();
+        EXPECT_GE(p, last);
+        if (p > last && last >= 0) ++rises;
+        last = p;
+        return o.done();
+      },
+      "the what-if to finish"));
   EXPECT_EQ(last, 100);
   EXPECT_GE(rises, 1);
 }
@@ -379,16 +380,21 @@ struct Gate {
       cv.notify_all();
     }
     progress(0, 0.5);
-    std::unique_lock<std::mutex> l(mu);
-    while (!open && !cancel->load()) cv.wait_for(l, std::chrono::milliseconds(5));
+    test::WaitUntil(
+        [&] {
+          std::lock_guard<std::mutex> l(mu);
+          return open || cancel->load();
+        },
+        "the gate to open or the what-if to be cancelled");
     if (cancel->load()) return absl::CancelledError("cancelled");
     v1::WhatIfResult r;
     r.set_mission(p.mission);
     return r;
   }
-  void WaitStarted(int n) {
+  bool WaitStarted(int n) {
     std::unique_lock<std::mutex> l(mu);
-    cv.wait(l, [&] { return started >= n; });
+    return test::WaitFor(
+        cv, l, [&] { return started >= n; }, absl::StrCat(n, " runs to start"));
   }
   void Open() {
     std::lock_guard<std::mutex> l(mu);
@@ -409,7 +415,7 @@ TEST_F(WhatIfTest, PerTenantLimitAndGlobalQueueBound) {
   ASSERT_NO_FATAL_FAILURE(Open(ro));
   auto a1 = Create(Request(), acme_);
   ASSERT_TRUE(a1.ok()) << a1.status();
-  gate->WaitStarted(1);                // running
+  ASSERT_TRUE(gate->WaitStarted(1));   // running
   auto a2 = Create(Request(), acme_);  // queued
   ASSERT_TRUE(a2.ok()) << a2.status();
   EXPECT_EQ(Meta(Get(a2->name())).state(), v1::SolveMetadata::QUEUED);
@@ -453,10 +459,12 @@ TEST_F(WhatIfTest, CancelMidRunEndsCancelledWithoutResults) {
     return RunWhatIf(p, cancel, [&](int done, double f) {
       progress(done, f);
       if (done < 1) return;
-      std::unique_lock<std::mutex> l(*mu);
-      *reached = true;
-      cv->notify_all();
-      while (!cancel->load()) cv->wait_for(l, std::chrono::milliseconds(5));
+      {
+        std::lock_guard<std::mutex> l(*mu);
+        *reached = true;
+        cv->notify_all();
+      }
+      test::WaitUntil([&] { return cancel->load(); }, "the test to cancel the what-if");
     });
   };
   ASSERT_NO_FATAL_FAILURE(Open(ro));
