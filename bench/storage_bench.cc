@@ -1,8 +1,10 @@
 // Ingest and catalog benchmarks (issue: forecast ingest and storage, section 7):
 //  - reading + validating the 1441 x 661 CMEMS sample (target <= 1 s),
 //  - a full ingest of it into a fresh data dir (read, hash, blob write + fsync, catalog row),
-//  - the latest-covering lookup with 1000 forecasts catalogued (target <= 10 us),
-//  - memory-mapped load of a stored forecast, checksum verified (target <= 50 ms).
+//  - the latest-covering lookup with 1000 forecasts catalogued (target <= 10 us), and its worst
+//    case, a full scan without a hit,
+//  - memory-mapped load of a stored forecast, checksum verified (target <= 50 ms), and of an
+//    8-step blob of the same grid (62 MB) with and without the checksum.
 // Run: build/bench/storage_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // The real sample is read from ../shared/data (HH_SHARED_DATA_DIR); it is never copied here.
 #include <benchmark/benchmark.h>
@@ -15,6 +17,7 @@
 #include "server/ingest/reader.h"
 #include "storage/blob.h"
 #include "storage/catalog.h"
+#include "storage/forecast_blob.h"
 #include "storage/hash.h"
 
 namespace hh {
@@ -102,6 +105,25 @@ void BM_LatestCovering1000(benchmark::State& state) {
 }
 BENCHMARK(BM_LatestCovering1000)->Unit(benchmark::kMicrosecond);
 
+// The worst case: a region inside every forecast's latitudes but east of all their longitudes,
+// at times when about 20 of them are valid, so the whole key array is scanned without a hit
+// (the bound tests/storage_catalog_test.cc used to assert, measured here instead).
+void BM_LatestCoveringMiss1000(benchmark::State& state) {
+  storage::Catalog& c = ThousandForecastCatalog();
+  const auto snap = c.snapshot();
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(0, 1);
+  int found = 0;
+  for (auto _ : state) {
+    const double t = 1704067200.0 + 250 * 86400.0 * U(rng);
+    const storage::ForecastEntry* e = snap->LatestCovering(storage::Region{175, 175.5, 0, 0.5}, t);
+    found += e != nullptr;
+    benchmark::DoNotOptimize(e);
+  }
+  if (found > 0) state.SkipWithError("a forecast covers the miss region");
+}
+BENCHMARK(BM_LatestCoveringMiss1000)->Unit(benchmark::kMicrosecond);
+
 void BM_MmapLoadCmems(benchmark::State& state) {
   static std::string blob_path = [] {
     const std::string dir = FreshDir("mmap");
@@ -117,6 +139,33 @@ void BM_MmapLoadCmems(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MmapLoadCmems)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same grid with 8 time steps (a 62 MB blob), checksum verified, and without the checksum.
+void BM_MmapLoad8Steps1441x661(benchmark::State& state) {
+  static std::string blob_path = [] {
+    const std::string path = FreshDir("mmap8") + "/big.hhb";
+    const LonLatGrid grid = *LonLatGrid::Create(-100, -30, 0.25, 0.08, 1441, 661);
+    const int nt = 8;
+    std::vector<float> u(grid.size() * nt), v(grid.size() * nt);
+    for (size_t c = 0; c < u.size(); ++c) {
+      u[c] = static_cast<float>(c % 1000) * 1e-3f;
+      v[c] = -u[c];
+    }
+    Forecast fc;
+    fc.source = "hycom";
+    fc.issue_unix_s = 1704067200.0;
+    fc.flow = *FlowField::Create(grid, EvenTimes(fc.issue_unix_s, 3600.0 * (nt - 1), 3600.0), u, v);
+    if (!storage::WriteForecastBlob(path, fc).ok()) return std::string();
+    return path;
+  }();
+  const bool verify = state.range(0) != 0;
+  for (auto _ : state) {
+    auto blob = storage::MappedBlob::Open(blob_path, verify);
+    if (!blob.ok()) state.SkipWithError(std::string(blob.status().message()).c_str());
+    benchmark::DoNotOptimize(blob);
+  }
+}
+BENCHMARK(BM_MmapLoad8Steps1441x661)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hh

@@ -24,6 +24,7 @@
 #include "google/rpc/status.pb.h"
 #include "gtest/gtest.h"
 #include "tests/cli_util.h"
+#include "tests/wait_util.h"
 
 namespace hh {
 namespace {
@@ -41,6 +42,7 @@ struct Seen {
   std::vector<std::string> authorization;
   std::vector<std::string> page_tokens;
   int get_operation_calls = 0;
+  std::vector<double> deadline_left_s;  // what the slow call had left of its deadline on arrival
 };
 
 grpc::Status CheckAuth(grpc::ServerContext* ctx, Seen* seen) {
@@ -85,7 +87,17 @@ class FakePlanning final : public v1::PlanningService::Service {
                               v1::HeadingAnswer* a) override {
     if (grpc::Status s = CheckAuth(ctx, seen_); !s.ok()) return s;
     if (req->mission() == kMissing) return NotFound(req->mission());
-    if (req->mission() == kSlow) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    if (req->mission() == kSlow) {
+      {
+        std::lock_guard<std::mutex> l(seen_->mu);
+        seen_->deadline_left_s.push_back(
+            std::chrono::duration<double>(ctx->deadline() - std::chrono::system_clock::now())
+                .count());
+      }
+      // Answers only when the caller has given up (its deadline), or after 10 s.
+      test::WaitUntil([&] { return ctx->IsCancelled(); }, "the slow call's deadline",
+                      std::chrono::seconds(10));
+    }
     a->set_heading_deg(req->position().lon_deg() < 0 ? 90 : 270);
     a->set_thrust_fraction(0.5);
     a->set_ttr_s(3600);
@@ -310,10 +322,14 @@ TEST_F(ClientTest, ListsFollowEveryPage) {
 TEST_F(ClientTest, DeadlineExceeded) {
   auto c = Connect(kKey, 0.2);
   ASSERT_NE(c, nullptr);
-  const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<v1::HeadingAnswer> a = c->ComputeHeading(HeadingRequest(kSlow));
   EXPECT_EQ(a.status().code(), absl::StatusCode::kDeadlineExceeded) << a.status();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1200));
+  // The call carried the client's 0.2 s deadline (not a default): what the server saw left of
+  // it can only be less (plus the wire format's rounding). On a very loaded machine the deadline
+  // may pass before the handler runs at all, which only a short deadline can do.
+  std::lock_guard<std::mutex> l(fake_.seen.mu);
+  EXPECT_LE(fake_.seen.deadline_left_s.size(), 1u);
+  for (double left : fake_.seen.deadline_left_s) EXPECT_LE(left, 0.25);
 }
 
 TEST_F(ClientTest, WaitOperationPollsUntilDone) {

@@ -49,6 +49,7 @@ class HttpServerTest : public ::testing::Test {
                            slow_started_.set_value();
                            std::this_thread::sleep_for(std::chrono::milliseconds(400));
                            book->set_read(true);
+                           slow_finished_ = true;
                          }
                          return absl::OkStatus();
                        })
@@ -93,6 +94,7 @@ class HttpServerTest : public ::testing::Test {
   Router router_;
   std::unique_ptr<HttpServer> server_;
   std::promise<void> slow_started_;
+  std::atomic<bool> slow_finished_{false};  // set as the slow handler returns
   std::mutex mu_;
   std::vector<std::string> observed_;
 };
@@ -221,17 +223,15 @@ TEST_F(HttpServerTest, ShutdownLetsTheRequestInFlightFinish) {
     return client.Get("/v1/shelves/s/books/slow");
   });
   ASSERT_EQ(started.wait_for(std::chrono::seconds(5)), std::future_status::ready);
-  const auto t0 = std::chrono::steady_clock::now();
   server_->Shutdown();
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Shutdown returned only after the handler (which sleeps 400 ms after it started) had ended.
+  EXPECT_TRUE(slow_finished_.load());
   httplib::Result res = in_flight.get();
   ASSERT_TRUE(res) << httplib::to_string(res.error());
   EXPECT_EQ(res->status, 200);
   hhtest::Book book;
   ASSERT_TRUE(pb::util::JsonStringToMessage(res->body, &book).ok()) << res->body;
   EXPECT_TRUE(book.read());  // Set after the handler's sleep: it ran to the end.
-  EXPECT_GT(waited, 0.1);    // Shutdown waited for it.
   // Nothing listens any more.
   httplib::Client after("127.0.0.1", port);
   after.set_connection_timeout(1, 0);

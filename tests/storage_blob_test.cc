@@ -2,18 +2,17 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 
 #include "gtest/gtest.h"
 #include "server/flow/analytic.h"
 #include "storage/blob.h"
 #include "storage/forecast_blob.h"
 #include "storage/hash.h"
+#include "tests/temp_dir.h"
 
 namespace hh::storage {
 namespace {
@@ -21,13 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 
-std::string FreshDir(const std::string& name) {
-  const std::string dir =
-      fs::path(::testing::TempDir() + "/storage_blob_" + name).lexically_normal().string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string FreshDir(const std::string& name) { return test::FreshTestDir(name); }
 
 Forecast MakeForecast(int nlon, int nlat, int nt, bool with_land) {
   const LonLatGrid grid = *LonLatGrid::FromBounds(-80, -60, 20, 40, nlon, nlat);
@@ -193,10 +186,12 @@ TEST(StorageBlobTest, RejectsMismatchedSpec) {
   EXPECT_EQ(ForecastFromBlob(**blob).status().code(), absl::StatusCode::kFailedPrecondition);
 }
 
-// Issue 3 size: 1441 x 661 nodes (1/4 degree box), 8 steps. Prints the timings for the report;
-// the hard bound is loose so that a loaded CI machine does not flake.
-TEST(StorageBlobTest, LoadTimingFor1441x661) {
-  const std::string path = FreshDir("timing") + "/big.hhb";
+// Issue 3 size: 1441 x 661 nodes (1/4 degree box), 8 steps, about 61 MB: the blob round-trips
+// (with and without payload verification) and a byte flipped deep in the payload is caught by
+// the verified open only. How long a verified open of this size takes is measured by
+// bench/storage_bench.cc (BM_MmapLoadCmems, the 1441 x 661 CMEMS sample), not here.
+TEST(StorageBlobTest, AnIssue3SizeForecastRoundTrips) {
+  const std::string path = FreshDir("big") + "/big.hhb";
   const LonLatGrid grid = *LonLatGrid::Create(-100, -30, 0.25, 0.08, 1441, 661);
   const int nt = 8;
   std::vector<float> u(grid.size() * nt), v(grid.size() * nt);
@@ -208,27 +203,28 @@ TEST(StorageBlobTest, LoadTimingFor1441x661) {
   fc.source = "hycom";
   fc.issue_unix_s = kT0;
   fc.flow = *FlowField::Create(grid, EvenTimes(kT0, 3600.0 * (nt - 1), 3600.0), u, v);
-  auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(WriteForecastBlob(path, fc).ok());
-  auto t1 = std::chrono::steady_clock::now();
-  const auto no_verify_start = std::chrono::steady_clock::now();
+  EXPECT_GT(fs::file_size(path), 2 * u.size() * sizeof(float));
   ASSERT_TRUE(MappedBlob::Open(path, /*verify_payload=*/false).ok());
-  const auto no_verify_end = std::chrono::steady_clock::now();
-  t1 = std::chrono::steady_clock::now();
   auto blob = MappedBlob::Open(path);
-  auto t2 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(blob.ok());
+  ASSERT_TRUE(blob.ok()) << blob.status();
   auto copy = ForecastFromBlob(**blob);
-  auto t3 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(copy.ok());
-  const auto ms = [](auto a, auto b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
-  };
-  std::cout << "blob " << fs::file_size(path) / 1e6 << " MB: write " << ms(t0, t1)
-            << " ms, mmap without checksum " << ms(no_verify_start, no_verify_end)
-            << " ms, mmap+verify " << ms(t1, t2) << " ms, copy into FlowField " << ms(t2, t3)
-            << " ms\n";
-  EXPECT_LT(ms(t1, t2), 500.0);
+  ASSERT_TRUE(copy.ok()) << copy.status();
+  ASSERT_EQ(copy->flow.num_times(), nt);
+  EXPECT_EQ(copy->flow.grid().nlon, 1441);
+  EXPECT_EQ(copy->flow.grid().nlat, 661);
+  for (int k = 0; k < nt; ++k) {
+    ASSERT_EQ(0, std::memcmp(copy->flow.u_slice(k), u.data() + k * grid.size(),
+                             grid.size() * sizeof(float)))
+        << "u slice " << k;
+    ASSERT_EQ(0, std::memcmp(copy->flow.v_slice(k), v.data() + k * grid.size(),
+                             grid.size() * sizeof(float)))
+        << "v slice " << k;
+  }
+  blob = absl::InternalError("closed");
+  FlipByte(path, static_cast<off_t>(fs::file_size(path) * 3 / 4));
+  EXPECT_TRUE(absl::IsDataLoss(MappedBlob::Open(path).status()));
+  EXPECT_TRUE(MappedBlob::Open(path, /*verify_payload=*/false).ok());
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <iostream>
+#include <random>
 #include <set>
 
 #include "absl/strings/str_format.h"
@@ -15,6 +15,7 @@
 #include "gtest/gtest.h"
 #include "server/flow/analytic.h"
 #include "storage/catalog.h"
+#include "tests/temp_dir.h"
 
 namespace hh::storage {
 namespace {
@@ -22,9 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 
+// Not created: Catalog::Open creates it.
 std::string FreshDir(const std::string& name) {
-  const std::string dir =
-      fs::path(::testing::TempDir() + "/storage_catalog_" + name).lexically_normal().string();
+  const std::string dir = test::TestTempDir() + "/" + name;
   fs::remove_all(dir);
   return dir;
 }
@@ -381,45 +382,72 @@ INSTANTIATE_TEST_SUITE_P(EveryStep, StorageCatalogCrashTest,
                                            IngestStep::kBeforeCommit, IngestStep::kCommitted),
                          StepName);
 
-// 1000 forecasts in the snapshot; the covering lookup is a scan over a flat key array. Prints the
-// mean time for the report and checks a loose bound.
-TEST(StorageCatalogTest, LatestCoveringIsFastWith1000Forecasts) {
+// 1000 forecasts in the snapshot (the covering lookup is a scan over a flat key array; its speed
+// is bench/storage_bench.cc's BM_LatestCovering1000 and BM_LatestCoveringMiss1000): hits and full
+// scans without a hit, with and without a source, agree with a brute-force reading of the
+// contract (the newest issue, ties by id, whose grid contains the region and whose valid times
+// contain t).
+TEST(StorageCatalogTest, LatestCoveringMatchesABruteForceScanOver1000Forecasts) {
   std::vector<ForecastEntry> entries;
   for (int k = 0; k < 1000; ++k) {
     ForecastEntry e;
     e.id = "fc-" + std::to_string(k);
     e.source = k % 2 ? "hycom" : "cmems";
-    e.issue_unix_s = kT0 + k * 3600.0;
+    // Every 7th issue time is shared by two forecasts: ties are broken by id.
+    e.issue_unix_s = kT0 + (k - (k % 7 == 1)) * 3600.0;
     e.valid_start_unix_s = e.issue_unix_s;
     e.valid_end_unix_s = e.issue_unix_s + 5 * 86400;
     e.lon_min_deg = (k % 10) * 10.0;
     e.lon_max_deg = e.lon_min_deg + 30;
-    e.lat_min_deg = -10;
+    e.lat_min_deg = -10 + (k % 3) * 5;
     e.lat_max_deg = 30;
     entries.push_back(e);
   }
-  const CatalogSnapshot snap(std::move(entries));
+  const CatalogSnapshot snap(entries);
   const Region box{1, 2, 0, 1};         // only k % 10 == 0 covers
   const double t = kT0 + 100 * 3600.0;  // only k <= 100 and k >= 100 - 120 are valid
   const ForecastEntry* hit = snap.LatestCovering(box, t);
   ASSERT_NE(hit, nullptr);
   EXPECT_EQ(hit->id, "fc-100");
-  const int reps = 20000;
-  const ForecastEntry* sink = nullptr;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int r = 0; r < reps; ++r) sink = snap.LatestCovering(box, t + (r % 7));
-  const auto t1 = std::chrono::steady_clock::now();
-  ASSERT_NE(sink, nullptr);
-  const double us = std::chrono::duration<double, std::micro>(t1 - t0).count() / reps;
-  // Worst case: no hit, full scan.
-  const auto t2 = std::chrono::steady_clock::now();
-  for (int r = 0; r < reps; ++r) sink = snap.LatestCovering({-50, -49, 0, 1}, t + r % 7);
-  const auto t3 = std::chrono::steady_clock::now();
-  EXPECT_EQ(sink, nullptr);
-  const double us_miss = std::chrono::duration<double, std::micro>(t3 - t2).count() / reps;
-  std::cout << "LatestCovering over 1000 forecasts: " << us << " us (hit), " << us_miss
-            << " us (full scan, no hit)\n";
-  EXPECT_LT(us_miss, 100.0);
+  EXPECT_EQ(snap.LatestCovering({-50, -49, 0, 1}, t), nullptr);  // no hit: the whole scan
+
+  // Brute force over the unsorted input.
+  auto expected = [&](const Region& r, double when, const std::string& source) {
+    const ForecastEntry* best = nullptr;
+    for (const ForecastEntry& e : entries) {
+      if (!source.empty() && e.source != source) continue;
+      if (when < e.valid_start_unix_s || when > e.valid_end_unix_s) continue;
+      if (r.lon_min_deg < e.lon_min_deg || r.lon_max_deg > e.lon_max_deg) continue;
+      if (r.lat_min_deg < e.lat_min_deg || r.lat_max_deg > e.lat_max_deg) continue;
+      if (best == nullptr || e.issue_unix_s > best->issue_unix_s ||
+          (e.issue_unix_s == best->issue_unix_s && e.id < best->id)) {
+        best = &e;
+      }
+    }
+    return best;
+  };
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> lon(-20, 130), lat(-20, 35), width(0.5, 25),
+      when(kT0 - 86400, kT0 + 1200 * 3600.0);
+  int hits = 0, misses = 0;
+  for (int q = 0; q < 3000; ++q) {
+    const double x = lon(rng), y = lat(rng);
+    const Region r{x, x + width(rng), y, y + width(rng) / 4};
+    const double at = when(rng);
+    const std::string source = q % 3 == 0 ? "" : (q % 3 == 1 ? "hycom" : "cmems");
+    const ForecastEntry* want = expected(r, at, source);
+    const ForecastEntry* got = snap.LatestCovering(r, at, source);
+    if (want == nullptr) {
+      ++misses;
+      EXPECT_EQ(got, nullptr) << "query " << q << ": got " << got->id;
+    } else {
+      ++hits;
+      ASSERT_NE(got, nullptr) << "query " << q << ": want " << want->id;
+      EXPECT_EQ(got->id, want->id) << "query " << q;
+    }
+  }
+  EXPECT_GT(hits, 300);
+  EXPECT_GT(misses, 300);
 }
 
 }  // namespace
