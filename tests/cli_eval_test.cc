@@ -1,6 +1,8 @@
 // `hitchhike eval navigation` as a script runs it (issue 5 §4; the 10-mission smoke run CI does):
-// a synthetic ocean with the real ETOPO5 Gulf coast, every report file, the flags' errors, and a
-// run killed with SIGKILL mid-way that resumes to the same records as an uninterrupted one.
+// a synthetic ocean with the real ETOPO5 Gulf coast, every report file, the flags' errors (and
+// that a refused start leaves nothing that blocks the corrected command), infeasible missions
+// skipped and reported, and a run killed with SIGKILL mid-way that resumes to the same records as
+// an uninterrupted one.
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
@@ -127,6 +129,18 @@ TEST_F(CliEvalTest, BadFlagsAreUserErrors) {
     return a;
   };
   expect_error(with("--region", "-87,24,-85"), "--region");
+  // A region off the truth's grid (lon -88..-82, lat 23..28), reaching beyond it, or empty: one
+  // line naming the flag.
+  for (const char* region :
+       {"-95,24,-90,27", "-87.5,24,-80,27", "-84.5,24,-87.5,27", "-87.5,26,-84.5,26"}) {
+    RunResult r = Run(with("--region", region));
+    EXPECT_EQ(r.exit_code, 2) << region << "\n" << r.err;
+    EXPECT_EQ(NonEmptyLines(r.err).size(), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("error: --region", 0), 0u) << r.err;
+  }
+  EXPECT_NE(Run(with("--region", "-95,24,-90,27")).err.find("not inside the truth's grid"),
+            std::string::npos);
+  EXPECT_NE(Run(with("--region", "-84.5,24,-87.5,27")).err.find("LON0 < LON1"), std::string::npos);
   expect_error(with("--start-window", "2024-01-02T00:00:00Z,2024-01-01T00:00:00Z"), "END");
   expect_error(with("--controllers", "mtr,teleport"), "teleport");
   expect_error(with("--truth", Path("nowhere")), "nowhere");
@@ -138,6 +152,25 @@ TEST_F(CliEvalTest, BadFlagsAreUserErrors) {
   far.push_back("--min-land-distance-km");
   far.push_back("3000");
   expect_error(far, "from land");
+  // None of these failed starts left an options.json that would refuse the corrected command:
+  // this different run on the same directory starts (its 5 degree targets are never two radii
+  // from the start, so every mission is skipped as infeasible, which is also reported).
+  EXPECT_FALSE(fs::exists(Path("bad/options.json")));
+  std::vector<std::string> skip = EvalArgs(Path("bad"), 2);
+  skip.insert(skip.end(), {"--target-radius-deg", "5"});
+  RunResult skipped = RunOk(skip);
+  EXPECT_NE(skipped.err.find("skipped 2 infeasible"), std::string::npos) << skipped.err;
+  EXPECT_NE(skipped.out.find("skipped 2 infeasible"), std::string::npos) << skipped.out;
+  EXPECT_EQ(ReadWhole(Path("bad/table.md")), skipped.out);
+  const auto res = ReadResults(Path("bad/results.json"));
+  EXPECT_EQ(res.skipped_infeasible(), 2);
+  EXPECT_EQ(res.missions(), 0);
+  EXPECT_EQ(NonEmptyLines(ReadWhole(Path("bad/journal.jsonl"))).size(), 2u);
+  EXPECT_EQ(NonEmptyLines(ReadWhole(Path("bad/missions.csv"))).size(), 1u);  // the header
+  // Resumed: both come from the journal, with the same report.
+  RunResult again = RunOk(skip);
+  EXPECT_NE(again.err.find("2 resumed, skipped 2 infeasible"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadResults(Path("bad/results.json")).skipped_missions_size(), 2);
   // Another run's directory.
   RunOk(EvalArgs(Path("one"), 1));
   std::vector<std::string> other = EvalArgs(Path("one"), 1);

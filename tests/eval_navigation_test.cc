@@ -1,23 +1,31 @@
 // Navigation evaluation (issue 5 §3, §6): generated missions are feasible (every one is reached
 // by best in hindsight, checked by an independent closed loop that replans on the truth every
-// day), starts respect the region, window and land distance, generation is deterministic per
-// index; the run resumes from a torn journal with identical records; the mission forecast RMSE
-// against hand-made forecasts; report files.
+// day), starts respect the region, window and land distance (great circle from the start point
+// itself, brute force), generation is deterministic per index; bad regions are refused; the run
+// resumes from a torn journal with identical records, skips and counts infeasible missions
+// (issue 10 §5), and a failed start leaves no options.json; the mission forecast RMSE against
+// hand-made forecasts; report files.
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
+#include "absl/strings/str_cat.h"
 #include "server/bathy/distance.h"
 #include "server/eval/missions.h"
 #include "server/eval/navigation.h"
 #include "server/eval/report.h"
 #include "server/geo/sphere.h"
 #include "server/sim/controllers.h"
+#include "server/synth/random.h"
 #include "server/synth/synthetic_ocean.h"
+#include "tests/temp_dir.h"
 
 namespace hh::eval {
 namespace {
@@ -87,6 +95,48 @@ class ConstantControl : public sim::Controller {
   sim::Control c_;
 };
 
+// Brute force: the great-circle distance from a point to the nearest land node of the grid.
+double NearestLandKm(const FlowField& f, double lon, double lat) {
+  const LonLatGrid& g = f.grid();
+  double best = INFINITY;
+  for (int j = 0; j < g.nlat; ++j)
+    for (int i = 0; i < g.nlon; ++i)
+      if (f.land_mask()[g.index(i, j)])
+        best = std::min(best, GreatCircleDistanceM(lon, lat, g.lon_deg(i), g.lat_deg(j)) / 1000);
+  return best;
+}
+
+// Starts are jittered within their node's cell; the start point itself (not only its node)
+// keeps the land distance. Many starts drawn around the land block, where a good share of the
+// start nodes are within a cell of the limit (so a half-cell jitter towards the coast would break
+// it: the test counts those near the limit to be sure it could fail).
+TEST(MissionGeneration, StartsKeepTheLandDistanceByGreatCircleFromTheStartPoint) {
+  auto truth = Truth();
+  MissionGenOptions g = Gen();
+  g.lon0_deg = -88;
+  g.lon1_deg = -86.6;
+  g.lat0_deg = 24.4;
+  g.lat1_deg = 26;
+  g.min_land_distance_km = 30;
+  auto nodes = StartNodes(*truth, g);
+  ASSERT_TRUE(nodes.ok()) << nodes.status();
+  const double cell_km = 0.05 * kDegToRad * kEarthRadiusM / 1000;
+  int near_limit = 0;
+  for (int k = 0; k < 3000; ++k) {
+    synth::Rng rng(synth::MixSeed(11, static_cast<uint64_t>(k)));
+    const sim::Mission m = DrawStart(*truth, *nodes, g, rng);
+    const double d = NearestLandKm(*truth, m.start_lon_deg, m.start_lat_deg);
+    ASSERT_GE(d, g.min_land_distance_km)
+        << "start " << k << " at " << m.start_lon_deg << ", " << m.start_lat_deg;
+    near_limit += d < g.min_land_distance_km + cell_km;
+    EXPECT_GE(m.start_lon_deg, g.lon0_deg - 0.025);
+    EXPECT_LE(m.start_lon_deg, g.lon1_deg + 0.025);
+    EXPECT_GE(m.start_unix_s, g.window_start_unix_s);
+    EXPECT_LE(m.start_unix_s, g.window_end_unix_s);
+  }
+  EXPECT_GT(near_limit, 100);
+}
+
 TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw) {
   auto truth = Truth();
   const MissionGenOptions g = Gen();
@@ -107,6 +157,7 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
     const int ni = static_cast<int>(std::lround(grid.FracLon(ms.start_lon_deg)));
     const int nj = static_cast<int>(std::lround(grid.FracLat(ms.start_lat_deg)));
     EXPECT_GE(land_km[grid.index(ni, nj)], 30.0f);
+    EXPECT_GE(NearestLandKm(*truth, ms.start_lon_deg, ms.start_lat_deg), 30.0) << "mission " << i;
     EXPECT_NEAR(ms.target.radius_m, radius_m, 1e-6);
     EXPECT_GE(GreatCircleDistanceM(ms.start_lon_deg, ms.start_lat_deg, ms.target.lon_deg,
                                    ms.target.lat_deg),
@@ -154,6 +205,22 @@ TEST(MissionGeneration, IsDeterministicPerIndexAndIndicesDiffer) {
   EXPECT_EQ(a->mission.target.lat_deg, b->mission.target.lat_deg);
   EXPECT_EQ(a->hindsight.arrival_unix_s, b->hindsight.arrival_unix_s);
   EXPECT_NE(a->mission.start_lon_deg, c->mission.start_lon_deg);
+}
+
+TEST(MissionGeneration, RegionOutsideTheGridOrEmptyIsAnInvalidArgument) {
+  auto truth = Truth();  // lon -88..-85, lat 23..26
+  for (auto [lon0, lat0, lon1, lat1] :
+       {std::array<double, 4>{-95, 23.2, -90, 25}, std::array<double, 4>{-87, 23.2, -84, 25},
+        std::array<double, 4>{-86, 23.5, -87, 25}, std::array<double, 4>{-87, 24, -86, 24}}) {
+    MissionGenOptions g = Gen();
+    g.lon0_deg = lon0;
+    g.lat0_deg = lat0;
+    g.lon1_deg = lon1;
+    g.lat1_deg = lat1;
+    auto nodes = StartNodes(*truth, g);
+    EXPECT_EQ(nodes.status().code(), absl::StatusCode::kInvalidArgument) << lon0 << " " << lon1;
+    EXPECT_EQ(CheckMissionGenOptions(*truth, g).code(), absl::StatusCode::kInvalidArgument);
+  }
 }
 
 TEST(MissionGeneration, RegionWithoutFarWaterFailsClearly) {
@@ -215,6 +282,8 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+constexpr int kSkipMissions = 4;
+
 NavigationRun SmallRun(const std::string& dir) {
   NavigationRun run;
   run.truth = Truth();
@@ -233,8 +302,7 @@ NavigationRun SmallRun(const std::string& dir) {
 }
 
 TEST(Navigation, ResumesFromATornJournalWithIdenticalRecordsAndReports) {
-  const std::string base = testing::TempDir() + "/eval_nav_resume";
-  fs::remove_all(base);
+  const std::string base = test::TestTempDir();
   std::vector<evalpb::MissionRecord> full;
   auto a = RunNavigation(SmallRun(base + "/a"), &full);
   ASSERT_TRUE(a.ok()) << a.status();
@@ -304,8 +372,7 @@ TEST(Navigation, ResumesFromATornJournalWithIdenticalRecordsAndReports) {
 }
 
 TEST(Navigation, RefusesADirectoryHoldingADifferentRun) {
-  const std::string dir = testing::TempDir() + "/eval_nav_mismatch";
-  fs::remove_all(dir);
+  const std::string dir = test::TestTempDir() + "/run";
   NavigationRun run = SmallRun(dir);
   run.missions = 1;
   run.options.set_missions(1);
@@ -318,8 +385,175 @@ TEST(Navigation, RefusesADirectoryHoldingADifferentRun) {
   EXPECT_NE(again.status().message().find("different options"), std::string::npos);
 }
 
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+// With one draw per mission some indices find no feasible mission: they are skipped (not the end
+// of the run), journaled as skipped, counted in the results and the table, and a resumed run
+// reuses the journal's verdict instead of drawing again.
+TEST(Navigation, InfeasibleMissionsAreSkippedCountedAndResumedAsSkipped) {
+  const std::string base = test::TestTempDir();
+  auto setup = [&](const std::string& dir) {
+    NavigationRun run = SmallRun(dir);
+    run.generation.max_attempts = 1;
+    run.controllers = {"naive"};
+    run.missions = kSkipMissions;
+    run.options.set_missions(kSkipMissions);
+    return run;
+  };
+  std::vector<evalpb::MissionRecord> full;
+  std::vector<Progress> seen_a;
+  auto a =
+      RunNavigation(setup(base + "/a"), &full, [&](const Progress& p) { seen_a.push_back(p); });
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_GE(a->skipped_infeasible(), 1) << "the setting must skip at least one mission";
+  ASSERT_GE(a->missions(), 1) << "the setting must evaluate at least one mission";
+  EXPECT_EQ(a->missions() + a->skipped_infeasible(), kSkipMissions);
+  EXPECT_EQ(a->skipped_missions_size(), a->skipped_infeasible());
+  EXPECT_EQ(static_cast<int>(full.size()), a->missions());
+  EXPECT_EQ(a->controllers(0).missions(), a->missions());  // statistics over evaluated only
+  EXPECT_EQ(seen_a.back().skipped, a->skipped_infeasible());
+  // Skipped and evaluated indices partition 0..N-1, and a skipped index really is infeasible.
+  std::set<int> indices;
+  for (const auto& rec : full) {
+    EXPECT_FALSE(rec.infeasible());
+    indices.insert(rec.index());
+  }
+  auto nodes = StartNodes(*Truth(), setup("").generation);
+  ASSERT_TRUE(nodes.ok());
+  for (int i : a->skipped_missions()) {
+    EXPECT_TRUE(indices.insert(i).second) << i;
+    EXPECT_TRUE(
+        IsInfeasibleMission(GenerateMission(*Truth(), *nodes, setup("").generation, i).status()))
+        << "mission " << i;
+  }
+  EXPECT_EQ(indices.size(), static_cast<size_t>(kSkipMissions));
+  // Every mission, skipped or not, is one journal line.
+  const std::vector<std::string> journal = Lines(ReadFile(base + "/a/journal.jsonl"));
+  ASSERT_EQ(journal.size(), static_cast<size_t>(kSkipMissions));
+  int skipped_lines = 0;
+  for (const std::string& l : journal) skipped_lines += l.find("\"infeasible\":true") != l.npos;
+  EXPECT_EQ(skipped_lines, a->skipped_infeasible());
+
+  // Resume from the first half of the journal: identical records and skipped list.
+  fs::create_directories(base + "/b");
+  fs::copy_file(base + "/a/options.json", base + "/b/options.json");
+  {
+    std::ofstream j(base + "/b/journal.jsonl");
+    for (int k = 0; k < kSkipMissions / 2; ++k) j << journal[k] << "\n";
+  }
+  std::vector<evalpb::MissionRecord> resumed;
+  auto b = RunNavigation(setup(base + "/b"), &resumed);
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(resumed.size(), full.size());
+  for (size_t i = 0; i < full.size(); ++i) {
+    EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(full[i], resumed[i])) << i;
+  }
+  EXPECT_EQ(std::vector<int>(b->skipped_missions().begin(), b->skipped_missions().end()),
+            std::vector<int>(a->skipped_missions().begin(), a->skipped_missions().end()));
+  EXPECT_EQ(Lines(ReadFile(base + "/b/journal.jsonl")).size(), journal.size());
+
+  // The journal's verdict is final: an evaluated mission journaled as skipped stays skipped
+  // (nothing is drawn again on resume).
+  fs::create_directories(base + "/c");
+  fs::copy_file(base + "/a/options.json", base + "/c/options.json");
+  const int evaluated = full[0].index();
+  {
+    std::ofstream j(base + "/c/journal.jsonl");
+    for (const std::string& l : journal) {
+      evalpb::MissionRecord r;
+      ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(l, &r).ok());
+      j << (r.index() == evaluated
+                ? absl::StrCat("{\"index\":", evaluated, ",\"attempts\":1,\"infeasible\":true}")
+                : l)
+        << "\n";
+    }
+  }
+  std::vector<evalpb::MissionRecord> trusted;
+  std::vector<Progress> seen_c;
+  auto c =
+      RunNavigation(setup(base + "/c"), &trusted, [&](const Progress& p) { seen_c.push_back(p); });
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->skipped_infeasible(), a->skipped_infeasible() + 1);
+  EXPECT_EQ(seen_c.front().resumed, kSkipMissions);
+  EXPECT_EQ(trusted.size() + 1, full.size());
+
+  // Reports: results.json carries the count, the table says it.
+  ASSERT_TRUE(WriteReports(base + "/a", *a, full).ok());
+  evalpb::Results parsed;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(ReadFile(base + "/a/results.json"), &parsed)
+          .ok());
+  EXPECT_EQ(parsed.skipped_infeasible(), a->skipped_infeasible());
+  EXPECT_EQ(parsed.missions(), a->missions());
+  const std::string table = ReadFile(base + "/a/table.md");
+  EXPECT_NE(table.find(absl::StrCat("skipped ", a->skipped_infeasible(), " infeasible")),
+            std::string::npos)
+      << table;
+  EXPECT_EQ(Lines(ReadFile(base + "/a/missions.csv")).size(), 1 + 2 * full.size());
+}
+
+// A forecast source that cannot deliver any cycle (a store gone offline).
+class BrokenSource : public sim::ForecastSource {
+ public:
+  absl::StatusOr<sim::ForecastCycle> CycleIssuedAt(double) override {
+    return absl::UnavailableError("forecast store offline");
+  }
+};
+
+// A run that fails before any mission is journaled leaves no options.json that would pin its
+// options on the directory: a corrected rerun there starts instead of being refused.
+TEST(Navigation, AFailedStartLeavesNoOptionsBehind) {
+  const std::string dir = test::TestTempDir() + "/run";
+  std::vector<evalpb::MissionRecord> recs;
+  // Refused before anything is written: a region off the grid, a region without far water.
+  NavigationRun off = SmallRun(dir);
+  off.generation.lon0_deg = -95;
+  off.generation.lon1_deg = -90;
+  auto r = RunNavigation(off, &recs);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+  EXPECT_NE(r.status().message().find("not inside"), absl::string_view::npos) << r.status();
+  EXPECT_FALSE(fs::exists(dir));
+  NavigationRun far = SmallRun(dir);
+  far.generation.min_land_distance_km = 3000;
+  far.options.set_min_land_distance_km(3000);
+  EXPECT_EQ(RunNavigation(far, &recs).status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(fs::exists(dir));
+  // Fails in its first mission (the forecasts cannot be read): options.json is removed again,
+  // with the empty journal; a directory that existed before is kept.
+  fs::create_directories(dir);
+  NavigationRun broken = SmallRun(dir);
+  broken.missions = 1;
+  broken.threads = 1;
+  broken.options.set_missions(1);
+  broken.forecasts = std::make_shared<BrokenSource>();
+  r = RunNavigation(broken, &recs);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable) << r.status();
+  EXPECT_FALSE(fs::exists(dir + "/options.json"));
+  EXPECT_FALSE(fs::exists(dir + "/journal.jsonl"));
+  EXPECT_TRUE(fs::exists(dir));
+  // A different run on the same directory now starts (every mission skipped: a 5 degree target
+  // is never 2 radii from a start within these leads, so no mission is solved).
+  NavigationRun other = SmallRun(dir);
+  other.missions = 2;
+  other.options.set_missions(2);
+  other.generation.target_radius_deg = 5;
+  other.generation.max_attempts = 3;
+  other.options.set_target_radius_deg(5);
+  auto ok = RunNavigation(other, &recs);
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_EQ(ok->skipped_infeasible(), 2);
+  EXPECT_EQ(ok->missions(), 0);
+  EXPECT_TRUE(recs.empty());
+  EXPECT_TRUE(fs::exists(dir + "/options.json"));
+}
+
 TEST(Navigation, UnknownControllerIsAnInvalidArgument) {
-  NavigationRun run = SmallRun(testing::TempDir() + "/eval_nav_unknown");
+  NavigationRun run = SmallRun(test::TestTempDir() + "/run");
   run.controllers = {"mtr", "teleport"};
   std::vector<evalpb::MissionRecord> recs;
   auto r = RunNavigation(run, &recs);

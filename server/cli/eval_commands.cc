@@ -89,6 +89,12 @@ CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
 int RunEvalNavigation(const EvalNavigationArgs& a) {
   auto region = ParseNumbers("--region", a.region, 4);
   if (!region.ok()) return Fail(region.status());
+  if (!((*region)[0] < (*region)[2]) || !((*region)[1] < (*region)[3])) {
+    return FailMsg(
+        absl::StrCat("--region expects LON0,LAT0,LON1,LAT1 with LON0 < LON1 and LAT0 < "
+                     "LAT1, got '",
+                     a.region, "'"));
+  }
   auto leads = ParseNumbers("--lead-hours", a.lead_hours, 2);
   if (!leads.ok()) return Fail(leads.status());
   std::vector<std::string> window = absl::StrSplit(a.start_window, ',');
@@ -176,6 +182,9 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   g.solver.scheme = *scheme;
   g.solver.output_interval_s = a.output_interval_s;
   g.solver.threads = 1;  // missions run in parallel instead
+  if (absl::Status s = eval::CheckStartRegion(run.truth->grid(), g); !s.ok()) {
+    return FailMsg(absl::StrCat("--region ", a.region, ": ", s.message()));
+  }
   run.controllers = controllers;
   run.controller_config.solver = g.solver;
   run.missions = a.missions;
@@ -188,9 +197,10 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
     const int ran = p.done - p.resumed;
     const double rate = ran > 0 && p.elapsed_s > 0 ? ran / (p.elapsed_s / 60.0) : NAN;
     const double eta = ran > 0 ? p.elapsed_s / ran * (p.total - p.done) : NAN;
-    std::fprintf(stderr, "eval navigation: %d/%d missions (%.0f %%)%s, %s missions/min, ETA %s\n",
+    std::fprintf(stderr, "eval navigation: %d/%d missions (%.0f %%)%s%s, %s missions/min, ETA %s\n",
                  p.done, p.total, 100.0 * p.done / p.total,
                  p.resumed ? absl::StrFormat(", %d resumed", p.resumed).c_str() : "",
+                 p.skipped ? absl::StrFormat(", skipped %d infeasible", p.skipped).c_str() : "",
                  std::isfinite(rate) ? absl::StrFormat("%.1f", rate).c_str() : "-",
                  Clock(eta).c_str());
   };
@@ -198,6 +208,12 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   if (!results.ok()) return Fail(results.status());
   if (absl::Status s = eval::WriteReports(a.out, *results, records); !s.ok()) return Fail(s);
   std::cout << eval::MarkdownTable(*results);
+  if (results->skipped_infeasible() > 0) {
+    std::fprintf(stderr,
+                 "eval navigation: %d missions evaluated, skipped %d infeasible (no feasible "
+                 "mission in %d draws)\n",
+                 results->missions(), results->skipped_infeasible(), g.max_attempts);
+  }
   std::fprintf(stderr, "wrote %s/{results.json,missions.csv,table.md,tracks.geojson}\n",
                a.out.c_str());
   return 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/cord.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/bathy/distance.h"
 #include "server/geo/sphere.h"
@@ -36,7 +38,55 @@ class NoForecasts : public sim::ForecastSource {
   }
 };
 
+constexpr int kMaxStartDraws = 1000;
+constexpr char kInfeasiblePayload[] = "type.hitchhike/eval.InfeasibleMission";
+
+bool StartKeepsLandDistance(const FlowField& truth, double lon_deg, double lat_deg,
+                            const MissionGenOptions& o) {
+  if (!(o.min_land_distance_km > 0)) return true;
+  return DistanceToObstacleKm(truth.grid(), truth.land_mask(), lon_deg, lat_deg) >=
+         o.min_land_distance_km;
+}
+
 }  // namespace
+
+bool IsInfeasibleMission(const absl::Status& s) {
+  return absl::IsResourceExhausted(s) && s.GetPayload(kInfeasiblePayload).has_value();
+}
+
+absl::Status CheckStartRegion(const LonLatGrid& g, const MissionGenOptions& o) {
+  constexpr double kEps = 1e-9;
+  if (!(o.lon0_deg < o.lon1_deg) || !(o.lat0_deg < o.lat1_deg)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the start region lon %g..%g lat %g..%g is empty: it needs LON0 < LON1 and LAT0 < LAT1",
+        o.lon0_deg, o.lon1_deg, o.lat0_deg, o.lat1_deg));
+  }
+  if (o.lon0_deg < g.lon_deg(0) - kEps || o.lon1_deg > g.lon_max_deg() + kEps ||
+      o.lat0_deg < g.lat_deg(0) - kEps || o.lat1_deg > g.lat_max_deg() + kEps) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the start region lon %g..%g lat %g..%g is not inside the truth's grid (lon %.3f..%.3f "
+        "lat %.3f..%.3f)",
+        o.lon0_deg, o.lon1_deg, o.lat0_deg, o.lat1_deg, g.lon_deg(0), g.lon_max_deg(), g.lat_deg(0),
+        g.lat_max_deg()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckMissionGenOptions(const FlowField& truth, const MissionGenOptions& o) {
+  if (!(o.window_end_unix_s >= o.window_start_unix_s) || !(o.lead_max_s >= o.lead_min_s) ||
+      !(o.lead_min_s > 0) || !(o.lead_max_s <= o.t_max_s) || !(o.target_radius_deg > 0) ||
+      !(o.u_max_mps > 0) || o.max_attempts < 1 || !(o.min_land_distance_km >= 0)) {
+    return absl::InvalidArgumentError(
+        "mission generation needs window_end >= window_start, 0 < lead_min <= lead_max <= "
+        "t_max, a positive radius and u_max, a land distance >= 0 and max_attempts >= 1");
+  }
+  if (!truth.CoversTime(o.window_start_unix_s) ||
+      !truth.CoversTime(o.window_end_unix_s + o.t_max_s)) {
+    return absl::OutOfRangeError(
+        "the truth must cover the start window plus t_max (every mission's whole span)");
+  }
+  return CheckStartRegion(truth.grid(), o);
+}
 
 sim::Control FixedValueController::Decide(const sim::VesselState& s, const sim::Mission& m) {
   return sim::GradientControl(vf_.get(), s, m);
@@ -44,6 +94,7 @@ sim::Control FixedValueController::Decide(const sim::VesselState& s, const sim::
 
 absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth, const MissionGenOptions& o) {
   const LonLatGrid& g = truth.grid();
+  if (absl::Status s = CheckStartRegion(g, o); !s.ok()) return s;
   const std::vector<float> dist_km = DistanceToObstacleKm(g, truth.land_mask());
   std::vector<size_t> nodes;
   for (int j = 0; j < g.nlat; ++j) {
@@ -68,42 +119,49 @@ absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth, const Mis
   return nodes;
 }
 
-absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
-                                                 const std::vector<size_t>& start_nodes,
-                                                 const MissionGenOptions& o, int index) {
-  if (start_nodes.empty()) return absl::InvalidArgumentError("no start nodes");
-  if (!(o.window_end_unix_s >= o.window_start_unix_s) || !(o.lead_max_s >= o.lead_min_s) ||
-      !(o.lead_min_s > 0) || !(o.lead_max_s <= o.t_max_s) || !(o.target_radius_deg > 0) ||
-      !(o.u_max_mps > 0) || o.max_attempts < 1) {
-    return absl::InvalidArgumentError(
-        "mission generation needs window_end >= window_start, 0 < lead_min <= lead_max <= "
-        "t_max, a positive radius and u_max, and max_attempts >= 1");
-  }
-  if (!truth.CoversTime(o.window_start_unix_s) ||
-      !truth.CoversTime(o.window_end_unix_s + o.t_max_s)) {
-    return absl::OutOfRangeError(
-        "the truth must cover the start window plus t_max (every mission's whole span)");
-  }
+sim::Mission DrawStart(const FlowField& truth, const std::vector<size_t>& start_nodes,
+                       const MissionGenOptions& o, synth::Rng& rng) {
+  sim::Mission m;
+  if (start_nodes.empty()) return m;
   const LonLatGrid& g = truth.grid();
-  synth::Rng rng(synth::MixSeed(o.seed, static_cast<uint64_t>(index)));
-  const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
   double cos_max = 0;
   for (size_t q : start_nodes) cos_max = std::max(cos_max, g.cos_lat(static_cast<int>(q / g.nlon)));
-  NoForecasts no_forecasts;
-
-  for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
-    // 1. Start: a node drawn by area (rejection on cos(lat)), jittered within its cell.
+  // A node drawn by area (rejection on cos(lat)), jittered within its cell; the jittered point
+  // itself must keep min_land_distance_km (its node does, but half a cell towards the coast may
+  // not), else the whole draw is repeated.
+  for (int draw = 0;; ++draw) {
     size_t q;
     do {
       q = start_nodes[std::min(start_nodes.size() - 1,
                                static_cast<size_t>(rng.Uniform() * start_nodes.size()))];
     } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
     const int i = static_cast<int>(q % g.nlon), j = static_cast<int>(q / g.nlon);
-    sim::Mission m;
     m.start_lon_deg = g.lon_deg(i) + rng.Uniform(-0.5, 0.5) * g.dlon_deg;
     m.start_lat_deg = g.lat_deg(j) + rng.Uniform(-0.5, 0.5) * g.dlat_deg;
-    m.start_unix_s = std::floor(rng.Uniform(o.window_start_unix_s, o.window_end_unix_s + 1e-9));
-    m.start_unix_s = std::min(m.start_unix_s, o.window_end_unix_s);
+    if (StartKeepsLandDistance(truth, m.start_lon_deg, m.start_lat_deg, o)) break;
+    if (draw == kMaxStartDraws) {  // practically never: the node itself is far enough
+      m.start_lon_deg = g.lon_deg(i);
+      m.start_lat_deg = g.lat_deg(j);
+      break;
+    }
+  }
+  m.start_unix_s = std::floor(rng.Uniform(o.window_start_unix_s, o.window_end_unix_s + 1e-9));
+  m.start_unix_s = std::min(m.start_unix_s, o.window_end_unix_s);
+  return m;
+}
+
+absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
+                                                 const std::vector<size_t>& start_nodes,
+                                                 const MissionGenOptions& o, int index) {
+  if (start_nodes.empty()) return absl::InvalidArgumentError("no start nodes");
+  if (absl::Status s = CheckMissionGenOptions(truth, o); !s.ok()) return s;
+  synth::Rng rng(synth::MixSeed(o.seed, static_cast<uint64_t>(index)));
+  const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
+  NoForecasts no_forecasts;
+
+  for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
+    // 1. Start point and time.
+    sim::Mission m = DrawStart(truth, start_nodes, o, rng);
     m.u_max_mps = o.u_max_mps;
     m.t_max_s = o.t_max_s;
     // 2. An admissible path on the truth for lead L; its end is the target.
@@ -150,10 +208,12 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     out.truth_value = std::move(value);
     return out;
   }
-  return absl::ResourceExhaustedError(
+  absl::Status infeasible = absl::ResourceExhaustedError(
       absl::StrFormat("mission %d: no feasible mission in %d draws (region too close to land or "
                       "the domain edge for these leads?)",
                       index, o.max_attempts));
+  infeasible.SetPayload(kInfeasiblePayload, absl::Cord(absl::StrCat(index)));
+  return infeasible;
 }
 
 }  // namespace hh::eval

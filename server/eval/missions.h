@@ -4,7 +4,9 @@
 // Method (docs/results.md): mission `index` is drawn from its own random stream (seed, index), so
 // a set does not depend on the thread count and a resumed run regenerates the same missions.
 //  1. Start time uniform in the window; start point uniform in area over the region's water
-//     nodes at least `min_land_distance_km` from land.
+//     nodes at least `min_land_distance_km` from land, jittered uniformly within the node's
+//     cell; a jittered point closer than `min_land_distance_km` (great circle, to the nearest
+//     land node of the truth's grid) is redrawn, so every start keeps the distance itself.
 //  2. A lead L uniform in [lead_min, lead_max]. An admissible path is integrated on the truth
 //     (the simulator's RK4) from the start for L with a constant heading theta ~ U[0, 360) and
 //     thrust fraction f = sqrt(U[0, 1]); its end point is the target centre. The target
@@ -26,11 +28,13 @@
 #include <memory>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/flow/flow_field.h"
 #include "server/hj/solver.h"
 #include "server/hj/value_function.h"
 #include "server/sim/simulator.h"
+#include "server/synth/random.h"
 
 namespace hh::eval {
 
@@ -59,16 +63,38 @@ struct GeneratedMission {
   std::shared_ptr<const ValueFunction> truth_value;  // best in hindsight's value function
 };
 
+// InvalidArgument unless lon0 < lon1, lat0 < lat1 and the region lies inside the grid's
+// extent (the message names both).
+absl::Status CheckStartRegion(const LonLatGrid& grid, const MissionGenOptions& options);
+
+// Everything GenerateMission checks before drawing: the options' ranges (InvalidArgument), the
+// truth's time coverage (OutOfRange) and CheckStartRegion. Lets a run refuse bad options before
+// it writes anything.
+absl::Status CheckMissionGenOptions(const FlowField& truth, const MissionGenOptions& options);
+
 // Nodes of the truth's grid usable as starts: water at least min_land_distance_km from land and
-// inside the region. Computed once per run. FailedPrecondition when there is none.
+// inside the region. Computed once per run. CheckStartRegion's error for a bad region;
+// FailedPrecondition when there is no such node.
 absl::StatusOr<std::vector<size_t>> StartNodes(const FlowField& truth,
                                                const MissionGenOptions& options);
 
-// Mission `index`. The truth must cover [window start, window end + t_max]. ResourceExhausted
-// after max_attempts infeasible draws.
+// Step 1 of a draw alone: the start point and time (no target, speed or t_max), drawn from `rng`
+// exactly as GenerateMission draws them: a start node by area, jittered uniformly within its
+// cell, the whole draw repeated while the point is closer than min_land_distance_km to a land
+// node of the truth's grid (great circle; after 1000 repeats the node itself is used). A
+// default Mission when start_nodes is empty.
+sim::Mission DrawStart(const FlowField& truth, const std::vector<size_t>& start_nodes,
+                       const MissionGenOptions& options, synth::Rng& rng);
+
+// Mission `index`. The truth must cover [window start, window end + t_max]. After max_attempts
+// infeasible draws: ResourceExhausted for which IsInfeasibleMission is true (other errors, e.g.
+// a runaway solve's ResourceExhausted, are not "infeasible").
 absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
                                                  const std::vector<size_t>& start_nodes,
                                                  const MissionGenOptions& options, int index);
+
+// True for GenerateMission's "no feasible mission in max_attempts draws" only.
+bool IsInfeasibleMission(const absl::Status& status);
 
 // Best in hindsight: the heading from one fixed value function (the truth solve); forecasts are
 // ignored. Falls back to naive where the value function cannot answer.

@@ -43,8 +43,11 @@ bool FromJson(const std::string& json, google::protobuf::Message* m) {
   return google::protobuf::util::JsonStringToMessage(json, m, o).ok();
 }
 
-// options.json: written on the first run; a resumed run must have the same options.
-absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOptions& options) {
+// options.json: written on the first run (*created = true); a resumed run must have the same
+// options.
+absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOptions& options,
+                                 bool* created) {
+  *created = false;
   const std::string path = dir + "/options.json";
   if (fs::exists(path)) {
     std::ifstream f(path);
@@ -61,8 +64,36 @@ absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOption
     }
     return absl::OkStatus();
   }
-  return storage::WriteFileAtomically(path, ToJsonLine(options) + "\n");
+  absl::Status s = storage::WriteFileAtomically(path, ToJsonLine(options) + "\n");
+  *created = s.ok();
+  return s;
 }
+
+// A run that fails before any mission is in its journal leaves nothing behind that would pin its
+// options: options.json (if this run wrote it), the empty journal and the directory (if this
+// run created it and it is empty now) are removed.
+class StartCleanup {
+ public:
+  StartCleanup(std::string dir, bool created_dir)
+      : dir_(std::move(dir)), created_dir_(created_dir) {}
+  ~StartCleanup() {
+    if (!armed_) return;
+    std::error_code ec;
+    const std::string journal = dir_ + "/journal.jsonl";
+    if (fs::exists(journal, ec) && fs::file_size(journal, ec) > 0) return;
+    fs::remove(journal, ec);
+    if (created_options_) fs::remove(dir_ + "/options.json", ec);
+    if (created_dir_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
+  }
+  void set_created_options(bool created) { created_options_ = created; }
+  void Disarm() { armed_ = false; }
+
+ private:
+  std::string dir_;
+  bool created_dir_;
+  bool created_options_ = false;
+  bool armed_ = true;
+};
 
 // Reads the journal's complete records and rewrites it without a torn last line.
 absl::StatusOr<std::map<int, evalpb::MissionRecord>> LoadJournal(const std::string& path,
@@ -109,10 +140,15 @@ absl::StatusOr<evalpb::MissionRecord> EvaluateMission(const NavigationRun& run,
                                                       const std::vector<size_t>& start_nodes,
                                                       int index) {
   auto gm = GenerateMission(*run.truth, start_nodes, run.generation, index);
-  if (!gm.ok()) return gm.status();
-  const sim::Mission& m = gm->mission;
   evalpb::MissionRecord rec;
   rec.set_index(index);
+  if (IsInfeasibleMission(gm.status())) {  // skipped, and journaled as such
+    rec.set_infeasible(true);
+    rec.set_attempts(run.generation.max_attempts);
+    return rec;
+  }
+  if (!gm.ok()) return gm.status();
+  const sim::Mission& m = gm->mission;
   rec.set_start_time(FormatRfc3339(m.start_unix_s));
   rec.set_start_lon_deg(m.start_lon_deg);
   rec.set_start_lat_deg(m.start_lat_deg);
@@ -284,16 +320,23 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   for (const std::string& name : run.controllers) {
     if (auto c = sim::MakeController(name, run.controller_config); !c.ok()) return c.status();
   }
+  // Everything that can be checked is checked before anything is written.
+  if (absl::Status s = CheckMissionGenOptions(*run.truth, run.generation); !s.ok()) return s;
+  auto start_nodes = StartNodes(*run.truth, run.generation);
+  if (!start_nodes.ok()) return start_nodes.status();
   std::error_code ec;
+  const bool dir_existed = fs::exists(run.out_dir, ec);
   fs::create_directories(run.out_dir, ec);
   if (ec)
     return absl::InternalError(absl::StrCat("cannot create ", run.out_dir, ": ", ec.message()));
-  if (absl::Status s = CheckOrWriteOptions(run.out_dir, run.options); !s.ok()) return s;
+  StartCleanup cleanup(run.out_dir, !dir_existed);
+  bool created_options = false;
+  absl::Status options_status = CheckOrWriteOptions(run.out_dir, run.options, &created_options);
+  cleanup.set_created_options(created_options);
+  if (!options_status.ok()) return options_status;
   const std::string journal_path = run.out_dir + "/journal.jsonl";
   auto done = LoadJournal(journal_path, run.missions);
   if (!done.ok()) return done.status();
-  auto start_nodes = StartNodes(*run.truth, run.generation);
-  if (!start_nodes.ok()) return start_nodes.status();
 
   std::vector<int> todo;
   for (int i = 0; i < run.missions; ++i) {
@@ -305,8 +348,10 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  Progress progress{static_cast<int>(done->size()), run.missions, static_cast<int>(done->size()),
-                    0};
+  Progress progress;
+  progress.done = progress.resumed = static_cast<int>(done->size());
+  progress.total = run.missions;
+  for (const auto& [i, rec] : *done) progress.skipped += rec.infeasible();
   if (on_progress) on_progress(progress);
   std::mutex mu;
   std::atomic<size_t> next{0};
@@ -324,6 +369,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
       }
       journal << ToJsonLine(*rec) << "\n";
       journal.flush();
+      progress.skipped += rec->infeasible();
       (*done)[rec->index()] = *std::move(rec);
       ++progress.done;
       progress.elapsed_s = elapsed();
@@ -336,12 +382,21 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   for (auto& t : threads) t.join();
   if (!first_error.ok()) return first_error;
   if (!journal) return absl::InternalError(absl::StrCat("cannot write ", journal_path));
+  journal.close();
+  cleanup.Disarm();
 
   records->clear();
-  for (auto& [i, rec] : *done) records->push_back(rec);
   evalpb::Results res;
+  for (auto& [i, rec] : *done) {
+    if (rec.infeasible()) {
+      res.add_skipped_missions(i);
+    } else {
+      records->push_back(rec);
+    }
+  }
   *res.mutable_options() = run.options;
   res.set_missions(static_cast<int>(records->size()));
+  res.set_skipped_infeasible(res.skipped_missions_size());
   res.set_threads(run.threads);
   res.set_wall_s(elapsed());
   const int ran = static_cast<int>(todo.size());

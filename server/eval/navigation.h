@@ -5,7 +5,10 @@
 // - Mission i is generated and simulated independently of every other (missions.h), so results
 //   do not depend on the thread count or on how often the run was interrupted.
 // - DIR/options.json records the run's options. A run on a DIR whose options.json differs
-//   fails with FailedPrecondition (use a new --out); the same options resume it.
+//   fails with FailedPrecondition (use a new --out); the same options resume it. The options
+//   (controllers, CheckMissionGenOptions, StartNodes) are checked before anything is written,
+//   and a run that fails before its first mission is journaled removes the options.json (and
+//   empty journal, and directory) it created, so a corrected rerun on the same DIR starts.
 // - DIR/journal.jsonl: one MissionRecord (proto/hitchhike/eval/v1/navigation.proto, JSON) per
 //   finished mission, appended and flushed as each finishes. On resume, complete lines are kept
 //   (a torn last line from a kill is dropped) and only the missing missions run.
@@ -14,7 +17,11 @@
 //   spanned by start and target (+0.5 deg), as sqrt(mean(du^2 + dv^2)).
 // - Forecast error of the run: ForecastErrorByLead of every cycle issued in [window start,
 //   window end + t_max], averaged lead by lead (synth/forecast_error.h).
-// - The first mission error stops the run (finished missions stay in the journal).
+// - A mission index for which generation finds no feasible mission (IsInfeasibleMission) is
+//   skipped: journaled as {index, attempts, infeasible: true}, so a resumed run skips it too
+//   without redrawing; counted in Results.skipped_infeasible / skipped_missions and left out of
+//   the records and statistics.
+// - Any other mission error stops the run (finished missions stay in the journal).
 #ifndef HITCHHIKE_SERVER_EVAL_NAVIGATION_H_
 #define HITCHHIKE_SERVER_EVAL_NAVIGATION_H_
 
@@ -51,11 +58,12 @@ struct Progress {
   int done = 0;  // missions finished, including those resumed from the journal
   int total = 0;
   int resumed = 0;  // found in the journal at start
+  int skipped = 0;  // of done: skipped as infeasible
   double elapsed_s = 0;
 };
 
 // Runs (or resumes) the evaluation and returns the summary; the report files are written by
-// WriteReports (report.h).
+// WriteReports (report.h). *records: the evaluated missions (skipped ones are not included).
 absl::StatusOr<evalpb::Results> RunNavigation(
     const NavigationRun& run, std::vector<evalpb::MissionRecord>* records,
     const std::function<void(const Progress&)>& on_progress = {});

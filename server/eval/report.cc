@@ -51,6 +51,13 @@ std::string MarkdownTable(const evalpb::Results& r) {
       o.truth(), o.forecast(), r.missions(), o.seed(), o.window_start(), o.window_end(),
       o.lon0_deg(), o.lon1_deg(), o.lat0_deg(), o.lat1_deg(), o.u_max_mps(), o.target_radius_deg(),
       o.t_max_hours(), o.lead_min_hours(), o.lead_max_hours());
+  if (r.skipped_infeasible() > 0) {
+    std::string which;
+    for (int i : r.skipped_missions()) absl::StrAppend(&which, which.empty() ? "" : ", ", i);
+    absl::StrAppend(&out, absl::StrFormat("Missions: %d evaluated, skipped %d infeasible (no "
+                                          "feasible mission in their draws: %s).\n\n",
+                                          r.missions(), r.skipped_infeasible(), which));
+  }
   absl::StrAppend(&out, absl::StrFormat("Mean forecast RMSE over the missions: %.3f m/s. ",
                                         r.mean_forecast_rmse_mps()));
   std::string leads;
@@ -71,12 +78,16 @@ std::string MarkdownTable(const evalpb::Results& r) {
                                 ? absl::StrFormat("%.3f (%.3f, %.3f), n=%d", c.rho_mean(),
                                                   c.rho_median(), c.rho_p90(), c.rho_count())
                                 : "–";
-    absl::StrAppend(&out,
-                    absl::StrFormat("| %s | %s | %s | %s | %s | %s | %.1f km (%.3f deg) | %s |\n",
-                                    c.controller(), Pct(c.success_rate()), Pct(c.stranding_rate()),
-                                    Pct(c.timeout_rate()), Pct(c.out_of_domain_rate()), rho,
-                                    c.mean_min_distance_m() / 1000, c.mean_min_distance_deg(),
-                                    PValue(c.p_value_vs_naive())));
+    const std::string distance =
+        std::isfinite(c.mean_min_distance_m())
+            ? absl::StrFormat("%.1f km (%.3f deg)", c.mean_min_distance_m() / 1000,
+                              c.mean_min_distance_deg())
+            : "–";  // no mission evaluated
+    absl::StrAppend(
+        &out,
+        absl::StrFormat("| %s | %s | %s | %s | %s | %s | %s | %s |\n", c.controller(),
+                        Pct(c.success_rate()), Pct(c.stranding_rate()), Pct(c.timeout_rate()),
+                        Pct(c.out_of_domain_rate()), rho, distance, PValue(c.p_value_vs_naive())));
   }
   absl::StrAppend(&out, absl::StrFormat("\n%.1f missions/min on %d threads (%.0f s).\n",
                                         r.missions_per_minute(), r.threads(), r.wall_s()));

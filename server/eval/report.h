@@ -2,7 +2,8 @@
 // - results.json: the Results message (proto/hitchhike/eval/v1/navigation.proto) as JSON;
 // - missions.csv: one row per mission and controller (best in hindsight included), with rho;
 // - table.md: a markdown table in the layout of the seed's Table 5.1, preceded by the run's
-//   setting and forecast error (RMSE and vector correlation at 0/24/48/72/96/120 h lead);
+//   setting, "Missions: M evaluated, skipped N infeasible (...)" when generation skipped missions,
+//   and forecast error (RMSE and vector correlation at 0/24/48/72/96/120 h lead);
 // - tracks.geojson: a FeatureCollection with one LineString per mission and controller
 //   (properties: mission, controller, status, travel_time_hours) and one Point per target
 //   (properties: mission, radius_m).
