@@ -9,9 +9,12 @@ add_library(hh_core
   geo/sphere.cc
   flow/flow_field.cc
   flow/analytic.cc
+  flow/planning_grid.cc
   hj/schemes.cc
   hj/reach_problem.cc
+  hj/local_reach.cc
   hj/solver.cc
+  hj/mission_solve.cc
   hj/value_function.cc
   hj/heading.cc
   ${HH_SIM_SOURCES}

@@ -6,7 +6,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "storage/fs_util.h"
 
 namespace hh::storage {
@@ -38,7 +40,14 @@ absl::Status WriteValueBlob(const std::string& path, const ValueFunction& vf, co
                {"cfl", Num(m.cfl)},
                {"forecast_id", m.forecast_id},
                {"created_unix_s", Num(m.created_unix_s)},
-               {"discount_tau_s", Num(m.discount_tau_s)}};
+               {"discount_tau_s", Num(m.discount_tau_s)},
+               {"planning_grid", m.planning_grid}};
+  if (m.forecast_box) {
+    spec.meta.push_back(
+        {"forecast_box_deg",
+         absl::StrCat(Num(m.forecast_box->lon_min_deg), ",", Num(m.forecast_box->lon_max_deg), ",",
+                      Num(m.forecast_box->lat_min_deg), ",", Num(m.forecast_box->lat_max_deg))});
+  }
   spec.meta.insert(spec.meta.end(), extra.begin(), extra.end());
   return WriteBlobFile(path, spec, fault);
 }
@@ -62,6 +71,12 @@ absl::StatusOr<ValueFunction> ValueFromBlob(std::shared_ptr<const MappedBlob> bl
   m.forecast_id = blob->MetaValue("forecast_id");
   m.created_unix_s = ParseNum(blob->MetaValue("created_unix_s"));
   m.discount_tau_s = ParseNum(blob->MetaValue("discount_tau_s"));
+  m.planning_grid = blob->MetaValue("planning_grid");
+  if (const std::vector<std::string> box = absl::StrSplit(blob->MetaValue("forecast_box_deg"), ',');
+      box.size() == 4) {
+    m.forecast_box =
+        LonLatBox{ParseNum(box[0]), ParseNum(box[1]), ParseNum(box[2]), ParseNum(box[3])};
+  }
   const auto times = blob->times_unix_s();
   const auto values = blob->field(0);
   const auto mask = blob->mask();

@@ -182,8 +182,23 @@ class CliDataTest : public test::CliFixture {
   }
 
   std::vector<std::string> PlanArgs(const std::string& out) {
-    return {"plan", "--target", "-124.9,47.5",          "--target-radius-km", "10", "--u-max",
-            "0.2",  "--start",  "2024-10-29T00:00:00Z", "--horizon-hours",    "48", "--out",
+    // The whole forecast as the operating area, unrefined: these tests compare node by node.
+    return {"plan",
+            "--target",
+            "-124.9,47.5",
+            "--target-radius-km",
+            "10",
+            "--u-max",
+            "0.2",
+            "--start",
+            "2024-10-29T00:00:00Z",
+            "--horizon-hours",
+            "48",
+            "--operating-area",
+            "-180,-89,180,89",
+            "--min-target-cells",
+            "0.01",
+            "--out",
             out};
   }
 };

@@ -177,23 +177,12 @@ class CliTest : public test::CliFixture {
 
   static std::vector<std::string> PlanArgs(const std::string& currents, double horizon_h,
                                            const std::string& out) {
-    return {"plan",
-            "--currents",
-            currents,
-            "--target",
-            "0,0",
-            "--target-radius-km",
-            "10",
-            "--u-max",
-            "1",
-            "--start",
-            kStart,
-            "--horizon-hours",
-            std::to_string(horizon_h),
-            "--threads",
-            "1",
-            "--out",
-            out};
+    return {"plan", "--currents", currents, "--target", "0,0", "--target-radius-km", "10",
+            "--u-max", "1", "--start", kStart, "--horizon-hours", std::to_string(horizon_h),
+            "--threads", "1",
+            // The whole file, unrefined: these tests check the CLI against closed forms node by
+            // node (the planning grid has its own tests in hj_oracle_test and cli_plan checks).
+            "--operating-area", "-180,-89,180,89", "--min-target-cells", "0.01", "--out", out};
   }
 
   // A value function on the still-water field, target (0, 0), r = 10 km, u_max = 1 m/s.

@@ -301,8 +301,8 @@ TEST(SolverGuards, BadOptionsAndRunawaySolvesAreErrors) {
   EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{0, 0, 1e4}, -1.0, kT0, 3600).ok());
   EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{5, 0, 1e4}, 1.0, kT0, 3600).ok());
   EXPECT_FALSE(MakeReachProblem(*flow, TargetDisk{0, 0, 1e4}, 1.0, kT0, 0).ok());
-  EXPECT_FALSE(
-      MakeReachProblem(*flow, TargetDisk{0.025, 0.025, 10}, 1.0, kT0, 3600).ok());  // no node
+  // A disk smaller than a cell, between nodes, is a valid target (the band decides around it).
+  EXPECT_TRUE(MakeReachProblem(*flow, TargetDisk{0.025, 0.025, 10}, 1.0, kT0, 3600).ok());
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "server/flow/analytic.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
+#include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
 #include "server/ingest/errors.h"
@@ -122,8 +123,17 @@ int RunPlan(const PlanArgs& a) {
     std::fprintf(stderr, "note: the currents have one time step; treating them as steady\n");
   }
   const TargetDisk disk{(*target)[0], (*target)[1], a.target_radius_km * 1000.0};
-  auto problem = MakeReachProblem(*flow, disk, a.u_max_mps, *start, a.horizon_hours * 3600.0);
-  if (!problem.ok()) return Fail(problem.status());
+  PlanningGridOptions grid_opt;
+  if (!(a.min_target_cells > 0 && a.min_target_cells <= 50)) {
+    return FailMsg(
+        absl::StrFormat("--min-target-cells must be in (0, 50], got %g", a.min_target_cells));
+  }
+  grid_opt.min_target_cells = a.min_target_cells;
+  if (!a.operating_area.empty()) {
+    auto box = ParseNumbers(a.operating_area, 4, "--operating-area");
+    if (!box.ok()) return Fail(box.status());
+    grid_opt.operating_area = LonLatBox{(*box)[0], (*box)[2], (*box)[1], (*box)[3]};
+  }
   SolverOptions opt;
   opt.scheme = *scheme;
   opt.time_scheme = *time_scheme;
@@ -132,8 +142,10 @@ int RunPlan(const PlanArgs& a) {
   opt.output_interval_s = a.output_interval_minutes * 60.0;
   opt.forecast_id = forecast_id;
   SolveStats stats;
-  auto vf = SolveBackward(*problem, *flow, opt, &stats);
+  auto vf =
+      SolveReach(*flow, disk, a.u_max_mps, *start, a.horizon_hours * 3600.0, opt, grid_opt, &stats);
   if (!vf.ok()) return Fail(vf.status());
+  std::fprintf(stderr, "planning grid: %s\n", vf->meta().planning_grid.c_str());
   if (absl::Status s = WriteValueNetcdf(*vf, a.out); !s.ok()) return Fail(s);
   size_t reachable = 0, water = 0;
   for (size_t c = 0; c < vf->grid().size(); ++c) {
@@ -143,7 +155,7 @@ int RunPlan(const PlanArgs& a) {
   }
   absl::PrintF(
       "planned %d x %d nodes, %d slices, %s/%s, %d steps in %.2f s (%.1f M cell-stage updates/s); "
-      "%.1f%% of water reachable from %s; wrote %s\n",
+      "%.1f%% of the planning box's water reachable from %s; wrote %s\n",
       vf->grid().nlon, vf->grid().nlat, vf->num_slices(), SchemeName(*scheme),
       SchemeName(*time_scheme), stats.steps, stats.wall_s,
       stats.cell_stage_updates / std::max(1e-9, stats.wall_s) / 1e6,

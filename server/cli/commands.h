@@ -16,7 +16,9 @@ struct PlanArgs {
   double u_max_mps = -1;
   std::string start;  // RFC 3339
   double horizon_hours = -1;
-  double grid_deg = 0;  // 0: the file's grid
+  double grid_deg = 0;            // 0: the file's grid
+  double min_target_cells = 2.0;  // the planning grid resolves the target radius this finely
+  std::string operating_area;     // "LON0,LAT0,LON1,LAT1"; empty: the speed-bound box
   std::string scheme = "weno5";
   std::string time_scheme = "rk3";
   double cfl = 0.75;

@@ -35,6 +35,11 @@ int main(int argc, char** argv) {
   p->add_option("--start", plan.start, "start time, RFC 3339 UTC")->required();
   p->add_option("--horizon-hours", plan.horizon_hours, "planning horizon in hours")->required();
   p->add_option("--grid-deg", plan.grid_deg, "resample to this grid spacing (degrees)");
+  p->add_option("--min-target-cells", plan.min_target_cells,
+                "refine the planning grid until the target radius spans this many cells "
+                "(default 2)");
+  p->add_option("--operating-area", plan.operating_area,
+                "plan inside LON0,LAT0,LON1,LAT1 only (default: the box the speed bound allows)");
   p->add_option("--scheme", plan.scheme, "first|eno2|weno3|weno5 (default weno5)");
   p->add_option("--time-scheme", plan.time_scheme, "rk1|rk2|rk3 (default rk3)");
   p->add_option("--cfl", plan.cfl, "CFL number in (0, 1] (default 0.75)");

@@ -54,6 +54,13 @@ AnalyticFlow HighwayFlow(double lat0, double lat1, double u, double v) {
           }};
 }
 
+AnalyticFlow GaussianJetFlow(double lat_axis, double peak, double width_m) {
+  return {"gaussian-jet", [=](double, double lat, double) {
+            const double y = kEarthRadiusM * (lat - lat_axis) * kDegToRad / width_m;
+            return Velocity{peak * std::exp(-y * y), 0};
+          }};
+}
+
 absl::StatusOr<FlowField> SampleFlow(const AnalyticFlow& flow, const LonLatGrid& grid,
                                      std::vector<double> times) {
   const size_t n = grid.size();

@@ -40,6 +40,10 @@ AnalyticFlow DoubleGyreFlow(double lon0_deg, double lon1_deg, double lat0_deg, d
 // A "current highway": constant (u, v) inside lat0 <= lat <= lat1, zero outside.
 AnalyticFlow HighwayFlow(double lat0_deg, double lat1_deg, double u_mps, double v_mps);
 
+// A zonal jet u = peak * exp(-(y / width)^2), v = 0, with y the northward distance in metres
+// from lat_axis: a steady current much stronger than u_max along a narrow axis.
+AnalyticFlow GaussianJetFlow(double lat_axis_deg, double peak_mps, double width_m);
+
 // Samples an analytic flow at every node and time.
 absl::StatusOr<FlowField> SampleFlow(const AnalyticFlow& flow, const LonLatGrid& grid,
                                      std::vector<double> times_unix_s);

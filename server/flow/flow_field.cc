@@ -139,22 +139,36 @@ absl::StatusOr<FlowField> ResampleFlow(const FlowField& flow, double grid_deg) {
   auto dst =
       LonLatGrid::Create(src.lon0_deg, src.lat0_deg, grid_deg, grid_deg, nlon, nlat, src.metric);
   if (!dst.ok()) return dst.status();
-  const size_t n = dst->size(), nt = flow.num_times();
+  return RegridFlow(flow, *dst);
+}
+
+absl::StatusOr<FlowField> RegridFlow(const FlowField& flow, const LonLatGrid& dst) {
+  const LonLatGrid& src = flow.grid();
+  const double tol = 1e-6;
+  if (!src.Contains(dst.lon0_deg, dst.lat0_deg) ||
+      !src.Contains(dst.lon_max_deg(), dst.lat_max_deg()) ||
+      src.FracLon(dst.lon_max_deg()) < src.FracLon(dst.lon0_deg) - tol) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "regrid target [%g, %g] x [%g, %g] is not inside the flow's grid [%g, %g] x [%g, %g]",
+        dst.lon0_deg, dst.lon_max_deg(), dst.lat0_deg, dst.lat_max_deg(), src.lon0_deg,
+        src.lon_max_deg(), src.lat0_deg, src.lat_max_deg()));
+  }
+  const size_t n = dst.size(), nt = flow.num_times();
   std::vector<float> u(n * nt), v(n * nt);
-  for (int j = 0; j < nlat; ++j) {
-    const double y = std::clamp(src.FracLat(dst->lat_deg(j)), 0.0, src.nlat - 1.0);
+  for (int j = 0; j < dst.nlat; ++j) {
+    const double y = std::clamp(src.FracLat(dst.lat_deg(j)), 0.0, src.nlat - 1.0);
     const int j0 = std::min(static_cast<int>(y), src.nlat - 2);
     const double fy = y - j0;
-    for (int i = 0; i < nlon; ++i) {
-      const double x = std::clamp(src.FracLon(dst->lon_deg(i)), 0.0, src.nlon - 1.0);
+    for (int i = 0; i < dst.nlon; ++i) {
+      const double x = std::clamp(src.FracLon(dst.lon_deg(i)), 0.0, src.nlon - 1.0);
       const int i0 = std::min(static_cast<int>(x), src.nlon - 2);
       const double fx = x - i0;
       const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
       const size_t cs[4] = {src.index(i0, j0), src.index(i0 + 1, j0), src.index(i0, j0 + 1),
                             src.index(i0 + 1, j0 + 1)};
       bool land = false;
-      for (int q = 0; q < 4; ++q) land = land || (w[q] > 1e-12 && flow.land_mask()[cs[q]]);
-      const size_t c = dst->index(i, j);
+      for (int q = 0; q < 4; ++q) land = land || (w[q] > 1e-9 && flow.land_mask()[cs[q]]);
+      const size_t c = dst.index(i, j);
       for (size_t k = 0; k < nt; ++k) {
         double su = 0, sv = 0;
         for (int q = 0; q < 4; ++q) {
@@ -167,7 +181,7 @@ absl::StatusOr<FlowField> ResampleFlow(const FlowField& flow, double grid_deg) {
       }
     }
   }
-  return FlowField::Create(*dst, flow.times_unix_s(), std::move(u), std::move(v), flow.source_id());
+  return FlowField::Create(dst, flow.times_unix_s(), std::move(u), std::move(v), flow.source_id());
 }
 
 }  // namespace hh

@@ -75,6 +75,8 @@ class FlowField {
 // bilinear; a new node is land if any source node it is interpolated from is land (land may grow
 // by up to one source cell, never shrink).
 absl::StatusOr<FlowField> ResampleFlow(const FlowField& flow, double grid_deg);
+// The flow on any grid inside its node hull, by the same rules (bilinear, land grows).
+absl::StatusOr<FlowField> RegridFlow(const FlowField& flow, const LonLatGrid& dst);
 
 }  // namespace hh
 

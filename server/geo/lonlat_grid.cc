@@ -74,6 +74,14 @@ bool LonLatGrid::Contains(double lon, double lat) const {
   return x >= -eps && x <= nlon - 1 + eps && y >= -eps && y <= nlat - 1 + eps;
 }
 
+bool LonLatBox::Contains(double lon, double lat) const {
+  if (!std::isfinite(lon) || !std::isfinite(lat)) return false;
+  if (lat < lat_min_deg - 1e-9 || lat > lat_max_deg + 1e-9) return false;
+  double d = std::fmod(lon - lon_min_deg, 360.0);
+  if (d < 0) d += 360.0;
+  return d <= lon_max_deg - lon_min_deg + 1e-9 || d >= 360.0 - 1e-9;
+}
+
 bool LonLatGrid::SameNodes(const LonLatGrid& o, double tol_deg) const {
   return nlon == o.nlon && nlat == o.nlat && std::abs(lon0_deg - o.lon0_deg) <= tol_deg &&
          std::abs(lat0_deg - o.lat0_deg) <= tol_deg &&

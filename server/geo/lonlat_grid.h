@@ -22,6 +22,12 @@ inline constexpr double kRadToDeg = 180.0 / kPi;
 
 enum class Metric { kSphere, kPlanar };
 
+// A lon/lat rectangle (lon_max may exceed 180 for boxes across the antimeridian).
+struct LonLatBox {
+  double lon_min_deg = 0, lon_max_deg = 0, lat_min_deg = 0, lat_max_deg = 0;
+  bool Contains(double lon_deg, double lat_deg) const;
+};
+
 struct LonLatGrid {
   double lon0_deg = 0;
   double lat0_deg = 0;
@@ -64,6 +70,8 @@ struct LonLatGrid {
   double WrapLon(double lon_deg) const;
 
   bool SameNodes(const LonLatGrid& o, double tol_deg = 1e-9) const;
+  // The node hull as a box.
+  LonLatBox Box() const { return {lon0_deg, lon_max_deg(), lat0_deg, lat_max_deg()}; }
 };
 
 }  // namespace hh

@@ -1,15 +1,24 @@
 #include "server/hj/heading.h"
 
 #include <cmath>
+#include <limits>
 
 #include "server/geo/sphere.h"
 
 namespace hh {
 
 absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon, double lat, double t) {
-  if (absl::Status s = vf.CheckQuery(lon, lat, t); !s.ok()) return s;
   PointAnswer a;
   const ValueMeta& m = vf.meta();
+  if (absl::Status s = vf.CheckQuery(lon, lat, t); !s.ok()) {
+    // Outside a planning box chosen by the speed bound (or the operating area) the target is
+    // out of reach by construction; outside the times, or with no box, it is a caller error.
+    const bool time_ok = vf.CheckQuery(vf.grid().lon0_deg, vf.grid().lat0_deg, t).ok();
+    if (!m.forecast_box || !m.forecast_box->Contains(lon, lat) || !time_ok) return s;
+    a.value = std::numeric_limits<double>::infinity();
+    a.note = "outside the planning box (" + m.planning_grid + "): the target is out of reach";
+    return a;
+  }
   if (vf.IsObstacleAt(lon, lat)) {
     a.obstacle = true;
     a.value = std::numeric_limits<double>::infinity();

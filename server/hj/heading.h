@@ -29,7 +29,9 @@ struct PointAnswer {
   std::string note;  // why thrust is 0, if it is
 };
 
-// Fails with OutOfRange outside the grid or the value function's time span.
+// Fails with OutOfRange outside the value function's time span, and outside its grid unless the
+// grid is a planning box and the point lies in the forecast it was cut from
+// (meta().forecast_box): there the answer is "not reachable".
 absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon_deg, double lat_deg,
                                        double t_unix_s);
 

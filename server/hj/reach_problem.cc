@@ -46,31 +46,22 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
   p.terminal_value.assign(g.size(), 0.0);
   p.frozen.assign(g.size(), 0);
   p.frozen_running_cost = -1.0;
-  p.frozen_sdf_m.assign(g.size(), 0.0);
-  size_t frozen_water = 0;
+  p.target_sdf_m.assign(g.size(), 0.0);
+  p.local_target_band = true;
   for (int j = 0; j < g.nlat; ++j) {
     for (int i = 0; i < g.nlon; ++i) {
       const size_t c = g.index(i, j);
       const double d =
           GreatCircleDistanceM(g.lon_deg(i), g.lat_deg(j), target.lon_deg, target.lat_deg);
       const double outside = d - target.radius_m;
-      p.frozen_sdf_m[c] = outside;
-      if (outside <= 0) {
-        p.frozen[c] = 1;
-        if (!p.obstacle[c]) ++frozen_water;
-      }
+      p.target_sdf_m[c] = outside;
+      if (outside <= 0) p.frozen[c] = 1;
       p.terminal_value[c] = std::max(0.0, outside) / u_max_mps;
     }
   }
   if (flow.IsLandAt(target.lon_deg, target.lat_deg)) {
     return absl::InvalidArgumentError(absl::StrFormat("target (%g, %g) is on land or an obstacle",
                                                       target.lon_deg, target.lat_deg));
-  }
-  if (frozen_water == 0) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "target disk of radius %g m contains no water grid node; enlarge the radius or refine "
-        "the grid",
-        target.radius_m));
   }
   return p;
 }

@@ -41,10 +41,13 @@ struct HjProblem {
   std::vector<uint8_t> obstacle;       // 1 = obstacle
   std::vector<uint8_t> frozen;         // 1 = frozen dynamics
   double frozen_running_cost = -1.0;   // l inside the frozen set
-  // Optional signed distance (m) to the frozen set's boundary, negative inside. When given, free
-  // nodes next to the frozen set see it through ghost values that continue the outside solution
-  // across the exact (sub-cell) boundary instead of the flat frozen values; see numerics.md.
-  std::vector<double> frozen_sdf_m;
+  // Reachability: free nodes within a few cells of `target` take their value from the exact
+  // answer of a locally uniform current (local_reach.h) wherever that model reaches the disk,
+  // instead of differencing across the sub-cell disk edge; see numerics.md "Target band".
+  bool local_target_band = false;
+  // Great-circle signed distance (m) to the target disk's edge, negative inside (metadata; the
+  // classic fixed-time controller uses it as its terminal value).
+  std::vector<double> target_sdf_m;
   std::vector<double> running_cost;  // static l(x) per node; empty means 0
   // Optional time-varying running cost, called once per RK stage to fill l for every node.
   std::function<void(double t_unix_s, double* l_per_node)> running_cost_at;
@@ -53,8 +56,9 @@ struct HjProblem {
 
 // Multi-time reachability to a target disk: terminal value = great-circle distance to the disk
 // over u_max (0 inside), frozen set = the disk, obstacles = the flow's land mask (plus `extra`).
-// Fails on a non-positive speed or radius, a target outside the grid or on land, or a time span
-// the flow does not cover.
+// Any radius works, also one smaller than a cell (the band decides the nodes around it). Fails on
+// a non-positive speed or radius, a target outside the grid or whose nearest node is land, or a
+// time span the flow does not cover.
 absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDisk& target,
                                            double u_max_mps, double t_start_unix_s,
                                            double horizon_s);

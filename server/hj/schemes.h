@@ -6,6 +6,7 @@
 // (so v[2] is the backward and v[3] the forward difference, both per cell, not per metre) and
 // returns the left-biased (dm) and right-biased (dp) derivative approximations in the same units.
 // Lower-order schemes ignore the outer entries. Formulas follow Osher & Fedkiw (2003), ch. 3.
+// WENO5 drops to the WENO3 pair at a node where none of its substencils is smooth (Weno5Rough).
 #ifndef HITCHHIKE_SERVER_HJ_SCHEMES_H_
 #define HITCHHIKE_SERVER_HJ_SCHEMES_H_
 
@@ -30,23 +31,43 @@ int StencilHalfWidth(SpatialScheme s);
 
 namespace schemes {
 
-inline double Weno5Side(double v1, double v2, double v3, double v4, double v5) {
-  const double p1 = v1 / 3.0 - 7.0 / 6.0 * v2 + 11.0 / 6.0 * v3;
-  const double p2 = -v2 / 6.0 + 5.0 / 6.0 * v3 + v4 / 3.0;
-  const double p3 = v3 / 3.0 + 5.0 / 6.0 * v4 - v5 / 6.0;
+// Jiang-Shu smoothness indicators of the three WENO5 substencils of (v1..v5), and the largest
+// squared difference (the scale of eps).
+struct Weno5Smoothness {
+  double s1, s2, s3, vmax;
+};
+
+inline Weno5Smoothness Weno5Indicators(double v1, double v2, double v3, double v4, double v5) {
   const double a = v1 - 2 * v2 + v3, b = v1 - 4 * v2 + 3 * v3;
   const double c = v2 - 2 * v3 + v4, d = v2 - v4;
   const double e = v3 - 2 * v4 + v5, f = 3 * v3 - 4 * v4 + v5;
-  const double s1 = 13.0 / 12.0 * a * a + 0.25 * b * b;
-  const double s2 = 13.0 / 12.0 * c * c + 0.25 * d * d;
-  const double s3 = 13.0 / 12.0 * e * e + 0.25 * f * f;
-  const double vmax =
-      std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
-  const double eps = 1e-6 * vmax + 1e-30;
+  return {13.0 / 12.0 * a * a + 0.25 * b * b, 13.0 / 12.0 * c * c + 0.25 * d * d,
+          13.0 / 12.0 * e * e + 0.25 * f * f,
+          std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5)};
+}
+
+// True when even the smoothest substencil is rough on the scale of the differences themselves:
+// min_k beta_k > theta * max v^2. Then every substencil crosses a jump or a kink (a channel a few
+// cells wide between unreachable regions, typical of narrow jets) and WENO5 has no smooth
+// candidate left; its weights then extrapolate across the jump and the solution undershoots. At a
+// smooth extremum of the gradient the ratio is at most 0.16 (a parabola: beta = h^4 J''^2 against
+// vmax = 6.25 h^4 J''^2), and a jump in every substencil makes it >= 1, so theta = 0.5 separates
+// the two without touching smooth solutions (docs/numerics.md).
+inline constexpr double kWeno5RoughTheta = 0.5;
+inline bool Weno5Rough(const Weno5Smoothness& b) {
+  return std::min(b.s1, std::min(b.s2, b.s3)) > kWeno5RoughTheta * b.vmax;
+}
+
+inline double Weno5Side(double v1, double v2, double v3, double v4, double v5,
+                        const Weno5Smoothness& b) {
+  const double p1 = v1 / 3.0 - 7.0 / 6.0 * v2 + 11.0 / 6.0 * v3;
+  const double p2 = -v2 / 6.0 + 5.0 / 6.0 * v3 + v4 / 3.0;
+  const double p3 = v3 / 3.0 + 5.0 / 6.0 * v4 - v5 / 6.0;
+  const double eps = 1e-6 * b.vmax + 1e-30;
   // Weights a_k = d_k / (s_k + eps)^2, normalised; multiplied through by the product of the
   // squared denominators so that one division remains.
-  const double q1 = (s1 + eps) * (s1 + eps), q2 = (s2 + eps) * (s2 + eps);
-  const double q3 = (s3 + eps) * (s3 + eps);
+  const double q1 = (b.s1 + eps) * (b.s1 + eps), q2 = (b.s2 + eps) * (b.s2 + eps);
+  const double q3 = (b.s3 + eps) * (b.s3 + eps);
   const double a1 = 0.1 * q2 * q3, a2 = 0.6 * q1 * q3, a3 = 0.3 * q1 * q2;
   return (a1 * p1 + a2 * p2 + a3 * p3) / (a1 + a2 + a3);
 }
@@ -85,8 +106,16 @@ inline void OneSided(const double* v, double* dm, double* dp) {
     // Mirror for the right-biased side: swap roles of backward and forward differences.
     *dp = Weno3Side(v[4], v[3], v[2], scale);
   } else {
-    *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4]);
-    *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1]);
+    const Weno5Smoothness bm = Weno5Indicators(v[0], v[1], v[2], v[3], v[4]);
+    const Weno5Smoothness bp = Weno5Indicators(v[5], v[4], v[3], v[2], v[1]);
+    if (Weno5Rough(bm) || Weno5Rough(bp)) {
+      // No smooth substencil on one side: the third-order pair, whose one-sided candidates are
+      // narrower, keeps the scheme non-oscillatory (both sides alike, so dm and dp stay paired).
+      OneSided<SpatialScheme::kWeno3>(v, dm, dp);
+    } else {
+      *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4], bm);
+      *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1], bp);
+    }
   }
 }
 

@@ -8,12 +8,14 @@
 
 #include "absl/strings/str_format.h"
 #include "server/common/thread_pool.h"
+#include "server/geo/sphere.h"
 #include "server/hj/hamiltonian.h"
+#include "server/hj/local_reach.h"
 
 namespace hh {
 namespace {
 
-constexpr uint8_t kCleanX = 1, kCleanY = 2, kObstacle = 4, kFrozen = 8;
+constexpr uint8_t kCleanX = 1, kCleanY = 2, kObstacle = 4, kFrozen = 8, kNearFrozen = 16;
 
 class Solver {
  public:
@@ -31,7 +33,7 @@ class Solver {
 
  private:
   void Precompute();
-  void PrecomputeGhosts();
+  void PrecomputeBand();
   double AlphaMax(double t_hi, double t_lo) const;
   void Rhs(const std::vector<double>& phi, double t, std::vector<double>* rhs);
   template <SpatialScheme S>
@@ -39,7 +41,9 @@ class Solver {
               const float* v1, double w, double* rhs) const;
   // Returns which sides of the centre are blocked: bit 0 the low side, bit 1 the high side.
   int GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
-  void UpdateGhosts(const double* phi, double t);
+  // Sets the band nodes that the local model can decide to its value at time t.
+  void ApplyBand(double t, std::vector<double>* phi) const;
+  bool ObstacleBetween(double lon0, double lat0, double bearing_deg, double length_m) const;
 
   const HjProblem& p_;
   const FlowField& f_;
@@ -56,11 +60,14 @@ class Solver {
   std::vector<uint8_t> flags_;
   std::vector<std::vector<int>> special_;  // per row: nodes the fast path must not decide
   std::vector<double> dx_, dy_, lcost_;
-  std::vector<double> slice_alpha_;   // per flow slice
-  std::vector<size_t> ghost_nodes_;   // frozen nodes within a stencil of a free node
-  std::vector<double> ghost_normal_;  // outward unit normal (east, north) per ghost node
-  std::vector<double> ghost_;
-  std::vector<uint8_t> ghost_ok_;
+  std::vector<double> slice_alpha_;  // per flow slice
+  // Free nodes next to the target (see PrecomputeBand): where the target lies, seen from them.
+  struct BandNode {
+    size_t c;
+    double lon_deg, lat_deg;
+    double distance_m, bearing_deg;  // great circle to the target centre
+  };
+  std::vector<BandNode> band_;
   int64_t stages_ = 0;
 };
 
@@ -84,13 +91,18 @@ void Solver::Precompute() {
       uint8_t fl = 0;
       if (p_.obstacle[c]) fl |= kObstacle;
       if (!p_.frozen.empty() && p_.frozen[c]) fl |= kFrozen;
-      bool cx = true, cy = true;
+      bool cx = true, cy = true, near_frozen = false;
       for (int k = -half_; k <= half_; ++k) {
         cx = cx && !blocked(i + k, j);
         cy = cy && !blocked(i, j + k);
+        for (const auto& [ii, jj] : {std::pair{i + k, j}, std::pair{i, j + k}}) {
+          near_frozen = near_frozen || (ii >= 0 && ii < nx_ && jj >= 0 && jj < ny_ &&
+                                        !p_.frozen.empty() && p_.frozen[g_.index(ii, jj)]);
+        }
       }
       if (cx) fl |= kCleanX;
       if (cy) fl |= kCleanY;
+      if (near_frozen) fl |= kNearFrozen;
       flags_[c] = fl;
     }
   }
@@ -105,7 +117,7 @@ void Solver::Precompute() {
       }
     }
   }
-  PrecomputeGhosts();
+  PrecomputeBand();
   dx_.assign(n_, 0);
   dy_.assign(n_, 0);
   lcost_.assign(n_, 0);
@@ -128,34 +140,78 @@ void Solver::Precompute() {
   }
 }
 
-void Solver::PrecomputeGhosts() {
-  ghost_.assign(n_, 0);
-  ghost_ok_.assign(n_, 0);
-  if (p_.frozen.empty() || p_.frozen_sdf_m.size() != n_) return;
-  const auto& sdf = p_.frozen_sdf_m;
+// The target band: free nodes whose distance to the disk's edge is at most band_cells cells (at
+// least the stencil half-width, so that no node outside the band reads a disk node). A node
+// joins only when the straight path to the disk crosses no obstacle node, since the local model
+// knows no land.
+void Solver::PrecomputeBand() {
+  band_.clear();
+  if (!p_.local_target_band || p_.frozen.empty()) return;
+  const TargetDisk& tg = p_.target;
+  const double cells =
+      std::max<double>(half_, o_.target_band_cells > 0 ? o_.target_band_cells : half_ + 1.0);
+  const double dy_m = 1.0 / inv_dy_m_;
   for (int j = 0; j < ny_; ++j) {
+    const double width_m = cells * std::max(1.0 / inv_dx_m_[j], dy_m);
+    if (std::abs(g_.lat_deg(j) - tg.lat_deg) * LonLatGrid::north_m_per_deg() >
+        tg.radius_m + width_m + dy_m) {
+      continue;
+    }
     for (int i = 0; i < nx_; ++i) {
       const size_t c = g_.index(i, j);
-      if (!(flags_[c] & kFrozen) || (flags_[c] & kObstacle)) continue;
-      bool near_free = false;
-      for (int k = -half_; k <= half_ && !near_free; ++k) {
-        for (const auto& [ii, jj] : {std::pair{i + k, j}, std::pair{i, j + k}}) {
-          if (ii < 0 || ii >= nx_ || jj < 0 || jj >= ny_) continue;
-          const size_t q = g_.index(ii, jj);
-          near_free = near_free || !(p_.obstacle[q] || p_.frozen[q]);
-        }
-      }
-      if (!near_free) continue;
-      // Outward normal from centred differences of the signed distance, in metres.
-      const int iw = std::max(i - 1, 0), ie = std::min(i + 1, nx_ - 1);
-      const int js = std::max(j - 1, 0), jn = std::min(j + 1, ny_ - 1);
-      const double ge = (sdf[g_.index(ie, j)] - sdf[g_.index(iw, j)]) * inv_dx_m_[j] / (ie - iw);
-      const double gn = (sdf[g_.index(i, jn)] - sdf[g_.index(i, js)]) * inv_dy_m_ / (jn - js);
-      const double norm = std::hypot(ge, gn);
-      ghost_nodes_.push_back(c);
-      ghost_normal_.push_back(norm > 0 ? ge / norm : 0.0);
-      ghost_normal_.push_back(norm > 0 ? gn / norm : 0.0);
+      if (flags_[c] & (kObstacle | kFrozen)) continue;
+      const double lon = g_.lon_deg(i), lat = g_.lat_deg(j);
+      const double d = GreatCircleDistanceM(lon, lat, tg.lon_deg, tg.lat_deg);
+      if (d - tg.radius_m > width_m) continue;
+      const double b = InitialBearingDeg(lon, lat, tg.lon_deg, tg.lat_deg);
+      if (ObstacleBetween(lon, lat, b, d - tg.radius_m)) continue;
+      band_.push_back({c, lon, lat, d, b});
     }
+  }
+}
+
+bool Solver::ObstacleBetween(double lon0, double lat0, double bearing_deg, double length_m) const {
+  const double step_m = 0.25 * std::min(1.0 / inv_dy_m_, g_.dlon_deg * g_.east_m_per_deg(0));
+  const int n = static_cast<int>(std::ceil(length_m / std::max(step_m, 1.0)));
+  for (int k = 1; k <= n; ++k) {
+    double lon, lat;
+    DestinationPoint(lon0, lat0, bearing_deg, length_m * k / n, &lon, &lat);
+    const int i = static_cast<int>(std::lround(g_.FracLon(lon)));
+    const int j = static_cast<int>(std::lround(g_.FracLat(lat)));
+    if (i < 0 || i >= nx_ || j < 0 || j >= ny_) return true;
+    if (flags_[g_.index(i, j)] & kObstacle) return true;
+  }
+  return false;
+}
+
+// The local model (local_reach.h): a uniform current equal to the flow at the midpoint of the
+// straight path to the disk, at the middle of the passage (two fixed-point passes), which makes
+// it second order in the path length for a smooth flow. Where it says the disk is reached at
+// t + T no later than t_end, J = t + T - t_end; where it is reached later, J is the gap left at
+// t_end over u_max, as the terminal value defines it. Where the disk is out of reach in the local
+// model (downstream of it in a current stronger than u_max) the node stays with the PDE, which
+// can find detours the local model cannot see.
+void Solver::ApplyBand(double t, std::vector<double>* phi) const {
+  const TargetDisk& tg = p_.target;
+  const double um = p_.u_max_mps, t_end = p_.t_end_unix_s;
+  for (const BandNode& b : band_) {
+    const double s = std::sin(b.bearing_deg * kDegToRad), co = std::cos(b.bearing_deg * kDegToRad);
+    const double de = b.distance_m * s, dn = b.distance_m * co;
+    double mid_lon, mid_lat;
+    DestinationPoint(b.lon_deg, b.lat_deg, b.bearing_deg, 0.5 * (b.distance_m - tg.radius_m),
+                     &mid_lon, &mid_lat);
+    Velocity v;
+    f_.Sample(b.lon_deg, b.lat_deg, t, &v);
+    std::optional<double> T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
+    for (int pass = 0; pass < 2 && T.has_value(); ++pass) {
+      if (!f_.Sample(mid_lon, mid_lat, std::min(t + 0.5 * *T, t_end), &v)) break;
+      T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
+    }
+    if (!T.has_value()) continue;
+    const double tau = t_end - t;
+    (*phi)[b.c] = *T <= tau
+                      ? t - t_end + *T
+                      : UniformCurrentGapM(de, dn, tg.radius_m, um, v.u_mps, v.v_mps, tau) / um;
   }
 }
 
@@ -170,9 +226,9 @@ double Solver::AlphaMax(double t_hi, double t_lo) const {
 }
 
 // Six differences around node (i, j) along one axis, for a node whose stencil touches an
-// obstacle, the frozen set or the domain edge. Frozen nodes contribute their ghost value where
-// one is defined (inflow part of the frozen boundary); obstacles, the edge and outflow frozen
-// nodes block the stencil, and differences beyond a block repeat the nearest valid one on the
+// obstacle, the frozen set or the domain edge. Frozen nodes contribute their values (the caller
+// then uses the first-order, monotone update: the frozen set's edge is a kink); obstacles and
+// the edge block the stencil, and differences beyond a block repeat the nearest valid one on the
 // same side (linear extrapolation of the free side), or 0.
 int Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const {
   const ptrdiff_t stride = along_x ? 1 : nx_;
@@ -188,12 +244,7 @@ int Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v)
     const size_t cq = c + k * stride;
     const uint8_t f = flags_[cq];
     if (f & kObstacle) continue;
-    if (f & kFrozen) {
-      if (!ghost_ok_[cq]) continue;
-      val[k + 3] = ghost_[cq];
-    } else {
-      val[k + 3] = phi[cq];
-    }
+    val[k + 3] = phi[cq];
     ok[k + 3] = true;
   }
   // D_k = val[k+1] - val[k], k = -3..2, valid when both ends are.
@@ -219,33 +270,12 @@ int Solver::GatherSlow(const double* phi, int i, int j, bool along_x, double* v)
 // At a blocked side the extrapolation must follow the characteristics. Where the optimal motion
 // leaves the blocked side (information comes from the free side) the linear extrapolation above
 // is kept: it is accurate. Where the motion points into the blocked side (an obstacle, the domain
-// edge, an outflow part of the frozen set) linear extrapolation would take information from
-// downwind and is unstable; the ghost values there are set equal to the centre (zero differences),
-// a wall across which J can neither rise nor fall, which keeps the scheme monotone.
+// edge) linear extrapolation would take information from downwind and is unstable; the values
+// beyond the block are set equal to the centre (zero differences), a wall across which J can
+// neither rise nor fall, which keeps the scheme monotone.
 inline void WallIfInflow(int blocked, double motion, double* v) {
   if ((blocked & 2) && motion > 0) v[3] = v[4] = v[5] = 0;
   if ((blocked & 1) && motion < 0) v[0] = v[1] = v[2] = 0;
-}
-
-// Ghost values for frozen nodes near free ones: J_b + lambda * sdf, where lambda is the normal
-// slope of the outside solution at the boundary, from continuity of dJ/dt across it:
-// lambda * (n.v + sigma*u_max) = frozen running cost. Undefined (blocked) where the boundary is
-// outflow, i.e. lambda would be negative or steeper than 20 / u_max.
-void Solver::UpdateGhosts(const double* phi, double t) {
-  if (ghost_nodes_.empty()) return;
-  const TimeBracket b = f_.Bracket(t);
-  const float *u0 = f_.u_slice(b.k0), *u1 = f_.u_slice(b.k1);
-  const float *v0 = f_.v_slice(b.k0), *v1 = f_.v_slice(b.k1);
-  const double um = p_.u_max_mps;
-  for (size_t q = 0; q < ghost_nodes_.size(); ++q) {
-    const size_t c = ghost_nodes_[q];
-    const double ue = (1 - b.w) * u0[c] + b.w * u1[c];
-    const double vn = (1 - b.w) * v0[c] + b.w * v1[c];
-    const double den = ghost_normal_[2 * q] * ue + ghost_normal_[2 * q + 1] * vn + sigma_ * um;
-    const double lambda = den != 0 ? p_.frozen_running_cost / den : -1.0;
-    ghost_ok_[c] = lambda > 0 && lambda * um < 20.0;
-    ghost_[c] = ghost_ok_[c] ? phi[c] + lambda * p_.frozen_sdf_m[c] : 0.0;
-  }
 }
 
 template <SpatialScheme S>
@@ -312,7 +342,14 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
         WallIfInflow(bx, fe, vx);
         WallIfInflow(by, fn, vy);
       }
-      out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
+      if (f & kNearFrozen) {
+        // Next to the frozen set (for reachability: the free nodes of the band that the local
+        // model cannot decide): the monotone first-order update on the actual frozen values.
+        out[i] = NodeRhs<SpatialScheme::kFirstOrder>(vx, vy, idx, idy, ue, vn, um, sg, lc[i],
+                                                     ph[i] * itau);
+      } else {
+        out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
+      }
     }
   }
 }
@@ -332,7 +369,6 @@ void Solver::Rhs(const std::vector<double>& phi, double t, std::vector<double>* 
     }
   });
   if (p_.running_cost_at) p_.running_cost_at(t, lcost_.data());
-  UpdateGhosts(ph, t);
   const TimeBracket b = f_.Bracket(t);
   const float *u0 = f_.u_slice(b.k0), *u1 = f_.u_slice(b.k1);
   const float *v0 = f_.v_slice(b.k0), *v1 = f_.v_slice(b.k1);
@@ -447,6 +483,7 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
       dt = t - t_stop;
     }
     prev.swap(phi);  // prev = J at t; phi is overwritten by the step below
+    // Each stage's state belongs to a time (t - dt, t - dt/2, ...); the band is set at it.
     switch (o_.time_scheme) {
       case TimeScheme::kRk1:
         Rhs(prev, t, &rhs);
@@ -455,18 +492,22 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
       case TimeScheme::kRk2:
         Rhs(prev, t, &rhs);
         axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
+        ApplyBand(t - dt, &stage);
         Rhs(stage, t - dt, &rhs);
         axpy(phi, 0.5, prev, 0.5, stage, dt, rhs);
         break;
       case TimeScheme::kRk3:
         Rhs(prev, t, &rhs);
         axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
+        ApplyBand(t - dt, &stage);
         Rhs(stage, t - dt, &rhs);
         axpy(tmp, 0.75, prev, 0.25, stage, dt, rhs);
+        ApplyBand(t - 0.5 * dt, &tmp);
         Rhs(tmp, t - 0.5 * dt, &rhs);
         axpy(phi, 1.0 / 3.0, prev, 2.0 / 3.0, tmp, dt, rhs);
         break;
     }
+    ApplyBand(t - dt, &phi);
     const double t_new = t - dt;
     ++steps;
     // Output slices inside (t_new, t] are interpolated linearly between the two steps; the

@@ -33,6 +33,8 @@ struct SolverOptions {
   // last step is, and slices in between are linear in time between the two bracketing steps.
   bool exact_output_times = false;
   std::string forecast_id;
+  // Width of the reachability target band in cells (0: the stencil half-width + 1).
+  double target_band_cells = 0;
   // Guards against runaway solves (both return ResourceExhausted).
   int max_steps = 1000000;
   double max_output_bytes = 16e9;

@@ -55,6 +55,10 @@ ValueFunction::ValueFunction(LonLatGrid grid, std::vector<double> times,
       obstacle_(obstacle),
       meta_(std::move(meta)) {}
 
+ValueFunction ValueFunction::WithMeta(ValueMeta meta) const {
+  return ValueFunction(grid_, times_, values_, obstacle_, std::move(meta), keepalive_);
+}
+
 absl::Status ValueFunction::CheckQuery(double lon, double lat, double t) const {
   if (!grid_.Contains(lon, lat)) {
     return absl::OutOfRangeError(

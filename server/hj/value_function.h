@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ struct ValueMeta {
   std::string forecast_id;
   double created_unix_s = 0;
   double discount_tau_s = 0;  // 0 or inf: none
+  // How the planning grid was chosen (box, spacing, refinement), empty if the forecast's own.
+  std::string planning_grid;
+  // The forecast's node hull when the grid is a planning box cut from it: a point inside it but
+  // outside the box cannot reach the target within the horizon (or leaves the operating area).
+  std::optional<LonLatBox> forecast_box;
 };
 
 struct MetricGradient {
@@ -62,6 +68,8 @@ class ValueFunction {
   std::span<const float> values() const { return values_; }
   std::span<const uint8_t> obstacle() const { return obstacle_; }
   const ValueMeta& meta() const { return meta_; }
+  // The same data (shared, not copied) with other metadata.
+  ValueFunction WithMeta(ValueMeta meta) const;
   double t_start() const { return times_.front(); }
   double t_end() const { return times_.back(); }
   bool IsObstacleNode(int i, int j) const { return obstacle_[grid_.index(i, j)] != 0; }

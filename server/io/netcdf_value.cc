@@ -23,6 +23,7 @@ namespace {
 
 using netcdf_util::FirstNumAtt;
 using netcdf_util::NcCloser;
+using netcdf_util::NumAtt;
 using netcdf_util::OpenForRead;
 using netcdf_util::PutCoordVars;
 using netcdf_util::TextAtt;
@@ -153,6 +154,12 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   f.putAtt("start_time", FormatRfc3339(vf.t_start()));
   f.putAtt("end_time", FormatRfc3339(vf.t_end()));
   f.putAtt("forecast_id", m.forecast_id);
+  if (!m.planning_grid.empty()) f.putAtt("planning_grid", m.planning_grid);
+  if (m.forecast_box) {
+    const double box[4] = {m.forecast_box->lon_min_deg, m.forecast_box->lon_max_deg,
+                           m.forecast_box->lat_min_deg, m.forecast_box->lat_max_deg};
+    f.putAtt("forecast_box_deg", ncDouble, 4, box);
+  }
   // No discount (0 or infinity) is written as an absent attribute: NetCDF tools show "Infinity"
   // oddly.
   if (std::isfinite(m.discount_tau_s) && m.discount_tau_s > 0) {
@@ -298,6 +305,11 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   meta.time_scheme = TextAtt(ncid, NC_GLOBAL, "time_scheme").value_or("");
   meta.cfl = FirstNumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
   meta.forecast_id = TextAtt(ncid, NC_GLOBAL, "forecast_id").value_or("");
+  meta.planning_grid = TextAtt(ncid, NC_GLOBAL, "planning_grid").value_or("");
+  if (const std::vector<double> box = NumAtt(ncid, NC_GLOBAL, "forecast_box_deg");
+      box.size() == 4) {
+    meta.forecast_box = LonLatBox{box[0], box[1], box[2], box[3]};
+  }
   meta.discount_tau_s = FirstNumAtt(ncid, NC_GLOBAL, "discount_tau_s")
                             .value_or(std::numeric_limits<double>::infinity());
   if (const std::optional<std::string> created = TextAtt(ncid, NC_GLOBAL, "creation_time")) {

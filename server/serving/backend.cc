@@ -10,6 +10,7 @@
 #include "absl/time/clock.h"
 #include "server/bathy/data_dir_obstacles.h"
 #include "server/geo/sphere.h"
+#include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
 #include "server/ingest/reader.h"
@@ -283,10 +284,6 @@ absl::Status Backend::RunSolve(const std::string& name, const std::string& forec
     return absl::FailedPreconditionError(
         absl::StrFormat("forecast %s ends before the mission's start window", forecast_id));
   }
-  auto problem = MakeReachProblem(
-      f, TargetDisk{m.target().lon_deg(), m.target().lat_deg(), m.target_radius_m()}, m.u_max_mps(),
-      t0, t_end - t0);
-  if (!problem.ok()) return problem.status();
   SolverOptions so;
   if (auto sch = ParseSpatialScheme(options_.scheme); sch.ok()) so.scheme = *sch;
   if (auto ts = ParseTimeScheme(options_.time_scheme); ts.ok()) so.time_scheme = *ts;
@@ -295,7 +292,9 @@ absl::Status Backend::RunSolve(const std::string& name, const std::string& forec
   so.forecast_id = forecast_id;
   so.cancel = ctx.cancel;
   so.progress = [&ctx](double fr) { ctx.progress(0.95 * fr); };
-  auto vf = SolveBackward(*problem, f, so, nullptr);
+  auto vf =
+      SolveReach(f, TargetDisk{m.target().lon_deg(), m.target().lat_deg(), m.target_radius_m()},
+                 m.u_max_mps(), t0, t_end - t0, so);
   if (!vf.ok()) return vf.status();
   if (ctx.cancel->load()) return absl::CancelledError("solve cancelled");
 

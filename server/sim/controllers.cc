@@ -6,6 +6,7 @@
 #include "server/geo/lonlat_grid.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
+#include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
 
 namespace hh::sim {
@@ -43,11 +44,9 @@ absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveMultiTime(const Foreca
   if (cache) {
     if (auto hit = cache->Find(key)) return hit;
   }
-  auto problem = MakeReachProblem(f, m.target, m.u_max_mps, t0, t1 - t0);
-  if (!problem.ok()) return problem.status();
   SolverOptions o = solver;
   o.forecast_id = cycle.id;
-  auto vf = SolveBackward(*problem, f, o);
+  auto vf = SolveReach(f, m.target, m.u_max_mps, t0, t1 - t0, o);
   if (!vf.ok()) return vf.status();
   auto out = std::make_shared<const ValueFunction>(*std::move(vf));
   if (cache) cache->Put(key, out);
@@ -197,9 +196,10 @@ absl::Status ClassicHjController::Plan(const VesselState& s, const Mission& m) {
   auto p = MakeReachProblem(f, m.target, m.u_max_mps, t0, t_star - t0);
   if (!p.ok()) return p.status();
   p->kind = "running-cost";
-  p->terminal_value = std::move(p->frozen_sdf_m);
-  p->frozen_sdf_m.clear();
+  p->terminal_value = std::move(p->target_sdf_m);
+  p->target_sdf_m.clear();
   p->frozen.clear();
+  p->local_target_band = false;
   SolverOptions o = solver_;
   o.forecast_id = cycle_->id;
   auto vf = SolveBackward(*p, f, o);

@@ -1,0 +1,28 @@
+// SolveReach: the multi-time reachability solve of one mission, as `plan`, the server, the
+// evaluation and what-ifs all run it: choose the planning grid (server/flow/planning_grid.h),
+// regrid the forecast onto it, build the reach problem and solve it backward.
+//
+// Contract: the value function lives on the planning grid (not the forecast's) and its
+// meta().planning_grid says which box and spacing were chosen and why. Errors are those of
+// ChoosePlanningGrid, MakeReachProblem and SolveBackward.
+#ifndef HITCHHIKE_SERVER_HJ_MISSION_SOLVE_H_
+#define HITCHHIKE_SERVER_HJ_MISSION_SOLVE_H_
+
+#include "absl/status/statusor.h"
+#include "server/flow/flow_field.h"
+#include "server/flow/planning_grid.h"
+#include "server/hj/reach_problem.h"
+#include "server/hj/solver.h"
+#include "server/hj/value_function.h"
+
+namespace hh {
+
+absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const TargetDisk& target,
+                                         double u_max_mps, double t_start_unix_s, double horizon_s,
+                                         const SolverOptions& solver,
+                                         const PlanningGridOptions& grid = {},
+                                         SolveStats* stats = nullptr);
+
+}  // namespace hh
+
+#endif  // HITCHHIKE_SERVER_HJ_MISSION_SOLVE_H_
