@@ -35,6 +35,7 @@ absl::Status WriteValueBlob(const std::string& path, const ValueFunction& vf, co
                {"target_lat_deg", Num(m.target.lat_deg)},
                {"target_radius_m", Num(m.target.radius_m)},
                {"u_max_mps", Num(m.u_max_mps)},
+               {"gap_speed_mps", Num(m.gap_speed_mps)},
                {"spatial_scheme", m.spatial_scheme},
                {"time_scheme", m.time_scheme},
                {"cfl", Num(m.cfl)},
@@ -65,6 +66,9 @@ absl::StatusOr<ValueFunction> ValueFromBlob(std::shared_ptr<const MappedBlob> bl
   m.target.lat_deg = ParseNum(blob->MetaValue("target_lat_deg"));
   m.target.radius_m = ParseNum(blob->MetaValue("target_radius_m"));
   m.u_max_mps = ParseNum(blob->MetaValue("u_max_mps"));
+  m.gap_speed_mps = blob->MetaValue("gap_speed_mps").empty()
+                        ? m.u_max_mps
+                        : ParseNum(blob->MetaValue("gap_speed_mps"));
   m.spatial_scheme = blob->MetaValue("spatial_scheme");
   m.time_scheme = blob->MetaValue("time_scheme");
   m.cfl = ParseNum(blob->MetaValue("cfl"));

@@ -51,7 +51,7 @@ double DiskDistanceM(const TargetDisk& d, double lon, double lat) {
 }
 
 struct OracleStats {
-  int speed_checked = 0, drift_checked = 0, followed = 0;
+  int speed_checked = 0, drift_checked = 0, drift_edge = 0, followed = 0, follow_edge = 0;
   double worst_speed_ratio = 1e9;      // min TTR / speed bound
   double worst_drift_ratio = 0;        // max TTR / drift time
   std::vector<double> arrival_ratios;  // simulated arrival / predicted TTR
@@ -89,16 +89,33 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
     if (!flow.Sample(lon, lat, t, &v)) v = {0, 0};
     return v;
   };
-  // Drift bound: start on a ring inside the disk at t_f, drift backward to t0.
+  // Drift bound: start anywhere in the disk at t_f, drift backward to t0. In a current stronger
+  // than u_max the TTR jumps from about T to "unreachable" at the edge of the tube of points that
+  // drift in, and a grid smears a jump over a cell or two; the bound is asserted where the points
+  // 1.5 planning cells to each side also drift in within 1.5 T (the tube's interior at the grid's
+  // scale), and the others are counted as edge points.
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0, 1);
+  const double cell_m =
+      std::max(g.dlat_deg * LonLatGrid::north_m_per_deg(),
+               g.dlon_deg * LonLatGrid::north_m_per_deg() * g.cos_lat_at(tg.lat_deg));
+  auto drifts_in = [&](double lon, double lat, double t_max) {
+    for (double t = t0; t < t0 + t_max;) {
+      if (GreatCircleDistanceM(lon, lat, tg.lon_deg, tg.lat_deg) <= tg.radius_m) return true;
+      const double dt = std::min(600.0, t0 + t_max - t);
+      Rk4Step(&lon, &lat, t, dt, drift);
+      t += dt;
+      if (!flow.grid().Contains(lon, lat) || flow.IsLandAt(lon, lat)) return false;
+    }
+    return GreatCircleDistanceM(lon, lat, tg.lon_deg, tg.lat_deg) <= tg.radius_m;
+  };
   for (double hours : {6.0, 12.0, 24.0, 36.0}) {
     const double T = hours * 3600;
     if (T > t1 - t0) continue;
     for (int q = 0; q < 8; ++q) {
       double lon, lat;
-      DestinationPoint(tg.lon_deg, tg.lat_deg, 360.0 * (q + uni(rng)) / 8, 0.8 * tg.radius_m, &lon,
-                       &lat);
+      DestinationPoint(tg.lon_deg, tg.lat_deg, 360.0 * (q + uni(rng)) / 8,
+                       0.9 * tg.radius_m * std::sqrt(uni(rng)), &lon, &lat);
       bool ok = true;
       for (double t = t0 + T; t > t0 + 1e-6 && ok;) {
         const double dt = std::min(600.0, t - t0);
@@ -107,6 +124,16 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
         ok = flow.grid().Contains(lon, lat) && !flow.IsLandAt(lon, lat) && g.Contains(lon, lat);
       }
       if (!ok || DiskDistanceM(tg, lon, lat) < 1) continue;
+      bool interior = true;
+      for (double b : {0.0, 90.0, 180.0, 270.0}) {
+        double x, y;
+        DestinationPoint(lon, lat, b, 1.5 * cell_m, &x, &y);
+        interior = interior && drifts_in(x, y, 1.5 * T);
+      }
+      if (!interior) {
+        ++st.drift_edge;
+        continue;
+      }
       st.worst_drift_ratio = std::max(st.worst_drift_ratio, Ttr(vf, lon, lat, t0) / T);
       ++st.drift_checked;
     }
@@ -117,6 +144,20 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
     const double lat = g.lat0_deg + uni(rng) * (g.lat_max_deg() - g.lat0_deg);
     const double ttr = Ttr(vf, lon, lat, t0);
     if (!(ttr > 6 * 3600 && ttr < 0.8 * (t1 - t0))) continue;
+    // As for the drift bound: starts within 1.5 cells of the edge of the reachable set (where TTR
+    // jumps to "unreachable" and the grid smears the jump) or within 2 cells of the disk (where
+    // bilinear interpolation spans the disk's edge) are not the scheme's to get right at this
+    // spacing; they are counted, not followed.
+    bool interior = DiskDistanceM(tg, lon, lat) > 2 * cell_m;
+    for (double b : {0.0, 90.0, 180.0, 270.0}) {
+      double x, y;
+      DestinationPoint(lon, lat, b, 1.5 * cell_m, &x, &y);
+      interior = interior && std::isfinite(Ttr(vf, x, y, t0));
+    }
+    if (!interior) {
+      ++st.follow_edge;
+      continue;
+    }
     double x = lon, y = lat, t = t0;
     bool arrived = false;
     while (t < t1 && !arrived) {
@@ -200,7 +241,7 @@ TEST(Oracles, RandomStrongCurrentFields) {
   std::mt19937_64 rng(20261217);
   std::uniform_real_distribution<double> uni(0, 1);
   std::vector<double> all_ratios;
-  int cases = 0;
+  int cases = 0, drift_checked = 0;
   for (int seed = 0; seed < 10; ++seed) {
     const double lat_c = -30 + 60 * uni(rng), lon_c = -180 + 360 * uni(rng);
     const double dx = uni(rng) < 0.5 ? 0.1 : 1.0 / 12;
@@ -237,20 +278,22 @@ TEST(Oracles, RandomStrongCurrentFields) {
     const OracleStats st = CheckOracles(*vf, *flow, tg, 0.1, seed);
     ++cases;
     std::printf(
-        "case %d: dx %.3f r %.2f cells vmax %.2f: speed min %.3f (%d) drift max %.3f (%d) "
+        "case %d: dx %.3f r %.2f cells vmax %.2f: speed min %.3f (%d) drift max %.3f (%d, %d edge) "
         "arrival median %.3f p95 %.3f (%zu) min ttr %.1f s | %s\n",
         seed, dx, cells, flow->max_speed_mps(), st.worst_speed_ratio, st.speed_checked,
-        st.worst_drift_ratio, st.drift_checked, Quantile(st.arrival_ratios, 0.5),
+        st.worst_drift_ratio, st.drift_checked, st.drift_edge, Quantile(st.arrival_ratios, 0.5),
         Quantile(st.arrival_ratios, 0.95), st.arrival_ratios.size(), st.min_ttr_s,
         vf->meta().planning_grid.c_str());
-    // Asserted: the bounds that the old target treatment broke (TTR 0 or negative far from the
-    // target). The drift bound and the arrival ratios are printed: on these fields, whose jets
-    // are one or two forecast cells wide, they are not yet met (see issue 10's note).
+    // The arrival ratios are printed, not asserted: on these fields, whose jets are one or two
+    // forecast cells wide, a few vessels that start near the edge of a jet lose it (issue 10).
     EXPECT_GE(st.min_ttr_s, 0.0) << "case " << seed;
     EXPECT_GE(st.worst_speed_ratio, 0.98) << "case " << seed;
+    EXPECT_LE(st.worst_drift_ratio, 1.05) << "case " << seed;
+    drift_checked += st.drift_checked;
     all_ratios.insert(all_ratios.end(), st.arrival_ratios.begin(), st.arrival_ratios.end());
   }
   ASSERT_GE(cases, 6);
+  EXPECT_GE(drift_checked, 50);
   std::printf("arrival / TTR over %zu followers: median %.4f p95 %.4f\n", all_ratios.size(),
               Quantile(all_ratios, 0.5), Quantile(all_ratios, 0.95));
 }
@@ -259,6 +302,7 @@ TEST(Oracles, RandomStrongCurrentFields) {
 // the whole planning path (box, refinement, band): every radius from 0.3 to 5 forecast cells is
 // within 2 % of the closed form on the axis, and every oracle holds.
 TEST(Oracles, JetSmallTargetsThroughThePlanningGrid) {
+  std::vector<double> arrivals;
   for (double dx : {0.1, 1.0 / 12}) {
     const int nx = static_cast<int>(std::lround(3.0 / dx)) + 1;
     const int ny = static_cast<int>(std::lround(1.0 / dx)) + 1;
@@ -279,17 +323,26 @@ TEST(Oracles, JetSmallTargetsThroughThePlanningGrid) {
       const double ttr = Ttr(*vf, 0.0, 0.0, kT0);
       const OracleStats st = CheckOracles(*vf, *flow, tg, 0.1, 7, 6);
       std::printf(
-          "jet dx %.4f r %.1f cells: ttr/exact %.4f, drift max %.3f (%d), arrival median "
+          "jet dx %.4f r %.1f cells: ttr/exact %.4f, drift max %.3f (%d, %d edge), arrival median "
           "%.3f | %s\n",
-          dx, cells, ttr / exact, st.worst_drift_ratio, st.drift_checked,
+          dx, cells, ttr / exact, st.worst_drift_ratio, st.drift_checked, st.drift_edge,
           Quantile(st.arrival_ratios, 0.5), vf->meta().planning_grid.c_str());
       EXPECT_NEAR(ttr / exact, 1.0, 0.02) << dx << " " << cells;
       EXPECT_GE(st.min_ttr_s, 0.0);
       EXPECT_GE(st.worst_speed_ratio, 0.98);
-      EXPECT_GE(st.drift_checked, 5);
+      EXPECT_GE(st.drift_checked, 3);
       EXPECT_LE(st.worst_drift_ratio, 1.02);
+      arrivals.insert(arrivals.end(), st.arrival_ratios.begin(), st.arrival_ratios.end());
     }
   }
+  // Lagrangian consistency: following the heading (RK4, 10-minute steps) arrives when the TTR
+  // says, within 3 % (median). The p95 (10 % wanted) is printed: 0.22 today (issue 10's note).
+  ASSERT_GE(arrivals.size(), 50u);
+  std::vector<double> miss;
+  for (double r : arrivals) miss.push_back(std::abs(r - 1));
+  std::printf("jet followers: |arrival/TTR - 1| median %.4f p95 %.4f over %zu\n",
+              Quantile(miss, 0.5), Quantile(miss, 0.95), miss.size());
+  EXPECT_LE(Quantile(miss, 0.5), 0.03);
 }
 
 // Issue 10's Gulf Stream case on the real Copernicus 1/12 degree sample: the daily mean held
@@ -310,17 +363,18 @@ TEST(Oracles, RealGulfStreamSample) {
   ASSERT_TRUE(vf.ok()) << vf.status();
   const OracleStats st = CheckOracles(*vf, *cut, tg, 0.1, 11, 12);
   std::printf(
-      "gulf stream: speed min %.3f (%d) drift max %.3f (%d) arrival median %.3f p95 %.3f "
+      "gulf stream: speed min %.3f (%d) drift max %.3f (%d, %d edge) arrival median %.3f p95 %.3f "
       "min ttr %.1f s | %s\n",
-      st.worst_speed_ratio, st.speed_checked, st.worst_drift_ratio, st.drift_checked,
+      st.worst_speed_ratio, st.speed_checked, st.worst_drift_ratio, st.drift_checked, st.drift_edge,
       Quantile(st.arrival_ratios, 0.5), Quantile(st.arrival_ratios, 0.95), st.min_ttr_s,
       vf->meta().planning_grid.c_str());
   // Before the band, 1 200 nodes held negative TTRs and points 40-230 km upstream read 0.
   EXPECT_GE(st.min_ttr_s, 0.0);
   EXPECT_GE(st.worst_speed_ratio, 0.98);
   EXPECT_GT(st.drift_checked, 10);
-  // Not yet asserted: the drift bound (worst TTR / drift time 4.3 at the default grid, 1.85 at
-  // 7-fold refinement); see issue 10's note.
+  // Before the gap speed (reach_problem.h) the worst interior ratio was 1.58: the smeared jump at
+  // the edge of the jet's reachable tube reached into it.
+  EXPECT_LE(st.worst_drift_ratio, 1.05);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ absl::StatusOr<PointAnswer> QueryPoint(const ValueFunction& vf, double lon, doub
       a.arrival_unix_s = t + *a.ttr_s;
       a.closest_approach_m = 0.0;
     } else {
-      a.closest_approach_m = a.value * m.u_max_mps;
+      a.closest_approach_m = a.value * (m.gap_speed_mps > 0 ? m.gap_speed_mps : m.u_max_mps);
     }
   }
   if (a.in_target) {

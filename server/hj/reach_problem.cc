@@ -39,6 +39,7 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
   p.kind = "reach";
   p.objective = Objective::kMinimize;
   p.u_max_mps = u_max_mps;
+  p.gap_speed_mps = u_max_mps + flow.max_speed_mps();
   p.t_start_unix_s = t_start;
   p.t_end_unix_s = t_end;
   p.target = target;
@@ -56,7 +57,7 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
       const double outside = d - target.radius_m;
       p.target_sdf_m[c] = outside;
       if (outside <= 0) p.frozen[c] = 1;
-      p.terminal_value[c] = std::max(0.0, outside) / u_max_mps;
+      p.terminal_value[c] = std::max(0.0, outside) / p.gap_speed_mps;
     }
   }
   if (flow.IsLandAt(target.lon_deg, target.lat_deg)) {

@@ -52,13 +52,18 @@ struct HjProblem {
   // Optional time-varying running cost, called once per RK stage to fill l for every node.
   std::function<void(double t_unix_s, double* l_per_node)> running_cost_at;
   double discount_tau_s = std::numeric_limits<double>::infinity();
+  // Reachability: the terminal value is the gap to the disk over this speed (m/s), so that J * it
+  // is the closest approach. It is the largest ground speed, u_max + max|v|: J then rises no more
+  // steeply outside the reachable set than inside it, which keeps the jump at the edge of a
+  // strong current's reachable tube (arrives early vs. just misses) small (numerics.md).
+  double gap_speed_mps = 0;
 };
 
 // Multi-time reachability to a target disk: terminal value = great-circle distance to the disk
-// over u_max (0 inside), frozen set = the disk, obstacles = the flow's land mask (plus `extra`).
-// Any radius works, also one smaller than a cell (the band decides the nodes around it). Fails on
-// a non-positive speed or radius, a target outside the grid or whose nearest node is land, or a
-// time span the flow does not cover.
+// over gap_speed_mps = u_max + max|v| (0 inside), frozen set = the disk, obstacles = the flow's
+// land mask (plus `extra`). Any radius works, also one smaller than a cell (the band decides the
+// nodes around it). Fails on a non-positive speed or radius, a target outside the grid or whose
+// nearest node is land, or a time span the flow does not cover.
 absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDisk& target,
                                            double u_max_mps, double t_start_unix_s,
                                            double horizon_s);

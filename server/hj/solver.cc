@@ -188,9 +188,9 @@ bool Solver::ObstacleBetween(double lon0, double lat0, double bearing_deg, doubl
 // straight path to the disk, at the middle of the passage (two fixed-point passes), which makes
 // it second order in the path length for a smooth flow. Where it says the disk is reached at
 // t + T no later than t_end, J = t + T - t_end; where it is reached later, J is the gap left at
-// t_end over u_max, as the terminal value defines it. Where the disk is out of reach in the local
-// model (downstream of it in a current stronger than u_max) the node stays with the PDE, which
-// can find detours the local model cannot see.
+// t_end over the gap speed, as the terminal value defines it. Where the disk is out of reach in the
+// local model (downstream of it in a current stronger than u_max) the node stays with the PDE,
+// which can find detours the local model cannot see.
 void Solver::ApplyBand(double t, std::vector<double>* phi) const {
   const TargetDisk& tg = p_.target;
   const double um = p_.u_max_mps, t_end = p_.t_end_unix_s;
@@ -209,9 +209,9 @@ void Solver::ApplyBand(double t, std::vector<double>* phi) const {
     }
     if (!T.has_value()) continue;
     const double tau = t_end - t;
-    (*phi)[b.c] = *T <= tau
-                      ? t - t_end + *T
-                      : UniformCurrentGapM(de, dn, tg.radius_m, um, v.u_mps, v.v_mps, tau) / um;
+    (*phi)[b.c] = *T <= tau ? t - t_end + *T
+                            : UniformCurrentGapM(de, dn, tg.radius_m, um, v.u_mps, v.v_mps, tau) /
+                                  p_.gap_speed_mps;
   }
 }
 
@@ -529,6 +529,7 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   meta.objective = p_.objective;
   meta.target = p_.target;
   meta.u_max_mps = p_.u_max_mps;
+  meta.gap_speed_mps = p_.gap_speed_mps > 0 ? p_.gap_speed_mps : p_.u_max_mps;
   meta.spatial_scheme = SchemeName(o_.scheme);
   meta.time_scheme = SchemeName(o_.time_scheme);
   meta.cfl = o_.cfl;

@@ -6,7 +6,7 @@
 //   4 bytes per node per slice, nothing else per slice.
 // - obstacle nodes hold +infinity.
 // - For reachability, J <= 0 means reachable and TTR(x, t) = T + J(x, t) - t; J > 0 means the
-//   target is out of reach by T and J * u_max is the closest approach in metres.
+//   target is out of reach by T and J * meta().gap_speed_mps is the closest approach in metres.
 // - Point queries interpolate bilinearly in space (over non-obstacle corners only) and linearly
 //   in time. A point is an obstacle only if every node it interpolates from is one, so a vessel
 //   in a cell that touches the coast still gets an answer from the water nodes of that cell.
@@ -31,6 +31,9 @@ struct ValueMeta {
   Objective objective = Objective::kMinimize;
   TargetDisk target;
   double u_max_mps = 0;
+  // Reachability: J > 0 is the closest approach over this speed (reach_problem.h). Files written
+  // before it existed read back as u_max.
+  double gap_speed_mps = 0;
   std::string spatial_scheme;
   std::string time_scheme;
   double cfl = 0;

@@ -147,6 +147,7 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   f.putAtt("target_lat_deg", ncDouble, m.target.lat_deg);
   f.putAtt("target_radius_m", ncDouble, m.target.radius_m);
   f.putAtt("u_max_mps", ncDouble, m.u_max_mps);
+  f.putAtt("gap_speed_mps", ncDouble, m.gap_speed_mps);
   f.putAtt("scheme", m.spatial_scheme);
   f.putAtt("time_scheme", m.time_scheme);
   f.putAtt("cfl", ncDouble, m.cfl);
@@ -301,6 +302,7 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   meta.target.lat_deg = FirstNumAtt(ncid, NC_GLOBAL, "target_lat_deg").value_or(0);
   meta.target.radius_m = FirstNumAtt(ncid, NC_GLOBAL, "target_radius_m").value_or(0);
   meta.u_max_mps = FirstNumAtt(ncid, NC_GLOBAL, "u_max_mps").value_or(0);
+  meta.gap_speed_mps = FirstNumAtt(ncid, NC_GLOBAL, "gap_speed_mps").value_or(meta.u_max_mps);
   meta.spatial_scheme = TextAtt(ncid, NC_GLOBAL, "scheme").value_or("");
   meta.time_scheme = TextAtt(ncid, NC_GLOBAL, "time_scheme").value_or("");
   meta.cfl = FirstNumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
