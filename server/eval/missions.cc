@@ -9,6 +9,7 @@
 #include "server/bathy/distance.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
+#include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
 #include "server/sim/controllers.h"
 #include "server/synth/random.h"
@@ -184,11 +185,11 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
       continue;
     }
     // 3. The truth solve (best in hindsight) and its closed loop must reach the target.
-    auto problem = MakeReachProblem(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s);
-    if (!problem.ok()) continue;  // e.g. the target centre is a land node of the grid
     SolverOptions so = o.solver;
     so.forecast_id = "truth";
-    auto vf = SolveBackward(*problem, truth, so);
+    auto vf = SolveReach(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s, so);
+    // The target centre on a land node of the grid is a redraw; a runaway solve is an error.
+    if (vf.status().code() == absl::StatusCode::kInvalidArgument) continue;
     if (!vf.ok()) return vf.status();
     auto value = std::make_shared<const ValueFunction>(*std::move(vf));
     auto at_start = QueryPoint(*value, m.start_lon_deg, m.start_lat_deg, m.start_unix_s);
