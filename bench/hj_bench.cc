@@ -10,8 +10,10 @@
 #include <random>
 #include <tuple>
 
+#include "absl/strings/str_format.h"
 #include "bench/eddy_field.h"
 #include "server/hj/heading.h"
+#include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
 #include "server/hj/solver.h"
 
@@ -86,6 +88,40 @@ void BM_QueryPoint(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_QueryPoint)->Unit(benchmark::kNanosecond);
+
+// One mission as plan, the server and the evaluation solve it (SolveReach): the planning grid
+// cut from the forecast by the speed bound and refined for the target, then the solve. Reports
+// the planning grid's nodes and the value function's size: the memory a mission costs. Cases:
+// range(0) as GetCase, range(1) the target radius in km, range(2) the horizon in hours.
+void BM_MissionSolve(benchmark::State& state) {
+  const Case& c = GetCase(static_cast<int>(state.range(0)));
+  const LonLatGrid& g = c.flow->grid();
+  const TargetDisk target{g.lon_deg(g.nlon / 2), g.lat_deg(g.nlat / 2),
+                          static_cast<double>(state.range(1)) * 1e3};
+  SolverOptions o;
+  o.scheme = SpatialScheme::kWeno3;
+  size_t nodes = 0, value_bytes = 0;
+  for (auto _ : state) {
+    auto vf = SolveReach(*c.flow, target, 0.1, kT0, state.range(2) * 3600.0, o);
+    if (!vf.ok()) {
+      state.SkipWithError(std::string(vf.status().message()).c_str());
+      break;
+    }
+    nodes = vf->grid().size();
+    value_bytes = vf->values().size() * sizeof(float);
+    benchmark::DoNotOptimize(vf);
+  }
+  state.counters["planning_nodes"] = static_cast<double>(nodes);
+  state.counters["value_mb"] = static_cast<double>(value_bytes) / 1e6;
+  state.SetLabel(absl::StrFormat("%s r=%d km %d h", state.range(0) == 0 ? "gom" : "natl",
+                                 state.range(1), state.range(2)));
+}
+BENCHMARK(BM_MissionSolve)
+    ->Args({0, 20, 120})
+    ->Args({1, 20, 120})
+    ->Args({1, 11, 72})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void GomArgs(benchmark::internal::Benchmark* b) {
   for (int s : {0, 2, 3}) {

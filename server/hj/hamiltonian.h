@@ -34,13 +34,27 @@ inline double DissipationRate(double am, double ap, double bm, double bp, double
   return std::max(r1, r2);
 }
 
-// dJ/ds at one free node from its six x and six y differences (per cell).
+// dJ/ds at one free node from its six x and six y differences (per cell), with OneSidedRobust
+// (the WENO5 fallback). With `rough` given (WENO5 only), the plain reconstruction is used and
+// *rough says whether the node needs the fallback: the solver's vectorised loop.
 template <SpatialScheme S>
 inline double NodeRhs(const double* vx, const double* vy, double idx, double idy, double ue,
-                      double vn, double um, double sg, double lcost, double phi_tau) {
+                      double vn, double um, double sg, double lcost, double phi_tau,
+                      double* rough = nullptr) {
   double xm, xp, ym, yp;
-  schemes::OneSided<S>(vx, &xm, &xp);
-  schemes::OneSided<S>(vy, &ym, &yp);
+  if constexpr (S == SpatialScheme::kWeno5) {
+    if (rough != nullptr) {
+      const bool rx = schemes::Weno5OneSidedFlagged(vx, &xm, &xp);
+      const bool ry = schemes::Weno5OneSidedFlagged(vy, &ym, &yp);
+      *rough = (rx | ry) ? 1.0 : 0.0;
+    } else {
+      schemes::OneSidedRobust<S>(vx, &xm, &xp);
+      schemes::OneSidedRobust<S>(vy, &ym, &yp);
+    }
+  } else {
+    schemes::OneSided<S>(vx, &xm, &xp);
+    schemes::OneSided<S>(vy, &ym, &yp);
+  }
   xm *= idx;
   xp *= idx;
   ym *= idy;

@@ -6,7 +6,8 @@
 // (so v[2] is the backward and v[3] the forward difference, both per cell, not per metre) and
 // returns the left-biased (dm) and right-biased (dp) derivative approximations in the same units.
 // Lower-order schemes ignore the outer entries. Formulas follow Osher & Fedkiw (2003), ch. 3.
-// WENO5 drops to the WENO3 pair at a node where none of its substencils is smooth (Weno5Rough).
+// WENO5 drops to the WENO3 pair at a node where none of its substencils is smooth
+// (OneSidedRobust, Weno5Rough).
 #ifndef HITCHHIKE_SERVER_HJ_SCHEMES_H_
 #define HITCHHIKE_SERVER_HJ_SCHEMES_H_
 
@@ -56,6 +57,11 @@ inline Weno5Smoothness Weno5Indicators(double v1, double v2, double v3, double v
 inline constexpr double kWeno5RoughTheta = 0.5;
 inline bool Weno5Rough(const Weno5Smoothness& b) {
   return std::min(b.s1, std::min(b.s2, b.s3)) > kWeno5RoughTheta * b.vmax;
+}
+// The same test on the six differences of a node, for either side.
+inline bool Weno5Rough(const double* v) {
+  return Weno5Rough(Weno5Indicators(v[0], v[1], v[2], v[3], v[4])) |
+         Weno5Rough(Weno5Indicators(v[5], v[4], v[3], v[2], v[1]));
 }
 
 inline double Weno5Side(double v1, double v2, double v3, double v4, double v5,
@@ -108,15 +114,31 @@ inline void OneSided(const double* v, double* dm, double* dp) {
   } else {
     const Weno5Smoothness bm = Weno5Indicators(v[0], v[1], v[2], v[3], v[4]);
     const Weno5Smoothness bp = Weno5Indicators(v[5], v[4], v[3], v[2], v[1]);
-    if (Weno5Rough(bm) || Weno5Rough(bp)) {
-      // No smooth substencil on one side: the third-order pair, whose one-sided candidates are
-      // narrower, keeps the scheme non-oscillatory (both sides alike, so dm and dp stay paired).
-      OneSided<SpatialScheme::kWeno3>(v, dm, dp);
-    } else {
-      *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4], bm);
-      *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1], bp);
-    }
+    *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4], bm);
+    *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1], bp);
   }
+}
+
+// WENO5's OneSided that also says whether the node is rough (Weno5Rough), from the same
+// indicators.
+inline bool Weno5OneSidedFlagged(const double* v, double* dm, double* dp) {
+  const Weno5Smoothness bm = Weno5Indicators(v[0], v[1], v[2], v[3], v[4]);
+  const Weno5Smoothness bp = Weno5Indicators(v[5], v[4], v[3], v[2], v[1]);
+  *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4], bm);
+  *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1], bp);
+  return Weno5Rough(bm) | Weno5Rough(bp);
+}
+
+// OneSided, except that WENO5 uses the WENO3 pair where Weno5Rough(v): no smooth substencil on
+// one side, so the third-order pair, whose candidates are narrower, keeps the scheme
+// non-oscillatory (both sides alike, so dm and dp stay paired). The solver's vectorised row loop
+// uses plain OneSided and redoes the rough nodes with this.
+template <SpatialScheme S>
+inline void OneSidedRobust(const double* v, double* dm, double* dp) {
+  if constexpr (S == SpatialScheme::kWeno5) {
+    if (Weno5Rough(v)) return OneSided<SpatialScheme::kWeno3>(v, dm, dp);
+  }
+  OneSided<S>(v, dm, dp);
 }
 
 void OneSidedDynamic(SpatialScheme s, const double* v, double* dm, double* dp);

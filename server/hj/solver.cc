@@ -68,6 +68,8 @@ class Solver {
     double distance_m, bearing_deg;  // great circle to the target centre
   };
   std::vector<BandNode> band_;
+  // Per node, written by the WENO5 row loop: the node needs the fallback (schemes.h).
+  mutable std::vector<double> rough_;
   int64_t stages_ = 0;
 };
 
@@ -80,6 +82,7 @@ void Solver::Precompute() {
   for (int j = 0; j < ny_; ++j) inv_dx_m_[j] = 1.0 / (g_.dlon_deg * g_.east_m_per_deg(j));
   inv_dy_m_ = 1.0 / (g_.dlat_deg * LonLatGrid::north_m_per_deg());
   flags_.assign(n_, 0);
+  rough_.assign(n_, 0);
   auto blocked = [&](int i, int j) {
     if (i < 0 || i >= nx_ || j < 0 || j >= ny_) return true;
     const size_t c = g_.index(i, j);
@@ -291,6 +294,7 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
   const double* __restrict lc = lcost_.data() + row;
   const double* __restrict ph = phi + row;
   double* __restrict out = rhs + row;
+  double* __restrict rough = rough_.data() + row;
   const float* __restrict pu0 = u0 + row, * __restrict pu1 = u1 + row;
   const float* __restrict pv0 = v0 + row, * __restrict pv1 = v1 + row;
   // Fast path: every node whose stencils stay inside the grid, with no branches so that it
@@ -308,7 +312,21 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
       }
       const double ue = w0 * pu0[i] + w * pu1[i];
       const double vn = w0 * pv0[i] + w * pv1[i];
-      out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau);
+      out[i] = NodeRhs<S>(vx, vy, idx, idy, ue, vn, um, sg, lc[i], ph[i] * itau,
+                          S == SpatialScheme::kWeno5 ? rough + i : nullptr);
+    }
+    // The WENO5 fallback, outside the vectorised loop (rare: narrow channels between jumps).
+    if constexpr (S == SpatialScheme::kWeno5) {
+      for (int i = H; i < iend; ++i) {
+        if (rough[i] == 0) continue;
+        double vx[6], vy[6];
+        for (int k = 0; k < 6; ++k) {
+          vx[k] = dxr[i + k - 3];
+          vy[k] = dyr[i + (k - 3) * nx];
+        }
+        out[i] = NodeRhs<S>(vx, vy, idx, idy, w0 * pu0[i] + w * pu1[i], w0 * pv0[i] + w * pv1[i],
+                            um, sg, lc[i], ph[i] * itau);
+      }
     }
   }
   for (const int i : special_[j]) {
