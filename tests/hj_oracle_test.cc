@@ -377,5 +377,36 @@ TEST(Oracles, RealGulfStreamSample) {
   EXPECT_LE(st.worst_drift_ratio, 1.05);
 }
 
+// The HYCOM samples (Washington coast, 3-hourly, time-varying, land): the drift bound runs
+// backward through the time-varying field from the target at t_f.
+TEST(Oracles, RealHycomSamples) {
+  struct Sample {
+    const char* file;
+    TargetDisk target;
+  };
+  for (const Sample& smp :
+       {Sample{"/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc", {-125.2, 47.8, 11.12e3}},
+        Sample{"/hycom/gofs31_glby008_wa-coast_3h.nc", {-125.3, 47.6, 11.12e3}}}) {
+    auto flow = ReadCurrents({std::string(HH_SHARED_DATA_DIR) + smp.file});
+    ASSERT_TRUE(flow.ok()) << flow.status();
+    const double t0 = flow->times_unix_s().front();
+    const double horizon = std::min(72 * 3600.0, flow->times_unix_s().back() - t0);
+    SolverOptions so;
+    so.scheme = SpatialScheme::kWeno3;
+    auto vf = SolveReach(*flow, smp.target, 0.1, t0, horizon, so);
+    ASSERT_TRUE(vf.ok()) << vf.status();
+    const OracleStats st = CheckOracles(*vf, *flow, smp.target, 0.1, 13, 12);
+    std::printf(
+        "%s: speed min %.3f (%d) drift max %.3f (%d, %d edge) arrival median %.3f p95 "
+        "%.3f min ttr %.1f s\n",
+        smp.file, st.worst_speed_ratio, st.speed_checked, st.worst_drift_ratio, st.drift_checked,
+        st.drift_edge, Quantile(st.arrival_ratios, 0.5), Quantile(st.arrival_ratios, 0.95),
+        st.min_ttr_s);
+    EXPECT_GE(st.min_ttr_s, 0.0) << smp.file;
+    EXPECT_GE(st.worst_speed_ratio, 0.98) << smp.file;
+    EXPECT_LE(st.worst_drift_ratio, 1.05) << smp.file;
+  }
+}
+
 }  // namespace
 }  // namespace hh
