@@ -106,5 +106,72 @@ TEST(MultiTime, OscillatingUniformCurrentGivesStartTimeDependentTtr) {
   EXPECT_GT(ttr_max - ttr_min, 3600.0);
 }
 
+// The same current given only every 6 h: the solver sees the slices linearly interpolated in time
+// (the FlowField contract), so the closed form drifts with that piecewise-linear current, whose
+// integral is exact by trapezoids. Half-way between slices the interpolation weights matter: with
+// them swapped in the solver's flow lookup the error is 2.8-6.4 % (0.1-0.3 % as it is).
+TEST(MultiTime, CoarseSlicesAreInterpolatedLinearlyInTime) {
+  auto g = LonLatGrid::FromBounds(-1, 1, -1, 1, 101, 101, Metric::kPlanar);
+  ASSERT_TRUE(g.ok());
+  const double horizon_s = 72 * 3600.0, step_s = 6 * 3600.0, um = 0.3;
+  // Slices alternate between 0.9 and -0.1 m/s east: each 6 h interval ramps across 1 m/s.
+  const std::vector<double> times = EvenTimes(kT0, horizon_s, step_s);
+  const size_t n = g->size();
+  std::vector<float> u(n * times.size()), v(n * times.size(), 0.0f);
+  std::vector<double> slice_u(times.size());
+  for (size_t k = 0; k < times.size(); ++k) {
+    slice_u[k] = k % 2 == 0 ? 0.9 : -0.1;
+    std::fill(u.begin() + k * n, u.begin() + (k + 1) * n, static_cast<float>(slice_u[k]));
+  }
+  auto flow = FlowField::Create(*g, times, std::move(u), std::move(v));
+  ASSERT_TRUE(flow.ok());
+  auto u_at = [&](double t) {
+    const size_t k = std::min(times.size() - 2, static_cast<size_t>((t - kT0) / step_s));
+    const double w = (t - times[k]) / step_s;
+    return (1 - w) * slice_u[k] + w * slice_u[k + 1];
+  };
+  auto drift = [&](double t0, double T) {  // exact for a piecewise-linear integrand
+    double sum = 0, t = t0;
+    while (t < t0 + T - 1e-9) {
+      const double next =
+          std::min(t0 + T, kT0 + (std::floor((t - kT0) / step_s + 1e-9) + 1) * step_s);
+      sum += 0.5 * (u_at(t) + u_at(next)) * (next - t);
+      t = next;
+    }
+    return sum;
+  };
+  const double m = LonLatGrid::north_m_per_deg();
+  const TargetDisk target{0.6, 0.0, 0.1 * m};
+  auto p = MakeReachProblem(*flow, target, um, kT0, horizon_s);
+  ASSERT_TRUE(p.ok());
+  SolverOptions so;
+  auto vf = SolveBackward(*p, *flow, so);
+  ASSERT_TRUE(vf.ok());
+  const double x0 = -0.3, y0 = 0.05;
+  for (double h : {0.0, 3.0, 9.0}) {
+    const double t0 = kT0 + h * 3600;
+    auto gap = [&](double T) {
+      return std::hypot(x0 * m + drift(t0, T) - target.lon_deg * m, (y0 - target.lat_deg) * m) -
+             (target.radius_m + um * T);
+    };
+    double lo = 0, hi = -1;
+    for (double T = 60; T < 60 * 3600.0; T += 60) {
+      if (gap(T) <= 0) {
+        hi = T;
+        break;
+      }
+      lo = T;
+    }
+    ASSERT_GT(hi, 0);
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (gap(mid) <= 0 ? hi : lo) = mid;
+    }
+    auto a = QueryPoint(*vf, x0, y0, t0);
+    ASSERT_TRUE(a.ok() && a->ttr_s.has_value());
+    EXPECT_NEAR(*a->ttr_s, hi, 0.01 * hi) << "start +" << h << " h";
+  }
+}
+
 }  // namespace
 }  // namespace hh

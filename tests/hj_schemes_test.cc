@@ -55,6 +55,79 @@ TEST(Schemes, ConvergenceOrderOnSmoothData) {
   }
 }
 
+// WENO5 (Jiang & Shu 1996; Osher & Fedkiw eq. 3.28-3.38) written out from the formulas, for the
+// left-biased side of (v1..v5): candidates p_k, indicators beta_k, eps = 1e-6 max v^2 + 1e-30
+// (docs/numerics.md), weights alpha_k = d_k / (eps + beta_k)^2 normalised.
+double ReferenceWeno5(double v1, double v2, double v3, double v4, double v5) {
+  const double p[3] = {v1 / 3 - 7 * v2 / 6 + 11 * v3 / 6, -v2 / 6 + 5 * v3 / 6 + v4 / 3,
+                       v3 / 3 + 5 * v4 / 6 - v5 / 6};
+  const double beta[3] = {
+      13.0 / 12 * std::pow(v1 - 2 * v2 + v3, 2) + 0.25 * std::pow(v1 - 4 * v2 + 3 * v3, 2),
+      13.0 / 12 * std::pow(v2 - 2 * v3 + v4, 2) + 0.25 * std::pow(v2 - v4, 2),
+      13.0 / 12 * std::pow(v3 - 2 * v4 + v5, 2) + 0.25 * std::pow(3 * v3 - 4 * v4 + v5, 2)};
+  double vmax = 0;
+  for (double v : {v1, v2, v3, v4, v5}) vmax = std::max(vmax, v * v);
+  const double eps = 1e-6 * vmax + 1e-30, d[3] = {0.1, 0.6, 0.3};
+  double num = 0, den = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double a = d[k] / ((eps + beta[k]) * (eps + beta[k]));
+    num += a * p[k];
+    den += a;
+  }
+  return num / den;
+}
+
+// The production reconstruction equals the formulas on random differences of every scale, also
+// where eps and the indicators are of one size (tiny, mixed and near-critical data): a changed
+// coefficient, weight or eps shows. Rough stencils (the WENO3 fallback) are excluded here.
+TEST(Schemes, Weno5MatchesTheFormulasOnRandomData) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const double scale = std::pow(10.0, -8 + 8 * (u(rng) + 1) / 2);
+    double v[6];
+    const int kind = n % 4;
+    for (int k = 0; k < 6; ++k) {
+      // 0: noise; 1: smooth (a slope with curvature); 2: near-critical (slope ~ 0); 3: one
+      // outlier among small values.
+      const double x = k - 2.5;
+      v[k] = kind == 0   ? u(rng)
+             : kind == 1 ? 1 + 0.1 * x * u(rng) + 0.01 * x * x * u(rng)
+             : kind == 2 ? 0.05 * x + 0.001 * u(rng)
+                         : (k == n % 6 ? 1.0 : 1e-3 * u(rng));
+      v[k] *= scale;
+    }
+    if (schemes::Weno5Rough(v)) continue;
+    double dm, dp;
+    schemes::OneSidedDynamic(SpatialScheme::kWeno5, v, &dm, &dp);
+    const double rm = ReferenceWeno5(v[0], v[1], v[2], v[3], v[4]);
+    const double rp = ReferenceWeno5(v[5], v[4], v[3], v[2], v[1]);
+    ASSERT_NEAR(dm, rm, 1e-10 * scale) << n;
+    ASSERT_NEAR(dp, rp, 1e-10 * scale) << n;
+    ++compared;
+  }
+  EXPECT_GT(compared, 10000);
+}
+
+// Where no substencil is smooth (a channel between two jumps) WENO5 gives the WENO3 pair, and
+// where one is, it does not.
+TEST(Schemes, Weno5FallsBackOnlyWhereEverySubstencilIsRough) {
+  const double channel[6] = {0.0, -100.0, 0.1, 0.1, 100.0, 0.0};
+  EXPECT_TRUE(schemes::Weno5Rough(channel));
+  double dm, dp, m3, p3;
+  schemes::OneSidedDynamic(SpatialScheme::kWeno5, channel, &dm, &dp);
+  schemes::OneSidedDynamic(SpatialScheme::kWeno3, channel, &m3, &p3);
+  EXPECT_EQ(dm, m3);
+  EXPECT_EQ(dp, p3);
+  EXPECT_LT(std::abs(dm), 1.0);  // between the data's small slopes, not pulled by the jumps
+  const double one_jump[6] = {0.1, 0.1, 0.1, 0.1, 0.1, 100.0};
+  EXPECT_FALSE(schemes::Weno5Rough(one_jump));
+  double x[6];
+  for (int k = 0; k < 6; ++k) x[k] = std::sin(0.3 * k);  // smooth, through an extremum
+  EXPECT_FALSE(schemes::Weno5Rough(x));
+}
+
 TEST(Schemes, EnoAndWenoDoNotOscillateAcrossAKink) {
   // |x| sampled around x = 0.05 (kink between nodes): the left-biased derivative on the right
   // of the kink must stay within the range of the data's slopes [-1, 1].

@@ -70,7 +70,7 @@ void OneSidedDynamic(SpatialScheme s, const double* v, double* dm, double* dp) {
     case SpatialScheme::kWeno3:
       return OneSided<SpatialScheme::kWeno3>(v, dm, dp);
     case SpatialScheme::kWeno5:
-      return OneSided<SpatialScheme::kWeno5>(v, dm, dp);
+      return OneSidedRobust<SpatialScheme::kWeno5>(v, dm, dp);
   }
 }
 }  // namespace schemes

@@ -141,6 +141,7 @@ inline void OneSidedRobust(const double* v, double* dm, double* dp) {
   OneSided<S>(v, dm, dp);
 }
 
+// The solver's reconstruction (OneSidedRobust) for a scheme chosen at run time.
 void OneSidedDynamic(SpatialScheme s, const double* v, double* dm, double* dp);
 
 }  // namespace schemes
