@@ -377,6 +377,51 @@ TEST(Oracles, RealGulfStreamSample) {
   EXPECT_LE(st.worst_drift_ratio, 1.05);
 }
 
+// Metamorphic relations on a random strong-current field: moving the field and the target
+// together along the equator, shifting them in time, and scaling every speed by k (TTR / k).
+TEST(Oracles, MetamorphicShiftAndScale) {
+  std::mt19937_64 rng(99);
+  const AnalyticFlow base = RandomOcean(rng, 0.0, 0.0, true);
+  const double dx = 1.0 / 12, horizon = 36 * 3600.0, um = 0.1;
+  auto solve = [&](double dlon, double dt_s, double k) {
+    const int n = 37;
+    auto grid = LonLatGrid::Create(-1.5 + dlon, -1.5, dx, dx, n, n);
+    EXPECT_TRUE(grid.ok());
+    AnalyticFlow moved{"moved", [&, dlon, dt_s, k](double lon, double lat, double t) {
+                         const Velocity v = base.at(lon - dlon, lat, kT0 + (t - kT0 - dt_s) * k);
+                         return Velocity{k * v.u_mps, k * v.v_mps};
+                       }};
+    auto flow = SampleFlow(moved, *grid, EvenTimes(kT0 + dt_s, horizon / k, 3 * 3600.0 / k));
+    EXPECT_TRUE(flow.ok());
+    SolverOptions so;
+    so.scheme = SpatialScheme::kWeno3;
+    so.output_interval_s = 3600.0 / k;
+    auto vf =
+        SolveReach(*flow, TargetDisk{0.3 + dlon, 0.1, 8e3}, k * um, kT0 + dt_s, horizon / k, so);
+    EXPECT_TRUE(vf.ok()) << vf.status();
+    return *std::move(vf);
+  };
+  const ValueFunction ref = solve(0, 0, 1);
+  const ValueFunction moved = solve(40.0, 0, 1);
+  const ValueFunction later = solve(0, 5 * 86400.0, 1);
+  const ValueFunction faster = solve(0, 0, 2.5);
+  int reachable = 0;
+  for (double x = -1.2; x <= 1.2; x += 0.08) {
+    for (double y = -1.2; y <= 1.2; y += 0.08) {
+      const double t = Ttr(ref, x, y, kT0);
+      if (!std::isfinite(t)) {
+        EXPECT_FALSE(std::isfinite(Ttr(moved, x + 40, y, kT0))) << x << " " << y;
+        continue;
+      }
+      ++reachable;
+      EXPECT_NEAR(Ttr(moved, x + 40, y, kT0), t, 1e-4 * t + 1) << x << " " << y;
+      EXPECT_NEAR(Ttr(later, x, y, kT0 + 5 * 86400.0), t, 1e-4 * t + 1) << x << " " << y;
+      EXPECT_NEAR(Ttr(faster, x, y, kT0) * 2.5, t, 1e-4 * t + 1) << x << " " << y;
+    }
+  }
+  EXPECT_GT(reachable, 20);
+}
+
 // The HYCOM samples (Washington coast, 3-hourly, time-varying, land): the drift bound runs
 // backward through the time-varying field from the target at t_f.
 TEST(Oracles, RealHycomSamples) {

@@ -71,5 +71,39 @@ TEST(JetTarget, OneToFiveCellsOnTheSolverGrid) {
   }
 }
 
+// The jet enters the box across the west edge, 1 degree upstream of the start (and, in a second
+// box, at the start itself): the edge closure must neither slow nor block it. Every axis node
+// from the edge to the target is within 1 % of the closed form.
+TEST(JetTarget, EnteringAcrossTheWestEdgeIsNotSlowed) {
+  for (double lon_min : {-1.0, 0.0}) {
+    const double dx = 1.0 / 12;
+    const int nx = static_cast<int>(std::lround((2.5 - lon_min) / dx)) + 1;
+    const int ny = static_cast<int>(std::lround(1.0 / dx)) + 1;
+    auto grid = LonLatGrid::FromBounds(lon_min, 2.5, -0.5, 0.5, nx, ny);
+    ASSERT_TRUE(grid.ok());
+    const double horizon = 72 * 3600.0;
+    auto flow = SampleFlow(GaussianJetFlow(0, 1.5, 20e3), *grid, {kT0, kT0 + horizon});
+    ASSERT_TRUE(flow.ok());
+    const double r = 2 * dx * LonLatGrid::north_m_per_deg();
+    auto p = MakeReachProblem(*flow, TargetDisk{2.0, 0.0, r}, 0.1, kT0, horizon);
+    ASSERT_TRUE(p.ok()) << p.status();
+    SolverOptions o;
+    o.scheme = SpatialScheme::kWeno3;
+    auto vf = SolveBackward(*p, *flow, o);
+    ASSERT_TRUE(vf.ok()) << vf.status();
+    int checked = 0;
+    for (int i = 0; grid->lon_deg(i) < 2.0 - 4 * dx; ++i) {
+      const double lon = grid->lon_deg(i);
+      auto a = QueryPoint(*vf, lon, 0.0, kT0);
+      ASSERT_TRUE(a.ok());
+      const double exact = (GreatCircleDistanceM(lon, 0, 2.0, 0) - r) / 1.6;
+      ASSERT_TRUE(a->ttr_s.has_value()) << lon;
+      EXPECT_NEAR(*a->ttr_s / exact, 1.0, 0.01) << "edge " << lon_min << ", lon " << lon;
+      ++checked;
+    }
+    EXPECT_GT(checked, 15);
+  }
+}
+
 }  // namespace
 }  // namespace hh
