@@ -44,9 +44,9 @@ inline double NodeRhs(const double* vx, const double* vy, double idx, double idy
   double xm, xp, ym, yp;
   if constexpr (S == SpatialScheme::kWeno5) {
     if (rough != nullptr) {
-      const bool rx = schemes::Weno5OneSidedFlagged(vx, &xm, &xp);
-      const bool ry = schemes::Weno5OneSidedFlagged(vy, &ym, &yp);
-      *rough = (rx | ry) ? 1.0 : 0.0;
+      const int rx = schemes::Weno5OneSidedFlagged(vx, &xm, &xp);
+      const int ry = schemes::Weno5OneSidedFlagged(vy, &ym, &yp);
+      *rough = (rx | ry) != 0 ? 1.0 : 0.0;  // bitwise: no branch in the vectorised loop
     } else {
       schemes::OneSidedRobust<S>(vx, &xm, &xp);
       schemes::OneSidedRobust<S>(vy, &ym, &yp);

@@ -60,7 +60,7 @@ inline bool Weno5Rough(const Weno5Smoothness& b) {
 }
 // The same test on the six differences of a node, for either side.
 inline bool Weno5Rough(const double* v) {
-  return Weno5Rough(Weno5Indicators(v[0], v[1], v[2], v[3], v[4])) |
+  return Weno5Rough(Weno5Indicators(v[0], v[1], v[2], v[3], v[4])) ||
          Weno5Rough(Weno5Indicators(v[5], v[4], v[3], v[2], v[1]));
 }
 
@@ -126,7 +126,9 @@ inline bool Weno5OneSidedFlagged(const double* v, double* dm, double* dp) {
   const Weno5Smoothness bp = Weno5Indicators(v[5], v[4], v[3], v[2], v[1]);
   *dm = Weno5Side(v[0], v[1], v[2], v[3], v[4], bm);
   *dp = Weno5Side(v[5], v[4], v[3], v[2], v[1], bp);
-  return Weno5Rough(bm) | Weno5Rough(bp);
+  // Bitwise on ints, not `||`: a short-circuit stops GCC from vectorising the solver's row loop
+  // (3x slower), and clang's -Wbitwise-instead-of-logical objects to `|` on bools.
+  return (static_cast<int>(Weno5Rough(bm)) | static_cast<int>(Weno5Rough(bp))) != 0;
 }
 
 // OneSided, except that WENO5 uses the WENO3 pair where Weno5Rough(v): no smooth substencil on
