@@ -61,13 +61,18 @@ class Solver {
   std::vector<std::vector<int>> special_;  // per row: nodes the fast path must not decide
   std::vector<double> dx_, dy_, lcost_;
   std::vector<double> slice_alpha_;  // per flow slice
-  // Free nodes next to the target (see PrecomputeBand): where the target lies, seen from them.
+  // Free nodes next to the target (see PrecomputeBand) and the fixed geometry of their local
+  // model: the target centre seen from the node (metres east, north) and the path's midpoint.
   struct BandNode {
     size_t c;
     double lon_deg, lat_deg;
-    double distance_m, bearing_deg;  // great circle to the target centre
+    double to_east_m, to_north_m;
+    double mid_lon_deg, mid_lat_deg;
   };
   std::vector<BandNode> band_;
+  // The band's values at band_time_ (ApplyBand is called twice per step at t - dt).
+  mutable std::vector<double> band_values_;
+  mutable double band_time_ = std::numeric_limits<double>::quiet_NaN();
   // Per node, written by the WENO5 row loop: the node needs the fallback (schemes.h).
   mutable std::vector<double> rough_;
   int64_t stages_ = 0;
@@ -168,7 +173,9 @@ void Solver::PrecomputeBand() {
       if (d - tg.radius_m > width_m) continue;
       const double b = InitialBearingDeg(lon, lat, tg.lon_deg, tg.lat_deg);
       if (ObstacleBetween(lon, lat, b, d - tg.radius_m)) continue;
-      band_.push_back({c, lon, lat, d, b});
+      BandNode node{c, lon, lat, d * std::sin(b * kDegToRad), d * std::cos(b * kDegToRad), 0, 0};
+      DestinationPoint(lon, lat, b, 0.5 * (d - tg.radius_m), &node.mid_lon_deg, &node.mid_lat_deg);
+      band_.push_back(node);
     }
   }
 }
@@ -195,26 +202,33 @@ bool Solver::ObstacleBetween(double lon0, double lat0, double bearing_deg, doubl
 // local model (downstream of it in a current stronger than u_max) the node stays with the PDE,
 // which can find detours the local model cannot see.
 void Solver::ApplyBand(double t, std::vector<double>* phi) const {
-  const TargetDisk& tg = p_.target;
-  const double um = p_.u_max_mps, t_end = p_.t_end_unix_s;
-  for (const BandNode& b : band_) {
-    const double s = std::sin(b.bearing_deg * kDegToRad), co = std::cos(b.bearing_deg * kDegToRad);
-    const double de = b.distance_m * s, dn = b.distance_m * co;
-    double mid_lon, mid_lat;
-    DestinationPoint(b.lon_deg, b.lat_deg, b.bearing_deg, 0.5 * (b.distance_m - tg.radius_m),
-                     &mid_lon, &mid_lat);
-    Velocity v;
-    f_.Sample(b.lon_deg, b.lat_deg, t, &v);
-    std::optional<double> T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
-    for (int pass = 0; pass < 2 && T.has_value(); ++pass) {
-      if (!f_.Sample(mid_lon, mid_lat, std::min(t + 0.5 * *T, t_end), &v)) break;
-      T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
-    }
-    if (!T.has_value()) continue;
-    const double tau = t_end - t;
-    (*phi)[b.c] = *T <= tau ? t - t_end + *T
+  if (band_.empty()) return;
+  if (t != band_time_) {
+    const TargetDisk& tg = p_.target;
+    const double um = p_.u_max_mps, t_end = p_.t_end_unix_s, tau = t_end - t;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    band_values_.resize(band_.size());
+    for (size_t q = 0; q < band_.size(); ++q) {
+      const BandNode& b = band_[q];
+      const double de = b.to_east_m, dn = b.to_north_m;
+      Velocity v;
+      f_.Sample(b.lon_deg, b.lat_deg, t, &v);
+      std::optional<double> T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
+      for (int pass = 0; pass < 2 && T.has_value(); ++pass) {
+        if (!f_.Sample(b.mid_lon_deg, b.mid_lat_deg, std::min(t + 0.5 * *T, t_end), &v)) break;
+        T = UniformCurrentReachTime(de, dn, tg.radius_m, um, v.u_mps, v.v_mps);
+      }
+      band_values_[q] = !T.has_value() ? nan
+                        : *T <= tau
+                            ? t - t_end + *T
                             : UniformCurrentGapM(de, dn, tg.radius_m, um, v.u_mps, v.v_mps, tau) /
                                   p_.gap_speed_mps;
+    }
+    band_time_ = t;
+  }
+  // NaN: the local model cannot decide the node; it stays with the PDE.
+  for (size_t q = 0; q < band_.size(); ++q) {
+    if (!std::isnan(band_values_[q])) (*phi)[band_[q].c] = band_values_[q];
   }
 }
 
