@@ -11,11 +11,13 @@
 #include <random>
 #include <vector>
 
+#include "server/eval/metrics.h"
 #include "server/flow/analytic.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
 #include "server/hj/mission_solve.h"
 #include "server/ingest/reader.h"
+#include "server/sim/closed_loop.h"
 #include "tests/test_util.h"
 
 namespace hh {
@@ -138,7 +140,8 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
       ++st.drift_checked;
     }
   }
-  // Lagrangian consistency: follow the heading with RK4 at 10-minute steps on the same field.
+  // Lagrangian consistency: follow the heading on the same field (SimulateClosedLoop: RK4, 10-
+  // minute steps, the heading re-read every step).
   for (int tries = 0; tries < 400 && st.followed < followers; ++tries) {
     const double lon = g.lon0_deg + uni(rng) * (g.lon_max_deg() - g.lon0_deg);
     const double lat = g.lat0_deg + uni(rng) * (g.lat_max_deg() - g.lat0_deg);
@@ -158,37 +161,17 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
       ++st.follow_edge;
       continue;
     }
-    double x = lon, y = lat, t = t0;
-    bool arrived = false;
-    while (t < t1 && !arrived) {
-      auto a = QueryPoint(vf, x, y, t);
-      if (!a.ok() || a->obstacle) break;
-      const double h = a->heading_deg.value_or(0) * kDegToRad, th = a->thrust_fraction * u_max;
-      auto vel = [&](double xx, double yy, double tt) {
-        Velocity v = drift(xx, yy, tt);
-        return Velocity{v.u_mps + th * std::sin(h), v.v_mps + th * std::cos(h)};
-      };
-      // Sub-steps near the disk so that crossing it is not missed.
-      const double dt = std::min(600.0, t1 - t);
-      Rk4Step(&x, &y, t, dt, vel);
-      t += dt;
-      arrived = GreatCircleDistanceM(x, y, tg.lon_deg, tg.lat_deg) <= tg.radius_m;
-    }
-    if (!arrived) {
-      st.arrival_ratios.push_back(std::numeric_limits<double>::infinity());
-    } else {
-      st.arrival_ratios.push_back((t - t0) / ttr);
-    }
+    const Track tr = SimulateClosedLoop(
+        vf, drift, [&](double x, double y) { return flow.IsLandAt(x, y); }, lon, lat, t0, t1);
+    st.arrival_ratios.push_back(tr.status == TrackStatus::kArrived
+                                    ? (tr.points.back().t_unix_s - t0) / ttr
+                                    : std::numeric_limits<double>::infinity());
     ++st.followed;
   }
   return st;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
+using eval::Quantile;
 
 // A random strong-current field: a few Gaussian jets in random directions (to 2.5 m/s) and
 // Gaussian eddies, steady or slowly varying.
@@ -336,7 +319,7 @@ TEST(Oracles, JetSmallTargetsThroughThePlanningGrid) {
     }
   }
   // Lagrangian consistency: following the heading (RK4, 10-minute steps) arrives when the TTR
-  // says, within 3 % (median). The p95 (10 % wanted) is printed: 0.22 today (issue 10's note).
+  // says, within 3 % (median). The p95 (10 % wanted) is printed: 0.31 today (issue 10's note).
   ASSERT_GE(arrivals.size(), 50u);
   std::vector<double> miss;
   for (double r : arrivals) miss.push_back(std::abs(r - 1));
@@ -422,20 +405,29 @@ TEST(Oracles, MetamorphicShiftAndScale) {
   EXPECT_GT(reachable, 20);
 }
 
-// The HYCOM samples (Washington coast, 3-hourly, time-varying, land): the drift bound runs
-// backward through the time-varying field from the target at t_f.
-TEST(Oracles, RealHycomSamples) {
+// The other real samples: both HYCOM files (Washington coast, 3-hourly, time-varying, land: the
+// drift bound runs backward through the time-varying field from the target at t_f), the global
+// 1-degree Copernicus 5-day means (the planning grid refines it 20-fold for a 0.1-degree target)
+// and the packed monthly Copernicus file (South Sandwich, steady).
+TEST(Oracles, RealSamples) {
   struct Sample {
     const char* file;
     TargetDisk target;
   };
   for (const Sample& smp :
        {Sample{"/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc", {-125.2, 47.8, 11.12e3}},
-        Sample{"/hycom/gofs31_glby008_wa-coast_3h.nc", {-125.3, 47.6, 11.12e3}}}) {
+        Sample{"/hycom/gofs31_glby008_wa-coast_3h.nc", {-125.3, 47.6, 11.12e3}},
+        Sample{"/cmems/cmems_mod_glo_phy-cur_anfc_1deg_5day-means_202401_global.nc",
+               {-62.0, 38.5, 11.12e3}},
+        Sample{"/cmems/cmems_glo_phy_001_024_monthly_202001_south-sandwich_packed.nc",
+               {-26.5, -57.5, 11.12e3}}}) {
     auto flow = ReadCurrents({std::string(HH_SHARED_DATA_DIR) + smp.file});
     ASSERT_TRUE(flow.ok()) << flow.status();
     const double t0 = flow->times_unix_s().front();
-    const double horizon = std::min(72 * 3600.0, flow->times_unix_s().back() - t0);
+    // One time step (a monthly mean) is steady: plan 72 h on it, as `plan` does.
+    const double horizon = flow->num_times() == 1
+                               ? 72 * 3600.0
+                               : std::min(72 * 3600.0, flow->times_unix_s().back() - t0);
     SolverOptions so;
     so.scheme = SpatialScheme::kWeno3;
     auto vf = SolveReach(*flow, smp.target, 0.1, t0, horizon, so);
