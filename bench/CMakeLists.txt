@@ -16,3 +16,10 @@ target_link_libraries(metrics_bench PRIVATE hh_metrics benchmark::benchmark_main
 add_executable(load_gen load_gen.cc)
 target_include_directories(load_gen PRIVATE ${CLI11_INCLUDE})
 target_link_libraries(load_gen PRIVATE hh_api gRPC::grpc++ absl::time absl::strings)
+
+# Lagrangian-consistency sweep of a value file (issue 10 §4): follow the heading from sampled
+# reachable nodes and print arrival / TTR.
+if(TARGET hh_ingest)
+  add_executable(ttr_follow ttr_follow.cc)
+  target_link_libraries(ttr_follow PRIVATE hh_core hh_io hh_ingest)
+endif()

@@ -92,7 +92,8 @@ BENCHMARK(BM_QueryPoint)->Unit(benchmark::kNanosecond);
 // One mission as plan, the server and the evaluation solve it (SolveReach): the planning grid
 // cut from the forecast by the speed bound and refined for the target, then the solve. Reports
 // the planning grid's nodes and the value function's size: the memory a mission costs. Cases:
-// range(0) as GetCase, range(1) the target radius in km, range(2) the horizon in hours.
+// range(0) as GetCase, range(1) the target radius in km, range(2) the horizon in hours,
+// range(3) the planning grid's minimum target radius in cells.
 void BM_MissionSolve(benchmark::State& state) {
   const Case& c = GetCase(static_cast<int>(state.range(0)));
   const LonLatGrid& g = c.flow->grid();
@@ -100,9 +101,11 @@ void BM_MissionSolve(benchmark::State& state) {
                           static_cast<double>(state.range(1)) * 1e3};
   SolverOptions o;
   o.scheme = SpatialScheme::kWeno3;
+  PlanningGridOptions grid;
+  grid.min_target_cells = static_cast<double>(state.range(3));
   size_t nodes = 0, value_bytes = 0;
   for (auto _ : state) {
-    auto vf = SolveReach(*c.flow, target, 0.1, kT0, state.range(2) * 3600.0, o);
+    auto vf = SolveReach(*c.flow, target, 0.1, kT0, state.range(2) * 3600.0, o, grid);
     if (!vf.ok()) {
       state.SkipWithError(std::string(vf.status().message()).c_str());
       break;
@@ -113,13 +116,14 @@ void BM_MissionSolve(benchmark::State& state) {
   }
   state.counters["planning_nodes"] = static_cast<double>(nodes);
   state.counters["value_mb"] = static_cast<double>(value_bytes) / 1e6;
-  state.SetLabel(absl::StrFormat("%s r=%d km %d h", state.range(0) == 0 ? "gom" : "natl",
-                                 state.range(1), state.range(2)));
+  state.SetLabel(absl::StrFormat("%s r=%d km %d h, >= %d cells",
+                                 state.range(0) == 0 ? "gom" : "natl", state.range(1),
+                                 state.range(2), state.range(3)));
 }
 BENCHMARK(BM_MissionSolve)
-    ->Args({0, 20, 120})
-    ->Args({1, 20, 120})
-    ->Args({1, 11, 72})
+    ->ArgsProduct({{0}, {20}, {120}, {2, 4}})
+    ->ArgsProduct({{1}, {20}, {120}, {2, 4}})
+    ->ArgsProduct({{1}, {11}, {72}, {2, 4}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
