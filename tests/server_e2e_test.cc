@@ -429,12 +429,13 @@ TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
 }
 
 TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
-  // A fine grid so that the second solve runs long enough to be killed in the middle (about 5 s
-  // optimised; sanitizer builds are ~5x slower, so they use a grid with 8x less work).
+  // A fine grid so that the second solve runs long enough to be killed in the middle (a few
+  // seconds optimised, with the nested TTR caps; sanitizer builds are ~5x slower, so they use a
+  // grid with 8x less work).
 #ifdef __SANITIZE_ADDRESS__
-  const double resolution_deg = 0.02;
+  const double resolution_deg = 0.032;
 #else
-  const double resolution_deg = 0.01;
+  const double resolution_deg = 0.016;
 #endif
   const std::vector<std::string> cycles = SynthCycles(Path("synth"), resolution_deg);
   ASSERT_EQ(cycles.size(), 2u);

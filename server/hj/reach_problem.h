@@ -57,6 +57,12 @@ struct HjProblem {
   // steeply outside the reachable set than inside it, which keeps the jump at the edge of a
   // strong current's reachable tube (arrives early vs. just misses) small (numerics.md).
   double gap_speed_mps = 0;
+  // Reachability, optional (> 0): time-to-reach capped at this many seconds, J <= t - t_end + cap
+  // at every free node and stage. The exact capped value is min(TTR, cap) (an optimal path from
+  // a TTR below the cap never meets the cap), so nodes below the cap keep their answer while the
+  // jump between "arrives early" and "arrives late or never" is at most the cap. Nodes at the cap
+  // mean "not within the cap". SolveReach nests such solves (mission_solve.h).
+  double ttr_cap_s = 0;
 };
 
 // Multi-time reachability to a target disk: terminal value = great-circle distance to the disk

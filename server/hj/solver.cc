@@ -43,6 +43,8 @@ class Solver {
   int GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
   // Sets the band nodes that the local model can decide to its value at time t.
   void ApplyBand(double t, std::vector<double>* phi) const;
+  // The constraints on a state at time t: the band, then the TTR cap (HjProblem::ttr_cap_s).
+  void Constrain(double t, std::vector<double>* phi);
   bool ObstacleBetween(double lon0, double lat0, double bearing_deg, double length_m) const;
 
   const HjProblem& p_;
@@ -230,6 +232,19 @@ void Solver::ApplyBand(double t, std::vector<double>* phi) const {
   for (size_t q = 0; q < band_.size(); ++q) {
     if (!std::isnan(band_values_[q])) (*phi)[band_[q].c] = band_values_[q];
   }
+}
+
+void Solver::Constrain(double t, std::vector<double>* phi) {
+  ApplyBand(t, phi);
+  if (!(p_.ttr_cap_s > 0)) return;
+  const double cap = t - p_.t_end_unix_s + p_.ttr_cap_s;
+  double* x = phi->data();
+  pool_.ParallelFor(ny_, [&](int jb, int je) {
+    const size_t e = static_cast<size_t>(je) * nx_;
+    for (size_t q = static_cast<size_t>(jb) * nx_; q < e; ++q) {
+      if (!(flags_[q] & (kObstacle | kFrozen))) x[q] = std::min(x[q], cap);
+    }
+  });
 }
 
 // Largest CFL rate over the flow slices that influence times in [t_lo, t_hi].
@@ -524,22 +539,22 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
       case TimeScheme::kRk2:
         Rhs(prev, t, &rhs);
         axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
-        ApplyBand(t - dt, &stage);
+        Constrain(t - dt, &stage);
         Rhs(stage, t - dt, &rhs);
         axpy(phi, 0.5, prev, 0.5, stage, dt, rhs);
         break;
       case TimeScheme::kRk3:
         Rhs(prev, t, &rhs);
         axpy(stage, 0.0, prev, 1.0, prev, dt, rhs);
-        ApplyBand(t - dt, &stage);
+        Constrain(t - dt, &stage);
         Rhs(stage, t - dt, &rhs);
         axpy(tmp, 0.75, prev, 0.25, stage, dt, rhs);
-        ApplyBand(t - 0.5 * dt, &tmp);
+        Constrain(t - 0.5 * dt, &tmp);
         Rhs(tmp, t - 0.5 * dt, &rhs);
         axpy(phi, 1.0 / 3.0, prev, 2.0 / 3.0, tmp, dt, rhs);
         break;
     }
-    ApplyBand(t - dt, &phi);
+    Constrain(t - dt, &phi);
     const double t_new = t - dt;
     ++steps;
     // Output slices inside (t_new, t] are interpolated linearly between the two steps; the

@@ -35,6 +35,11 @@ struct SolverOptions {
   std::string forecast_id;
   // Width of the reachability target band in cells (0: the stencil half-width + 1).
   double target_band_cells = 0;
+  // SolveReach only (mission_solve.h): blend in solves whose TTR is capped at H/2, H/4, ... (while
+  // the cap's speed-bound radius spans 10 planning cells), each on the smaller box its cap
+  // allows, so that a short TTR is not smeared by the jump to a long one (docs/numerics.md, "TTR
+  // across jumps").
+  bool nested_ttr_caps = true;
   // Guards against runaway solves (both return ResourceExhausted).
   int max_steps = 1000000;
   double max_output_bytes = 16e9;
