@@ -18,6 +18,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/bathy/distance.h"
+#include "server/eval/metrics.h"
 #include "server/eval/missions.h"
 #include "server/eval/navigation.h"
 #include "server/eval/report.h"
@@ -180,10 +181,11 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
                                    ms.target.lon_deg, ms.target.lat_deg),
               1.0);
     // The independent bound: that path reaches the centre at `lead`, so the disk is reached no
-    // later, and the truth solve's TTR (best in hindsight) cannot be longer. Asserted with 10 %
-    // of slack: one of these six missions reads 1.075 x its lead (issue 10 is open on it).
-    EXPECT_LE(m->hindsight_ttr_s, 1.10 * m->lead_s) << "mission " << i;
+    // later, and the truth solve's TTR (best in hindsight) cannot be longer, up to the scheme's
+    // error (docs/results.md: about 1 % on the truth solve's grid).
+    EXPECT_LE(m->hindsight_ttr_s, 1.03 * m->lead_s) << "mission " << i;
     EXPECT_EQ(m->hindsight.status, sim::Status::kSuccess);
+
     // Independent check: MTR replanning every day on the truth reaches it too.
     sim::TruthSource truth_source(truth);
     sim::MtrController mtr(g.solver);
@@ -192,6 +194,29 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
     EXPECT_EQ(r->status, sim::Status::kSuccess) << "mission " << i;
     EXPECT_NEAR(r->arrival_unix_s, m->hindsight.arrival_unix_s, 0.05 * m->hindsight_ttr_s + 1800);
   }
+}
+
+// Lagrangian consistency of the reference (issue 10 §5): best in hindsight, following its own
+// heading on the truth, arrives when its TTR says: a median within 2 % and a p90 within 5 % over
+// the missions. With the controllers' planning grid (target >= 2 cells instead of 4) the 24
+// missions read a median of 1.033 and a p90 of 1.117.
+TEST(MissionGeneration, BestInHindsightArrivesWhenItsTtrSays) {
+  auto truth = Truth();
+  MissionGenOptions g = Gen();
+  g.window_end_unix_s = kT0 + 72 * 3600;
+  g.lead_max_s = 90 * 3600;
+  g.t_max_s = 110 * 3600;
+  auto nodes = StartNodes(*truth, g);
+  ASSERT_TRUE(nodes.ok()) << nodes.status();
+  std::vector<double> ratios;
+  for (int i = 0; i < 24; ++i) {
+    auto m = GenerateMission(*truth, *nodes, g, i);
+    ASSERT_TRUE(m.ok()) << m.status();
+    ratios.push_back(m->hindsight_ttr_s / (m->hindsight.arrival_unix_s - m->mission.start_unix_s));
+  }
+  EXPECT_GE(Quantile(ratios, 0.5), 0.98);
+  EXPECT_LE(Quantile(ratios, 0.5), 1.02);
+  EXPECT_LE(Quantile(ratios, 0.9), 1.05);
 }
 
 TEST(MissionGeneration, IsDeterministicPerIndexAndIndicesDiffer) {
@@ -552,6 +577,38 @@ TEST(Navigation, AFailedStartLeavesNoOptionsBehind) {
   EXPECT_EQ(ok->missions(), 0);
   EXPECT_TRUE(recs.empty());
   EXPECT_TRUE(fs::exists(dir + "/options.json"));
+}
+
+// Hand-made records with known ratios: TTR 10 h over arrivals of 10, 8 and 12.5 h (ratios 1,
+// 1.25, 0.8), leads 20, 10 and 10 h; naive is 5 % faster on the first, 1 % on the second, and
+// fails on the third.
+TEST(Navigation, HindsightConsistencyCountsRatiosAndNaiveWins) {
+  std::vector<evalpb::MissionRecord> recs(3);
+  const double arrival[] = {10, 8, 12.5}, lead[] = {20, 10, 10};
+  const double naive[] = {9.5, 7.92, 0};
+  for (int i = 0; i < 3; ++i) {
+    recs[i].set_hindsight_ttr_hours(10);
+    recs[i].set_lead_hours(lead[i]);
+    recs[i].mutable_hindsight()->set_status("success");
+    recs[i].mutable_hindsight()->set_travel_time_hours(arrival[i]);
+    evalpb::ControllerRun* n = recs[i].add_runs();
+    n->set_controller("naive");
+    n->set_status(i < 2 ? "success" : "timeout");
+    n->set_travel_time_hours(naive[i]);
+  }
+  const evalpb::HindsightConsistency c = HindsightConsistencyOf(recs);
+  EXPECT_EQ(c.missions(), 3);
+  EXPECT_DOUBLE_EQ(c.ttr_over_arrival_median(), 1.0);
+  EXPECT_DOUBLE_EQ(c.ttr_over_arrival_min(), 0.8);
+  EXPECT_DOUBLE_EQ(c.ttr_over_arrival_max(), 1.25);
+  EXPECT_DOUBLE_EQ(c.ttr_over_arrival_p90(), 1.0 + 0.8 * 0.25);  // type 7: 1 + 0.8 (1.25 - 1)
+  EXPECT_DOUBLE_EQ(c.ttr_over_lead_median(), 1.0);
+  EXPECT_DOUBLE_EQ(c.ttr_over_lead_max(), 1.0);
+  EXPECT_EQ(c.naive_faster_missions(), 1);
+  EXPECT_DOUBLE_EQ(c.naive_faster_fraction(), 1.0 / 3);
+  // Without a naive run the fraction is NaN, not 0.
+  for (auto& r : recs) r.clear_runs();
+  EXPECT_TRUE(std::isnan(HindsightConsistencyOf(recs).naive_faster_fraction()));
 }
 
 TEST(Navigation, UnknownControllerIsAnInvalidArgument) {

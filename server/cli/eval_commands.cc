@@ -82,6 +82,8 @@ CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
   nav->add_option("--scheme", a->scheme, "HJ spatial scheme: first|eno2|weno3|weno5 (weno3)");
   nav->add_option("--output-interval-s", a->output_interval_s,
                   "value function slice interval (default 3600)");
+  nav->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
+                  "planning grid of the truth solve: target radius in cells (default 4)");
   nav->add_flag("--quiet", a->quiet, "no progress on stderr");
   return nav;
 }
@@ -119,6 +121,10 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   }
   if (!(a.dt_s > 0) || !(a.output_interval_s > 0)) {
     return FailMsg("--dt-s and --output-interval-s must be > 0");
+  }
+  if (!(a.hindsight_min_target_cells > 0 && a.hindsight_min_target_cells <= 50)) {
+    return FailMsg(absl::StrFormat("--hindsight-min-target-cells must be in (0, 50], got %g",
+                                   a.hindsight_min_target_cells));
   }
   if (a.forecast_hour_utc < 0 || a.forecast_hour_utc > 23) {
     return FailMsg("--forecast-hour-utc must be in [0, 23]");
@@ -160,6 +166,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   o.set_forecast_horizon_hours(a.forecast_horizon_hours);
   o.set_spatial_scheme(a.scheme);
   o.set_output_interval_s(a.output_interval_s);
+  o.set_hindsight_min_target_cells(a.hindsight_min_target_cells);
 
   run.truth = *truth;
   run.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
@@ -182,6 +189,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   g.solver.scheme = *scheme;
   g.solver.output_interval_s = a.output_interval_s;
   g.solver.threads = 1;  // missions run in parallel instead
+  g.truth_grid.min_target_cells = a.hindsight_min_target_cells;
   if (absl::Status s = eval::CheckStartRegion(run.truth->grid(), g); !s.ok()) {
     return FailMsg(absl::StrCat("--region ", a.region, ": ", s.message()));
   }

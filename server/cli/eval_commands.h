@@ -29,6 +29,7 @@ struct EvalNavigationArgs {
   double forecast_horizon_hours = 120;  // persistence forecasts only
   std::string scheme = "weno3";
   double output_interval_s = 3600;
+  double hindsight_min_target_cells = 4;
   bool quiet = false;
 };
 

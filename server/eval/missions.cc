@@ -187,7 +187,10 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     // 3. The truth solve (best in hindsight) and its closed loop must reach the target.
     SolverOptions so = o.solver;
     so.forecast_id = "truth";
-    auto vf = SolveReach(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s, so);
+    // On the finer truth grid the nested TTR caps change best in hindsight's consistency by
+    // nothing measurable and cost 3.6x (docs/results.md), so the reference goes without them.
+    so.nested_ttr_caps = false;
+    auto vf = SolveReach(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s, so, o.truth_grid);
     // The target centre on a land node of the grid is a redraw; a runaway solve is an error.
     if (vf.status().code() == absl::StatusCode::kInvalidArgument) continue;
     if (!vf.ok()) return vf.status();

@@ -16,9 +16,11 @@
 //     the set approximately (paths that turn are not sampled). Paths that strand or leave the
 //     domain, and targets within 2 radii of the start, are redrawn.
 //  3. One backward multi-time reachability solve on the truth to that target (from the start
-//     time over t_max) gives best in hindsight; the mission is kept only if the best-in-hindsight
-//     closed loop (heading from that value function, simulated on the truth) reaches the target
-//     within t_max. Otherwise it is redrawn (up to max_attempts).
+//     time over t_max, on a planning grid where the target spans `truth_grid.min_target_cells`
+//     cells, 4 by default against the controllers' 2, without nested TTR caps) gives best in
+//     hindsight; the mission is kept
+//     only if the best-in-hindsight closed loop (heading from that value function, simulated on the
+//     truth) reaches the target within t_max. Otherwise it is redrawn (up to max_attempts).
 // The truth solve is returned with the mission: it IS the best-in-hindsight planner, so the
 // evaluation solves the truth once per target.
 #ifndef HITCHHIKE_SERVER_EVAL_MISSIONS_H_
@@ -31,12 +33,20 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/flow/flow_field.h"
+#include "server/flow/planning_grid.h"
 #include "server/hj/solver.h"
 #include "server/hj/value_function.h"
 #include "server/sim/simulator.h"
 #include "server/synth/random.h"
 
 namespace hh::eval {
+
+// The truth solve's planning grid: the target spans at least 4 cells.
+inline PlanningGridOptions HindsightGrid() {
+  PlanningGridOptions g;
+  g.min_target_cells = 4;
+  return g;
+}
 
 struct MissionGenOptions {
   double lon0_deg = 0, lat0_deg = 0, lon1_deg = 0, lat1_deg = 0;  // start region
@@ -50,6 +60,8 @@ struct MissionGenOptions {
   int max_attempts = 50;
   sim::SimOptions sim;   // step of the path and of the hindsight check
   SolverOptions solver;  // the truth solve
+  // Its planning grid: finer than the controllers' (docs/results.md, "Best in hindsight").
+  PlanningGridOptions truth_grid = HindsightGrid();
 };
 
 struct GeneratedMission {

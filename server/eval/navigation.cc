@@ -245,6 +245,47 @@ absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::Forecast
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+evalpb::HindsightConsistency HindsightConsistencyOf(
+    const std::vector<evalpb::MissionRecord>& records) {
+  std::vector<double> over_arrival, over_lead;
+  int naive_faster = 0;
+  bool naive_run = false;
+  for (const auto& rec : records) {
+    const evalpb::ControllerRun& h = rec.hindsight();
+    if (h.status() == "success" && h.travel_time_hours() > 0) {
+      over_arrival.push_back(rec.hindsight_ttr_hours() / h.travel_time_hours());
+    }
+    if (rec.lead_hours() > 0) over_lead.push_back(rec.hindsight_ttr_hours() / rec.lead_hours());
+    for (const auto& r : rec.runs()) {
+      if (r.controller() != "naive") continue;
+      naive_run = true;
+      if (r.status() == "success" && h.status() == "success" &&
+          r.travel_time_hours() < 0.98 * h.travel_time_hours()) {
+        ++naive_faster;
+      }
+    }
+  }
+  const double nan = std::nan("");
+  auto max_of = [&](const std::vector<double>& v) {
+    return v.empty() ? nan : *std::max_element(v.begin(), v.end());
+  };
+  auto min_of = [&](const std::vector<double>& v) {
+    return v.empty() ? nan : *std::min_element(v.begin(), v.end());
+  };
+  evalpb::HindsightConsistency c;
+  c.set_missions(static_cast<int32_t>(records.size()));
+  c.set_ttr_over_arrival_median(Quantile(over_arrival, 0.5));
+  c.set_ttr_over_arrival_p90(Quantile(over_arrival, 0.9));
+  c.set_ttr_over_arrival_min(min_of(over_arrival));
+  c.set_ttr_over_arrival_max(max_of(over_arrival));
+  c.set_ttr_over_lead_median(Quantile(over_lead, 0.5));
+  c.set_ttr_over_lead_max(max_of(over_lead));
+  c.set_naive_faster_missions(naive_faster);
+  c.set_naive_faster_fraction(
+      naive_run && !records.empty() ? static_cast<double>(naive_faster) / records.size() : nan);
+  return c;
+}
+
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     const std::vector<evalpb::MissionRecord>& records,
     const std::vector<std::string>& controllers) {
@@ -424,6 +465,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   auto summaries = SummarizeRecords(*records, run.controllers);
   if (!summaries.ok()) return summaries.status();
   for (auto& s : *summaries) *res.add_controllers() = std::move(s);
+  *res.mutable_hindsight_consistency() = HindsightConsistencyOf(*records);
   return res;
 }
 

@@ -73,6 +73,11 @@ absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::Forecast
                                            const sim::Mission& mission, double end_unix_s,
                                            const sim::SimOptions& sim);
 
+// Best in hindsight's consistency over the records (the message's contract). Quantiles as
+// Quantile (metrics.h); NaN fields where no mission qualifies.
+evalpb::HindsightConsistency HindsightConsistencyOf(
+    const std::vector<evalpb::MissionRecord>& records);
+
 // Per-controller statistics from the records (hindsight first), with z-tests against "naive"
 // when it was run.
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(

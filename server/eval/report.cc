@@ -89,6 +89,20 @@ std::string MarkdownTable(const evalpb::Results& r) {
                         Pct(c.success_rate()), Pct(c.stranding_rate()), Pct(c.timeout_rate()),
                         Pct(c.out_of_domain_rate()), rho, distance, PValue(c.p_value_vs_naive())));
   }
+  const evalpb::HindsightConsistency& h = r.hindsight_consistency();
+  absl::StrAppend(
+      &out, absl::StrFormat(
+                "\nBest in hindsight (truth solve, target >= %g cells): TTR / arrival median %.3f, "
+                "p90 %.3f (min %.3f, max %.3f); TTR / lead median %.3f, max %.3f",
+                o.hindsight_min_target_cells(), h.ttr_over_arrival_median(),
+                h.ttr_over_arrival_p90(), h.ttr_over_arrival_min(), h.ttr_over_arrival_max(),
+                h.ttr_over_lead_median(), h.ttr_over_lead_max()));
+  if (std::isfinite(h.naive_faster_fraction())) {
+    absl::StrAppend(&out,
+                    absl::StrFormat("; naive more than 2 %% faster in %d missions (%s)",
+                                    h.naive_faster_missions(), Pct(h.naive_faster_fraction())));
+  }
+  absl::StrAppend(&out, ".\n");
   absl::StrAppend(&out, absl::StrFormat("\n%.1f missions/min on %d threads (%.0f s).\n",
                                         r.missions_per_minute(), r.threads(), r.wall_s()));
   return out;
