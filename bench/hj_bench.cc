@@ -93,7 +93,8 @@ BENCHMARK(BM_QueryPoint)->Unit(benchmark::kNanosecond);
 // cut from the forecast by the speed bound and refined for the target, then the solve. Reports
 // the planning grid's nodes and the value function's size: the memory a mission costs. Cases:
 // range(0) as GetCase, range(1) the target radius in km, range(2) the horizon in hours,
-// range(3) the planning grid's minimum target radius in cells.
+// range(3) the planning grid's minimum target radius in cells, range(4) 1 with the nested TTR
+// caps (the default), 0 without.
 void BM_MissionSolve(benchmark::State& state) {
   const Case& c = GetCase(static_cast<int>(state.range(0)));
   const LonLatGrid& g = c.flow->grid();
@@ -101,6 +102,7 @@ void BM_MissionSolve(benchmark::State& state) {
                           static_cast<double>(state.range(1)) * 1e3};
   SolverOptions o;
   o.scheme = SpatialScheme::kWeno3;
+  o.nested_ttr_caps = state.range(4) != 0;
   PlanningGridOptions grid;
   grid.min_target_cells = static_cast<double>(state.range(3));
   size_t nodes = 0, value_bytes = 0;
@@ -116,14 +118,16 @@ void BM_MissionSolve(benchmark::State& state) {
   }
   state.counters["planning_nodes"] = static_cast<double>(nodes);
   state.counters["value_mb"] = static_cast<double>(value_bytes) / 1e6;
-  state.SetLabel(absl::StrFormat("%s r=%d km %d h, >= %d cells",
-                                 state.range(0) == 0 ? "gom" : "natl", state.range(1),
-                                 state.range(2), state.range(3)));
+  state.SetLabel(absl::StrFormat(
+      "%s r=%d km %d h, >= %d cells%s", state.range(0) == 0 ? "gom" : "natl", state.range(1),
+      state.range(2), state.range(3), state.range(4) ? ", nested caps" : ""));
 }
 BENCHMARK(BM_MissionSolve)
-    ->ArgsProduct({{0}, {20}, {120}, {2, 4}})
-    ->ArgsProduct({{1}, {20}, {120}, {2, 4}})
-    ->ArgsProduct({{1}, {11}, {72}, {2, 4}})
+    ->ArgsProduct({{0}, {20}, {120}, {2}, {0, 1}})
+    ->ArgsProduct({{1}, {20}, {120}, {2}, {0, 1}})
+    ->ArgsProduct({{1}, {11}, {72}, {2}, {0, 1}})
+    ->ArgsProduct({{0, 1}, {20}, {120}, {4}, {0}})
+    ->Args({1, 11, 72, 4, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
