@@ -19,7 +19,7 @@ target_link_libraries(load_gen PRIVATE hh_api gRPC::grpc++ absl::time absl::stri
 
 # Lagrangian-consistency sweep of a value file (issue 10 §4): follow the heading from sampled
 # reachable nodes and print arrival / TTR.
-if(TARGET hh_ingest)
+if(TARGET hh_ingest AND TARGET hh_eval)
   add_executable(ttr_follow ttr_follow.cc)
-  target_link_libraries(ttr_follow PRIVATE hh_core hh_io hh_ingest)
+  target_link_libraries(ttr_follow PRIVATE hh_core hh_io hh_ingest hh_eval)
 endif()

@@ -8,31 +8,19 @@
 //              [--at LON,LAT]   (one start only: prints its predicted TTR and the arrival)
 //
 // Exit code 0 on success, 2 on bad arguments or unreadable files.
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
 #include <string>
 #include <vector>
 
+#include "server/eval/metrics.h"
 #include "server/hj/value_function.h"
 #include "server/ingest/reader.h"
 #include "server/io/netcdf_value.h"
 #include "server/sim/closed_loop.h"
 
-namespace {
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t k = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(k);
-  return k + 1 < v.size() ? v[k] * (1 - f) + v[k + 1] * f : v[k];
-}
-
-}  // namespace
+using hh::eval::Quantile;
 
 int main(int argc, char** argv) {
   std::vector<std::string> currents;
