@@ -29,18 +29,13 @@ class CliEvalTest : public CliFixture {
            "--error-free-hours", "24", "--out-dir", Path("ocean")});
   }
   std::vector<std::string> EvalArgs(const std::string& out, int missions) {
-    return {"eval",           "navigation",
-            "--truth",        Path("ocean"),
-            "--forecast",     Path("ocean"),
-            "--region",       "-87.5,24,-84.5,27",
-            "--start-window", "2024-01-01T00:00:00Z,2024-01-02T00:00:00Z",
-            "--missions",     std::to_string(missions),
-            "--seed",         "3",
-            "--controllers",  "mtr,naive,floating",
-            "--t-max-hours",  "72",
-            "--lead-hours",   "20,48",
-            "--threads",      "2",
-            "--out",          out};
+    return {"eval", "navigation", "--truth", Path("ocean"), "--forecast", Path("ocean"), "--region",
+            "-87.5,24,-84.5,27", "--start-window", "2024-01-01T00:00:00Z,2024-01-02T00:00:00Z",
+            "--missions", std::to_string(missions), "--seed", "3", "--controllers",
+            "mtr,naive,floating", "--t-max-hours", "72", "--lead-hours", "20,48",
+            // Reports and resumption do not hinge on the reference's resolution (4 cells by
+            // default, eval_navigation_test checks what it buys).
+            "--hindsight-min-target-cells", "2", "--threads", "2", "--out", out};
   }
 };
 

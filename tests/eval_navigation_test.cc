@@ -80,6 +80,8 @@ MissionGenOptions Gen() {
   g.t_max_s = 100 * 3600;
   g.solver.scheme = SpatialScheme::kWeno3;
   g.solver.output_interval_s = 1800;
+  // The controllers' solves: generation and resumption do not hinge on the nested TTR caps.
+  g.solver.nested_ttr_caps = false;
   return g;
 }
 

@@ -21,8 +21,11 @@ namespace {
 using test::kT0;
 using test::Sampled;
 
+// The controllers' behaviour here does not hinge on the nested TTR caps (hj_nested_caps_test has
+// them), which cost up to 2.5x per solve on these small boxes.
 SolverOptions Fast() {
   SolverOptions o;
+  o.nested_ttr_caps = false;
   o.scheme = SpatialScheme::kWeno3;
   o.time_scheme = TimeScheme::kRk3;
   o.output_interval_s = 1800;

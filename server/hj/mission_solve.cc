@@ -40,6 +40,9 @@ absl::StatusOr<ValueFunction> SolveOn(const FlowField& forecast, const TargetDis
 // kTrustHigh * cap. False if the two grids do not share nodes or times (nothing is changed).
 constexpr double kTrustLow = 0.6, kTrustHigh = 0.8;
 constexpr double kMinCapCells = 10;
+// At most this many capped solves: where the forecast is smaller than the speed bound, each costs
+// nearly a full solve.
+constexpr int kMaxCaps = 3;
 bool BlendCapped(const ValueFunction& inner, double cap_s, const ValueFunction& outer,
                  std::vector<float>* values) {
   const LonLatGrid &gi = inner.grid(), &go = outer.grid();
@@ -89,7 +92,7 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
   if (!full.ok()) return full.status();
   ValueMeta meta = full->meta();
   meta.forecast_box = forecast.grid().Box();
-  // Nested TTR caps (docs/numerics.md, "TTR across jumps"): caps H/2, H/4, ... while the cap's
+  // Nested TTR caps (docs/numerics.md, "TTR across jumps"): caps H/2, H/4, H/8 while the cap's
   // speed-bound radius spans kMinCapCells planning cells (a scale-free rule: scaling every speed
   // by k and the horizon by 1/k keeps the same caps), each on the box its cap allows, blended in
   // from the largest to the smallest.
@@ -101,7 +104,9 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
     const double cell_m =
         std::min(g.dlat_deg * LonLatGrid::north_m_per_deg(), g.dlon_deg * g.east_m_per_deg(jt));
     const double speed = u_max_mps + forecast.max_speed_mps();
-    for (double cap = horizon_s / 2; speed * cap >= kMinCapCells * cell_m; cap /= 2) {
+    for (double cap = horizon_s / 2;
+         speed * cap >= kMinCapCells * cell_m && static_cast<int>(caps.size()) < kMaxCaps;
+         cap /= 2) {
       caps.push_back(cap);
     }
   }
