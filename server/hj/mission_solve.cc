@@ -35,14 +35,17 @@ absl::StatusOr<ValueFunction> SolveOn(const FlowField& forecast, const TargetDis
   return vf;
 }
 
+// A capped solve is trusted below kTrustLow * cap and faded out up to kTrustHigh * cap; caps stop
+// when the cap's speed-bound radius spans fewer than kMinCapCells planning cells, or after
+// kMaxCaps of them (where the forecast is smaller than the speed bound, each costs nearly a full
+// solve).
+constexpr double kTrustLow = 0.6, kTrustHigh = 0.8;
+constexpr double kMinCapCells = 10;
+constexpr int kMaxCaps = 3;
+
 // Blends the capped solve `inner` into `values` (slices of `outer`'s grid): at a node and time
 // where inner's TTR is below kTrustLow * cap its J replaces outer's, fading out linearly up to
 // kTrustHigh * cap. False if the two grids do not share nodes or times (nothing is changed).
-constexpr double kTrustLow = 0.6, kTrustHigh = 0.8;
-constexpr double kMinCapCells = 10;
-// At most this many capped solves: where the forecast is smaller than the speed bound, each costs
-// nearly a full solve.
-constexpr int kMaxCaps = 3;
 bool BlendCapped(const ValueFunction& inner, double cap_s, const ValueFunction& outer,
                  std::vector<float>* values) {
   const LonLatGrid &gi = inner.grid(), &go = outer.grid();
@@ -86,19 +89,16 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
                                          const SolverOptions& solver,
                                          const PlanningGridOptions& grid, SolveStats* stats) {
   if (stats != nullptr) *stats = SolveStats{};
-  std::string note;
-  auto full = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, horizon_s, 0, solver, grid,
-                      &note, stats);
-  if (!full.ok()) return full.status();
-  ValueMeta meta = full->meta();
-  meta.forecast_box = forecast.grid().Box();
   // Nested TTR caps (docs/numerics.md, "TTR across jumps"): caps H/2, H/4, H/8 while the cap's
   // speed-bound radius spans kMinCapCells planning cells (a scale-free rule: scaling every speed
   // by k and the horizon by 1/k keeps the same caps), each on the box its cap allows, blended in
   // from the largest to the smallest.
   std::vector<double> caps;
   if (solver.nested_ttr_caps) {
-    const LonLatGrid& g = full->grid();
+    auto plan = ChoosePlanningGrid(forecast, target.lon_deg, target.lat_deg, target.radius_m,
+                                   u_max_mps, horizon_s, grid);
+    if (!plan.ok()) return plan.status();
+    const LonLatGrid& g = plan->grid;
     const int jt =
         std::clamp(static_cast<int>(std::lround(g.FracLat(target.lat_deg))), 0, g.nlat - 1);
     const double cell_m =
@@ -110,17 +110,32 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
       caps.push_back(cap);
     }
   }
+  // One progress from 0 to 1 over all the solves (each as one share: a rough guide).
+  const double shares = static_cast<double>(caps.size() + 1);
+  auto share = [&](double first) {
+    SolverOptions o = solver;
+    if (solver.progress) {
+      o.progress = [&solver, first, shares](double f) { solver.progress((first + f) / shares); };
+    }
+    return o;
+  };
+  std::string note;
+  auto full = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, horizon_s, 0, share(0), grid,
+                      &note, stats);
+  if (!full.ok()) return full.status();
+  ValueMeta meta = full->meta();
+  meta.forecast_box = forecast.grid().Box();
   if (caps.empty()) {
     meta.planning_grid = note;
     return full->WithMeta(std::move(meta));
   }
   std::vector<float> values(full->values().begin(), full->values().end());
   int blended = 0;
-  for (double cap : caps) {
-    auto inner = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, cap, cap, solver, grid,
-                         nullptr, stats);
+  for (size_t n = 0; n < caps.size(); ++n) {
+    auto inner = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, caps[n], caps[n],
+                         share(static_cast<double>(n + 1)), grid, nullptr, stats);
     if (!inner.ok()) return inner.status();
-    if (BlendCapped(*inner, cap, *full, &values)) ++blended;
+    if (BlendCapped(*inner, caps[n], *full, &values)) ++blended;
   }
   meta.planning_grid = absl::StrFormat("%s; TTR below %.0f h from %d nested capped solves", note,
                                        kTrustHigh * caps.front() / 3600, blended);

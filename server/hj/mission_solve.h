@@ -1,6 +1,10 @@
 // SolveReach: the multi-time reachability solve of one mission, as `plan`, the server, the
 // evaluation and what-ifs all run it: choose the planning grid (server/flow/planning_grid.h),
-// regrid the forecast onto it, build the reach problem and solve it backward.
+// regrid the forecast onto it, build the reach problem and solve it backward. Unless
+// solver.nested_ttr_caps is off, up to three more solves with the TTR capped at H/2, H/4, H/8
+// (on the smaller boxes the caps allow) are blended in where their TTR is well below their cap,
+// so that a short TTR does not depend on the horizon (docs/numerics.md, "TTR across jumps").
+// solver.progress sees one progress from 0 to 1 over all of them; *stats sums them.
 //
 // Contract: the value function lives on the planning grid (not the forecast's) and its
 // meta().planning_grid says which box and spacing were chosen and why. Errors are those of
