@@ -431,9 +431,9 @@ TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
 TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
   // A fine grid so that the second solve runs long enough to be killed in the middle (a few
   // seconds optimised, with the nested TTR caps; sanitizer builds are ~5x slower, so they use a
-  // grid with 8x less work).
+  // grid with 4x less work) and that its value file exceeds gRPC's default 4 MB message.
 #ifdef __SANITIZE_ADDRESS__
-  const double resolution_deg = 0.032;
+  const double resolution_deg = 0.025;
 #else
   const double resolution_deg = 0.016;
 #endif

@@ -222,7 +222,9 @@ TEST(Controllers, InACurrentHighwayNaiveFailsWhereMtrSucceeds) {
   TruthSource src(truth);
   const Mission m = test::HighwayMission();
   NaiveController naive;
-  MtrController mtr;
+  SolverOptions weno3;  // as the evaluation runs it (WENO5 costs 1.7x, 12x more under ASan)
+  weno3.scheme = SpatialScheme::kWeno3;
+  MtrController mtr(weno3);
   auto rn = Simulate(m, *truth, src, naive);
   auto rm = Simulate(m, *truth, src, mtr);
   ASSERT_TRUE(rn.ok() && rm.ok());
