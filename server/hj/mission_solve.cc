@@ -10,28 +10,33 @@
 namespace hh {
 namespace {
 
-// One backward solve over [t_start, t_start + horizon_s] on the planning grid that the speed
-// bound allows for box_horizon_s, with the TTR capped at cap_s (0: none).
-absl::StatusOr<ValueFunction> SolveOn(const FlowField& forecast, const TargetDisk& target,
-                                      double u_max_mps, double t_start, double horizon_s,
-                                      double box_horizon_s, double cap_s,
-                                      const SolverOptions& solver, const PlanningGridOptions& grid,
-                                      std::string* note, SolveStats* stats) {
-  auto pf = PlanningFlowFor(forecast, target.lon_deg, target.lat_deg, target.radius_m, u_max_mps,
+// The planning grid that the speed bound allows for box_horizon_s.
+absl::StatusOr<PlanningGrid> GridFor(const FlowField& forecast, const TargetDisk& target,
+                                     double u_max_mps, double box_horizon_s,
+                                     const PlanningGridOptions& grid) {
+  return ChoosePlanningGrid(forecast, target.lon_deg, target.lat_deg, target.radius_m, u_max_mps,
                             box_horizon_s, grid);
-  if (!pf.ok()) return pf.status();
-  auto problem = MakeReachProblem(pf->flow, target, u_max_mps, t_start, horizon_s);
+}
+
+// One backward solve over [t_start, t_start + horizon_s] on `plan`, with the TTR capped at cap_s
+// (0: none).
+absl::StatusOr<ValueFunction> SolveOn(const FlowField& forecast, const PlanningGrid& plan,
+                                      const TargetDisk& target, double u_max_mps, double t_start,
+                                      double horizon_s, double cap_s, const SolverOptions& solver,
+                                      SolveStats* stats) {
+  auto flow = RegridFlow(forecast, plan.grid);
+  if (!flow.ok()) return flow.status();
+  auto problem = MakeReachProblem(*flow, target, u_max_mps, t_start, horizon_s);
   if (!problem.ok()) return problem.status();
   problem->ttr_cap_s = cap_s;
   SolveStats own;
-  auto vf = SolveBackward(*problem, pf->flow, solver, &own);
+  auto vf = SolveBackward(*problem, *flow, solver, &own);
   if (!vf.ok()) return vf.status();
   if (stats != nullptr) {
     stats->steps += own.steps;
     stats->cell_stage_updates += own.cell_stage_updates;
     stats->wall_s += own.wall_s;
   }
-  if (note != nullptr) *note = pf->plan.note;
   return vf;
 }
 
@@ -93,11 +98,10 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
   // speed-bound radius spans kMinCapCells planning cells (a scale-free rule: scaling every speed
   // by k and the horizon by 1/k keeps the same caps), each on the box its cap allows, blended in
   // from the largest to the smallest.
+  auto plan = GridFor(forecast, target, u_max_mps, horizon_s, grid);
+  if (!plan.ok()) return plan.status();
   std::vector<double> caps;
   if (solver.nested_ttr_caps) {
-    auto plan = ChoosePlanningGrid(forecast, target.lon_deg, target.lat_deg, target.radius_m,
-                                   u_max_mps, horizon_s, grid);
-    if (!plan.ok()) return plan.status();
     const LonLatGrid& g = plan->grid;
     const int jt =
         std::clamp(static_cast<int>(std::lround(g.FracLat(target.lat_deg))), 0, g.nlat - 1);
@@ -119,26 +123,26 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
     }
     return o;
   };
-  std::string note;
-  auto full = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, horizon_s, 0, share(0), grid,
-                      &note, stats);
+  auto full = SolveOn(forecast, *plan, target, u_max_mps, t_start, horizon_s, 0, share(0), stats);
   if (!full.ok()) return full.status();
   ValueMeta meta = full->meta();
   meta.forecast_box = forecast.grid().Box();
   if (caps.empty()) {
-    meta.planning_grid = note;
+    meta.planning_grid = plan->note;
     return full->WithMeta(std::move(meta));
   }
   std::vector<float> values(full->values().begin(), full->values().end());
   int blended = 0;
   for (size_t n = 0; n < caps.size(); ++n) {
-    auto inner = SolveOn(forecast, target, u_max_mps, t_start, horizon_s, caps[n], caps[n],
-                         share(static_cast<double>(n + 1)), grid, nullptr, stats);
+    auto inner_plan = GridFor(forecast, target, u_max_mps, caps[n], grid);
+    if (!inner_plan.ok()) return inner_plan.status();
+    auto inner = SolveOn(forecast, *inner_plan, target, u_max_mps, t_start, horizon_s, caps[n],
+                         share(static_cast<double>(n + 1)), stats);
     if (!inner.ok()) return inner.status();
     if (BlendCapped(*inner, caps[n], *full, &values)) ++blended;
   }
-  meta.planning_grid = absl::StrFormat("%s; TTR below %.0f h from %d nested capped solves", note,
-                                       kTrustHigh * caps.front() / 3600, blended);
+  meta.planning_grid = absl::StrFormat("%s; TTR below %.0f h from %d nested capped solves",
+                                       plan->note, kTrustHigh * caps.front() / 3600, blended);
   std::vector<uint8_t> obstacle(full->obstacle().begin(), full->obstacle().end());
   return ValueFunction(full->grid(), full->times_unix_s(), std::move(values), std::move(obstacle),
                        std::move(meta));

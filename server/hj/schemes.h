@@ -138,9 +138,11 @@ inline bool Weno5OneSidedFlagged(const double* v, double* dm, double* dp) {
 template <SpatialScheme S>
 inline void OneSidedRobust(const double* v, double* dm, double* dp) {
   if constexpr (S == SpatialScheme::kWeno5) {
-    if (Weno5Rough(v)) return OneSided<SpatialScheme::kWeno3>(v, dm, dp);
+    // One set of indicators for both the test and the reconstruction.
+    if (Weno5OneSidedFlagged(v, dm, dp)) OneSided<SpatialScheme::kWeno3>(v, dm, dp);
+  } else {
+    OneSided<S>(v, dm, dp);
   }
-  OneSided<S>(v, dm, dp);
 }
 
 // The solver's reconstruction (OneSidedRobust) for a scheme chosen at run time.
