@@ -28,17 +28,15 @@ TEST(TtrCap, KeepsTtrBelowTheCapAndPinsTheRestToIt) {
   const double dx = 1.0 / 12, horizon = 72 * 3600.0, cap = 12 * 3600.0;
   auto grid = LonLatGrid::FromBounds(-0.5, 2.5, -0.5, 0.5, 37, 13);
   ASSERT_TRUE(grid.ok());
-  auto flow = SampleFlow(GaussianJetFlow(0, 1.5, 20e3), *grid, {kT0, kT0 + horizon});
-  ASSERT_TRUE(flow.ok());
   const double r = 2 * dx * LonLatGrid::north_m_per_deg();
-  auto p = MakeReachProblem(*flow, TargetDisk{2.0, 0.0, r}, 0.1, kT0, horizon);
-  ASSERT_TRUE(p.ok()) << p.status();
+  auto jet = test::MakeJetReach(*grid, horizon, r);
+  ASSERT_TRUE(jet.ok()) << jet.status();
   SolverOptions o;
   o.scheme = SpatialScheme::kWeno3;
-  auto free = SolveBackward(*p, *flow, o);
+  auto free = SolveBackward(jet->problem, jet->flow, o);
   ASSERT_TRUE(free.ok()) << free.status();
-  p->ttr_cap_s = cap;
-  auto capped = SolveBackward(*p, *flow, o);
+  jet->problem.ttr_cap_s = cap;
+  auto capped = SolveBackward(jet->problem, jet->flow, o);
   ASSERT_TRUE(capped.ok()) << capped.status();
   int below = 0, beyond = 0;
   for (int i = 0; i < grid->nlon; ++i) {

@@ -82,14 +82,12 @@ TEST(JetTarget, EnteringAcrossTheWestEdgeIsNotSlowed) {
     auto grid = LonLatGrid::FromBounds(lon_min, 2.5, -0.5, 0.5, nx, ny);
     ASSERT_TRUE(grid.ok());
     const double horizon = 72 * 3600.0;
-    auto flow = SampleFlow(GaussianJetFlow(0, 1.5, 20e3), *grid, {kT0, kT0 + horizon});
-    ASSERT_TRUE(flow.ok());
     const double r = 2 * dx * LonLatGrid::north_m_per_deg();
-    auto p = MakeReachProblem(*flow, TargetDisk{2.0, 0.0, r}, 0.1, kT0, horizon);
-    ASSERT_TRUE(p.ok()) << p.status();
+    auto jet = test::MakeJetReach(*grid, horizon, r);
+    ASSERT_TRUE(jet.ok()) << jet.status();
     SolverOptions o;
     o.scheme = SpatialScheme::kWeno3;
-    auto vf = SolveBackward(*p, *flow, o);
+    auto vf = SolveBackward(jet->problem, jet->flow, o);
     ASSERT_TRUE(vf.ok()) << vf.status();
     int checked = 0;
     for (int i = 0; grid->lon_deg(i) < 2.0 - 4 * dx; ++i) {

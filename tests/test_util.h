@@ -5,10 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "server/flow/analytic.h"
 #include "server/geo/lonlat_grid.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
+#include "server/hj/reach_problem.h"
 #include "server/hj/value_function.h"
 
 namespace hh::test {
@@ -31,6 +33,22 @@ inline double ConstantCurrentTtr(double dx, double dy, double r, double u, doubl
 
 // Smallest absolute difference between two bearings, degrees.
 inline double AngleDiffDeg(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
+
+// The Gaussian jet of hj_target_test (1.5 m/s, 20 km wide, along the equator) on `grid`, steady
+// over [kT0, kT0 + horizon_s], and its reach problem to a disk of radius_m at (2 E, 0 N) with
+// u_max 0.1 m/s (closed form on the axis: ride it at 1.6 m/s).
+struct JetReach {
+  FlowField flow;
+  HjProblem problem;
+};
+inline absl::StatusOr<JetReach> MakeJetReach(const LonLatGrid& grid, double horizon_s,
+                                             double radius_m) {
+  auto flow = SampleFlow(GaussianJetFlow(0, 1.5, 20e3), grid, {kT0, kT0 + horizon_s});
+  if (!flow.ok()) return flow.status();
+  auto p = MakeReachProblem(*flow, TargetDisk{2.0, 0.0, radius_m}, 0.1, kT0, horizon_s);
+  if (!p.ok()) return p.status();
+  return JetReach{*std::move(flow), *std::move(p)};
+}
 
 }  // namespace hh::test
 
