@@ -28,6 +28,7 @@ if(HH_SANITIZE)
   # std::function) when sanitizers are on; they are not ours and not real.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
+  add_compile_definitions(HH_SANITIZED=1)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
   endif()

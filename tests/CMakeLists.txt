@@ -21,6 +21,11 @@ function(hh_test name)
   target_compile_definitions(${name} PRIVATE
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     HH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # The test bodies themselves need no -O3: the work they time or repeat runs in the libraries,
+  # which keep the build type's flags. -O1 compiles gtest's macro-heavy bodies about 35% faster.
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   # Scratch files go under this build tree, not a shared /tmp: two test runs at once (a CI clone
   # and a developer tree, or the Release and ASan builds) must never see each other's files.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60

@@ -33,9 +33,11 @@ class CliEvalTest : public CliFixture {
             "-87.5,24,-84.5,27", "--start-window", "2024-01-01T00:00:00Z,2024-01-02T00:00:00Z",
             "--missions", std::to_string(missions), "--seed", "3", "--controllers",
             "mtr,naive,floating", "--t-max-hours", "72", "--lead-hours", "20,48",
-            // Reports and resumption do not hinge on the reference's resolution (4 cells by
-            // default, eval_navigation_test checks what it buys).
-            "--hindsight-min-target-cells", "2", "--threads", "2", "--out", out};
+            // Reports and resumption do not hinge on the resolution. A 0.2 deg target keeps the
+            // planning grids at the ocean's 0.1 deg (0.1 refines them to 0.05, 8x the work), and
+            // the reference at 2 cells instead of 4 (eval_navigation_test checks what 4 buys).
+            "--target-radius-deg", "0.2", "--hindsight-min-target-cells", "2", "--threads", "2",
+            "--out", out};
   }
 };
 
@@ -151,8 +153,7 @@ TEST_F(CliEvalTest, BadFlagsAreUserErrors) {
   // this different run on the same directory starts (its 5 degree targets are never two radii
   // from the start, so every mission is skipped as infeasible, which is also reported).
   EXPECT_FALSE(fs::exists(Path("bad/options.json")));
-  std::vector<std::string> skip = EvalArgs(Path("bad"), 2);
-  skip.insert(skip.end(), {"--target-radius-deg", "5"});
+  const std::vector<std::string> skip = with("--target-radius-deg", "5");
   RunResult skipped = RunOk(skip);
   EXPECT_NE(skipped.err.find("skipped 2 infeasible"), std::string::npos) << skipped.err;
   EXPECT_NE(skipped.out.find("skipped 2 infeasible"), std::string::npos) << skipped.out;

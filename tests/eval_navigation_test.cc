@@ -27,6 +27,7 @@
 #include "server/synth/random.h"
 #include "server/synth/synthetic_ocean.h"
 #include "tests/temp_dir.h"
+#include "tests/test_util.h"
 
 namespace hh::eval {
 namespace {
@@ -203,11 +204,9 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
 // the missions. With the controllers' planning grid (target >= 2 cells instead of 4) the 24
 // missions read a median of 1.033 and a p90 of 1.117.
 TEST(MissionGeneration, BestInHindsightArrivesWhenItsTtrSays) {
-#ifdef __SANITIZE_ADDRESS__
   // A statistic over 24 missions (3 minutes under ASan); the same generation code runs under the
   // sanitizers in EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw.
-  GTEST_SKIP() << "numerical statistic, run in the optimised build";
-#endif
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic, run in the optimised build";
   auto truth = Truth();
   MissionGenOptions g = Gen();
   g.window_end_unix_s = kT0 + 72 * 3600;

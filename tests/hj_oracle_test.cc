@@ -221,6 +221,7 @@ AnalyticFlow RandomOcean(std::mt19937_64& rng, double lon_c, double lat_c, bool 
 }
 
 TEST(Oracles, RandomStrongCurrentFields) {
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic over many solves";
   std::mt19937_64 rng(20261217);
   std::uniform_real_distribution<double> uni(0, 1);
   std::vector<double> all_ratios;
@@ -285,6 +286,7 @@ TEST(Oracles, RandomStrongCurrentFields) {
 // the whole planning path (box, refinement, band): every radius from 0.3 to 5 forecast cells is
 // within 2 % of the closed form on the axis, and every oracle holds.
 TEST(Oracles, JetSmallTargetsThroughThePlanningGrid) {
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic over many solves";
   std::vector<double> arrivals;
   for (double dx : {0.1, 1.0 / 12}) {
     const int nx = static_cast<int>(std::lround(3.0 / dx)) + 1;
@@ -331,6 +333,7 @@ TEST(Oracles, JetSmallTargetsThroughThePlanningGrid) {
 // Issue 10's Gulf Stream case on the real Copernicus 1/12 degree sample: the daily mean held
 // steady, a 0.1 degree target at the jet core, u_max 0.1 m/s, 72 h.
 TEST(Oracles, RealGulfStreamSample) {
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic over many solves";
   const std::string path = HH_SHARED_DATA_DIR
       "/cmems/cmems_mod_glo_phy-cur_anfc_0.083deg_P1D-m_20240101_100W-020E_10N-65N.nc";
   auto forecast = ReadCurrents({path});
@@ -363,6 +366,7 @@ TEST(Oracles, RealGulfStreamSample) {
 // Metamorphic relations on a random strong-current field: moving the field and the target
 // together along the equator, shifting them in time, and scaling every speed by k (TTR / k).
 TEST(Oracles, MetamorphicShiftAndScale) {
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic over many solves";
   std::mt19937_64 rng(99);
   const AnalyticFlow base = RandomOcean(rng, 0.0, 0.0, true);
   const double dx = 1.0 / 12, horizon = 36 * 3600.0, um = 0.1;
@@ -410,6 +414,7 @@ TEST(Oracles, MetamorphicShiftAndScale) {
 // 1-degree Copernicus 5-day means (the planning grid refines it 20-fold for a 0.1-degree target)
 // and the packed monthly Copernicus file (South Sandwich, steady).
 TEST(Oracles, RealSamples) {
+  if (test::kSanitized) GTEST_SKIP() << "numerical statistic over many solves";
   struct Sample {
     const char* file;
     TargetDisk target;

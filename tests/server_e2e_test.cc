@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "cli_util.h"
 #include "hitchhike/v1/forecast.grpc.pb.h"
 #include "hitchhike/v1/mission.pb.h"
@@ -366,12 +367,18 @@ const char kSynthMissionBody[] =
     R"("u_max_mps":0.5,"objective":"NAVIGATION"})";
 
 TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
-  const std::vector<std::string> cycles = SynthCycles(Path("synth"), 0.05);
+  // The swap does not depend on the resolution: a coarse grid keeps the second solve short. The
+  // load threads pause 1 ms between calls. Unthrottled, they kept both cores busy, and the solver
+  // runs niced, so a sanitizer build's second solve starved past the deadline.
+  const std::vector<std::string> cycles = SynthCycles(Path("synth"), 0.1);
   ASSERT_EQ(cycles.size(), 2u);
   ASSERT_NO_FATAL_FAILURE(StartServer({"--rate-query-per-s", "0"}));
   RunOk({"--server", server_->grpc_target(), "--api-key", acme_, "forecasts", "import", "--file",
          cycles[0], "--wait"});
-  ASSERT_EQ(Rest("POST", "/v1/operators/acme/missions", acme_, kSynthMissionBody).status, 200);
+  // A 25 km target: the planning grid makes its cells at most half the target radius, so a 10 km
+  // target would refine the grid to 0.045 deg whatever the forecast's resolution.
+  const std::string body = absl::StrReplaceAll(kSynthMissionBody, {{"10000", "25000"}});
+  ASSERT_EQ(Rest("POST", "/v1/operators/acme/missions", acme_, body).status, 200);
   ASSERT_EQ(WaitReady().value_version(), 1);
 
   std::atomic<bool> stop{false};
@@ -404,18 +411,23 @@ TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
         if (seen[t].first == 0) seen[t].first = v;
         if (seen[t].last != 0 && v != seen[t].last) ++seen[t].switches;
         seen[t].last = v;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
     });
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   RunOk({"--server", server_->grpc_target(), "--api-key", acme_, "forecasts", "import", "--file",
          cycles[1], "--wait"});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  v1::Mission m;
   while (std::chrono::steady_clock::now() < deadline) {
-    v1::Mission m;
+    m.Clear();
     if (ParseJson(Rest("GET", kMission, acme_).body, &m) && m.value_version() == 2) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  EXPECT_EQ(m.value_version(), 2) << "no version 2 after 120 s: " << m.ShortDebugString()
+                                  << "\nlog:\n"
+                                  << server_->Log();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   stop = true;
   for (auto& th : load) th.join();
@@ -432,7 +444,7 @@ TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
   // A fine grid so that the second solve runs long enough to be killed in the middle (a few
   // seconds optimised, with the nested TTR caps; sanitizer builds are ~5x slower, so they use a
   // grid with 4x less work) and that its value file exceeds gRPC's default 4 MB message.
-#ifdef __SANITIZE_ADDRESS__
+#ifdef HH_SANITIZED
   const double resolution_deg = 0.025;
 #else
   const double resolution_deg = 0.016;

@@ -33,7 +33,7 @@ const char kMissionBody[] =
     R"("u_max_mps":0.5,"objective":"NAVIGATION"})";
 
 // Sanitizer builds run ~5x slower: a coarser ocean keeps the test well under a minute.
-#ifdef __SANITIZE_ADDRESS__
+#ifdef HH_SANITIZED
 constexpr double kResolutionDeg = 0.05;
 #else
 constexpr double kResolutionDeg = 0.04;

@@ -146,7 +146,7 @@ TEST(Controllers, UniformCrossCurrentWaypointAndClassicCrabNaiveIsLate) {
 
 TEST(Controllers, InACurrentHighwayNaiveFailsWhereWaypointAndClassicSucceed) {
   // As in sim_simulator_test: an eastward 1 m/s highway between 0.2 and 0.4 N, the target 2 deg
-  // east: straight at 0.5 m/s takes ~123 h > T_max = 100 h; riding the highway takes ~70 h.
+  // east: straight at 0.5 m/s takes ~118 h > T_max = 100 h; riding the highway takes ~70 h.
   auto truth = test::HighwayTruth();
   TruthSource src(truth);
   const Mission m = test::HighwayMission();

@@ -217,7 +217,7 @@ TEST(Controllers, StillWaterEveryControllerButFloatingReachesAFeasibleTarget) {
 
 TEST(Controllers, InACurrentHighwayNaiveFailsWhereMtrSucceeds) {
   // Still water except an eastward 1 m/s "highway" between 0.2 and 0.4 N. The target is 2 deg
-  // east: straight at 0.5 m/s takes ~123 h > T_max = 100 h; riding the highway takes ~70 h.
+  // east: straight at 0.5 m/s takes ~118 h > T_max = 100 h; riding the highway takes ~70 h.
   auto truth = test::HighwayTruth();
   TruthSource src(truth);
   const Mission m = test::HighwayMission();

@@ -29,8 +29,10 @@ inline std::shared_ptr<const FlowField> Sampled(const AnalyticFlow& a, double lo
 }
 
 // The current-highway case: still water except an eastward 1 m/s highway between 0.2 and 0.4 N.
-// The target is 2 deg east of the start: straight at 0.5 m/s takes ~123 h > T_max = 100 h, riding
-// the highway ~70 h, so naive-to-target times out where a planner succeeds.
+// The target (10 km) is 2 deg east of the start: straight at 0.5 m/s takes ~118 h > T_max = 100 h,
+// riding the highway ~70 h, so naive-to-target times out where a planner succeeds. The planning
+// grid makes cells of at most half the target radius: 10 km keeps it at the truth's 0.05 deg (a
+// 5 km target refined it to 0.0225 deg, 9x the work).
 inline std::shared_ptr<const FlowField> HighwayTruth() {
   return Sampled(HighwayFlow(0.2, 0.4, 1.0, 0), -0.5, 2.5, -0.5, 1.0, 0.05, 160);
 }
@@ -39,7 +41,7 @@ inline sim::Mission HighwayMission() {
   m.start_lon_deg = 0;
   m.start_lat_deg = 0;
   m.start_unix_s = kT0;
-  m.target = TargetDisk{2.0, 0, 5000};
+  m.target = TargetDisk{2.0, 0, 10000};
   m.u_max_mps = 0.5;
   m.t_max_s = 100 * 3600;
   return m;

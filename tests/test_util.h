@@ -17,6 +17,15 @@ namespace hh::test {
 
 inline constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 
+// True in the sanitizer builds (CMake's HH_SANITIZE defines HH_SANITIZED), which run ~5-10x
+// slower. Tests that are numerical statistics over many solves skip there; their code runs under
+// the sanitizers in the smaller tests.
+#ifdef HH_SANITIZED
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // Time-to-reach a disk of radius r (centre at offset d = c - x0, metres) moving at speed u in a
 // constant current (vx, vy); negative when unreachable.
 inline double ConstantCurrentTtr(double dx, double dy, double r, double u, double vx, double vy) {
