@@ -134,6 +134,11 @@ TEST(QuantileTest, Type7ByHand) {
   EXPECT_DOUBLE_EQ(Quantile({4, 1, 3, 2}, 1.0), 4.0);
   EXPECT_DOUBLE_EQ(Quantile({7}, 0.9), 7.0);
   EXPECT_TRUE(std::isnan(Quantile({}, 0.5)));
+  // Infinitely late followers (the oracles' never-arrived): +inf at and beyond them, never NaN.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(Quantile({1, 2, inf, inf}, 0.9), inf);
+  EXPECT_EQ(Quantile({1, 2, inf, inf}, 0.5), inf);  // between 2 and inf
+  EXPECT_DOUBLE_EQ(Quantile({1, 2, 3, inf}, 0.5), 2.5);
 }
 
 // ---------------------------------------------------------------------------------------------

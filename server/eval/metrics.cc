@@ -38,6 +38,8 @@ double Quantile(std::vector<double> values, double q) {
   const size_t k = static_cast<size_t>(std::floor(pos));
   if (k + 1 >= values.size()) return values.back();
   const double f = pos - static_cast<double>(k);
+  // Equal neighbours (both +inf, for an infinitely late follower) would give inf - inf.
+  if (f == 0 || values[k] == values[k + 1]) return values[k];
   return values[k] + f * (values[k + 1] - values[k]);
 }
 

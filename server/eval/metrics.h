@@ -121,7 +121,8 @@ struct RmseBinning {
 absl::StatusOr<RmseBinning> BinByForecastRmse(const std::vector<MissionResult>& results,
                                               int bins = 20);
 
-// Type-7 quantile of `values` (any order), q in [0, 1]; NaN when empty. Exposed for tests.
+// Type-7 quantile of `values` (any order), q in [0, 1]; NaN when empty. +inf values are allowed
+// (an infinitely late follower): the quantile is +inf from the first of them on, never NaN.
 double Quantile(std::vector<double> values, double q);
 
 }  // namespace hh::eval
