@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   }
   std::vector<double> ratios, failed_ttr_over_horizon, ratios_smooth, ratios_near_jump;
   int never = 0;
-  int failed[4] = {0, 0, 0, 0};  // by TrackStatus
+  int failed[4] = {0, 0, 0, 0};  // by sim::Status (its four ends come first)
   double worst = 1, worst_lon = 0, worst_lat = 0, worst_ttr = 0;
   const float* s0 = vf->slice(0);
   for (int j = 0; j < g.nlat; j += stride) {
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
       }
       std::vector<double>& bucket = near_jump ? ratios_near_jump : ratios_smooth;
       const hh::Track tr = hh::SimulateClosedLoop(*vf, truth, land, lon, lat, t0, t1);
-      if (tr.status != hh::TrackStatus::kArrived) {
+      if (tr.status != hh::sim::Status::kSuccess) {
         bucket.push_back(std::numeric_limits<double>::infinity());
         ++never;
         ++failed[static_cast<int>(tr.status)];
@@ -182,9 +182,9 @@ int main(int argc, char** argv) {
     std::printf(
         "never arrived: %d timed out, %d stranded, %d left the grid; their TTR over the horizon "
         "median %.2f, min %.2f\n",
-        failed[static_cast<int>(hh::TrackStatus::kTimeout)],
-        failed[static_cast<int>(hh::TrackStatus::kStranded)],
-        failed[static_cast<int>(hh::TrackStatus::kOutOfDomain)],
+        failed[static_cast<int>(hh::sim::Status::kTimeout)],
+        failed[static_cast<int>(hh::sim::Status::kStranded)],
+        failed[static_cast<int>(hh::sim::Status::kOutOfDomain)],
         Quantile(failed_ttr_over_horizon, 0.5), Quantile(failed_ttr_over_horizon, 0.0));
   }
   return 0;

@@ -7,6 +7,7 @@ add_library(hh_core
   common/time_util.cc
   geo/lonlat_grid.cc
   geo/sphere.cc
+  geo/geojson.cc
   flow/flow_field.cc
   flow/analytic.cc
   flow/planning_grid.cc
@@ -20,8 +21,14 @@ add_library(hh_core
   ${HH_SIM_SOURCES}
 )
 target_include_directories(hh_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hh_core PUBLIC absl::status absl::statusor absl::strings absl::str_format
-                      absl::time Threads::Threads)
+target_link_libraries(hh_core PUBLIC absl::function_ref absl::status absl::statusor absl::strings
+                      absl::str_format absl::time Threads::Threads)
+
+# The one JSON print set-up for protos (common/proto_json.h), apart so that hh_core needs no
+# protobuf: hh_rest, hh_eval and the CLI link it.
+add_library(hh_proto_json common/proto_json.cc)
+target_include_directories(hh_proto_json PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_proto_json PUBLIC absl::status protobuf::libprotobuf)
 
 add_library(hh_io
   io/netcdf_currents.cc
@@ -43,5 +50,5 @@ endforeach()
 file(GLOB HH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(hitchhike ${HH_CLI_SOURCES})
 target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
-target_link_libraries(hitchhike PRIVATE hh_core hh_io hh_ingest hh_bathy hh_storage
+target_link_libraries(hitchhike PRIVATE hh_core hh_proto_json hh_io hh_ingest hh_bathy hh_storage
                       hh_synth hh_client hh_auth hh_eval hh_serving)

@@ -32,7 +32,7 @@ TEST(MultiTime, TtrFallsByElapsedTimeAlongClosedLoopTrack) {
   auto vf = SolveBackward(*p, *flow, o);
   ASSERT_TRUE(vf.ok());
   const Track track = SimulateClosedLoop(*vf, gyre.at, nullptr, -91.8, 24.3, kT0, kT0 + horizon_s);
-  ASSERT_EQ(track.status, TrackStatus::kArrived);
+  ASSERT_EQ(track.status, sim::Status::kSuccess);
   const double t_arrive = track.points.back().t_unix_s;
   const double ttr0 = track.points.front().ttr_s;
   // Prediction at the start matches the realised arrival within 2 %.
@@ -144,7 +144,11 @@ TEST(MultiTime, CoarseSlicesAreInterpolatedLinearlyInTime) {
   const TargetDisk target{0.6, 0.0, 0.1 * m};
   auto p = MakeReachProblem(*flow, target, um, kT0, horizon_s);
   ASSERT_TRUE(p.ok());
+  // WENO5: the solution is smooth (a uniform current), and its lower dissipation leaves the
+  // interpolation weights as the main error (WENO3 reads 2 % long here, too close to the 2.8 %
+  // that swapped weights give).
   SolverOptions so;
+  so.scheme = SpatialScheme::kWeno5;
   auto vf = SolveBackward(*p, *flow, so);
   ASSERT_TRUE(vf.ok());
   const double x0 = -0.3, y0 = 0.05;

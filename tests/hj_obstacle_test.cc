@@ -92,7 +92,7 @@ TEST(Obstacle, ClosedLoopGoesAroundWithoutEntering) {
     const Track track = SimulateClosedLoop(
         *vf, truth.at, [&](double lon, double lat) { return w.InObstacle(lon, lat); }, -0.7, 0.0,
         kT0, kT0 + horizon_s, 600.0);
-    ASSERT_EQ(track.status, TrackStatus::kArrived) << "cross " << cross_mps;
+    ASSERT_EQ(track.status, sim::Status::kSuccess) << "cross " << cross_mps;
     double min_clearance_m = 1e30;
     for (const TrackPoint& q : track.points) {
       min_clearance_m = std::min(min_clearance_m,

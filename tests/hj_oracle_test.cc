@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "server/hj/mission_solve.h"
 #include "server/ingest/reader.h"
 #include "server/sim/closed_loop.h"
+#include "server/sim/kinematics.h"
 #include "tests/test_util.h"
 
 namespace hh {
@@ -25,21 +27,17 @@ namespace {
 
 using test::kT0;
 
-// A vessel state advanced by RK4 on the sphere: velocity (m/s) from a callback.
+// A passive drifter advanced by one RK4 step on the sphere (sim::Rk4Step); velocity (m/s) from
+// a callback.
 template <typename Vel>
 void Rk4Step(double* lon, double* lat, double t, double dt, Vel vel) {
-  auto rate = [&](double x, double y, double tt, double* dx, double* dy) {
-    Velocity v = vel(x, y, tt);
-    *dx = v.u_mps / (LonLatGrid::north_m_per_deg() * std::cos(y * kDegToRad));
-    *dy = v.v_mps / LonLatGrid::north_m_per_deg();
-  };
-  double k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
-  rate(*lon, *lat, t, &k1x, &k1y);
-  rate(*lon + 0.5 * dt * k1x, *lat + 0.5 * dt * k1y, t + 0.5 * dt, &k2x, &k2y);
-  rate(*lon + 0.5 * dt * k2x, *lat + 0.5 * dt * k2y, t + 0.5 * dt, &k3x, &k3y);
-  rate(*lon + dt * k3x, *lat + dt * k3y, t + dt, &k4x, &k4y);
-  *lon += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-  *lat += dt / 6 * (k1y + 2 * k2y + 2 * k3y + k4y);
+  const std::optional<sim::LonLat> next =
+      sim::Rk4Step(*lon, *lat, t, dt, [&](double x, double y, double tt, Velocity* v) {
+        *v = vel(x, y, tt);
+        return true;
+      });
+  *lon = next->lon_deg;
+  *lat = next->lat_deg;
 }
 
 double Ttr(const ValueFunction& vf, double lon, double lat, double t) {
@@ -163,7 +161,7 @@ OracleStats CheckOracles(const ValueFunction& vf, const FlowField& flow, const T
     }
     const Track tr = SimulateClosedLoop(
         vf, drift, [&](double x, double y) { return flow.IsLandAt(x, y); }, lon, lat, t0, t1);
-    st.arrival_ratios.push_back(tr.status == TrackStatus::kArrived
+    st.arrival_ratios.push_back(tr.status == sim::Status::kSuccess
                                     ? (tr.points.back().t_unix_s - t0) / ttr
                                     : std::numeric_limits<double>::infinity());
     ++st.followed;

@@ -3,10 +3,10 @@
 // $HITCHHIKE_SERVER, $HITCHHIKE_API_KEY) and --deadline-s S.
 //
 // Contract: with --json a command prints exactly one line, the response message as
-// MessageToJsonString(preserve_proto_field_names, always_print_primitive_fields); without it a
-// short human-readable line or table. Times are RFC 3339 (absl::RFC3339_full); anything else is
-// rejected. Exit codes: 0 success; 2 for what a user can fix (bad flags or times, and gRPC
-// errors such as NOT_FOUND, INVALID_ARGUMENT, PERMISSION_DENIED, UNAUTHENTICATED); 1 for
+// MessageToJson prints it (server/common/proto_json.h: proto field names, defaults included);
+// without it a short human-readable line or table. Times are RFC 3339 (absl::RFC3339_full);
+// anything else is rejected. Exit codes: 0 success; 2 for what a user can fix (bad flags or times,
+// and gRPC errors such as NOT_FOUND, INVALID_ARGUMENT, PERMISSION_DENIED, UNAUTHENTICATED); 1 for
 // UNAVAILABLE, INTERNAL, UNKNOWN, DATA_LOSS and DEADLINE_EXCEEDED. Failures print one line
 // "error: [CODE: ]message" on stderr; CODE is the canonical gRPC code name for server errors.
 #ifndef HITCHHIKE_SERVER_CLI_CLIENT_COMMANDS_H_

@@ -6,7 +6,6 @@
 #define HITCHHIKE_SERVER_CLI_RPC_OUTPUT_H_
 
 #include <google/protobuf/message.h>
-#include <google/protobuf/util/json_util.h>
 
 #include <cstdio>
 #include <string>
@@ -14,6 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "server/cli/cli_errors.h"
+#include "server/common/proto_json.h"
 
 namespace hh::cli {
 
@@ -29,11 +29,8 @@ inline int FailRpc(const absl::Status& s) {
 }
 
 inline int PrintJson(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.preserve_proto_field_names = true;
-  opts.always_print_primitive_fields = true;
   std::string json;
-  if (!google::protobuf::util::MessageToJsonString(m, &json, opts).ok()) {
+  if (!MessageToJson(m, &json).ok()) {
     return Fail(
         absl::InternalError(absl::StrCat("cannot print the ", m.GetTypeName(), " as JSON")));
   }

@@ -15,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/common/proto_json.h"
 #include "server/common/time_util.h"
 #include "server/eval/metrics.h"
 #include "server/geo/sphere.h"
@@ -26,14 +27,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using google::protobuf::util::JsonParseOptions;
-using google::protobuf::util::JsonPrintOptions;
 
 std::string ToJsonLine(const google::protobuf::Message& m) {
-  JsonPrintOptions o;
-  o.preserve_proto_field_names = true;
-  o.always_print_primitive_fields = true;
   std::string out;
-  (void)google::protobuf::util::MessageToJsonString(m, &out, o);
+  (void)MessageToJson(m, &out);
   return out;
 }
 

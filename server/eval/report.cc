@@ -1,11 +1,11 @@
 #include "server/eval/report.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/common/proto_json.h"
+#include "server/geo/geojson.h"
 #include "storage/fs_util.h"
 
 namespace hh::eval {
@@ -19,25 +19,23 @@ std::string PValue(double p) {
 }
 
 // GeoJSON numbers: plain decimal degrees, 5 decimals (about 1 m).
-std::string Coord(double lon, double lat) { return absl::StrFormat("[%.5f,%.5f]", lon, lat); }
+constexpr int kGeoJsonDecimals = 5;
 
 std::string LineFeature(const evalpb::MissionRecord& rec, const evalpb::ControllerRun& run) {
-  std::string coords;
-  for (int k = 0; k < run.track_size(); ++k) {
-    if (k) coords += ",";
-    coords += Coord(run.track(k).lon_deg(), run.track(k).lat_deg());
-  }
+  std::vector<double> lon, lat;
   std::string hours;
   for (int k = 0; k < run.track_size(); ++k) {
+    lon.push_back(run.track(k).lon_deg());
+    lat.push_back(run.track(k).lat_deg());
     if (k) hours += ",";
     hours += absl::StrFormat("%.3f", run.track(k).hours());
   }
-  return absl::StrFormat(
-      "{\"type\":\"Feature\",\"geometry\":{\"type\":\"LineString\",\"coordinates\":[%s]},"
-      "\"properties\":{\"mission\":%d,\"controller\":\"%s\",\"status\":\"%s\","
-      "\"travel_time_hours\":%.3f,\"start_time\":\"%s\",\"hours\":[%s]}}",
-      coords, rec.index(), run.controller(), run.status(), run.travel_time_hours(),
-      rec.start_time(), hours);
+  return LineStringFeature(
+      lon, lat, kGeoJsonDecimals,
+      absl::StrFormat("{\"mission\":%d,\"controller\":\"%s\",\"status\":\"%s\","
+                      "\"travel_time_hours\":%.3f,\"start_time\":\"%s\",\"hours\":[%s]}",
+                      rec.index(), run.controller(), run.status(), run.travel_time_hours(),
+                      rec.start_time(), hours));
 }
 
 }  // namespace
@@ -110,14 +108,8 @@ std::string MarkdownTable(const evalpb::Results& r) {
 
 absl::Status WriteReports(const std::string& dir, const evalpb::Results& results,
                           const std::vector<evalpb::MissionRecord>& records) {
-  google::protobuf::util::JsonPrintOptions jo;
-  jo.preserve_proto_field_names = true;
-  jo.always_print_primitive_fields = true;
-  jo.add_whitespace = true;
   std::string json;
-  if (auto s = google::protobuf::util::MessageToJsonString(results, &json, jo); !s.ok()) {
-    return absl::InternalError(std::string(s.message()));
-  }
+  if (absl::Status s = MessageToJson(results, &json, JsonLayout::kIndented); !s.ok()) return s;
   if (absl::Status s = storage::WriteFileAtomically(dir + "/results.json", json); !s.ok()) return s;
 
   std::string csv =
@@ -149,8 +141,9 @@ absl::Status WriteReports(const std::string& dir, const evalpb::Results& results
                     absl::StrFormat("{\"type\":\"Feature\",\"geometry\":{\"type\":\"Point\","
                                     "\"coordinates\":%s},\"properties\":{\"mission\":%d,"
                                     "\"target\":true,\"radius_m\":%.1f}}",
-                                    Coord(rec.target_lon_deg(), rec.target_lat_deg()), rec.index(),
-                                    rec.target_radius_m()));
+                                    GeoJsonPosition(rec.target_lon_deg(), rec.target_lat_deg(),
+                                                    kGeoJsonDecimals),
+                                    rec.index(), rec.target_radius_m()));
   }
   if (absl::Status s = storage::WriteFileAtomically(dir + "/missions.csv", csv); !s.ok()) return s;
   if (absl::Status s = storage::WriteFileAtomically(dir + "/table.md", MarkdownTable(results));

@@ -6,5 +6,5 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(hh_rest router.cc errors.cc http_server.cc)
 # PkgConfig::HTTPLIB carries the CPPHTTPLIB_*_SUPPORT defines the Debian library was built with;
 # httplib.h's class layouts depend on them, so every includer must see the same ones.
-target_link_libraries(hh_rest PUBLIC hh_core hh_api hh_googleapis protobuf::libprotobuf
-                      absl::cord PkgConfig::HTTPLIB)
+target_link_libraries(hh_rest PUBLIC hh_core hh_proto_json hh_api hh_googleapis
+                      protobuf::libprotobuf absl::cord PkgConfig::HTTPLIB)

@@ -21,6 +21,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
 #include "hitchhike/v1/common.pb.h"
+#include "server/common/proto_json.h"
 #include "server/rest/errors.h"
 
 namespace hh::rest {
@@ -568,13 +569,10 @@ RestResponse ErrorResponse(const absl::Status& status, int http_status) {
       }
     }
   }
-  pb::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  if (!pb::util::MessageToJsonString(body, &resp.body, options).ok()) {
+  if (!MessageToJson(body, &resp.body).ok()) {
     resp.body.clear();
     e->clear_details();
-    if (!pb::util::MessageToJsonString(body, &resp.body, options).ok()) resp.body.clear();
+    if (!MessageToJson(body, &resp.body).ok()) resp.body.clear();
   }
   return resp;
 }
@@ -909,17 +907,11 @@ RestResponse Router::Dispatch(const Binding& b,
   if (b.response_body_field != nullptr) {
     printed = &out->GetReflection()->GetMessage(*out, b.response_body_field);
   }
-  pb::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
   RestResponse resp;
-  pb::util::Status printed_ok = pb::util::MessageToJsonString(*printed, &resp.body, options);
-  if (!printed_ok.ok()) {
-    return ErrorResponse(
-        WithErrorInfo(absl::InternalError(absl::StrCat(
-                          "rendering the response failed: ",
-                          std::string(printed_ok.message().data(), printed_ok.message().size()))),
-                      "RESPONSE_RENDERING"));
+  if (absl::Status printed_ok = MessageToJson(*printed, &resp.body); !printed_ok.ok()) {
+    return ErrorResponse(WithErrorInfo(
+        absl::InternalError(absl::StrCat("rendering the response failed: ", printed_ok.message())),
+        "RESPONSE_RENDERING"));
   }
   return resp;
 }

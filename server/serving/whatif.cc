@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "server/geo/geojson.h"
 #include "server/geo/sphere.h"
 #include "server/serving/names.h"
 #include "server/sim/controller_factory.h"
@@ -92,16 +93,13 @@ absl::Status Invalid(const std::string& msg) { return absl::InvalidArgumentError
 std::string TrackGeoJson(const std::vector<double>& lon, const std::vector<double>& lat,
                          const std::vector<double>& t, int start_index, int member,
                          const std::string& status) {
-  std::string coords, times;
-  for (size_t i = 0; i < lon.size(); ++i) {
-    absl::StrAppendFormat(&coords, "%s[%.6f,%.6f]", i ? "," : "", lon[i], lat[i]);
-    absl::StrAppendFormat(&times, "%s%.0f", i ? "," : "", t[i]);
-  }
-  // A LineString needs two positions; a run that starts inside the target has one.
-  if (lon.size() == 1) absl::StrAppendFormat(&coords, ",[%.6f,%.6f]", lon[0], lat[0]);
-  return absl::StrCat(R"({"type":"Feature","geometry":{"type":"LineString","coordinates":[)",
-                      coords, R"(]},"properties":{"start_index":)", start_index, R"(,"member":)",
-                      member, R"(,"status":")", status, R"(","times_unix_s":[)", times, "]}}");
+  std::string times;
+  for (size_t i = 0; i < t.size(); ++i) absl::StrAppendFormat(&times, "%s%.0f", i ? "," : "", t[i]);
+  // A run that starts inside the target has one position; the writer repeats it.
+  return LineStringFeature(
+      lon, lat, /*decimals=*/6,
+      absl::StrCat(R"({"start_index":)", start_index, R"(,"member":)", member, R"(,"status":")",
+                   status, R"(","times_unix_s":[)", times, "]}"));
 }
 
 absl::StatusOr<WhatIfPlan> PrepareWhatIf(const v1::CreateWhatIfRequest& r,

@@ -3,9 +3,10 @@
 //
 // Contract: positions in degrees, times in unix seconds, speeds in m/s. The track starts at the
 // given state and stops on arrival in the target, on entering an obstacle of the true field, at
-// t_end, or on leaving the value function's domain; `status` says which. This is the minimum the
-// planning core needs for its own tests and demo; the full simulator (forecast schedule,
-// controllers, metrics) is a later issue.
+// t_end, or on leaving the value function's domain; `status` (sim::Status: kSuccess, kStranded,
+// kTimeout, kOutOfDomain) says which. The step is sim::Rk4Step (kinematics.h). This is the
+// minimum the planning core needs for its own tests, the demo and ttr_follow; the simulator with
+// forecast arrivals and controllers is simulator.h.
 #ifndef HITCHHIKE_SERVER_SIM_CLOSED_LOOP_H_
 #define HITCHHIKE_SERVER_SIM_CLOSED_LOOP_H_
 
@@ -15,6 +16,7 @@
 
 #include "server/flow/flow_field.h"
 #include "server/hj/value_function.h"
+#include "server/sim/simulator.h"
 
 namespace hh {
 
@@ -25,12 +27,13 @@ struct TrackPoint {
   double ttr_s = 0;  // predicted time-to-reach here (NaN: unreachable)
 };
 
-enum class TrackStatus { kArrived, kTimeout, kStranded, kOutOfDomain };
-std::string TrackStatusName(TrackStatus s);
+// The closed loop's printed names: sim::StatusName's, except "arrived" for kSuccess (the demo and
+// ttr_follow print it, and scripts read it).
+std::string TrackStatusName(sim::Status s);
 
 struct Track {
   std::vector<TrackPoint> points;
-  TrackStatus status = TrackStatus::kTimeout;
+  sim::Status status = sim::Status::kTimeout;
 };
 
 using TrueCurrent = std::function<Velocity(double lon_deg, double lat_deg, double t_unix_s)>;

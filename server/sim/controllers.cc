@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "server/geo/lonlat_grid.h"
 #include "server/geo/sphere.h"
 #include "server/hj/heading.h"
 #include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
+#include "server/sim/kinematics.h"
 
 namespace hh::sim {
 
@@ -63,9 +65,10 @@ std::vector<Waypoint> PlanPath(const ValueFunction& vf, const FlowField& flow, c
   double t = std::clamp(from.t_unix_s, vf.t_start(), vf.t_end());
   if (!flow.grid().Contains(x, y) || flow.IsLandAt(x, y)) return path;
   path.push_back({x, y, t});
-  auto rate = [&](double lon, double lat, double tt, double* dx, double* dy) {
-    Velocity v;
-    if (!flow.grid().Contains(lon, lat) || !flow.Sample(lon, lat, tt, &v)) return false;
+  // Unlike the simulator's held control, the heading is re-read at every RK4 stage.
+  auto ground = [&](double lon, double lat, double tt, Velocity* v) {
+    Velocity c;
+    if (!flow.grid().Contains(lon, lat) || !flow.Sample(lon, lat, tt, &c)) return false;
     double hd = InitialBearingDeg(lon, lat, m.target.lon_deg, m.target.lat_deg), thrust = 1.0;
     auto a = QueryPoint(vf, lon, lat, std::clamp(tt, vf.t_start(), vf.t_end()));
     if (a.ok() && a->heading_deg) {
@@ -74,23 +77,15 @@ std::vector<Waypoint> PlanPath(const ValueFunction& vf, const FlowField& flow, c
     } else if (a.ok() && (a->in_target || a->obstacle)) {
       thrust = 0;
     }
-    const double ue = m.u_max_mps * thrust * std::sin(hd * kDegToRad);
-    const double un = m.u_max_mps * thrust * std::cos(hd * kDegToRad);
-    *dx = (v.u_mps + ue) / (kEarthRadiusM * std::cos(lat * kDegToRad)) * kRadToDeg;
-    *dy = (v.v_mps + un) / kEarthRadiusM * kRadToDeg;
+    const Velocity u = ThrustMps(m.u_max_mps, thrust, hd);
+    *v = Velocity{c.u_mps + u.u_mps, c.v_mps + u.v_mps};
     return true;
   };
   while (t < vf.t_end() - 1e-6 && !InTarget(x, y, m.target)) {
     const double h = std::min(kPathStepS, vf.t_end() - t);
-    double k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
-    if (!rate(x, y, t, &k1x, &k1y) ||
-        !rate(x + 0.5 * h * k1x, y + 0.5 * h * k1y, t + 0.5 * h, &k2x, &k2y) ||
-        !rate(x + 0.5 * h * k2x, y + 0.5 * h * k2y, t + 0.5 * h, &k3x, &k3y) ||
-        !rate(x + h * k3x, y + h * k3y, t + h, &k4x, &k4y)) {
-      break;
-    }
-    const double nx = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    const double ny = y + h / 6 * (k1y + 2 * k2y + 2 * k3y + k4y);
+    const std::optional<LonLat> next = Rk4Step(x, y, t, h, ground);
+    if (!next) break;
+    const double nx = next->lon_deg, ny = next->lat_deg;
     if (!flow.grid().Contains(nx, ny) || flow.IsLandAt(nx, ny)) break;
     x = nx;
     y = ny;

@@ -2,16 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "server/geo/sphere.h"
+#include "server/sim/kinematics.h"
 
 namespace hh::sim {
 
 std::string StatusName(Status s) {
   switch (s) {
-    case Status::kRunning:
-      return "running";
     case Status::kSuccess:
       return "success";
     case Status::kTimeout:
@@ -20,6 +20,8 @@ std::string StatusName(Status s) {
       return "stranded";
     case Status::kOutOfDomain:
       return "out-of-domain";
+    case Status::kRunning:
+      return "running";
   }
   return "?";
 }
@@ -112,16 +114,6 @@ absl::StatusOr<Result> Simulate(const Mission& m, const FlowField& truth, Foreca
     res.track.push_back({s.lon_deg, s.lat_deg, s.t_unix_s, {}});
     return res;
   }
-  bool outside = false;
-  auto rate = [&](double lon, double lat, double t, double ue, double un, double* dx, double* dy) {
-    Velocity v;
-    if (!truth.CoversTime(t) || !truth.Sample(lon, lat, t, &v)) {
-      outside = true;
-      v = {0, 0};
-    }
-    *dx = (v.u_mps + ue) / (kEarthRadiusM * std::cos(lat * kDegToRad)) * kRadToDeg;
-    *dy = (v.v_mps + un) / kEarthRadiusM * kRadToDeg;
-  };
   for (;;) {
     while (next_issue < issues.size() && issues[next_issue] <= s.t_unix_s + 1e-6) {
       auto cycle = forecasts.CycleIssuedAt(issues[next_issue]);
@@ -142,18 +134,22 @@ absl::StatusOr<Result> Simulate(const Mission& m, const FlowField& truth, Foreca
     if (!std::isfinite(c.heading_deg) || !std::isfinite(c.thrust_fraction)) c = Control{};
     c.thrust_fraction = std::clamp(c.thrust_fraction, 0.0, 1.0);
     res.track.push_back({s.lon_deg, s.lat_deg, s.t_unix_s, c});
-    const double hd = c.heading_deg * kDegToRad;
-    const double ue = m.u_max_mps * c.thrust_fraction * std::sin(hd);
-    const double un = m.u_max_mps * c.thrust_fraction * std::cos(hd);
+    const Velocity thrust = ThrustMps(m.u_max_mps, c.thrust_fraction, c.heading_deg);
     const double h = std::min(o.dt_s, t_end - s.t_unix_s);
-    const double x = s.lon_deg, y = s.lat_deg, t = s.t_unix_s;
-    double k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
-    rate(x, y, t, ue, un, &k1x, &k1y);
-    rate(x + 0.5 * h * k1x, y + 0.5 * h * k1y, t + 0.5 * h, ue, un, &k2x, &k2y);
-    rate(x + 0.5 * h * k2x, y + 0.5 * h * k2y, t + 0.5 * h, ue, un, &k3x, &k3y);
-    rate(x + h * k3x, y + h * k3y, t + h, ue, un, &k4x, &k4y);
-    const double nx = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    const double ny = y + h / 6 * (k1y + 2 * k2y + 2 * k3y + k4y);
+    const double t = s.t_unix_s;
+    // Off the truth's grid or time span, a stage sees still water; the step is then out of domain.
+    bool outside = false;
+    const std::optional<LonLat> next =
+        Rk4Step(s.lon_deg, s.lat_deg, t, h, [&](double lon, double lat, double tt, Velocity* v) {
+          Velocity cur;
+          if (!truth.CoversTime(tt) || !truth.Sample(lon, lat, tt, &cur)) {
+            outside = true;
+            cur = {0, 0};
+          }
+          *v = Velocity{cur.u_mps + thrust.u_mps, cur.v_mps + thrust.v_mps};
+          return true;
+        });
+    const double nx = next->lon_deg, ny = next->lat_deg;
     const double prev_centre_m = centre_m;
     s.lon_deg = nx;
     s.lat_deg = ny;

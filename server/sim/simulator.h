@@ -35,8 +35,11 @@
 
 namespace hh::sim {
 
-enum class Status { kRunning, kSuccess, kTimeout, kStranded, kOutOfDomain };
-std::string StatusName(Status s);  // "running", "success", "timeout", "stranded", "out-of-domain"
+// How a track ended, or kRunning while it has not: the one status of the simulator and the closed
+// loop (closed_loop.h). The ends come first, so that static_cast<int> of an end indexes an array
+// of four.
+enum class Status { kSuccess, kTimeout, kStranded, kOutOfDomain, kRunning };
+std::string StatusName(Status s);  // "success", "timeout", "stranded", "out-of-domain", "running"
 
 struct VesselState {
   double lon_deg = 0, lat_deg = 0, t_unix_s = 0;

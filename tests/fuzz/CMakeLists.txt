@@ -1,4 +1,5 @@
-# libFuzzer targets (clang only, -DHH_FUZZ=ON). Run e.g. `build-fuzz/tests/fuzz/sbd_fuzz
+# libFuzzer targets (clang only, -DHH_FUZZ=ON; .ci/run builds them in its sanitizer tree). Run
+# e.g. `build-asan/tests/fuzz/sbd_fuzz
 # -max_total_time=30`.
 #
 # libFuzzer only sees coverage in code compiled with -fsanitize=fuzzer, so the code under test is
@@ -24,4 +25,4 @@ add_executable(rest_fuzz rest_fuzz.cc ${PROJECT_SOURCE_DIR}/server/rest/router.c
                          ${PROJECT_SOURCE_DIR}/server/rest/errors.cc)
 target_compile_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(rest_fuzz PRIVATE hh_core hh_api hh_googleapis hh_test_protos)
+target_link_libraries(rest_fuzz PRIVATE hh_core hh_proto_json hh_api hh_googleapis hh_test_protos)
