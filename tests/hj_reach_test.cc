@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "server/flow/analytic.h"
 #include "server/hj/heading.h"
@@ -97,6 +98,9 @@ ErrorStats CompareWithClosedForm(const Case& c, const ValueFunction& vf, int edg
   return e;
 }
 
+// The bounds are the peer toolbox's accuracy on this case (hj_reachability, WENO5/RK3 on the same
+// grid: max 4.1e-4, mean 6.6e-5 L/u; docs/numerics.md "Accuracy"), rounded up, not this solver's
+// output: today it reads max 1.8e-4 and mean 2.7e-6.
 TEST(ReferenceCase, Weno5Rk3MeetsPeerAccuracy) {
   Case c;
   const ErrorStats e = CompareWithClosedForm(c, Solve(c));
@@ -135,29 +139,38 @@ TEST(ReferenceCase, Eno2Rk2) {
   EXPECT_LE(e.mean_abs_s, 3e-3 * kL / c.u_max);
 }
 
-// Errors shrink at (at least) the expected order as the grid is refined.
+// Errors shrink at the order theory gives as the grid is refined (51, 101, 201 nodes). The TTR
+// of a disk in a uniform current is smooth except for a kink along the cone from the disk, so a
+// scheme of order p has an error O(h^p) away from the kink and O(h) in a band O(h) wide around it:
+// the mean error converges at min(p, 2) or better once asymptotic, where p is the lower of the
+// spatial and time orders. Asserted on the finer pair with 0.5 of pre-asymptotic slack. Measured
+// 2026-12-17 (mean error order 51->101, 101->201): first/RK1 0.76, 0.92; ENO2/RK2 1.44, 1.67;
+// WENO3/RK3 2.00, 2.39; WENO5/RK3 2.98, 3.14. The orders rise towards their limits as the grid
+// is refined, which is asserted too.
 TEST(ReferenceCase, RefinementOrder) {
+  if (test::kSanitized) GTEST_SKIP() << "201 x 201 solves; the schemes run under ASan above";
   struct Expect {
     SpatialScheme s;
     TimeScheme rk;
-    double min_ratio;  // mean error ratio for a 2x refinement
+    double p;  // min(spatial order, time order)
   };
-  for (const Expect& x : {Expect{SpatialScheme::kFirstOrder, TimeScheme::kRk1, 1.6},
-                          Expect{SpatialScheme::kEno2, TimeScheme::kRk2, 2.5},
-                          Expect{SpatialScheme::kWeno3, TimeScheme::kRk3, 2.5},
-                          Expect{SpatialScheme::kWeno5, TimeScheme::kRk3, 2.5}}) {
-    Case coarse;
-    coarse.scheme = x.s;
-    coarse.rk = x.rk;
-    coarse.n = 51;
-    Case fine = coarse;
-    fine.n = 101;
-    const ErrorStats ec = CompareWithClosedForm(coarse, Solve(coarse));
-    const ErrorStats ef = CompareWithClosedForm(fine, Solve(fine));
-    const double ratio = ec.mean_abs_s / ef.mean_abs_s;
-    std::printf("%s: mean %.3g -> %.3g s, ratio %.2f (order %.2f)\n", SchemeName(x.s).c_str(),
-                ec.mean_abs_s, ef.mean_abs_s, ratio, std::log2(ratio));
-    EXPECT_GE(ratio, x.min_ratio) << SchemeName(x.s);
+  for (const Expect& x : {Expect{SpatialScheme::kFirstOrder, TimeScheme::kRk1, 1},
+                          Expect{SpatialScheme::kEno2, TimeScheme::kRk2, 2},
+                          Expect{SpatialScheme::kWeno3, TimeScheme::kRk3, 3},
+                          Expect{SpatialScheme::kWeno5, TimeScheme::kRk3, 3}}) {
+    std::vector<double> mean;
+    for (int n : {51, 101, 201}) {
+      Case c;
+      c.scheme = x.s;
+      c.rk = x.rk;
+      c.n = n;
+      mean.push_back(CompareWithClosedForm(c, Solve(c)).mean_abs_s);
+    }
+    const double coarse = std::log2(mean[0] / mean[1]), fine = std::log2(mean[1] / mean[2]);
+    std::printf("%s: mean %.3g -> %.3g -> %.3g s, order %.2f then %.2f\n", SchemeName(x.s).c_str(),
+                mean[0], mean[1], mean[2], coarse, fine);
+    EXPECT_GE(fine, std::min(x.p, 2.0) - 0.5) << SchemeName(x.s);
+    EXPECT_GE(fine, coarse - 0.1) << SchemeName(x.s);
   }
 }
 

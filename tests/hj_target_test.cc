@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "server/flow/analytic.h"
 #include "server/geo/sphere.h"
@@ -25,6 +27,9 @@ struct JetCase {
   double u_max = 0.1;
   double target_lon = 2.0;
   double lon_min = -0.5, lon_max = 2.5;
+  // Well beyond the axis start's TTR of 37-38 h: with 42 h the start lies near the edge of the
+  // set reachable in time, whose jump then reaches it (ENO2 +0.7 %, WENO3 +0.5 % at 0.1 deg).
+  double horizon_s = 72 * 3600.0;
   SpatialScheme scheme = SpatialScheme::kWeno3;
 };
 
@@ -34,7 +39,7 @@ std::pair<double, double> JetTtr(const JetCase& c) {
   const int ny = static_cast<int>(std::lround(1.0 / c.dx_deg)) + 1;
   auto grid = LonLatGrid::FromBounds(c.lon_min, c.lon_max, -0.5, 0.5, nx, ny);
   EXPECT_TRUE(grid.ok());
-  const double horizon = 72 * 3600.0;
+  const double horizon = c.horizon_s;
   auto flow = SampleFlow(GaussianJetFlow(0, c.peak_mps, c.width_m), *grid, {kT0, kT0 + horizon});
   const double r = c.radius_cells * c.dx_deg * LonLatGrid::north_m_per_deg();
   TargetDisk tg{c.target_lon, 0.0, r};
@@ -66,6 +71,54 @@ TEST(JetTarget, OneToFiveCellsOnTheSolverGrid) {
         std::printf("%s dx %.4f r %.2f cells: ttr %.2f h exact %.2f h ratio %.4f\n",
                     SchemeName(s).c_str(), dx, rc, ttr / 3600, exact / 3600, ttr / exact);
         EXPECT_NEAR(ttr / exact, 1.0, 0.01);
+      }
+    }
+  }
+}
+
+// Convergence on the closed form (issue 10 §4), targets of 1, 2 and 5 cells at 0.1, 0.05 and
+// 0.025 deg (the radius in cells fixed, so the disk shrinks with the cell). The TTR on the axis
+// depends on the solution across it, where the jet's speed falls off: a smooth minimum of the
+// TTR. Measured (relative error, coarse to fine):
+//   first order: +0.119 +0.049 +0.025 (r 1), +0.108 +0.039 +0.015 (r 2), +0.095 +0.035 +0.012
+//     (r 5): first order or better, and always long (monotone schemes only add dissipation);
+//   ENO2: below 1e-7 everywhere (its stencil choice is exact for this axis solution);
+//   WENO3: -2e-4 at 0.1 deg to -1e-5 at 0.025 (order 1.9-2.4 over the two halvings);
+//   WENO5: r 2 and 5 as WENO3 or better. With a one-cell target WENO5 reads the TTR short, by
+//     2.3 % at 1/40 deg and 4.1 % at 1/80 deg: the reachable cone near the target is a channel a
+//     few cells wide, where WENO5 undershoots (the reason WENO3 is the default, docs/numerics.md).
+TEST(JetTarget, ConvergesUnderRefinementForOneTwoAndFiveCellTargets) {
+  if (test::kSanitized) GTEST_SKIP() << "27 solves; numerical, run in the optimised build";
+  const std::vector<double> dxs = {0.1, 0.05, 0.025};
+  for (SpatialScheme s : {SpatialScheme::kFirstOrder, SpatialScheme::kEno2, SpatialScheme::kWeno3,
+                          SpatialScheme::kWeno5}) {
+    for (double rc : {1.0, 2.0, 5.0}) {
+      if (s == SpatialScheme::kWeno5 && rc < 2) continue;  // the undershoot above
+      std::vector<double> err;
+      for (double dx : dxs) {
+        JetCase c;
+        c.scheme = s;
+        c.dx_deg = dx;
+        c.radius_cells = rc;
+        auto [ttr, exact] = JetTtr(c);
+        err.push_back(ttr / exact - 1);
+        std::printf("%s r %.0f cells dx %.3f: relative error %+.2e\n", SchemeName(s).c_str(), rc,
+                    dx, err.back());
+      }
+      const std::string what = SchemeName(s) + " r " + std::to_string(rc);
+      if (s == SpatialScheme::kFirstOrder) {
+        for (size_t k = 0; k < err.size(); ++k) {
+          EXPECT_GT(err[k], 0) << what;
+          if (k > 0) {
+            EXPECT_GE(std::log2(err[k - 1] / err[k]), 0.8) << what << " halving " << k;
+          }
+        }
+      } else if (s == SpatialScheme::kEno2) {
+        for (double e : err) EXPECT_LT(std::abs(e), 1e-6) << what;
+      } else {
+        for (double e : err) EXPECT_LT(std::abs(e), 2e-3) << what;
+        EXPECT_LT(std::abs(err.back()), 3e-5) << what;
+        EXPECT_GE(std::log2(std::abs(err.front() / err.back())) / 2, 1.5) << what;
       }
     }
   }

@@ -19,7 +19,7 @@ struct PlanArgs {
   double grid_deg = 0;            // 0: the file's grid
   double min_target_cells = 2.0;  // the planning grid resolves the target radius this finely
   std::string operating_area;     // "LON0,LAT0,LON1,LAT1"; empty: the speed-bound box
-  std::string scheme = "weno5";
+  std::string scheme = "weno3";
   std::string time_scheme = "rk3";
   double cfl = 0.75;
   int threads = 1;

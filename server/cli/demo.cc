@@ -59,13 +59,13 @@ int RunDemo(const DemoArgs& a) {
   auto problem = MakeReachProblem(*flow, target, u_max, t0, horizon_s);
   if (!problem.ok()) return 1;
   SolverOptions opt;
-  opt.scheme = SpatialScheme::kWeno5;
   opt.threads = std::max(1, a.threads);
   SolveStats st;
   auto solved = SolveBackward(*problem, *flow, opt, &st);
   if (!solved.ok() || !WriteValueNetcdf(*solved, value).ok()) return 1;
-  std::printf("solved WENO5/RK3 on %d x %d nodes over %.0f h: %d steps in %.2f s\n",
-              solved->grid().nlon, solved->grid().nlat, horizon_s / 3600, st.steps, st.wall_s);
+  std::printf("solved %s/RK3 on %d x %d nodes over %.0f h: %d steps in %.2f s\n",
+              SchemeName(opt.scheme).c_str(), solved->grid().nlon, solved->grid().nlat,
+              horizon_s / 3600, st.steps, st.wall_s);
   auto vf = ReadValueNetcdf(value);
   if (!vf.ok()) return 1;
   auto first = QueryPoint(*vf, start_lon, start_lat, t0);

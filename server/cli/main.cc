@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
                 "(default 2)");
   p->add_option("--operating-area", plan.operating_area,
                 "plan inside LON0,LAT0,LON1,LAT1 only (default: the box the speed bound allows)");
-  p->add_option("--scheme", plan.scheme, "first|eno2|weno3|weno5 (default weno5)");
+  p->add_option("--scheme", plan.scheme, "first|eno2|weno3|weno5 (default weno3)");
   p->add_option("--time-scheme", plan.time_scheme, "rk1|rk2|rk3 (default rk3)");
   p->add_option("--cfl", plan.cfl, "CFL number in (0, 1] (default 0.75)");
   p->add_option("--threads", plan.threads, "solver threads (default 1)");

@@ -24,7 +24,11 @@
 namespace hh {
 
 struct SolverOptions {
-  SpatialScheme scheme = SpatialScheme::kWeno5;
+  // WENO3 by default. WENO5 is more accurate on smooth solutions but undershoots in reachable
+  // channels a few cells wide, which small targets in strong currents make: on the jet with a
+  // one-cell target it reads the TTR 2-4 % short at 1/40-1/80 deg, where WENO3 is within 1e-5
+  // (docs/numerics.md, "Which scheme").
+  SpatialScheme scheme = SpatialScheme::kWeno3;
   TimeScheme time_scheme = TimeScheme::kRk3;
   double cfl = 0.75;
   int threads = 1;
