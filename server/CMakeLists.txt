@@ -16,6 +16,7 @@ add_library(hh_core
   hj/local_reach.cc
   hj/solver.cc
   hj/mission_solve.cc
+  hj/forward_reach.cc
   hj/value_function.cc
   hj/heading.cc
   ${HH_SIM_SOURCES}

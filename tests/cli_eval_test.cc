@@ -142,6 +142,9 @@ TEST_F(CliEvalTest, BadFlagsAreUserErrors) {
   expect_error(with("--controllers", "mtr,teleport"), "teleport");
   expect_error(with("--truth", Path("nowhere")), "nowhere");
   expect_error(with("--lead-hours", "50,20"), "--lead-hours");
+  std::vector<std::string> draw = EvalArgs(Path("bad"), 2);
+  draw.insert(draw.end(), {"--mission-draw", "teleport"});
+  expect_error(draw, "--mission-draw");
   // Starts in a window the truth cannot carry for t_max.
   expect_error(with("--start-window", "2024-01-04T00:00:00Z,2024-01-05T00:00:00Z"), "cover");
   // No water node that far from land (the grid holds the Florida coast).

@@ -199,6 +199,46 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
   }
 }
 
+// The forward draw (missions.h): targets from the true forward reachable set, at an earliest
+// arrival in the lead range. Its lead and best in hindsight's TTR come from two independent
+// solves (forward fixed-time on the reversed truth, backward multi-time reachability), so they
+// agree only to the schemes' error on this eddy field: 16 missions read TTR/lead 0.81-1.23,
+// median 1.00 (on a grid twice as coarse 0.63-1.17: the tolerance below would catch it).
+TEST(MissionGeneration, ForwardDrawTargetsAreInTheForwardReachableSetAtTheirLead) {
+  auto truth = Truth();
+  MissionGenOptions g = Gen();
+  g.draw = MissionDraw::kForwardReach;
+  auto nodes = StartNodes(*truth, g);
+  ASSERT_TRUE(nodes.ok()) << nodes.status();
+  std::vector<double> off;
+  const int n = test::kSanitized ? 3 : 8;
+  for (int i = 0; i < n; ++i) {
+    auto m = GenerateMission(*truth, *nodes, g, i);
+    ASSERT_TRUE(m.ok()) << m.status();
+    EXPECT_GE(m->lead_s, g.lead_min_s) << "mission " << i;
+    EXPECT_LE(m->lead_s, g.lead_max_s) << "mission " << i;
+    EXPECT_GE(GreatCircleDistanceM(m->mission.start_lon_deg, m->mission.start_lat_deg,
+                                   m->mission.target.lon_deg, m->mission.target.lat_deg),
+              2 * m->mission.target.radius_m);
+    EXPECT_TRUE(std::isnan(m->path_control.heading_deg));  // no path behind it
+    EXPECT_EQ(m->hindsight.status, sim::Status::kSuccess);
+    const double r = m->hindsight_ttr_s / m->lead_s;
+    EXPECT_GT(r, 0.75) << "mission " << i;
+    EXPECT_LT(r, 1.3) << "mission " << i;
+    off.push_back(std::abs(r - 1));
+  }
+  EXPECT_LT(Quantile(off, 0.5), 0.1);
+  // The same index draws a different target from the paths draw.
+  MissionGenOptions p = Gen();
+  auto a = GenerateMission(*truth, *nodes, p, 0);
+  auto b = GenerateMission(*truth, *nodes, g, 0);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(a->mission.target.lon_deg, b->mission.target.lon_deg);
+  EXPECT_EQ(ParseMissionDraw("teleport").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(*ParseMissionDraw(MissionDrawName(MissionDraw::kForwardReach)),
+            MissionDraw::kForwardReach);
+}
+
 // Lagrangian consistency of the reference (issue 10 §5): best in hindsight, following its own
 // heading on the truth, arrives when its TTR says: a median within 2 % and a p90 within 5 % over
 // the missions. With the controllers' planning grid (target >= 2 cells instead of 4) the 24

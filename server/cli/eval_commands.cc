@@ -84,6 +84,9 @@ CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
                   "value function slice interval (default 3600)");
   nav->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
                   "planning grid of the truth solve: target radius in cells (default 4)");
+  nav->add_option("--mission-draw", a->mission_draw,
+                  "targets from the ends of constant-control paths (paths, default) or from "
+                  "the forward reachable set (forward)");
   nav->add_flag("--quiet", a->quiet, "no progress on stderr");
   return nav;
 }
@@ -111,6 +114,8 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   if (*w1 < *w0) return FailMsg("--start-window: END is before START");
   auto scheme = ParseSpatialScheme(a.scheme);
   if (!scheme.ok()) return Fail(scheme.status());
+  auto draw = eval::ParseMissionDraw(a.mission_draw);
+  if (!draw.ok()) return FailMsg(absl::StrCat("--mission-draw: ", draw.status().message()));
   if (a.missions < 1) return FailMsg("--missions must be >= 1");
   if (a.threads < 1 || a.threads > 256) return FailMsg("--threads must be in [1, 256]");
   if (!(a.u_max_mps > 0)) return FailMsg("--u-max must be > 0");
@@ -167,6 +172,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   o.set_spatial_scheme(a.scheme);
   o.set_output_interval_s(a.output_interval_s);
   o.set_hindsight_min_target_cells(a.hindsight_min_target_cells);
+  o.set_mission_draw(eval::MissionDrawName(*draw));
 
   run.truth = *truth;
   run.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
@@ -190,6 +196,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   g.solver.output_interval_s = a.output_interval_s;
   g.solver.threads = 1;  // missions run in parallel instead
   g.truth_grid.min_target_cells = a.hindsight_min_target_cells;
+  g.draw = *draw;
   if (absl::Status s = eval::CheckStartRegion(run.truth->grid(), g); !s.ok()) {
     return FailMsg(absl::StrCat("--region ", a.region, ": ", s.message()));
   }

@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "absl/strings/cord.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/bathy/distance.h"
 #include "server/geo/sphere.h"
+#include "server/hj/forward_reach.h"
 #include "server/hj/heading.h"
 #include "server/hj/mission_solve.h"
 #include "server/hj/reach_problem.h"
@@ -40,6 +45,82 @@ class NoForecasts : public sim::ForecastSource {
 };
 
 constexpr int kMaxStartDraws = 1000;
+
+struct ForwardTarget {
+  double lon_deg = 0, lat_deg = 0, lead_s = 0;
+};
+
+// Step 2 by forward reachability (missions.h). The forward solve starts from a disk of half the
+// target radius, on the truth solve's spacing (truth_grid), so a node's arrival is that of the
+// start point to within half a radius; the lead of a target centre y is then the earliest
+// arrival at any node within the other half radius of y: the start point's arrival at the disk
+// around y. (A smaller disk is eroded by the fixed-time solve's dissipation, a larger one or a
+// coarser grid reads the leads 20-50 % off best in hindsight's TTR; measured in
+// eval_navigation_test.) A target centre is drawn uniformly in area over the nodes whose lead lies
+// in [lead_min, lead_max], at least 2 radii from the start and on the truth's water, and
+// jittered within its cell. nullopt when there is none.
+absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& truth,
+                                                               const sim::Mission& m,
+                                                               double radius_m,
+                                                               const MissionGenOptions& o,
+                                                               synth::Rng& rng) {
+  SolverOptions so = o.solver;
+  so.forecast_id = "truth (time-reversed)";
+  PlanningGridOptions grid = o.truth_grid;
+  grid.min_target_cells *= 0.5;  // of the half radius: the truth solve's spacing
+  const double half_m = 0.5 * radius_m;
+  auto fr = ForwardReach(truth, TargetDisk{m.start_lon_deg, m.start_lat_deg, half_m}, m.u_max_mps,
+                         m.start_unix_s, o.lead_max_s, so, grid);
+  // A start whose disk the planning grid cannot hold (on land at the grid's scale): redraw.
+  if (fr.status().code() == absl::StatusCode::kInvalidArgument) return std::nullopt;
+  if (!fr.ok()) return fr.status();
+  const LonLatGrid& g = fr->grid;
+  const int reach_i = static_cast<int>(
+      std::ceil(half_m / (g.dlon_deg * kDegToRad * kEarthRadiusM * g.cos_lat_at(m.start_lat_deg))));
+  const int reach_j =
+      static_cast<int>(std::ceil(half_m / (g.dlat_deg * kDegToRad * kEarthRadiusM)));
+  std::vector<size_t> candidates;
+  std::vector<double> lead(g.size(), std::nan(""));
+  double cos_max = 0;
+  for (int j = 0; j < g.nlat; ++j) {
+    for (int i = 0; i < g.nlon; ++i) {
+      if (fr->obstacle[g.index(i, j)] || truth.IsLandAt(g.lon_deg(i), g.lat_deg(j))) continue;
+      double best = std::numeric_limits<double>::infinity();
+      for (int b = std::max(0, j - reach_j); b <= std::min(g.nlat - 1, j + reach_j); ++b) {
+        for (int a = std::max(0, i - reach_i); a <= std::min(g.nlon - 1, i + reach_i); ++a) {
+          const double t = fr->arrival_at(a, b);
+          if (!(t < best)) continue;
+          if (GreatCircleDistanceM(g.lon_deg(a), g.lat_deg(b), g.lon_deg(i), g.lat_deg(j)) <=
+              half_m) {
+            best = t;
+          }
+        }
+      }
+      if (!(best >= o.lead_min_s && best <= o.lead_max_s)) continue;
+      if (GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, g.lon_deg(i), g.lat_deg(j)) <
+          2 * radius_m) {
+        continue;
+      }
+      lead[g.index(i, j)] = best;
+      candidates.push_back(g.index(i, j));
+      cos_max = std::max(cos_max, g.cos_lat(j));
+    }
+  }
+  if (candidates.empty()) return std::nullopt;
+  size_t q;
+  do {
+    q = candidates[std::min(candidates.size() - 1,
+                            static_cast<size_t>(rng.Uniform() * candidates.size()))];
+  } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+  const int i = static_cast<int>(q % g.nlon), j = static_cast<int>(q / g.nlon);
+  ForwardTarget t;
+  t.lon_deg =
+      std::clamp(g.lon_deg(i) + rng.Uniform(-0.5, 0.5) * g.dlon_deg, g.lon0_deg, g.lon_max_deg());
+  t.lat_deg =
+      std::clamp(g.lat_deg(j) + rng.Uniform(-0.5, 0.5) * g.dlat_deg, g.lat0_deg, g.lat_max_deg());
+  t.lead_s = lead[q];
+  return t;
+}
 constexpr char kInfeasiblePayload[] = "type.hitchhike/eval.InfeasibleMission";
 
 bool StartKeepsLandDistance(const FlowField& truth, double lon_deg, double lat_deg,
@@ -50,6 +131,17 @@ bool StartKeepsLandDistance(const FlowField& truth, double lon_deg, double lat_d
 }
 
 }  // namespace
+
+std::string MissionDrawName(MissionDraw d) {
+  return d == MissionDraw::kForwardReach ? "forward" : "paths";
+}
+
+absl::StatusOr<MissionDraw> ParseMissionDraw(const std::string& name) {
+  if (name == "forward") return MissionDraw::kForwardReach;
+  if (name == "paths") return MissionDraw::kConstantControl;
+  return absl::InvalidArgumentError(
+      absl::StrCat("mission draw '", name, "' is not forward or paths"));
+}
 
 bool IsInfeasibleMission(const absl::Status& s) {
   return absl::IsResourceExhausted(s) && s.GetPayload(kInfeasiblePayload).has_value();
@@ -165,24 +257,33 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     sim::Mission m = DrawStart(truth, start_nodes, o, rng);
     m.u_max_mps = o.u_max_mps;
     m.t_max_s = o.t_max_s;
-    // 2. An admissible path on the truth for lead L; its end is the target.
-    const double lead_s = rng.Uniform(o.lead_min_s, o.lead_max_s);
-    const double heading_deg = rng.Uniform(0, 360);
-    const double thrust = std::sqrt(rng.Uniform());
     if (truth.IsLandAt(m.start_lon_deg, m.start_lat_deg)) continue;
-    sim::Mission path = m;
-    path.t_max_s = lead_s;
-    // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
-    path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
-    ConstantController walker(sim::Control{heading_deg, thrust});
-    auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
-    if (!walked.ok()) return walked.status();
-    if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain
-    const sim::TrackSample& end = walked->track.back();
-    m.target = TargetDisk{end.lon_deg, end.lat_deg, radius_m};
-    if (GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, end.lon_deg, end.lat_deg) <
-        2 * radius_m) {
-      continue;
+    // 2. The target: from the forward reachable set, or the end of an admissible path.
+    double lead_s = 0;
+    sim::Control path_control{std::nan(""), 0};
+    if (o.draw == MissionDraw::kForwardReach) {
+      auto target = DrawForwardTarget(truth, m, radius_m, o, rng);
+      if (!target.ok()) return target.status();
+      if (!*target) continue;  // nothing reachable in the lead range from this start
+      m.target = TargetDisk{(*target)->lon_deg, (*target)->lat_deg, radius_m};
+      lead_s = (*target)->lead_s;
+    } else {
+      lead_s = rng.Uniform(o.lead_min_s, o.lead_max_s);
+      path_control = sim::Control{rng.Uniform(0, 360), std::sqrt(rng.Uniform())};
+      sim::Mission path = m;
+      path.t_max_s = lead_s;
+      // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
+      path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
+      ConstantController walker(path_control);
+      auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
+      if (!walked.ok()) return walked.status();
+      if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain
+      const sim::TrackSample& end = walked->track.back();
+      m.target = TargetDisk{end.lon_deg, end.lat_deg, radius_m};
+      if (GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, end.lon_deg, end.lat_deg) <
+          2 * radius_m) {
+        continue;
+      }
     }
     // 3. The truth solve (best in hindsight) and its closed loop must reach the target.
     SolverOptions so = o.solver;
@@ -205,7 +306,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
     out.index = index;
     out.mission = m;
     out.lead_s = lead_s;
-    out.path_control = sim::Control{heading_deg, thrust};
+    out.path_control = path_control;
     out.hindsight_ttr_s = *at_start->ttr_s;
     out.attempts = attempt;
     out.hindsight = *std::move(run);

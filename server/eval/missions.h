@@ -7,14 +7,22 @@
 //     nodes at least `min_land_distance_km` from land, jittered uniformly within the node's
 //     cell; a jittered point closer than `min_land_distance_km` (great circle, to the nearest
 //     land node of the truth's grid) is redrawn, so every start keeps the distance itself.
-//  2. A lead L uniform in [lead_min, lead_max]. An admissible path is integrated on the truth
-//     (the simulator's RK4) from the start for L with a constant heading theta ~ U[0, 360) and
-//     thrust fraction f = sqrt(U[0, 1]); its end point is the target centre. The target
-//     therefore lies in the true forward reachable set at lead L (forward sampling, not a
-//     forward solve). In a uniform current these endpoints are uniform in area over the
-//     reachable disk (radius u_max L around the drift point); in a varying current they cover
-//     the set approximately (paths that turn are not sampled). Paths that strand or leave the
-//     domain, and targets within 2 radii of the start, are redrawn.
+//  2. The target, by `draw`:
+//     - kForwardReach (the seed's protocol; not yet the default, docs/results.md says why): one
+//       forward reachability solve on the
+//       truth from a disk of the target radius around the start (server/hj/forward_reach.h: the
+//       earliest arrival at every node, every path leaving at the start time) over lead_max. The
+//       target centre is a node whose earliest arrival lies in [lead_min, lead_max], drawn
+//       uniformly in area over those nodes (and at least 2 radii from the start), jittered within
+//       its cell. Its lead is that earliest arrival. Targets reached only by paths that turn are
+//       drawn too, and the leads are distributed as the area of the set is, not uniformly.
+//     - kConstantControl (the default): a lead L uniform in [lead_min, lead_max], and an
+//       admissible path
+//       integrated on the truth (the simulator's RK4) from the start for L with a constant
+//       heading theta ~ U[0, 360) and thrust fraction f = sqrt(U[0, 1]); its end point is the
+//       target centre. In a uniform current these endpoints are uniform in area over the
+//       reachable disk; in a varying current they miss the part only turning paths reach. Paths
+//       that strand or leave the domain, and targets within 2 radii of the start, are redrawn.
 //  3. One backward multi-time reachability solve on the truth to that target (from the start
 //     time over t_max, on a planning grid where the target spans `truth_grid.min_target_cells`
 //     cells, 4 by default against the controllers' 2, without nested TTR caps) gives best in
@@ -28,6 +36,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -48,6 +57,11 @@ inline PlanningGridOptions HindsightGrid() {
   return g;
 }
 
+enum class MissionDraw { kForwardReach, kConstantControl };
+// "forward" | "paths", and back (InvalidArgument names both).
+std::string MissionDrawName(MissionDraw d);
+absl::StatusOr<MissionDraw> ParseMissionDraw(const std::string& name);
+
 struct MissionGenOptions {
   double lon0_deg = 0, lat0_deg = 0, lon1_deg = 0, lat1_deg = 0;  // start region
   double window_start_unix_s = 0, window_end_unix_s = 0;          // start times
@@ -62,13 +76,16 @@ struct MissionGenOptions {
   SolverOptions solver;  // the truth solve
   // Its planning grid: finer than the controllers' (docs/results.md, "Best in hindsight").
   PlanningGridOptions truth_grid = HindsightGrid();
+  MissionDraw draw = MissionDraw::kConstantControl;
 };
 
 struct GeneratedMission {
   int index = 0;
   sim::Mission mission;
-  double lead_s = 0;           // lead of the admissible path the target came from
-  sim::Control path_control;   // its constant heading and thrust fraction
+  // The lead the target was drawn at: its earliest arrival by the forward solve, or the
+  // duration of the admissible path it came from (MissionDraw).
+  double lead_s = 0;
+  sim::Control path_control;   // kConstantControl: the path's heading and thrust fraction
   double hindsight_ttr_s = 0;  // TTR at the start on the truth solve
   int attempts = 0;            // draws used (1 = the first was feasible)
   sim::Result hindsight;       // the best-in-hindsight closed loop (a success)

@@ -283,6 +283,19 @@ evalpb::HindsightConsistency HindsightConsistencyOf(
   return c;
 }
 
+evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records) {
+  std::vector<double> leads;
+  for (const auto& rec : records) leads.push_back(rec.lead_hours());
+  evalpb::LeadDistribution d;
+  d.set_missions(static_cast<int32_t>(leads.size()));
+  d.set_min_hours(Quantile(leads, 0));
+  d.set_p10_hours(Quantile(leads, 0.1));
+  d.set_median_hours(Quantile(leads, 0.5));
+  d.set_p90_hours(Quantile(leads, 0.9));
+  d.set_max_hours(Quantile(leads, 1));
+  return d;
+}
+
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     const std::vector<evalpb::MissionRecord>& records,
     const std::vector<std::string>& controllers) {
@@ -463,6 +476,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   if (!summaries.ok()) return summaries.status();
   for (auto& s : *summaries) *res.add_controllers() = std::move(s);
   *res.mutable_hindsight_consistency() = HindsightConsistencyOf(*records);
+  *res.mutable_leads() = LeadDistributionOf(*records);
   return res;
 }
 

@@ -78,6 +78,9 @@ absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::Forecast
 evalpb::HindsightConsistency HindsightConsistencyOf(
     const std::vector<evalpb::MissionRecord>& records);
 
+// The distribution of the records' lead_hours (type-7 quantiles; NaN fields when empty).
+evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
+
 // Per-controller statistics from the records (hindsight first), with z-tests against "naive"
 // when it was run.
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(

@@ -101,6 +101,17 @@ std::string MarkdownTable(const evalpb::Results& r) {
                                     h.naive_faster_missions(), Pct(h.naive_faster_fraction())));
   }
   absl::StrAppend(&out, ".\n");
+  const evalpb::LeadDistribution& l = r.leads();
+  if (l.missions() > 0) {
+    absl::StrAppend(
+        &out, absl::StrFormat("\nLeads (targets drawn %s): median %.1f h, p10 %.1f, p90 %.1f "
+                              "(min %.1f, max %.1f).\n",
+                              o.mission_draw() == "paths"
+                                  ? "from constant-control paths"
+                                  : "from the forward reachable set, at their earliest arrival",
+                              l.median_hours(), l.p10_hours(), l.p90_hours(), l.min_hours(),
+                              l.max_hours()));
+  }
   absl::StrAppend(&out, absl::StrFormat("\n%.1f missions/min on %d threads (%.0f s).\n",
                                         r.missions_per_minute(), r.threads(), r.wall_s()));
   return out;

@@ -67,4 +67,17 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
   return p;
 }
 
+absl::StatusOr<HjProblem> MakeFixedTimeReachProblem(const FlowField& flow, const TargetDisk& target,
+                                                    double u_max_mps, double t_start_unix_s,
+                                                    double horizon_s) {
+  auto p = MakeReachProblem(flow, target, u_max_mps, t_start_unix_s, horizon_s);
+  if (!p.ok()) return p.status();
+  p->kind = "running-cost";
+  p->terminal_value = std::move(p->target_sdf_m);
+  p->target_sdf_m.clear();
+  p->frozen.clear();
+  p->local_target_band = false;
+  return p;
+}
+
 }  // namespace hh

@@ -74,6 +74,15 @@ absl::StatusOr<HjProblem> MakeReachProblem(const FlowField& flow, const TargetDi
                                            double u_max_mps, double t_start_unix_s,
                                            double horizon_s);
 
+// Fixed terminal time: J(x, t_end) = the great-circle signed distance to the disk's edge (m,
+// negative inside), no frozen set, no running cost. J(x, t) <= 0 exactly when a path from (x, t)
+// is inside the disk AT t_end (the classic HJ controller's value; forward_reach.h runs it on the
+// time-reversed flow). J is Lipschitz, unlike multi-time reachability's, which jumps where the
+// time-to-reach does. Fails as MakeReachProblem does.
+absl::StatusOr<HjProblem> MakeFixedTimeReachProblem(const FlowField& flow, const TargetDisk& target,
+                                                    double u_max_mps, double t_start_unix_s,
+                                                    double horizon_s);
+
 }  // namespace hh
 
 #endif  // HITCHHIKE_SERVER_HJ_REACH_PROBLEM_H_

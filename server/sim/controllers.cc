@@ -188,13 +188,8 @@ absl::Status ClassicHjController::Plan(const VesselState& s, const Mission& m) {
   t_star = std::clamp(t_star, std::min(t0 + kMinFixedHorizonS, t1), t1);
   // (b) Fixed terminal time: J(x, T*) = signed distance to the disk's edge, no frozen set.
   const FlowField& f = *cycle_->flow;
-  auto p = MakeReachProblem(f, m.target, m.u_max_mps, t0, t_star - t0);
+  auto p = MakeFixedTimeReachProblem(f, m.target, m.u_max_mps, t0, t_star - t0);
   if (!p.ok()) return p.status();
-  p->kind = "running-cost";
-  p->terminal_value = std::move(p->target_sdf_m);
-  p->target_sdf_m.clear();
-  p->frozen.clear();
-  p->local_target_band = false;
   SolverOptions o = solver_;
   o.forecast_id = cycle_->id;
   auto vf = SolveBackward(*p, f, o);
