@@ -83,6 +83,9 @@ MissionGenOptions Gen() {
   g.solver.output_interval_s = 1800;
   // The controllers' solves: generation and resumption do not hinge on the nested TTR caps.
   g.solver.nested_ttr_caps = false;
+  // The path draw: the checks below walk the recorded path, and the consistency figures are the
+  // path draw's. The forward draw has its own test.
+  g.draw = MissionDraw::kConstantControl;
   return g;
 }
 
@@ -229,8 +232,7 @@ TEST(MissionGeneration, ForwardDrawTargetsAreInTheForwardReachableSetAtTheirLead
   }
   EXPECT_LT(Quantile(off, 0.5), 0.1);
   // The same index draws a different target from the paths draw.
-  MissionGenOptions p = Gen();
-  auto a = GenerateMission(*truth, *nodes, p, 0);
+  auto a = GenerateMission(*truth, *nodes, Gen(), 0);
   auto b = GenerateMission(*truth, *nodes, g, 0);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_NE(a->mission.target.lon_deg, b->mission.target.lon_deg);

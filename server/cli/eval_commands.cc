@@ -85,8 +85,8 @@ CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
   nav->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
                   "planning grid of the truth solve: target radius in cells (default 4)");
   nav->add_option("--mission-draw", a->mission_draw,
-                  "targets from the ends of constant-control paths (paths, default) or from "
-                  "the forward reachable set (forward)");
+                  "targets from the true forward reachable set (forward, default) or from the "
+                  "ends of constant-control paths (paths)");
   nav->add_flag("--quiet", a->quiet, "no progress on stderr");
   return nav;
 }

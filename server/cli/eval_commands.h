@@ -30,7 +30,7 @@ struct EvalNavigationArgs {
   std::string scheme = "weno3";
   double output_interval_s = 3600;
   double hindsight_min_target_cells = 4;
-  std::string mission_draw = "paths";  // paths | forward (server/eval/missions.h)
+  std::string mission_draw = "forward";  // forward | paths (server/eval/missions.h)
   bool quiet = false;
 };
 

@@ -8,16 +8,15 @@
 //     cell; a jittered point closer than `min_land_distance_km` (great circle, to the nearest
 //     land node of the truth's grid) is redrawn, so every start keeps the distance itself.
 //  2. The target, by `draw`:
-//     - kForwardReach (the seed's protocol; not yet the default, docs/results.md says why): one
-//       forward reachability solve on the
+//     - kForwardReach (the default, the seed's protocol): one forward reachability solve on the
 //       truth from a disk of the target radius around the start (server/hj/forward_reach.h: the
 //       earliest arrival at every node, every path leaving at the start time) over lead_max. The
 //       target centre is a node whose earliest arrival lies in [lead_min, lead_max], drawn
 //       uniformly in area over those nodes (and at least 2 radii from the start), jittered within
 //       its cell. Its lead is that earliest arrival. Targets reached only by paths that turn are
 //       drawn too, and the leads are distributed as the area of the set is, not uniformly.
-//     - kConstantControl (the default): a lead L uniform in [lead_min, lead_max], and an
-//       admissible path
+//     - kConstantControl (before 2026-12-17; docs/results.md's tables): a lead L uniform in
+//       [lead_min, lead_max], and an admissible path
 //       integrated on the truth (the simulator's RK4) from the start for L with a constant
 //       heading theta ~ U[0, 360) and thrust fraction f = sqrt(U[0, 1]); its end point is the
 //       target centre. In a uniform current these endpoints are uniform in area over the
@@ -76,7 +75,7 @@ struct MissionGenOptions {
   SolverOptions solver;  // the truth solve
   // Its planning grid: finer than the controllers' (docs/results.md, "Best in hindsight").
   PlanningGridOptions truth_grid = HindsightGrid();
-  MissionDraw draw = MissionDraw::kConstantControl;
+  MissionDraw draw = MissionDraw::kForwardReach;
 };
 
 struct GeneratedMission {
