@@ -46,6 +46,17 @@ class NoForecasts : public sim::ForecastSource {
 
 constexpr int kMaxStartDraws = 1000;
 
+// A node of `nodes` (indices into g, non-empty) drawn uniformly in area: uniformly among them,
+// kept with probability cos(lat) / cos_max (cos_max >= every node's cos(lat)).
+size_t DrawNodeByArea(const LonLatGrid& g, const std::vector<size_t>& nodes, double cos_max,
+                      synth::Rng& rng) {
+  size_t q;
+  do {
+    q = nodes[std::min(nodes.size() - 1, static_cast<size_t>(rng.Uniform() * nodes.size()))];
+  } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+  return q;
+}
+
 struct ForwardTarget {
   double lon_deg = 0, lat_deg = 0, lead_s = 0;
 };
@@ -107,11 +118,7 @@ absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& 
     }
   }
   if (candidates.empty()) return std::nullopt;
-  size_t q;
-  do {
-    q = candidates[std::min(candidates.size() - 1,
-                            static_cast<size_t>(rng.Uniform() * candidates.size()))];
-  } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+  const size_t q = DrawNodeByArea(g, candidates, cos_max, rng);
   const int i = static_cast<int>(q % g.nlon), j = static_cast<int>(q / g.nlon);
   ForwardTarget t;
   t.lon_deg =
@@ -223,11 +230,7 @@ sim::Mission DrawStart(const FlowField& truth, const std::vector<size_t>& start_
   // itself must keep min_land_distance_km (its node does, but half a cell towards the coast may
   // not), else the whole draw is repeated.
   for (int draw = 0;; ++draw) {
-    size_t q;
-    do {
-      q = start_nodes[std::min(start_nodes.size() - 1,
-                               static_cast<size_t>(rng.Uniform() * start_nodes.size()))];
-    } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+    const size_t q = DrawNodeByArea(g, start_nodes, cos_max, rng);
     const int i = static_cast<int>(q % g.nlon), j = static_cast<int>(q / g.nlon);
     m.start_lon_deg = g.lon_deg(i) + rng.Uniform(-0.5, 0.5) * g.dlon_deg;
     m.start_lat_deg = g.lat_deg(j) + rng.Uniform(-0.5, 0.5) * g.dlat_deg;
