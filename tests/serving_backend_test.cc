@@ -51,6 +51,19 @@ BackendOptions Options(const std::string& dir) {
   return o;
 }
 
+TEST(Backend, ABadSchemeNameRefusesToOpen) {
+  const std::string dir = FreshDir("scheme");
+  BackendOptions o = Options(dir);
+  o.scheme = "weno7";
+  auto b = Backend::Open(o);
+  ASSERT_EQ(b.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(b.status().message().find("weno7"), std::string::npos) << b.status();
+  EXPECT_NE(b.status().message().find("weno3"), std::string::npos) << b.status();
+  o = Options(dir);
+  o.time_scheme = "rk9";
+  EXPECT_EQ(Backend::Open(o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(Backend, SolvesPublishesAndSwapsOnANewerForecast) {
   const std::string dir = FreshDir("swap");
   auto b = Backend::Open(Options(dir));

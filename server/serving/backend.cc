@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
@@ -84,6 +85,13 @@ void Backend::Shutdown() {
 
 absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
   if (options.data_dir.empty()) return absl::InvalidArgumentError("--data-dir is required");
+  // A bad scheme name is an error at start, not a silent fallback at every solve.
+  if (auto s = ParseSpatialScheme(options.scheme); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--scheme: ", s.status().message()));
+  }
+  if (auto s = ParseTimeScheme(options.time_scheme); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("time scheme: ", s.status().message()));
+  }
   if (absl::Status s = storage::MakeDir(options.data_dir); !s.ok()) return s;
   auto abs_dir = storage::AbsolutePath(options.data_dir);
   if (!abs_dir.ok()) return abs_dir.status();
@@ -285,8 +293,8 @@ absl::Status Backend::RunSolve(const std::string& name, const std::string& forec
         absl::StrFormat("forecast %s ends before the mission's start window", forecast_id));
   }
   SolverOptions so;
-  if (auto sch = ParseSpatialScheme(options_.scheme); sch.ok()) so.scheme = *sch;
-  if (auto ts = ParseTimeScheme(options_.time_scheme); ts.ok()) so.time_scheme = *ts;
+  so.scheme = *ParseSpatialScheme(options_.scheme);  // checked in Open
+  so.time_scheme = *ParseTimeScheme(options_.time_scheme);
   so.threads = options_.solve_threads;
   so.output_interval_s = options_.output_interval_s;
   so.forecast_id = forecast_id;
