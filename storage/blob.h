@@ -1,5 +1,5 @@
 // Blob files: our versioned, checksummed, memory-mappable container for gridded float32 arrays
-// (forecasts today, value functions later).
+// (forecasts: forecast_blob.h; value functions: value_blob.h).
 //
 // Contract (format version 1, all integers and floats little-endian):
 // - A 192-byte header (BlobHeader below): magic "HHBLOB\0\0", format version, kind, dtype (1 =

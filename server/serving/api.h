@@ -11,7 +11,7 @@
 //   (unknown resources of the caller's own operator), FAILED_PRECONDITION (no value function
 //   yet). Every planning answer carries Provenance.
 // - Answers read one ServingSnapshot from start to end (a swap mid-request is invisible).
-// - Dispatch(method, ...) calls a method by its full gRPC name ("/hitchhike.v1.X/Y") with
+// - Find(full_method) returns a method by its full gRPC name ("/hitchhike.v1.X/Y"), called with
 //   type-erased messages, for transports that work on descriptors.
 #ifndef HITCHHIKE_SERVER_SERVING_API_H_
 #define HITCHHIKE_SERVER_SERVING_API_H_
