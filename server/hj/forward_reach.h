@@ -1,5 +1,5 @@
 // Forward reachability from a start: the earliest time a vessel leaving a small disk around the
-// start at t0 can be at each node, from one backward multi-time reachability solve of the
+// start at t0 can be at each node, from one backward fixed-terminal-time solve of the
 // time-reversed problem.
 //
 // Method: a path x(t) from the start at t0 with dx/dt = v(x, t) + u, |u| <= u_max, reaching y at
@@ -13,8 +13,8 @@
 // whose frozen start disk would let the vessel wait there and leave late, every path leaves at t0.
 //
 // Contract: times in unix seconds; the flow must cover [t0, t0 + horizon_s] (FailedPrecondition
-// otherwise); errors of SolveReach otherwise. Nodes that are land, or that nothing reaches within
-// the horizon, have a NaN arrival.
+// otherwise); errors of PlanningFlowFor, MakeFixedTimeReachProblem and SolveBackward otherwise.
+// Nodes that are land, or that nothing reaches within the horizon, have a NaN arrival.
 #ifndef HITCHHIKE_SERVER_HJ_FORWARD_REACH_H_
 #define HITCHHIKE_SERVER_HJ_FORWARD_REACH_H_
 
