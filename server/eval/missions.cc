@@ -96,7 +96,9 @@ absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& 
   double cos_max = 0;
   for (int j = 0; j < g.nlat; ++j) {
     for (int i = 0; i < g.nlon; ++i) {
-      if (fr->obstacle[g.index(i, j)] || truth.IsLandAt(g.lon_deg(i), g.lat_deg(j))) continue;
+      // The planning grid's obstacles already hold the truth's land: a node is land there when
+      // any truth node it interpolates from is, its nearest (IsLandAt's) included.
+      if (fr->obstacle[g.index(i, j)]) continue;
       double best = std::numeric_limits<double>::infinity();
       for (int b = std::max(0, j - reach_j); b <= std::min(g.nlat - 1, j + reach_j); ++b) {
         for (int a = std::max(0, i - reach_i); a <= std::min(g.nlon - 1, i + reach_i); ++a) {
