@@ -99,8 +99,7 @@ int main(int argc, char** argv) {
                 hh::TrackStatusName(tr.status).c_str(), (tr.points.back().t_unix_s - t0) / 3600);
     return 0;
   }
-  std::vector<double> ratios, failed_ttr_over_horizon, ratios_smooth, ratios_near_jump;
-  int never = 0;
+  std::vector<double> failed_ttr_over_horizon, ratios_smooth, ratios_near_jump;
   int failed[4] = {0, 0, 0, 0};  // by sim::Status (its four ends come first)
   double worst = 1, worst_lon = 0, worst_lat = 0, worst_ttr = 0;
   const float* s0 = vf->slice(0);
@@ -128,9 +127,7 @@ int main(int argc, char** argv) {
       const hh::Track tr = hh::SimulateClosedLoop(*vf, truth, land, lon, lat, t0, t1);
       if (tr.status != hh::sim::Status::kSuccess) {
         bucket.push_back(std::numeric_limits<double>::infinity());
-        ++never;
         ++failed[static_cast<int>(tr.status)];
-        ratios.push_back(std::numeric_limits<double>::infinity());
         failed_ttr_over_horizon.push_back(ttr / (t1 - t0));
         if (getenv("TTR_FOLLOW_VERBOSE")) {
           const hh::TrackPoint& e = tr.points.back();
@@ -154,7 +151,6 @@ int main(int argc, char** argv) {
         continue;
       }
       const double r = (tr.points.back().t_unix_s - t0) / ttr;
-      ratios.push_back(r);
       bucket.push_back(r);
       if (std::abs(r - 1) > std::abs(worst - 1)) {
         worst = r;
@@ -164,6 +160,9 @@ int main(int argc, char** argv) {
       }
     }
   }
+  std::vector<double> ratios = ratios_smooth;
+  ratios.insert(ratios.end(), ratios_near_jump.begin(), ratios_near_jump.end());
+  const int never = static_cast<int>(failed_ttr_over_horizon.size());
   std::printf(
       "%zu followed (TTR %.0f-%.0f h), %d never arrived; arrival/TTR median %.3f p10 %.3f p90 %.3f "
       "p95 %.3f; worst "
