@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
 #include "server/flow/flow_field.h"
 #include "server/ingest/reader.h"
@@ -218,12 +219,46 @@ TEST(SynthOceanTest, ForecastErrorCalibration) {
   const Calibration c = Calibrate(o);
   std::printf("calibration: mean RMSE %.3f m/s (12 h %.3f, 120 h %.3f), rho2 0 h %.3f, 71 h %.3f\n",
               c.mean_rmse_mps, c.rmse_12h, c.rmse_120h, c.rho2_0h, c.rho2_71h);
-  EXPECT_GE(c.mean_rmse_mps, 0.15);
-  EXPECT_LE(c.mean_rmse_mps, 0.25);
+  EXPECT_GE(c.mean_rmse_mps, 0.18);
+  EXPECT_LE(c.mean_rmse_mps, 0.22);
+  // The RMSE is normalised (below); the correlation then depends on how energetic the ocean is
+  // (0.59-1.38 at 71 h over the cases below; published HYCOM figures are about 0.6), but the
+  // forecast keeps skill at 71 h and loses some of it with lead.
   EXPECT_GE(c.rho2_71h, 0.45);
-  EXPECT_LE(c.rho2_71h, 0.75);
+  EXPECT_LE(c.rho2_71h, 1.5);
   EXPECT_GT(c.rmse_120h, c.rmse_12h);
   EXPECT_GT(c.rho2_0h, c.rho2_71h);
+}
+
+// Issue 10 §5: the error scale is normalised per seed and region, so every synthetic ocean's
+// forecasts have a mean RMSE near 0.2 m/s. Measured here on every node and every 3 h lead of
+// every forecast (ForecastErrorByLead), not on the normaliser's own sub-sample. Seed 7 on the
+// whole Gulf of Mexico read 0.40 m/s before.
+TEST(SynthOceanTest, ErrorNormalisationHoldsPerSeedAndRegion) {
+  struct Case {
+    uint64_t seed;
+    double lon0, lat0, lon1, lat1, res;
+  };
+  for (const Case& k : {Case{7, -98, 18, -80, 31, 0.25}, Case{1, -95, 20, -85, 26, 0.125},
+                        Case{3, -75, 33, -60, 42, 0.2}, Case{12, -98, 18, -80, 31, 0.25}}) {
+    SyntheticOceanOptions o = Region(k.seed);
+    o.lon0_deg = k.lon0;
+    o.lat0_deg = k.lat0;
+    o.lon1_deg = k.lon1;
+    o.lat1_deg = k.lat1;
+    o.resolution_deg = k.res;
+    const double f = *ForecastErrorNormalisation(o);
+    const Calibration c = Calibrate(o);
+    SyntheticOceanOptions raw = o;
+    raw.normalise_errors = false;
+    const Calibration r = Calibrate(raw);
+    std::printf("seed %d [%g %g %g %g]: factor %.3f, mean RMSE %.3f m/s (raw %.3f), rho2 71 h %.3f\n",
+                static_cast<int>(k.seed), k.lon0, k.lat0, k.lon1, k.lat1, f, c.mean_rmse_mps,
+                r.mean_rmse_mps, c.rho2_71h);
+    EXPECT_NEAR(c.mean_rmse_mps, 0.2, 0.015) << "seed " << k.seed;
+    EXPECT_GT(c.rmse_120h, c.rmse_12h) << "seed " << k.seed;
+    EXPECT_EQ(*ForecastErrorNormalisation(raw), 1.0);
+  }
 }
 
 // Issue 5 §4 "low-error" setting: the forecast is the truth for the first day, then perturbed.
@@ -389,6 +424,10 @@ TEST_P(SynthFilesTest, FilesReadBackThroughTheCfReader) {
   EXPECT_NE(manifest.find("\"start\": \"2024-01-01T00:00:00Z\""), std::string::npos);
   EXPECT_NE(manifest.find("\"error_scale\": 1,"), std::string::npos);
   EXPECT_NE(manifest.find("\"error_free_hours\": 0,"), std::string::npos);
+  EXPECT_NE(manifest.find(absl::StrFormat("\"error_normalisation\": %.6g,",
+                                          *ForecastErrorNormalisation(o))),
+            std::string::npos)
+      << manifest;
   fs::remove_all(dir);
 }
 

@@ -18,8 +18,9 @@ constexpr double kM2PeriodDays = 12.4206 / 24.0;
 constexpr double kEarthOmegaPerS = 7.2921e-5;
 
 // Forecast error growth with lead time tau (days): sigma = a + b * tau, all scaled by
-// kErrorScale, calibrated on a 10 x 6 degree region at 1/12 degree (tests/synth_ocean_test.cc:
-// seed 1 gives RMSE 0.24 m/s over 0-120 h and rho^2 0.65 at 71 h; other seeds scatter).
+// kErrorScale. Unnormalised, seed 1 on 95-85 W, 20-26 N gives a mean RMSE of 0.24 m/s over
+// 0-120 h, but seed 7 on the whole Gulf of Mexico 0.37 m/s: synthetic_ocean.cc normalises `s`
+// per seed and region (error_normalisation.h).
 constexpr double kErrorScale = 2.0;
 // Position errors are fractions of the feature's size (eddy radius, jet width). `s` is
 // SyntheticOceanOptions::error_scale (1 = calibrated).

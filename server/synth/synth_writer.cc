@@ -314,6 +314,9 @@ absl::StatusOr<SynthManifest> WriteSyntheticOcean(const SyntheticOceanOptions& o
     manifest.forecasts.push_back({issue, {rel}});
   }
 
+  absl::StatusOr<double> normalisation = ForecastErrorNormalisation(options);
+  if (!normalisation.ok()) return normalisation.status();
+
   // manifest.json: deterministic, no wall-clock times.
   std::vector<std::string> truth_json, fc_json;
   for (const std::string& f : manifest.truth_files) truth_json.push_back(JsonString(f));
@@ -332,6 +335,7 @@ absl::StatusOr<SynthManifest> WriteSyntheticOcean(const SyntheticOceanOptions& o
       ",\n  \"days\": ", options.days, ",\n  \"step_hours\": ", options.output_step_hours,
       ",\n  \"forecast_horizon_days\": ", options.forecast_horizon_days,
       ",\n  \"error_scale\": ", options.error_scale,
+      ",\n  \"error_normalisation\": ", absl::StrFormat("%.6g", *normalisation),
       ",\n  \"error_free_hours\": ", options.error_free_hours, ",\n  \"truth\": [\n    ",
       absl::StrJoin(truth_json, ",\n    "), "\n  ],\n  \"forecasts\": [\n",
       absl::StrJoin(fc_json, ",\n"), "\n  ]\n}\n");

@@ -1,12 +1,18 @@
 #include "server/synth/synthetic_ocean.h"
 
 #include <cmath>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <string_view>
 #include <limits>
 #include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
+#include "server/synth/error_normalisation.h"
 #include "server/synth/ocean_model.h"
 
 namespace hh {
@@ -37,23 +43,58 @@ absl::Status Validate(const SyntheticOceanOptions& o) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<FlowField> Synthesize(const SyntheticOceanOptions& o, int issue_day,
-                                     std::vector<double> times) {
+absl::StatusOr<LonLatGrid> CheckedGrid(const SyntheticOceanOptions& o) {
   absl::StatusOr<LonLatGrid> grid = SyntheticOceanGrid(o);
   if (!grid.ok()) return grid.status();
-  const LonLatGrid& g = *grid;
-  if (!o.land_mask.empty() && o.land_mask.size() != g.size()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "land mask has %d nodes, the synthetic grid %d x %d", o.land_mask.size(), g.nlon, g.nlat));
+  if (!o.land_mask.empty() && o.land_mask.size() != grid->size()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("land mask has %d nodes, the synthetic grid %d x %d", o.land_mask.size(),
+                        grid->nlon, grid->nlat));
   }
+  return grid;
+}
+
+// The normalisation costs about as much as one forecast; the writer and the tests ask for
+// every forecast of the same ocean, so the last few answers are kept, keyed by every option
+// it depends on (all but error_scale and error_free_hours).
+double Normalisation(const SyntheticOceanOptions& o, const synth::OceanModel& model,
+                     const LonLatGrid& g, const std::vector<float>& coast) {
+  if (!o.normalise_errors) return 1.0;
+  const SynthComponents& c = o.components;
+  const std::string key = absl::StrFormat(
+      "%a %a %a %a %a %d %a %d %a %d %d %d%d%d%d %d", o.lon0_deg, o.lat0_deg, o.lon1_deg,
+      o.lat1_deg, o.start_unix_s, o.days, o.resolution_deg, o.seed, o.coast_fade_km,
+      o.forecast_horizon_days, o.output_step_hours, c.jet, c.eddies, c.oscillations, c.noise,
+      std::hash<std::string_view>{}(std::string_view(
+          reinterpret_cast<const char*>(o.land_mask.data()), o.land_mask.size())));
+  static std::mutex mu;
+  static auto* memo = new std::deque<std::pair<std::string, double>>();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    for (const auto& [k, f] : *memo) {
+      if (k == key) return f;
+    }
+  }
+  const double f = synth::ErrorNormalisation(model, o, g, coast);
+  std::lock_guard<std::mutex> lock(mu);
+  memo->emplace_back(key, f);
+  if (memo->size() > 8) memo->pop_front();
+  return f;
+}
+
+absl::StatusOr<FlowField> Synthesize(const SyntheticOceanOptions& o, int issue_day,
+                                     std::vector<double> times) {
+  absl::StatusOr<LonLatGrid> grid = CheckedGrid(o);
+  if (!grid.ok()) return grid.status();
+  const LonLatGrid& g = *grid;
   const synth::OceanModel model = synth::DrawOceanModel(o, g);
+  const std::vector<float> coast = synth::CoastFactor(g, o.land_mask, o.coast_fade_km);
   synth::ForecastErrors errors;
   if (issue_day >= 0) {
     errors = synth::DrawForecastErrors(model, o.seed, issue_day);
-    errors.error_scale = o.error_scale;
+    errors.error_scale = o.error_scale > 0 ? o.error_scale * Normalisation(o, model, g, coast) : 0;
     errors.error_free_s = o.error_free_hours * 3600.0;
   }
-  const std::vector<float> coast = synth::CoastFactor(g, o.land_mask, o.coast_fade_km);
   const size_t n = g.size();
   std::vector<float> u(times.size() * n), v(times.size() * n);
   for (size_t k = 0; k < times.size(); ++k) {
@@ -90,6 +131,13 @@ absl::StatusOr<FlowField> SynthesizeTruth(const SyntheticOceanOptions& o) {
   std::vector<double> times(steps);
   for (int k = 0; k < steps; ++k) times[k] = o.start_unix_s + k * o.output_step_hours * 3600.0;
   return Synthesize(o, -1, std::move(times));
+}
+
+absl::StatusOr<double> ForecastErrorNormalisation(const SyntheticOceanOptions& o) {
+  absl::StatusOr<LonLatGrid> grid = CheckedGrid(o);
+  if (!grid.ok()) return grid.status();
+  const synth::OceanModel model = synth::DrawOceanModel(o, *grid);
+  return Normalisation(o, model, *grid, synth::CoastFactor(*grid, o.land_mask, o.coast_fade_km));
 }
 
 absl::StatusOr<FlowField> SynthesizeForecast(const SyntheticOceanOptions& o, int issue_day) {

@@ -10,8 +10,11 @@
 //   to 1 at coast_fade_km from the nearest land node. Land nodes are land (NaN) in the fields.
 // - Truth times: start + k*step for k in [0, days*24/step); forecast n (n in [0, days)) is issued
 //   at start + n days and covers [issue, issue + horizon] at the same step.
-// - Forecast errors: error_scale multiplies the calibrated error magnitudes (0 = every forecast
-//   is the truth, bit for bit, eddies born after issue included). For leads < error_free_hours
+// - Forecast errors: with normalise_errors (the default) the error model is first scaled per
+//   seed and region so that the forecasts' mean vector RMSE over leads is 0.2 m/s
+//   (error_normalisation.h; ForecastErrorNormalisation gives the factor); error_scale then
+//   multiplies that (0 = every forecast is the truth, bit for bit, eddies born after issue
+//   included). For leads < error_free_hours
 //   a forecast is the truth bit for bit; after it the errors grow as if the lead were
 //   lead - error_free_hours, and only eddies born after issue + error_free_hours are unknown.
 // - Everything is a pure function of the options: the same options give identical fields.
@@ -48,7 +51,8 @@ struct SyntheticOceanOptions {
   int forecast_horizon_days = 5;
   int output_step_hours = 3;
   SynthComponents components;
-  double error_scale = 1.0;     // multiplies the calibrated forecast errors; >= 0
+  double error_scale = 1.0;     // multiplies the (normalised) forecast errors; >= 0
+  bool normalise_errors = true;  // false: the raw error model, whose RMSE varies with the ocean
   double error_free_hours = 0;  // forecasts equal the truth for leads below this; >= 0
 };
 
@@ -56,6 +60,9 @@ absl::StatusOr<LonLatGrid> SyntheticOceanGrid(const SyntheticOceanOptions& optio
 
 // The truth (hindcast) over the whole period.
 absl::StatusOr<FlowField> SynthesizeTruth(const SyntheticOceanOptions& options);
+
+// The factor the error model is scaled by before error_scale: 1 without normalise_errors.
+absl::StatusOr<double> ForecastErrorNormalisation(const SyntheticOceanOptions& options);
 
 // Forecast number `issue_day` (0 <= issue_day < days), issued at start + issue_day days.
 absl::StatusOr<FlowField> SynthesizeForecast(const SyntheticOceanOptions& options, int issue_day);
