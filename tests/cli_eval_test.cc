@@ -87,6 +87,52 @@ TEST_F(CliEvalTest, TenMissionSmokeRunWritesEveryReport) {
   EXPECT_EQ(ReadWhole(Path("run/tracks.geojson")), tracks);
 }
 
+// Issue 10 §5's real-data table: the RTOFS file as the truth, persistence forecasts issued at
+// its own 03Z. The first start (06Z) uses the 03Z cycle, which lies before the start window:
+// the truth is loaded from that issue, not from the window's start.
+TEST_F(CliEvalTest, RealRtofsTruthWithPersistenceFromTheFilesOwnCycleHour) {
+  const std::string rtofs =
+      std::string(HH_SHARED_DATA_DIR) + "/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc";
+  RunOk({"ingest", rtofs, "--data-dir", Path("data"), "--source", "hycom"});
+  const RunResult r = RunOk({"eval",
+                             "navigation",
+                             "--truth",
+                             Path("data") + ":hycom",
+                             "--forecast",
+                             "persistence",
+                             "--region=-126.6,46.8,-124.4,49.5",
+                             "--start-window",
+                             "2024-10-28T06:00:00Z,2024-10-29T12:00:00Z",
+                             "--missions",
+                             "3",
+                             "--seed",
+                             "1",
+                             "--controllers",
+                             "mtr,naive",
+                             "--forecast-hour-utc",
+                             "3",
+                             "--threads",
+                             "2",
+                             "--quiet",
+                             "--out",
+                             Path("rtofs")});
+  const auto res = ReadResults(Path("rtofs/results.json"));
+  EXPECT_EQ(res.missions(), 3);
+  EXPECT_EQ(res.controllers(0).success_rate(), 1.0);
+  // Persistence is exact at lead 0 and wrong later (the coast's tides and inertial swings).
+  ASSERT_GT(res.forecast_error_by_lead_size(), 2);
+  EXPECT_LT(res.forecast_error_by_lead(0).rmse_mps(), 1e-6);
+  EXPECT_GT(res.mean_forecast_rmse_mps(), 0.05);
+  // With the forecast hour at 0 the first cycle (00Z) precedes the file: refused, not misread.
+  const RunResult early =
+      Run({"eval", "navigation", "--truth", Path("data") + ":hycom", "--forecast", "persistence",
+           "--region=-126.6,46.8,-124.4,49.5", "--start-window",
+           "2024-10-28T06:00:00Z,2024-10-29T12:00:00Z", "--missions", "1", "--controllers", "naive",
+           "--quiet", "--out", Path("rtofs0")});
+  EXPECT_EQ(early.exit_code, 2) << early.err;
+  EXPECT_NE(early.err.find("2024-10-28T00:00:00Z"), std::string::npos) << early.err;
+}
+
 TEST_F(CliEvalTest, KilledRunResumesToTheSameRecords) {
   MakeOcean();
   RunOk(EvalArgs(Path("whole"), 6));

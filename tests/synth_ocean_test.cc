@@ -252,9 +252,10 @@ TEST(SynthOceanTest, ErrorNormalisationHoldsPerSeedAndRegion) {
     SyntheticOceanOptions raw = o;
     raw.normalise_errors = false;
     const Calibration r = Calibrate(raw);
-    std::printf("seed %d [%g %g %g %g]: factor %.3f, mean RMSE %.3f m/s (raw %.3f), rho2 71 h %.3f\n",
-                static_cast<int>(k.seed), k.lon0, k.lat0, k.lon1, k.lat1, f, c.mean_rmse_mps,
-                r.mean_rmse_mps, c.rho2_71h);
+    std::printf(
+        "seed %d [%g %g %g %g]: factor %.3f, mean RMSE %.3f m/s (raw %.3f), rho2 71 h %.3f\n",
+        static_cast<int>(k.seed), k.lon0, k.lat0, k.lon1, k.lat1, f, c.mean_rmse_mps,
+        r.mean_rmse_mps, c.rho2_71h);
     EXPECT_NEAR(c.mean_rmse_mps, 0.2, 0.015) << "seed " << k.seed;
     EXPECT_GT(c.rmse_120h, c.rmse_12h) << "seed " << k.seed;
     EXPECT_EQ(*ForecastErrorNormalisation(raw), 1.0);
@@ -424,8 +425,8 @@ TEST_P(SynthFilesTest, FilesReadBackThroughTheCfReader) {
   EXPECT_NE(manifest.find("\"start\": \"2024-01-01T00:00:00Z\""), std::string::npos);
   EXPECT_NE(manifest.find("\"error_scale\": 1,"), std::string::npos);
   EXPECT_NE(manifest.find("\"error_free_hours\": 0,"), std::string::npos);
-  EXPECT_NE(manifest.find(absl::StrFormat("\"error_normalisation\": %.6g,",
-                                          *ForecastErrorNormalisation(o))),
+  EXPECT_NE(manifest.find(
+                absl::StrFormat("\"error_normalisation\": %.6g,", *ForecastErrorNormalisation(o))),
             std::string::npos)
       << manifest;
   fs::remove_all(dir);

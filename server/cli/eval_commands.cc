@@ -142,7 +142,11 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   auto fc_spec = eval::ParseSourceSpec(a.forecast);
   if (!fc_spec.ok()) return Fail(fc_spec.status());
   const double t_max_s = a.t_max_hours * 3600.0;
-  auto truth = eval::LoadTruth(*truth_spec, *w0, *w1 + t_max_s);
+  // From the issue of the cycle the first start uses (daily at --forecast-hour-utc), so that a
+  // persistence forecast issued before the window finds its truth.
+  const double hour_s = a.forecast_hour_utc * 3600.0;
+  const double first_issue = std::floor((*w0 - hour_s) / 86400.0) * 86400.0 + hour_s;
+  auto truth = eval::LoadTruth(*truth_spec, first_issue, *w1 + t_max_s);
   if (!truth.ok()) return Fail(truth.status());
   auto forecasts = eval::OpenForecastSource(*fc_spec, *truth, a.forecast_horizon_hours * 3600.0);
   if (!forecasts.ok()) return Fail(forecasts.status());

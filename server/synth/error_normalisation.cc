@@ -25,8 +25,8 @@ struct ErrorSample {
   bool Inside(size_t f, size_t k) const { return days[f] * kDayS + lead_s[k] <= period_end_s; }
 };
 
-ErrorSample MakeSample(const OceanModel& model, const SyntheticOceanOptions& o,
-                       const LonLatGrid& g, const std::vector<float>& coast) {
+ErrorSample MakeSample(const OceanModel& model, const SyntheticOceanOptions& o, const LonLatGrid& g,
+                       const std::vector<float>& coast) {
   ErrorSample s;
   const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(g.size() / kMaxSubNodes))));
   const int nlon = (g.nlon - 1) / stride + 1, nlat = (g.nlat - 1) / stride + 1;
@@ -48,7 +48,8 @@ ErrorSample MakeSample(const OceanModel& model, const SyntheticOceanOptions& o,
     s.days.push_back(d);
     s.errors.push_back(DrawForecastErrors(model, o.seed, d));
   }
-  for (double t = 0; t <= o.forecast_horizon_days * kDayS + 1; t += kLeadStepS) s.lead_s.push_back(t);
+  for (double t = 0; t <= o.forecast_horizon_days * kDayS + 1; t += kLeadStepS)
+    s.lead_s.push_back(t);
   s.period_end_s = o.days * kDayS - o.output_step_hours * 3600.0;
   for (size_t f = 0; f < s.days.size(); ++f) {
     for (size_t k = 0; k < s.lead_s.size(); ++k) {
@@ -99,8 +100,7 @@ double SampleRmseMps(const OceanModel& model, const SyntheticOceanOptions& o, Er
 }  // namespace
 
 double MeanForecastRmseMps(const OceanModel& model, const SyntheticOceanOptions& options,
-                           const LonLatGrid& grid, const std::vector<float>& coast,
-                           double factor) {
+                           const LonLatGrid& grid, const std::vector<float>& coast, double factor) {
   ErrorSample s = MakeSample(model, options, grid, coast);
   return SampleRmseMps(model, options, s, factor);
 }

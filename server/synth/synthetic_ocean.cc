@@ -3,10 +3,10 @@
 #include <cmath>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <string_view>
-#include <limits>
 #include <utility>
 #include <vector>
 
@@ -65,8 +65,8 @@ double Normalisation(const SyntheticOceanOptions& o, const synth::OceanModel& mo
       "%a %a %a %a %a %d %a %d %a %d %d %d%d%d%d %d", o.lon0_deg, o.lat0_deg, o.lon1_deg,
       o.lat1_deg, o.start_unix_s, o.days, o.resolution_deg, o.seed, o.coast_fade_km,
       o.forecast_horizon_days, o.output_step_hours, c.jet, c.eddies, c.oscillations, c.noise,
-      std::hash<std::string_view>{}(std::string_view(
-          reinterpret_cast<const char*>(o.land_mask.data()), o.land_mask.size())));
+      std::hash<std::string_view>{}(
+          std::string_view(reinterpret_cast<const char*>(o.land_mask.data()), o.land_mask.size())));
   static std::mutex mu;
   static auto* memo = new std::deque<std::pair<std::string, double>>();
   {

@@ -51,9 +51,9 @@ struct SyntheticOceanOptions {
   int forecast_horizon_days = 5;
   int output_step_hours = 3;
   SynthComponents components;
-  double error_scale = 1.0;     // multiplies the (normalised) forecast errors; >= 0
+  double error_scale = 1.0;      // multiplies the (normalised) forecast errors; >= 0
   bool normalise_errors = true;  // false: the raw error model, whose RMSE varies with the ocean
-  double error_free_hours = 0;  // forecasts equal the truth for leads below this; >= 0
+  double error_free_hours = 0;   // forecasts equal the truth for leads below this; >= 0
 };
 
 absl::StatusOr<LonLatGrid> SyntheticOceanGrid(const SyntheticOceanOptions& options);
