@@ -85,6 +85,22 @@ TEST_F(CliEvalTest, TenMissionSmokeRunWritesEveryReport) {
   EXPECT_NE(again.err.find("10 resumed"), std::string::npos) << again.err;
   EXPECT_EQ(ReadWhole(Path("run/missions.csv")), csv);
   EXPECT_EQ(ReadWhole(Path("run/tracks.geojson")), tracks);
+
+  // `eval pool` of the one run gives back its figures, in pooled.json and on stdout.
+  const RunResult pool = RunOk({"eval", "pool", Path("run"), "--out", Path("pooled")});
+  EXPECT_EQ(pool.out, ReadWhole(Path("pooled/pooled.md")));
+  hitchhike::eval::v1::PooledResults pooled;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(ReadWhole(Path("pooled/pooled.json")), &pooled)
+          .ok());
+  EXPECT_EQ(pooled.pooled().missions(), 10);
+  ASSERT_EQ(pooled.pooled().controllers_size(), res.controllers_size());
+  for (int c = 0; c < res.controllers_size(); ++c) {
+    EXPECT_EQ(pooled.pooled().controllers(c).success_rate(), res.controllers(c).success_rate());
+    EXPECT_EQ(pooled.pooled().controllers(c).success_ci95_lo(),
+              res.controllers(c).success_ci95_lo());
+  }
+  EXPECT_EQ(Run({"eval", "pool", Path("nothing-here")}).exit_code, 2);
 }
 
 // Issue 10 §5's real-data table: the RTOFS file as the truth, persistence forecasts issued at

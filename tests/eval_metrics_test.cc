@@ -142,6 +142,49 @@ TEST(QuantileTest, Type7ByHand) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// WilsonInterval (textbook values, z = 1.96, z^2 = 3.8416)
+
+TEST(Wilson, HalfOfTen) {
+  // denom = 1 + 0.38416 = 1.38416, centre = (0.5 + 0.19208) / 1.38416 = 0.5,
+  // half = 1.96 sqrt(0.025 + 0.009604) / 1.38416 = 0.26340: [0.2366, 0.7634].
+  const Interval w = *WilsonInterval(5, 10, 1.96);
+  EXPECT_NEAR(w.lo, 0.2366, 1e-4);
+  EXPECT_NEAR(w.hi, 0.7634, 1e-4);
+}
+
+TEST(Wilson, NoneAndAllAreNotEmpty) {
+  // 0 of 10: centre = half = 0.19208 / 1.38416 = 0.13877, so [0, 0.2775]; 10 of 10 mirrors it.
+  const Interval none = *WilsonInterval(0, 10, 1.96), all = *WilsonInterval(10, 10, 1.96);
+  EXPECT_NEAR(none.lo, 0.0, 1e-12);
+  EXPECT_NEAR(none.hi, 0.2775, 1e-4);
+  EXPECT_NEAR(all.lo, 1 - 0.2775, 1e-4);
+  EXPECT_NEAR(all.hi, 1.0, 1e-12);
+}
+
+TEST(Wilson, EightySixOfHundredAndTheSummaryCarriesIt) {
+  // denom = 1.038416, centre = (0.86 + 0.019208) / 1.038416 = 0.84669,
+  // half = 1.96 sqrt(0.001204 + 0.00009604) / 1.038416 = 0.068055: [0.7786, 0.9147].
+  const Interval w = *WilsonInterval(86, 100, 1.96);
+  EXPECT_NEAR(w.lo, 0.7786, 1e-4);
+  EXPECT_NEAR(w.hi, 0.9147, 1e-4);
+  std::vector<MissionResult> ctrl, hind;
+  for (int i = 0; i < 100; ++i) {
+    ctrl.push_back(i < 86 ? Success(3600) : Failure(Outcome::kTimeout, 5000));
+    hind.push_back(Success(3600));
+  }
+  const ControllerSummary s = *Summarize(ctrl, hind);
+  EXPECT_NEAR(s.success_ci95_lo, 0.7786, 1e-4);  // at the default z = 1.959964
+  EXPECT_NEAR(s.success_ci95_hi, 0.9147, 1e-4);
+}
+
+TEST(Wilson, RejectsBadCountsAndIsNaNForNone) {
+  EXPECT_FALSE(WilsonInterval(11, 10).ok());
+  EXPECT_FALSE(WilsonInterval(-1, 10).ok());
+  EXPECT_FALSE(WilsonInterval(1, 10, 0).ok());
+  EXPECT_TRUE(std::isnan(WilsonInterval(0, 0)->lo));
+}
+
+// ---------------------------------------------------------------------------------------------
 // OneSidedProportionZTest
 
 TEST(ZTest, NinetyNineVersusEightyFive) {

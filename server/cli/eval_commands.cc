@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <utility>
 #include <vector>
 
 #include "CLI/CLI.hpp"
@@ -11,11 +13,14 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "server/cli/cli_errors.h"
+#include "server/common/proto_json.h"
 #include "server/common/time_util.h"
 #include "server/eval/navigation.h"
+#include "server/eval/pool.h"
 #include "server/eval/report.h"
 #include "server/eval/sources.h"
 #include "server/hj/schemes.h"
+#include "storage/fs_util.h"
 
 namespace hh::cli {
 namespace {
@@ -47,7 +52,7 @@ std::string Clock(double s) {
 
 }  // namespace
 
-CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs* pool_args) {
   CLI::App* eval = app.add_subcommand("eval", "evaluate heading controllers in closed loop");
   eval->require_subcommand(1);
   CLI::App* nav = eval->add_subcommand(
@@ -88,7 +93,35 @@ CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* a) {
                   "targets from the true forward reachable set (forward, default) or from the "
                   "ends of constant-control paths (paths)");
   nav->add_flag("--quiet", a->quiet, "no progress on stderr");
-  return nav;
+  CLI::App* pool = eval->add_subcommand(
+      "pool", "pool finished navigation runs (e.g. one per ocean seed) into one table");
+  pool->add_option("runs", pool_args->runs, "run directories (each --out of eval navigation)")
+      ->required();
+  pool->add_option("--out", pool_args->out, "also write DIR/pooled.json and DIR/pooled.md");
+  return {nav, pool};
+}
+
+int RunEvalPool(const EvalPoolArgs& a) {
+  auto pooled = eval::PoolRuns(a.runs);
+  if (!pooled.ok()) return Fail(pooled.status());
+  const std::string md = eval::PoolMarkdown(*pooled);
+  if (!a.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) return FailMsg(absl::StrCat("cannot create ", a.out, ": ", ec.message()));
+    std::string json;
+    if (absl::Status s = MessageToJson(*pooled, &json, JsonLayout::kIndented); !s.ok()) {
+      return Fail(s);
+    }
+    for (const auto& [name, text] :
+         {std::pair<std::string, const std::string*>{"pooled.json", &json}, {"pooled.md", &md}}) {
+      if (absl::Status s = storage::WriteFileAtomically(a.out + "/" + name, *text); !s.ok()) {
+        return Fail(s);
+      }
+    }
+  }
+  std::fwrite(md.data(), 1, md.size(), stdout);
+  return 0;
 }
 
 int RunEvalNavigation(const EvalNavigationArgs& a) {

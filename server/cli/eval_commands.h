@@ -1,11 +1,13 @@
 // `hitchhike eval navigation` (issue 5 §4): the closed-loop evaluation of heading controllers
-// over generated missions; see server/eval/navigation.h and docs/results.md. Exit codes as
+// over generated missions; see server/eval/navigation.h and docs/results.md. `hitchhike eval
+// pool` pools finished runs (issue 10 §5). Exit codes as
 // cli_errors.h (2 for anything the user can fix).
 #ifndef HITCHHIKE_SERVER_CLI_EVAL_COMMANDS_H_
 #define HITCHHIKE_SERVER_CLI_EVAL_COMMANDS_H_
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -34,9 +36,22 @@ struct EvalNavigationArgs {
   bool quiet = false;
 };
 
-// Adds `eval navigation` to app; returns the subcommand (parsed() after app.parse()).
-CLI::App* AddEvalCommands(CLI::App& app, EvalNavigationArgs* args);
+// `hitchhike eval pool RUN... [--out DIR]` (server/eval/pool.h): prints the pooled markdown;
+// with --out also writes DIR/pooled.json (PooledResults) and DIR/pooled.md.
+struct EvalPoolArgs {
+  std::vector<std::string> runs;
+  std::string out;
+};
+
+struct EvalCommands {
+  CLI::App* navigation = nullptr;  // parsed() after app.parse()
+  CLI::App* pool = nullptr;
+};
+
+// Adds `eval navigation` and `eval pool` to app.
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* nav, EvalPoolArgs* pool);
 int RunEvalNavigation(const EvalNavigationArgs& args);
+int RunEvalPool(const EvalPoolArgs& args);
 
 }  // namespace hh::cli
 

@@ -146,7 +146,8 @@ int main(int argc, char** argv) {
   ck->add_flag("--admin", ack.admin, "the key may also import forecasts (admin role)");
 
   hh::cli::EvalNavigationArgs ena;
-  CLI::App* enav = hh::cli::AddEvalCommands(app, &ena);
+  hh::cli::EvalPoolArgs epa;
+  const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa);
 
   const hh::cli::ClientCommands client = hh::cli::RegisterClientCommands(app, fc);
   hh::cli::RegisterWhatIfCommand(app);  // runs from its own callback (whatif_commands.h)
@@ -167,7 +168,8 @@ int main(int argc, char** argv) {
   if (socean->parsed()) return hh::cli::RunSynthOcean(so);
   if (ferr->parsed()) return hh::cli::RunForecastError(fe);
   if (ck->parsed()) return hh::cli::RunAdminCreateKey(ack);
-  if (enav->parsed()) return hh::cli::RunEvalNavigation(ena);
+  if (evalc.navigation->parsed()) return hh::cli::RunEvalNavigation(ena);
+  if (evalc.pool->parsed()) return hh::cli::RunEvalPool(epa);
   if (std::optional<int> rc = hh::cli::RunClientCommands(client, fca)) return *rc;
   if (fc->parsed()) {
     if (fca.data_dir.empty()) return hh::cli::FailMsg("--data-dir is required");

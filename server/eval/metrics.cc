@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace hh::eval {
 namespace {
@@ -79,6 +80,9 @@ absl::StatusOr<ControllerSummary> Summarize(const std::vector<MissionResult>& ct
     dist_deg += c.min_distance_deg;
   }
   s.success_rate = Ratio(s.successes, s.missions);
+  const Interval ci = *WilsonInterval(s.successes, s.missions);
+  s.success_ci95_lo = ci.lo;
+  s.success_ci95_hi = ci.hi;
   s.timeout_rate = Ratio(s.timeouts, s.missions);
   s.stranding_rate = Ratio(s.strandings, s.missions);
   s.out_of_domain_rate = Ratio(s.out_of_domain, s.missions);
@@ -95,6 +99,20 @@ absl::StatusOr<ControllerSummary> Summarize(const std::vector<MissionResult>& ct
   s.mean_min_distance_m = s.missions > 0 ? dist_m / s.missions : kNaN;
   s.mean_min_distance_deg = s.missions > 0 ? dist_deg / s.missions : kNaN;
   return s;
+}
+
+absl::StatusOr<Interval> WilsonInterval(int successes, int n, double z) {
+  if (n < 0 || successes < 0 || successes > n || !(z > 0)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("Wilson interval needs 0 <= successes <= n and z > 0, got %d of %d, z %g",
+                        successes, n, z));
+  }
+  if (n == 0) return Interval{kNaN, kNaN};
+  const double p = static_cast<double>(successes) / n, z2 = z * z;
+  const double denom = 1 + z2 / n;
+  const double centre = (p + z2 / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / denom;
+  return Interval{std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
 absl::StatusOr<ZTest> OneSidedProportionZTest(int successes_a, int n_a, int successes_b, int n_b) {

@@ -18,6 +18,10 @@
 //   numpy's default): with sorted r_0..r_{n-1}, Q(q) = r_k + f (r_{k+1} - r_k), where
 //   k = floor((n-1) q), f = (n-1) q - k. NaN when rho_count = 0. rho_i < 1 is kept (the hindsight
 //   planner is discretised, so a controller can beat it slightly).
+// - Success confidence interval: the Wilson score interval at 95 % (z = 1.959964),
+//     c = (p + z^2/2n) / (1 + z^2/n), h = z sqrt(p(1-p)/n + z^2/4n^2) / (1 + z^2/n),
+//     [c - h, c + h] with p = successes / n, clamped to [0, 1]. It stays inside [0, 1] and is
+//     not empty at p = 0 or 1 (the normal interval is). Both ends NaN when n = 0.
 // - mean_min_distance_m / _deg = sum(min_distance) / N over ALL missions (successes count 0);
 //   NaN when N = 0.
 // - OneSidedProportionZTest, H1: p_a > p_b, pooled variance:
@@ -70,6 +74,8 @@ struct ControllerSummary {
   int strandings = 0;
   int out_of_domain = 0;
   double success_rate = 0.0;
+  double success_ci95_lo = 0.0;  // Wilson score interval (see the contract)
+  double success_ci95_hi = 0.0;
   double stranding_rate = 0.0;
   double timeout_rate = 0.0;
   double out_of_domain_rate = 0.0;
@@ -88,6 +94,14 @@ struct ControllerSummary {
 // invalid result (see the contract above).
 absl::StatusOr<ControllerSummary> Summarize(const std::vector<MissionResult>& ctrl,
                                             const std::vector<MissionResult>& hindsight);
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+};
+
+// The Wilson score interval of successes / n at normal quantile z (1.959964: 95 %). NaN ends
+// when n = 0; InvalidArgument when n < 0, successes < 0 or successes > n, or z <= 0.
+absl::StatusOr<Interval> WilsonInterval(int successes, int n, double z = 1.959964);
 
 struct ZTest {
   double z = 0.0;

@@ -95,17 +95,10 @@ class StartCleanup {
 // Reads the journal's complete records and rewrites it without a torn last line.
 absl::StatusOr<std::map<int, evalpb::MissionRecord>> LoadJournal(const std::string& path,
                                                                  int missions) {
-  std::map<int, evalpb::MissionRecord> out;
-  if (!fs::exists(path)) return out;
-  std::ifstream f(path);
-  std::string line, kept;
-  while (std::getline(f, line)) {
-    evalpb::MissionRecord r;
-    if (line.empty() || !FromJson(line, &r)) continue;  // a line torn by a kill
-    if (r.index() < 0 || r.index() >= missions || out.count(r.index())) continue;
-    out[r.index()] = r;
-    absl::StrAppend(&kept, line, "\n");
-  }
+  if (!fs::exists(path)) return std::map<int, evalpb::MissionRecord>();
+  std::string kept;
+  auto out = ReadJournal(path, missions, &kept);
+  if (!out.ok()) return out.status();
   if (absl::Status s = storage::WriteFileAtomically(path, kept); !s.ok()) return s;
   return out;
 }
@@ -196,6 +189,22 @@ MissionResult ToResult(const evalpb::ControllerRun& r, double rmse) {
 }
 
 }  // namespace
+
+absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::string& path,
+                                                                 int missions, std::string* kept) {
+  std::ifstream f(path);
+  if (!f) return absl::NotFoundError(absl::StrCat("no journal at ", path));
+  std::map<int, evalpb::MissionRecord> out;
+  std::string line;
+  while (std::getline(f, line)) {
+    evalpb::MissionRecord r;
+    if (line.empty() || !FromJson(line, &r)) continue;  // a line torn by a kill
+    if (r.index() < 0 || r.index() >= missions || out.count(r.index())) continue;
+    out[r.index()] = r;
+    if (kept != nullptr) absl::StrAppend(kept, line, "\n");
+  }
+  return out;
+}
 
 absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::ForecastSource& forecasts,
                                            const sim::Mission& m, double end_unix_s,
@@ -323,6 +332,8 @@ absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     cs.set_controller(name);
     cs.set_missions(s->missions);
     cs.set_success_rate(s->success_rate);
+    cs.set_success_ci95_lo(s->success_ci95_lo);
+    cs.set_success_ci95_hi(s->success_ci95_hi);
     cs.set_stranding_rate(s->stranding_rate);
     cs.set_timeout_rate(s->timeout_rate);
     cs.set_out_of_domain_rate(s->out_of_domain_rate);

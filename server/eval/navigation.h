@@ -26,6 +26,7 @@
 #define HITCHHIKE_SERVER_EVAL_NAVIGATION_H_
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,18 @@ absl::StatusOr<evalpb::Results> RunNavigation(
 absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::ForecastSource& forecasts,
                                            const sim::Mission& mission, double end_unix_s,
                                            const sim::SimOptions& sim);
+
+// The complete MissionRecords of a journal (index in [0, missions)), skipping a torn line;
+// *kept (optional) gets those lines. NotFound when there is no journal.
+absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::string& path,
+                                                                 int missions,
+                                                                 std::string* kept = nullptr);
+
+// Best in hindsight first, then `controllers`, over the records (metrics.h's Summarize).
+absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
+    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers);
+
+evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
 
 // Best in hindsight's consistency over the records (the message's contract). Quantiles as
 // Quantile (metrics.h); NaN fields where no mission qualifies.

@@ -9,7 +9,6 @@
 #include "storage/fs_util.h"
 
 namespace hh::eval {
-namespace {
 
 std::string Pct(double f) { return std::isfinite(f) ? absl::StrFormat("%.1f %%", 100 * f) : "–"; }
 
@@ -17,6 +16,13 @@ std::string PValue(double p) {
   if (!std::isfinite(p)) return "–";
   return p < 1e-4 ? absl::StrFormat("%.1e", p) : absl::StrFormat("%.4f", p);
 }
+
+std::string SuccessInterval(const evalpb::ControllerSummary& c) {
+  if (!std::isfinite(c.success_ci95_lo()) || !std::isfinite(c.success_ci95_hi())) return "–";
+  return absl::StrFormat("%.1f–%.1f %%", 100 * c.success_ci95_lo(), 100 * c.success_ci95_hi());
+}
+
+namespace {
 
 // GeoJSON numbers: plain decimal degrees, 5 decimals (about 1 m).
 constexpr int kGeoJsonDecimals = 5;
@@ -67,10 +73,11 @@ std::string MarkdownTable(const evalpb::Results& r) {
         absl::StrFormat("%.0f h %.3f m/s (rho^2 %.2f)", h, e.rmse_mps(), e.vector_correlation()));
   }
   if (!leads.empty()) absl::StrAppend(&out, "Forecast error by lead: ", leads, ".");
-  absl::StrAppend(&out,
-                  "\n\n| Controller | Success | Stranded | Timeout | Out of domain | rho mean "
-                  "(median, p90) | Mean min distance | p vs naive |\n|---|---|---|---|---|---|---|"
-                  "---|\n");
+  absl::StrAppend(
+      &out,
+      "\n\n| Controller | Success | 95 % interval | Stranded | Timeout | Out of domain | "
+      "rho mean (median, p90) | Mean min distance | p vs naive |\n|---|---|---|---|---|"
+      "---|---|---|---|\n");
   for (const auto& c : r.controllers()) {
     const std::string rho = c.rho_count() > 0
                                 ? absl::StrFormat("%.3f (%.3f, %.3f), n=%d", c.rho_mean(),
@@ -82,10 +89,10 @@ std::string MarkdownTable(const evalpb::Results& r) {
                               c.mean_min_distance_deg())
             : "–";  // no mission evaluated
     absl::StrAppend(
-        &out,
-        absl::StrFormat("| %s | %s | %s | %s | %s | %s | %s | %s |\n", c.controller(),
-                        Pct(c.success_rate()), Pct(c.stranding_rate()), Pct(c.timeout_rate()),
-                        Pct(c.out_of_domain_rate()), rho, distance, PValue(c.p_value_vs_naive())));
+        &out, absl::StrFormat("| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", c.controller(),
+                              Pct(c.success_rate()), SuccessInterval(c), Pct(c.stranding_rate()),
+                              Pct(c.timeout_rate()), Pct(c.out_of_domain_rate()), rho, distance,
+                              PValue(c.p_value_vs_naive())));
   }
   const evalpb::HindsightConsistency& h = r.hindsight_consistency();
   absl::StrAppend(

@@ -19,6 +19,12 @@
 
 namespace hh::eval {
 
+// Table cells shared with pool.h: "86.0 %", a p-value, "77.9–91.5 %" (the Wilson interval);
+// "–" for NaN.
+std::string Pct(double fraction);
+std::string PValue(double p);
+std::string SuccessInterval(const evalpb::ControllerSummary& c);
+
 // The markdown table alone (also printed by the CLI).
 std::string MarkdownTable(const evalpb::Results& results);
 
