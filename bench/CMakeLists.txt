@@ -1,9 +1,9 @@
 add_executable(hj_bench hj_bench.cc)
-target_link_libraries(hj_bench PRIVATE hh_core benchmark::benchmark)
+target_link_libraries(hj_bench PRIVATE hh_planning benchmark::benchmark)
 
 if(TARGET hh_storage AND TARGET hh_ingest)
   add_executable(storage_bench storage_bench.cc)
-  target_link_libraries(storage_bench PRIVATE hh_core hh_ingest hh_storage benchmark::benchmark)
+  target_link_libraries(storage_bench PRIVATE hh_planning hh_ingest hh_storage benchmark::benchmark)
   target_compile_definitions(storage_bench PRIVATE
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
@@ -21,5 +21,5 @@ target_link_libraries(load_gen PRIVATE hh_api gRPC::grpc++ absl::time absl::stri
 # reachable nodes and print arrival / TTR.
 if(TARGET hh_ingest AND TARGET hh_eval)
   add_executable(ttr_follow ttr_follow.cc)
-  target_link_libraries(ttr_follow PRIVATE hh_core hh_io hh_ingest hh_eval)
+  target_link_libraries(ttr_follow PRIVATE hh_planning hh_netcdf_io hh_ingest hh_sim hh_eval)
 endif()

@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "server/flow/analytic.h"
+#include "server/planning/flow/analytic.h"
 
 namespace hh::bench {
 

@@ -12,10 +12,10 @@
 
 #include "absl/strings/str_format.h"
 #include "bench/eddy_field.h"
-#include "server/hj/heading.h"
-#include "server/hj/mission_solve.h"
-#include "server/hj/reach_problem.h"
-#include "server/hj/solver.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/mission_solve.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/solver.h"
 
 namespace hh {
 namespace {

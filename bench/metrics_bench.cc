@@ -6,7 +6,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
-#include "server/metrics/metrics.h"
+#include "server/serving/metrics/metrics.h"
 
 namespace hh::metrics {
 namespace {

@@ -13,8 +13,8 @@
 #include <memory>
 #include <random>
 
-#include "server/flow/analytic.h"
 #include "server/ingest/reader.h"
+#include "server/planning/flow/analytic.h"
 #include "storage/blob.h"
 #include "storage/catalog.h"
 #include "storage/forecast_blob.h"

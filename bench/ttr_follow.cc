@@ -26,12 +26,12 @@
 #include <utility>
 #include <vector>
 
-#include "server/eval/metrics.h"
-#include "server/geo/sphere.h"
-#include "server/hj/value_function.h"
+#include "server/ingest/netcdf/netcdf_value.h"
 #include "server/ingest/reader.h"
-#include "server/io/netcdf_value.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/value_function.h"
 #include "server/sim/closed_loop.h"
+#include "server/sim/eval/metrics.h"
 
 using hh::eval::Quantile;
 

@@ -1,4 +1,4 @@
-// hh::client::Client: a synchronous gRPC client of hitchhiked (issue 4).
+// hh::client::Client: a synchronous gRPC client of hitchhiked.
 //
 // Contract:
 // - Connect() never blocks on the network: an unreachable server shows up as UNAVAILABLE from

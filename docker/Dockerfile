@@ -23,7 +23,7 @@ COPY bench ./bench
 # on any such host, not only on the build machine.
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHH_ARCH=x86-64-v3 \
  && ninja -C build hitchhiked hitchhike \
- && strip build/server/daemon/hitchhiked build/server/hitchhike
+ && strip build/bin/hitchhiked build/bin/hitchhike
 
 # ---- Runtime stage ----
 FROM debian:12
@@ -49,8 +49,8 @@ RUN groupadd --system --gid 10001 hitchhike \
  && useradd --system --uid 10001 --gid hitchhike --home-dir /data --shell /usr/sbin/nologin hitchhike \
  && install -d -o hitchhike -g hitchhike -m 0750 /data
 
-COPY --from=build /src/build/server/daemon/hitchhiked /usr/local/bin/hitchhiked
-COPY --from=build /src/build/server/hitchhike /usr/local/bin/hitchhike
+COPY --from=build /src/build/bin/hitchhiked /usr/local/bin/hitchhiked
+COPY --from=build /src/build/bin/hitchhike /usr/local/bin/hitchhike
 
 USER hitchhike
 VOLUME /data

@@ -22,8 +22,8 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build}
-H=$B/server/hitchhike
-D_BIN=$B/server/daemon/hitchhiked
+H=$B/bin/hitchhike
+D_BIN=$B/bin/hitchhiked
 LG=$B/bench/load_gen
 ETOPO=$ROOT/../shared/data/bathymetry/etopo5_gulf-of-mexico.nc
 DURATION_S=${DURATION_S:-10}

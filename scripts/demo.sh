@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # README command (a): installs what is missing, builds, and runs the planning server `hitchhiked`
-# on the embedded demo region: a synthetic Gulf of Mexico ocean (server/synth, issue 3) issued
+# on the embedded demo region: a synthetic Gulf of Mexico ocean (server/sim/synth, issue 3) issued
 # today at 00Z, on the real ETOPO5 land mask from ../shared/data, with one demo mission. Prints
 # the demo API key and a curl line that returns a heading; Ctrl-C stops the server (it drains).
 #
@@ -15,7 +15,7 @@ DATA=${HH_DEMO_DIR:-build/demo-data}
 GRPC=${HH_DEMO_GRPC:-127.0.0.1:50051}
 HTTP=${HH_DEMO_HTTP:-127.0.0.1:8080}
 ETOPO=../shared/data/bathymetry/etopo5_gulf-of-mexico.nc
-H=build/server/hitchhike
+H=build/bin/hitchhike
 if [[ ! -f $ETOPO ]]; then
   echo "demo: $ETOPO is missing (the shared data extracts sit beside the repository)" >&2
   exit 2
@@ -31,7 +31,7 @@ $H synth ocean --region -98,18,-80,31 --start "$today" --days 1 --bathymetry "$E
 $H ingest --data-dir "$DATA" "$DATA"/synth/forecasts/*/*.nc >/dev/null
 KEY=$($H admin create-key --data-dir "$DATA" --operator demo)
 
-build/server/daemon/hitchhiked --data-dir "$DATA" --grpc-listen "$GRPC" --http-listen "$HTTP" \
+build/bin/hitchhiked --data-dir "$DATA" --grpc-listen "$GRPC" --http-listen "$HTTP" \
   --ports-file "$DATA/ports" 2>"$DATA/hitchhiked.log" &
 server=$!
 trap 'kill -TERM $server 2>/dev/null; wait $server' INT TERM

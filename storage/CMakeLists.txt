@@ -9,6 +9,5 @@ add_library(hh_storage
   value_blob.cc
   sqlite_util.cc
   catalog.cc
-  inbox.cc
 )
-target_link_libraries(hh_storage PUBLIC hh_core hh_ingest SQLite::SQLite3)
+target_link_libraries(hh_storage PUBLIC hh_planning SQLite::SQLite3)

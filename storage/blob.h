@@ -32,7 +32,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/geo/lonlat_grid.h"
+#include "server/planning/geo/lonlat_grid.h"
 
 namespace hh::storage {
 

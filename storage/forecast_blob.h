@@ -13,7 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/ingest/forecast.h"
+#include "server/planning/flow/forecast.h"
 #include "storage/blob.h"
 
 namespace hh::storage {

@@ -18,7 +18,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/hj/value_function.h"
+#include "server/planning/hj/value_function.h"
 #include "storage/blob.h"
 
 namespace hh::storage {

@@ -8,16 +8,70 @@ endif()
 set(HH_TEST_TMPDIR ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 file(MAKE_DIRECTORY ${HH_TEST_TMPDIR})
 
+# Each test links the targets of the folders it (and the tests/*.h helpers it uses) includes,
+# no more: a test of the planning stage does not link serving. The map follows the stages of
+# server/CMakeLists.txt, most specific folder first.
+set(HH_INCLUDE_TARGETS
+  "server/planning/common/proto_json" hh_proto_json
+  "server/planning/" hh_planning
+  "storage/" hh_storage
+  "server/ingest/netcdf/" hh_netcdf_io
+  "server/ingest/bathy/" hh_bathy
+  "server/ingest/" hh_ingest
+  "server/sim/synth/" hh_synth
+  "server/sim/eval/" hh_eval
+  "server/sim/" hh_sim
+  "server/serving/errors" hh_errors
+  "server/serving/wire/" hh_wire
+  "server/serving/metrics/" hh_metrics
+  "server/serving/auth/" hh_auth
+  "server/serving/" hh_serving
+  "server/transport/rest/" hh_rest
+  "server/transport/daemon/" hh_daemon
+  "client/" hh_client
+  "hitchhike/eval/" hh_eval_proto
+  "hitchhike/" hh_api
+  "hhtest/" hh_test_protos
+  # cpp-httplib: the Debian build's CPPHTTPLIB_*_SUPPORT defines and library come with hh_rest.
+  "httplib.h" hh_rest)
+
+function(hh_included_targets out src)
+  file(STRINGS ${src} lines REGEX "^#include [\"<]")
+  set(headers)
+  foreach(line ${lines})
+    string(REGEX REPLACE "^#include [\"<]([^\">]+)[\">].*" "\\1" inc "${line}")
+    list(APPEND headers ${inc})
+    string(REGEX REPLACE "^tests/" "" helper "${inc}")
+    if(helper MATCHES "\\.h$" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${helper})
+      file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${helper} hlines REGEX "^#include [\"<]")
+      foreach(hline ${hlines})
+        string(REGEX REPLACE "^#include [\"<]([^\">]+)[\">].*" "\\1" hinc "${hline}")
+        list(APPEND headers ${hinc})
+      endforeach()
+    endif()
+  endforeach()
+  set(targets)
+  foreach(inc ${headers})
+    set(map ${HH_INCLUDE_TARGETS})
+    while(map)
+      list(POP_FRONT map prefix target)
+      string(FIND "${inc}" "${prefix}" at)
+      if(at EQUAL 0)
+        if(TARGET ${target})
+          list(APPEND targets ${target})
+        endif()
+        break()
+      endif()
+    endwhile()
+  endforeach()
+  list(REMOVE_DUPLICATES targets)
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
 function(hh_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hh_core hh_io GTest::gtest_main GTest::gmock
-    $<TARGET_NAME_IF_EXISTS:hh_ingest> $<TARGET_NAME_IF_EXISTS:hh_bathy>
-    $<TARGET_NAME_IF_EXISTS:hh_synth> $<TARGET_NAME_IF_EXISTS:hh_storage>
-    $<TARGET_NAME_IF_EXISTS:hh_wire> $<TARGET_NAME_IF_EXISTS:hh_metrics>
-    $<TARGET_NAME_IF_EXISTS:hh_auth> $<TARGET_NAME_IF_EXISTS:hh_rest>
-    $<TARGET_NAME_IF_EXISTS:hh_serving> $<TARGET_NAME_IF_EXISTS:hh_daemon>
-    $<TARGET_NAME_IF_EXISTS:hh_client> $<TARGET_NAME_IF_EXISTS:hh_eval>
-    $<TARGET_NAME_IF_EXISTS:hh_test_protos>)
+  hh_included_targets(libs ${ARGN})
+  target_link_libraries(${name} PRIVATE hh_planning ${libs} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     HH_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -14,7 +14,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/auth/key_store.h"
+#include "server/serving/auth/key_store.h"
 #include "tests/temp_dir.h"
 
 namespace hh::auth {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/auth/rate_limit.h"
+#include "server/serving/auth/rate_limit.h"
 
 namespace hh::auth {
 namespace {

@@ -6,10 +6,10 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/bathy/bathymetry.h"
-#include "server/bathy/coarsen.h"
-#include "server/flow/flow_field.h"
-#include "server/geo/lonlat_grid.h"
+#include "server/ingest/bathy/bathymetry.h"
+#include "server/ingest/bathy/coarsen.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/geo/lonlat_grid.h"
 
 namespace hh {
 namespace {

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/bathy/distance.h"
-#include "server/geo/lonlat_grid.h"
-#include "server/geo/sphere.h"
+#include "server/ingest/bathy/distance.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/geo/sphere.h"
 
 namespace hh {
 namespace {

@@ -10,7 +10,7 @@
 #include "absl/status/status.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/bathy/bathymetry.h"
+#include "server/ingest/bathy/bathymetry.h"
 #include "tests/temp_dir.h"
 
 namespace hh {

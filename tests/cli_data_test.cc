@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/common/time_util.h"
-#include "server/hj/value_function.h"
+#include "server/ingest/netcdf/netcdf_value.h"
 #include "server/ingest/reader.h"
-#include "server/io/netcdf_value.h"
+#include "server/planning/common/time_util.h"
+#include "server/planning/hj/value_function.h"
 #include "tests/cli_util.h"
 
 namespace hh {

@@ -17,7 +17,7 @@
 
 namespace hh::test {
 
-inline std::string Binary() { return std::string(HH_BINARY_DIR) + "/server/hitchhike"; }
+inline std::string Binary() { return std::string(HH_BINARY_DIR) + "/bin/hitchhike"; }
 
 // ---- Running the binary ----
 

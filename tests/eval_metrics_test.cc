@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/eval/metrics.h"
+#include "server/sim/eval/metrics.h"
 
 namespace hh::eval {
 namespace {

@@ -17,15 +17,15 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
-#include "server/bathy/distance.h"
-#include "server/eval/metrics.h"
-#include "server/eval/missions.h"
-#include "server/eval/navigation.h"
-#include "server/eval/report.h"
-#include "server/geo/sphere.h"
+#include "server/ingest/bathy/distance.h"
+#include "server/planning/geo/sphere.h"
 #include "server/sim/controllers.h"
-#include "server/synth/random.h"
-#include "server/synth/synthetic_ocean.h"
+#include "server/sim/eval/metrics.h"
+#include "server/sim/eval/missions.h"
+#include "server/sim/eval/navigation.h"
+#include "server/sim/eval/report.h"
+#include "server/sim/synth/random.h"
+#include "server/sim/synth/synthetic_ocean.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 

@@ -1,14 +1,15 @@
-// `hitchhike eval pool` (server/eval/pool.h, issue 10 §5): the pooled statistics are those of the
-// union of the runs' missions, with Wilson intervals; mismatched or unfinished runs are refused.
+// `hitchhike eval pool` (server/sim/eval/pool.h, issue 10 §5): the pooled statistics are those of
+// the union of the runs' missions, with Wilson intervals; mismatched or unfinished runs are
+// refused.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "server/common/proto_json.h"
-#include "server/eval/metrics.h"
-#include "server/eval/pool.h"
+#include "server/planning/common/proto_json.h"
+#include "server/sim/eval/metrics.h"
+#include "server/sim/eval/pool.h"
 #include "tests/temp_dir.h"
 
 namespace hh::eval {

@@ -1,4 +1,4 @@
-// Tests for the evaluation's truth and forecast sources (server/eval/sources.h): the SRC
+// Tests for the evaluation's truth and forecast sources (server/sim/eval/sources.h): the SRC
 // grammar and its errors, the synthetic-ocean directory (truth files merged, the forecast cycle
 // issued at or before the asked time), persistence, and the catalogue (a hindcast assembled from
 // cycles, the newest-at-or-before rule, one source of several).
@@ -14,10 +14,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
-#include "server/eval/sources.h"
-#include "server/flow/flow_field.h"
-#include "server/synth/synth_writer.h"
-#include "server/synth/synthetic_ocean.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/sim/eval/sources.h"
+#include "server/sim/synth/synth_writer.h"
+#include "server/sim/synth/synthetic_ocean.h"
 #include "storage/catalog.h"
 #include "tests/temp_dir.h"
 

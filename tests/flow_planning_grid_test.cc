@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "server/flow/analytic.h"
-#include "server/flow/planning_grid.h"
-#include "server/geo/sphere.h"
-#include "server/hj/heading.h"
-#include "server/hj/mission_solve.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/flow/planning_grid.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/mission_solve.h"
 #include "tests/test_util.h"
 
 namespace hh {

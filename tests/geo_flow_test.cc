@@ -8,11 +8,11 @@
 
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
-#include "server/common/time_util.h"
-#include "server/flow/analytic.h"
-#include "server/flow/flow_field.h"
-#include "server/geo/lonlat_grid.h"
-#include "server/geo/sphere.h"
+#include "server/planning/common/time_util.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/geo/sphere.h"
 
 namespace hh {
 namespace {

@@ -1,6 +1,6 @@
-// Forward reachability by the time-reversed backward solve (server/hj/forward_reach.h), against
-// closed forms: the reversed flow's slices; a uniform current, where the earliest arrival at y
-// from the start disk is the TTR from y to the disk in the negated current; and a current that
+// Forward reachability by the time-reversed backward solve (server/planning/hj/forward_reach.h),
+// against closed forms: the reversed flow's slices; a uniform current, where the earliest arrival
+// at y from the start disk is the TTR from y to the disk in the negated current; and a current that
 // turns around in time, where the reachable disk is centred on the drift integral (a solve on the
 // flow reversed in the wrong order, or not negated, is hours off).
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
-#include "server/hj/forward_reach.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/forward_reach.h"
 #include "tests/test_util.h"
 
 namespace hh {

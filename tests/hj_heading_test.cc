@@ -5,11 +5,11 @@
 
 #include <cmath>
 
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
-#include "server/hj/heading.h"
-#include "server/hj/reach_problem.h"
-#include "server/hj/solver.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/solver.h"
 #include "tests/test_util.h"
 
 namespace hh {

@@ -12,13 +12,13 @@
 #include <random>
 #include <vector>
 
-#include "server/eval/metrics.h"
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
-#include "server/hj/heading.h"
-#include "server/hj/mission_solve.h"
 #include "server/ingest/reader.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/mission_solve.h"
 #include "server/sim/closed_loop.h"
+#include "server/sim/eval/metrics.h"
 #include "server/sim/kinematics.h"
 #include "tests/test_util.h"
 

@@ -7,10 +7,10 @@
 #include <cstring>
 #include <vector>
 
-#include "server/flow/analytic.h"
-#include "server/hj/heading.h"
-#include "server/hj/reach_problem.h"
-#include "server/hj/solver.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/solver.h"
 #include "tests/test_util.h"
 
 namespace hh {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "server/hj/hamiltonian.h"
-#include "server/hj/schemes.h"
+#include "server/planning/hj/hamiltonian.h"
+#include "server/planning/hj/schemes.h"
 
 namespace hh {
 namespace {

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
+#include "server/planning/common/time_util.h"
 #include "tests/temp_dir.h"
 
 namespace hh {

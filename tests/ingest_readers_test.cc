@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "gtest/gtest.h"
-#include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
+#include "server/planning/common/time_util.h"
 
 namespace hh {
 namespace {

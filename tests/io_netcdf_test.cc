@@ -15,14 +15,14 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/flow/analytic.h"
-#include "server/flow/flow_field.h"
-#include "server/geo/lonlat_grid.h"
-#include "server/hj/value_function.h"
 #include "server/ingest/errors.h"
+#include "server/ingest/netcdf/netcdf_currents.h"
+#include "server/ingest/netcdf/netcdf_value.h"
 #include "server/ingest/reader.h"
-#include "server/io/netcdf_currents.h"
-#include "server/io/netcdf_value.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/hj/value_function.h"
 #include "tests/temp_dir.h"
 
 namespace hh {

@@ -1,4 +1,4 @@
-#include "server/metrics/metrics.h"
+#include "server/serving/metrics/metrics.h"
 
 #include <atomic>
 #include <cstdlib>

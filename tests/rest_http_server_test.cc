@@ -1,4 +1,4 @@
-// HttpServer (server/rest/http_server.h) on a real loopback socket: round trips, 413, raw
+// HttpServer (server/transport/rest/http_server.h) on a real loopback socket: round trips, 413, raw
 // handlers, concurrency, the observer, and Shutdown letting an in-flight request finish.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,9 +16,9 @@
 #include "google/protobuf/util/json_util.h"
 #include "hhtest/rest_test.pb.h"
 #include "hitchhike/v1/common.pb.h"
-#include "server/rest/errors.h"
-#include "server/rest/http_server.h"
-#include "server/rest/router.h"
+#include "server/serving/errors.h"
+#include "server/transport/rest/http_server.h"
+#include "server/transport/rest/router.h"
 
 namespace hh::rest {
 namespace {

@@ -1,5 +1,5 @@
-// REST transcoder (server/rest/router.h, errors.h): template parsing and matching, the body, path
-// and query fill rules, strict JSON, AIP-193 error bodies and the code -> HTTP table.
+// REST transcoder (server/transport/rest/router.h, errors.h): template parsing and matching, the
+// body, path and query fill rules, strict JSON, AIP-193 error bodies and the code -> HTTP table.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -17,8 +17,8 @@
 #include "google/rpc/error_details.pb.h"
 #include "hhtest/rest_test.pb.h"
 #include "hitchhike/v1/common.pb.h"
-#include "server/rest/errors.h"
-#include "server/rest/router.h"
+#include "server/serving/errors.h"
+#include "server/transport/rest/router.h"
 
 namespace hh::rest {
 namespace {

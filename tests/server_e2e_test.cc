@@ -21,8 +21,9 @@
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/planning.grpc.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
-#include "server/wire/sbd.h"
+#include "server/serving/wire/sbd.h"
 #include "server_util.h"
+#include "tests/temp_dir.h"
 
 namespace hh::test {
 namespace {
@@ -121,6 +122,21 @@ void ExpectRestError(const RestResult& r, int code, const std::string& status) {
 void ExpectNear(double got, double want, double printed_half_ulp, const std::string& what) {
   const double tol = std::max(1e-6 * std::fabs(want), printed_half_ulp * 1.000001);
   EXPECT_NEAR(got, want, tol) << what;
+}
+
+// A bad scheme name stops the start with the accepted names (solver_presets.h), instead of
+// serving with a silent fallback.
+TEST(ServerFlags, ABadSchemeNameStopsTheStart) {
+  const std::string dir = test::FreshTestDir("bad-scheme");
+  for (const auto& flag : {std::vector<std::string>{"--scheme", "weno7"},
+                           std::vector<std::string>{"--time-scheme", "rk9"}}) {
+    ServerProcess p;
+    std::string error;
+    EXPECT_FALSE(p.Start(dir + "/data", dir + "/log", flag, &error, 20));
+    EXPECT_NE(error.find("(status 512)"), std::string::npos) << error;  // exit code 2
+    EXPECT_NE(error.find(flag[1]), std::string::npos) << error;
+    EXPECT_NE(error.find(flag[1] == "weno7" ? "weno3" : "rk3"), std::string::npos) << error;
+  }
 }
 
 TEST_F(ServerE2eTest, EndToEnd) {

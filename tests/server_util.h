@@ -26,9 +26,7 @@
 
 namespace hh::test {
 
-inline std::string DaemonBinary() {
-  return absl::StrCat(HH_BINARY_DIR, "/server/daemon/hitchhiked");
-}
+inline std::string DaemonBinary() { return absl::StrCat(HH_BINARY_DIR, "/bin/hitchhiked"); }
 
 // One hitchhiked process. Start() returns false (with `error` set to the log) when the ports
 // file does not appear within the timeout or the process dies first.

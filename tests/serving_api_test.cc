@@ -5,11 +5,11 @@
 #include <cmath>
 #include <filesystem>
 
-#include "server/flow/analytic.h"
-#include "server/io/netcdf_currents.h"
+#include "server/ingest/netcdf/netcdf_currents.h"
+#include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
-#include "server/wire/sbd.h"
+#include "server/serving/wire/sbd.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 

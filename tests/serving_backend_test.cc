@@ -5,9 +5,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "server/flow/analytic.h"
-#include "server/hj/heading.h"
-#include "server/io/netcdf_currents.h"
+#include "server/ingest/netcdf/netcdf_currents.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/hj/heading.h"
 #include "server/serving/backend.h"
 #include "server/serving/names.h"
 #include "tests/temp_dir.h"
@@ -47,21 +47,7 @@ hitchhike::v1::Mission TestMission() {
 BackendOptions Options(const std::string& dir) {
   BackendOptions o;
   o.data_dir = dir + "/data";
-  o.scheme = "weno3";
   return o;
-}
-
-TEST(Backend, ABadSchemeNameRefusesToOpen) {
-  const std::string dir = FreshDir("scheme");
-  BackendOptions o = Options(dir);
-  o.scheme = "weno7";
-  auto b = Backend::Open(o);
-  ASSERT_EQ(b.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(b.status().message().find("weno7"), std::string::npos) << b.status();
-  EXPECT_NE(b.status().message().find("weno3"), std::string::npos) << b.status();
-  o = Options(dir);
-  o.time_scheme = "rk9";
-  EXPECT_EQ(Backend::Open(o).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(Backend, SolvesPublishesAndSwapsOnANewerForecast) {

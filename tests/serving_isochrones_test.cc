@@ -7,9 +7,9 @@
 
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
-#include "server/hj/solver.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/solver.h"
 #include "server/serving/isochrones.h"
 #include "tests/test_util.h"
 

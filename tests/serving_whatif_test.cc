@@ -13,8 +13,8 @@
 #include "absl/strings/str_cat.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
-#include "server/flow/analytic.h"
-#include "server/io/netcdf_currents.h"
+#include "server/ingest/netcdf/netcdf_currents.h"
+#include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
 #include "server/serving/whatif.h"
@@ -42,7 +42,6 @@ class WhatIfTest : public ::testing::Test {
     BackendOptions o;
     o.data_dir = dir_ + "/data";
     o.now = [] { return kT0 + 3600; };
-    o.scheme = "weno3";
     o.whatif = std::move(ro);
     o.whatif_limits.max_runs = 12;
     o.whatif_limits.max_members = 6;

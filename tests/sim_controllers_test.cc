@@ -7,8 +7,8 @@
 #include <cmath>
 #include <memory>
 
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
 #include "server/sim/controller_factory.h"
 #include "server/sim/controllers.h"
 #include "server/sim/simulator.h"

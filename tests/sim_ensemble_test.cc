@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "server/flow/analytic.h"
+#include "server/planning/flow/analytic.h"
 #include "server/sim/ensemble.h"
 #include "tests/test_util.h"
 

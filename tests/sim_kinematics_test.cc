@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "server/geo/lonlat_grid.h"
+#include "server/planning/geo/lonlat_grid.h"
 #include "server/sim/kinematics.h"
 
 namespace hh::sim {

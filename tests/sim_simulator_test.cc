@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "server/flow/analytic.h"
-#include "server/geo/sphere.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
 #include "server/sim/controllers.h"
 #include "server/sim/simulator.h"
 #include "tests/sim_test_util.h"

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <memory>
 
-#include "server/flow/analytic.h"
-#include "server/flow/flow_field.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/flow/flow_field.h"
 #include "server/sim/simulator.h"
 #include "tests/test_util.h"
 

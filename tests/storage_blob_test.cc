@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "gtest/gtest.h"
-#include "server/flow/analytic.h"
+#include "server/planning/flow/analytic.h"
 #include "storage/blob.h"
 #include "storage/forecast_blob.h"
 #include "storage/hash.h"

@@ -13,7 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/flow/analytic.h"
+#include "server/planning/flow/analytic.h"
 #include "storage/catalog.h"
 #include "tests/temp_dir.h"
 

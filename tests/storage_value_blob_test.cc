@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/flow/analytic.h"
-#include "server/hj/solver.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/hj/solver.h"
 #include "storage/value_blob.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"

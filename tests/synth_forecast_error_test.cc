@@ -1,12 +1,13 @@
-// Tests for the forecast-error statistics (server/synth/forecast_error.h) on hand-computed cases.
+// Tests for the forecast-error statistics (server/sim/synth/forecast_error.h) on hand-computed
+// cases.
 #include <cmath>
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "server/flow/flow_field.h"
-#include "server/geo/lonlat_grid.h"
-#include "server/synth/forecast_error.h"
-#include "server/synth/random.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/sim/synth/forecast_error.h"
+#include "server/sim/synth/random.h"
 
 namespace hh {
 namespace {

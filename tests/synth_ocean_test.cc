@@ -1,5 +1,5 @@
-// Tests for the synthetic ocean (server/synth): determinism, realism of the truth, land and coast,
-// the forecast-error calibration, and the provider-style files read back by the CF reader.
+// Tests for the synthetic ocean (server/sim/synth): determinism, realism of the truth, land and
+// coast, the forecast-error calibration, and the provider-style files read back by the CF reader.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,12 +11,12 @@
 
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
-#include "server/flow/flow_field.h"
+#include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/ingest/reader.h"
-#include "server/io/netcdf_currents.h"
-#include "server/synth/forecast_error.h"
-#include "server/synth/synth_writer.h"
-#include "server/synth/synthetic_ocean.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/sim/synth/forecast_error.h"
+#include "server/sim/synth/synth_writer.h"
+#include "server/sim/synth/synthetic_ocean.h"
 #include "tests/temp_dir.h"
 
 namespace hh {

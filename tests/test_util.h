@@ -6,12 +6,12 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/flow/analytic.h"
-#include "server/geo/lonlat_grid.h"
-#include "server/geo/sphere.h"
-#include "server/hj/heading.h"
-#include "server/hj/reach_problem.h"
-#include "server/hj/value_function.h"
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/value_function.h"
 
 namespace hh::test {
 

@@ -1,5 +1,5 @@
-// Iridium SBD codecs (server/wire/sbd.h): byte layout, size budgets, quantisation, and rejection
-// of corrupted, truncated, oversized and out-of-range messages.
+// Iridium SBD codecs (server/serving/wire/sbd.h): byte layout, size budgets, quantisation, and
+// rejection of corrupted, truncated, oversized and out-of-range messages.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -9,8 +9,8 @@
 
 #include "absl/status/status.h"
 #include "gtest/gtest.h"
-#include "server/wire/crc.h"
-#include "server/wire/sbd.h"
+#include "server/serving/wire/crc.h"
+#include "server/serving/wire/sbd.h"
 
 namespace hh::wire {
 namespace {

@@ -1,4 +1,9 @@
-# Forecast ingest (issue 3 §1): readers for HYCOM/RTOFS, Copernicus Marine and generic CF files.
+# Ingest: NetCDF I/O (netcdf/: currents in, value functions in and out), bathymetry and obstacles
+# (bathy/), the forecast readers for HYCOM/RTOFS, Copernicus Marine and generic CF files (this
+# folder), and the inbox workflow that reads and catalogues dropped files (inbox.h).
+add_subdirectory(netcdf)
+add_subdirectory(bathy)
+
 add_library(hh_ingest
   errors.cc
   file_check.cc
@@ -11,5 +16,6 @@ add_library(hh_ingest
   cf_reader.cc
   curvilinear.cc
   nc_dims.cc
+  inbox.cc
 )
-target_link_libraries(hh_ingest PUBLIC hh_core hh_io hh_netcdf)
+target_link_libraries(hh_ingest PUBLIC hh_planning hh_netcdf_io hh_storage hh_netcdf)

@@ -67,32 +67,16 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   if (!times.ok()) return times.status();
 
   const size_t n = plan->grid.size(), nt = times->size();
-  std::vector<size_t> start(ndims, 0), count(ndims, 1);
-  count[pos_y] = ny;
-  count[pos_x] = nx;
-  if (pos_other >= 0) start[pos_other] = SurfaceLevel(ncid, dims[pos_other]);
-  std::vector<size_t> stride(ndims, 1);
-  for (int d = ndims - 2; d >= 0; --d) stride[d] = stride[d + 1] * count[d + 1];
-  std::vector<double> buf(lat.size()), src(lat.size());
+  std::vector<double> src;
   std::vector<float> uv[2];
   for (int c = 0; c < 2; ++c) {
-    const int varid = c == 0 ? uid : vid;
-    const Packing packing = ReadPacking(ncid, varid, c == 0 ? uscale : vscale);
+    SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_y, ny, pos_x, nx, pos_time, pos_other,
+                       c == 0 ? uscale : vscale, path);
     uv[c].resize(nt * n);
     for (size_t k = 0; k < nt; ++k) {
-      if (pos_time >= 0) start[pos_time] = k;
-      const int rc = nc_get_vara_double(ncid, varid, start.data(), count.data(), buf.data());
-      if (rc != NC_NOERR) {
-        return IngestError(IngestReason::kTruncated,
-                           absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path,
-                                           VarName(ncid, varid), k, nc_strerror(rc)));
-      }
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          const double value = Decode(buf[j * stride[pos_y] + i * stride[pos_x]], packing);
-          if (std::abs(value) > kMaxCurrentMps) return SpeedError(path, ncid, varid, value, k);
-          src[static_cast<size_t>(j) * nx + i] = value;
-        }
+      if (absl::Status s = reader.Read(k, &src); !s.ok()) return s;
+      for (double value : src) {
+        if (std::abs(value) > kMaxCurrentMps) return reader.SpeedError(value, k);
       }
       ApplyRegrid(*plan, src.data(), uv[c].data() + k * n);
     }

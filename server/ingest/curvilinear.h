@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/ingest/forecast.h"
 #include "server/ingest/reader.h"
+#include "server/planning/flow/forecast.h"
 
 namespace hh::ingest {
 

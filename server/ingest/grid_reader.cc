@@ -11,12 +11,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "server/common/time_util.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/nc_decode.h"
 #include "server/ingest/nc_dims.h"
-#include "server/io/netcdf_util.h"
+#include "server/ingest/netcdf/netcdf_util.h"
+#include "server/planning/common/time_util.h"
 
 namespace hh::ingest {
 namespace {
@@ -108,6 +108,51 @@ absl::Status SpeedError(const std::string& path, int ncid, int varid, double val
                      absl::StrFormat("%s: '%s' is %g m/s at time step %d (limit %g m/s; wrong "
                                      "units or undeclared fill value?)",
                                      path, VarName(ncid, varid), value, k, kMaxCurrentMps));
+}
+
+SliceReader::SliceReader(int ncid, int varid, const std::vector<int>& dims, int pos_y, size_t ny,
+                         int pos_x, size_t nx, int pos_time, int pos_other, double unit_scale,
+                         std::string path)
+    : ncid_(ncid),
+      varid_(varid),
+      pos_time_(pos_time),
+      ny_(ny),
+      nx_(nx),
+      start_(dims.size(), 0),
+      count_(dims.size(), 1),
+      buf_(ny * nx),
+      packing_(ReadPacking(ncid, varid, unit_scale)),
+      path_(std::move(path)) {
+  count_[pos_y] = ny;
+  count_[pos_x] = nx;
+  if (pos_other >= 0) start_[pos_other] = SurfaceLevel(ncid, dims[pos_other]);
+  std::vector<size_t> stride(dims.size(), 1);
+  for (int d = static_cast<int>(dims.size()) - 2; d >= 0; --d) {
+    stride[d] = stride[d + 1] * count_[d + 1];
+  }
+  stride_y_ = stride[pos_y];
+  stride_x_ = stride[pos_x];
+}
+
+absl::Status SliceReader::Read(size_t k, std::vector<double>* out) {
+  if (pos_time_ >= 0) start_[pos_time_] = k;
+  const int rc = nc_get_vara_double(ncid_, varid_, start_.data(), count_.data(), buf_.data());
+  if (rc != NC_NOERR) {
+    return IngestError(IngestReason::kTruncated,
+                       absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path_,
+                                       VarName(ncid_, varid_), k, nc_strerror(rc)));
+  }
+  out->resize(ny_ * nx_);
+  for (size_t j = 0; j < ny_; ++j) {
+    for (size_t i = 0; i < nx_; ++i) {
+      (*out)[j * nx_ + i] = Decode(buf_[j * stride_y_ + i * stride_x_], packing_);
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SliceReader::SpeedError(double value, size_t k) const {
+  return ::hh::ingest::SpeedError(path_, ncid_, varid_, value, k);
 }
 
 absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const LonLatGrid& grid,
@@ -246,35 +291,21 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   // Read one time slice (surface level) at a time, in the variable's own dimension order.
   const size_t n = grid->size();
   const size_t nt = times->size();
-  const size_t file_nlat = DimLen(ncid, dims[pos_lat]), file_nlon = DimLen(ncid, dims[pos_lon]);
-  std::vector<size_t> start(ndims, 0), count(ndims, 1);
-  count[pos_lat] = file_nlat;
-  count[pos_lon] = file_nlon;
-  if (pos_other >= 0) start[pos_other] = SurfaceLevel(ncid, dims[pos_other]);
-  std::vector<size_t> stride(ndims, 1);
-  for (int d = ndims - 2; d >= 0; --d) stride[d] = stride[d + 1] * count[d + 1];
-  const size_t s_lat = stride[pos_lat], s_lon = stride[pos_lon];
-  std::vector<double> buf(file_nlat * file_nlon);
+  const size_t file_nlon = DimLen(ncid, dims[pos_lon]);
+  std::vector<double> file_slice;
   std::vector<float> uv[2];
   for (int c = 0; c < 2; ++c) {
-    const int varid = c == 0 ? uid : vid;
-    const Packing packing = ReadPacking(ncid, varid, c == 0 ? *uscale : *vscale);
+    SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_lat, DimLen(ncid, dims[pos_lat]),
+                       pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);
     uv[c].resize(nt * n);
     for (size_t k = 0; k < nt; ++k) {
-      if (pos_time >= 0) start[pos_time] = k;
-      const int rc = nc_get_vara_double(ncid, varid, start.data(), count.data(), buf.data());
-      if (rc != NC_NOERR) {
-        return IngestError(IngestReason::kTruncated,
-                           absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path,
-                                           VarName(ncid, varid), k, nc_strerror(rc)));
-      }
+      if (absl::Status s = reader.Read(k, &file_slice); !s.ok()) return s;
       float* slice = uv[c].data() + k * n;
       for (int j = 0; j < ax_lat->n; ++j) {
         const size_t jj = ax_lat->file_index[j];
         for (int i = 0; i < ax_lon->n; ++i) {
-          const size_t ii = ax_lon->file_index[i];
-          const double value = Decode(buf[jj * s_lat + ii * s_lon], packing);
-          if (std::abs(value) > kMaxCurrentMps) return SpeedError(path, ncid, varid, value, k);
+          const double value = file_slice[jj * file_nlon + ax_lon->file_index[i]];
+          if (std::abs(value) > kMaxCurrentMps) return reader.SpeedError(value, k);
           slice[grid->index(i, j)] = static_cast<float>(value);
         }
       }

@@ -20,8 +20,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/ingest/forecast.h"
+#include "server/ingest/nc_decode.h"
 #include "server/ingest/reader.h"
+#include "server/planning/flow/forecast.h"
 
 namespace hh::ingest {
 
@@ -50,6 +51,28 @@ std::optional<double> ReferenceTime(int ncid);
 
 // SPEED_OUT_OF_RANGE for a decoded `value` of variable `varid` at time step k.
 absl::Status SpeedError(const std::string& path, int ncid, int varid, double value, size_t k);
+
+// One velocity variable's (y, x) slices, read one time step at a time and decoded to m/s
+// (packing, fill as NaN) in file order: out[j * nx + i]. The variable's other dimension, if any,
+// is read at its surface level. A failed read is TRUNCATED naming the step. Range checks are the
+// caller's (SpeedError), since a reader may drop some file nodes.
+class SliceReader {
+ public:
+  // pos_* are positions in `dims` (the variable's dimension ids); pos_time and pos_other may be
+  // -1. ny, nx: the lengths of dims[pos_y] and dims[pos_x].
+  SliceReader(int ncid, int varid, const std::vector<int>& dims, int pos_y, size_t ny, int pos_x,
+              size_t nx, int pos_time, int pos_other, double unit_scale, std::string path);
+  absl::Status Read(size_t k, std::vector<double>* out);
+  absl::Status SpeedError(double value, size_t k) const;
+
+ private:
+  int ncid_, varid_, pos_time_;
+  size_t ny_, nx_, stride_y_ = 1, stride_x_ = 1;
+  std::vector<size_t> start_, count_;
+  std::vector<double> buf_;
+  Packing packing_;
+  std::string path_;
+};
 
 // The single-file Forecast from decoded arrays (land as NaN): FlowField, ALL_LAND check,
 // product name and issue time.

@@ -9,9 +9,9 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "server/common/time_util.h"
 #include "server/ingest/errors.h"
-#include "server/io/netcdf_util.h"
+#include "server/ingest/netcdf/netcdf_util.h"
+#include "server/planning/common/time_util.h"
 
 namespace hh::ingest {
 

@@ -14,7 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "server/io/netcdf_util.h"
+#include "server/ingest/netcdf/netcdf_util.h"
 
 namespace hh::ingest {
 

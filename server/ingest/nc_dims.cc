@@ -10,7 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/nc_decode.h"
-#include "server/io/netcdf_util.h"
+#include "server/ingest/netcdf/netcdf_util.h"
 
 namespace hh::ingest {
 

@@ -11,10 +11,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "server/common/time_util.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
-#include "server/io/netcdf_util.h"
+#include "server/ingest/netcdf/netcdf_util.h"
+#include "server/planning/common/time_util.h"
 
 namespace hh {
 namespace {

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/ingest/forecast.h"
+#include "server/planning/flow/forecast.h"
 
 namespace hh {
 

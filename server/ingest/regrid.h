@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/geo/lonlat_grid.h"
+#include "server/planning/geo/lonlat_grid.h"
 
 namespace hh::ingest {
 

@@ -1,4 +1,13 @@
-# hh_serving: the planning server's state, scheduler and transport-neutral API (issue 4).
+# Serving: the planning server's state, scheduler and transport-neutral API (this folder), with
+# the SBD codecs (wire/), metrics (metrics/) and API keys and rate limits (auth/). hh_errors is the
+# error-details convention (errors.h) both the API and the transports use.
+add_subdirectory(wire)
+add_subdirectory(metrics)
+add_subdirectory(auth)
+
+add_library(hh_errors errors.cc)
+target_link_libraries(hh_errors PUBLIC hh_planning hh_googleapis protobuf::libprotobuf absl::status)
+
 add_library(hh_serving
   names.cc
   registry.cc
@@ -9,5 +18,5 @@ add_library(hh_serving
   pipeline.cc
   whatif.cc
 )
-target_link_libraries(hh_serving PUBLIC hh_core hh_io hh_ingest hh_bathy hh_storage hh_api
-                      hh_wire hh_auth hh_metrics hh_rest)
+target_link_libraries(hh_serving PUBLIC hh_planning hh_netcdf_io hh_ingest hh_bathy hh_storage
+                      hh_sim hh_api hh_errors hh_wire hh_auth hh_metrics)

@@ -13,14 +13,14 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "google/protobuf/empty.pb.h"
-#include "server/common/time_util.h"
-#include "server/hj/heading.h"
-#include "server/io/netcdf_value.h"
+#include "server/ingest/inbox.h"
+#include "server/ingest/netcdf/netcdf_value.h"
+#include "server/planning/common/time_util.h"
+#include "server/planning/hj/heading.h"
 #include "server/serving/isochrones.h"
 #include "server/serving/names.h"
+#include "server/serving/wire/sbd.h"
 #include "server/sim/closed_loop.h"
-#include "server/wire/sbd.h"
-#include "storage/inbox.h"
 
 namespace hh::serving {
 
@@ -226,7 +226,7 @@ absl::Status Api::ImportForecast(const Caller& c, const v1::ImportForecastReques
     if (!f.good()) return absl::InternalError("cannot stage the upload as " + path);
     remove_after = true;
   } else if (r.input_case() == v1::ImportForecastRequest::kInboxFile) {
-    auto p = storage::ResolveInboxPath(data_dir, r.inbox_file());
+    auto p = ingest::ResolveInboxPath(data_dir, r.inbox_file());
     if (!p.ok()) return p.status();
     path = *p;
     filename = r.inbox_file();

@@ -1,6 +1,6 @@
 // Api: the transport-neutral implementation of every RPC of hitchhike.v1, on top of Backend.
-// The gRPC services (grpc_services.h) and the REST router (server/rest/) both call it, so the
-// two transports have the same semantics by construction.
+// The gRPC services (grpc_services.h) and the REST router (server/transport/rest/) both call it, so
+// the two transports have the same semantics by construction.
 //
 // Contract:
 // - Every method takes the authenticated Caller and checks tenancy: a resource of another

@@ -9,16 +9,16 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
-#include "server/bathy/data_dir_obstacles.h"
-#include "server/geo/sphere.h"
-#include "server/hj/mission_solve.h"
-#include "server/hj/reach_problem.h"
-#include "server/hj/solver.h"
+#include "server/ingest/bathy/data_dir_obstacles.h"
+#include "server/ingest/inbox.h"
 #include "server/ingest/reader.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/mission_solve.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/solver.h"
 #include "server/serving/names.h"
 #include "storage/fs_util.h"
 #include "storage/hash.h"
-#include "storage/inbox.h"
 #include "storage/value_blob.h"
 
 namespace hh::serving {
@@ -85,13 +85,6 @@ void Backend::Shutdown() {
 
 absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
   if (options.data_dir.empty()) return absl::InvalidArgumentError("--data-dir is required");
-  // A bad scheme name is an error at start, not a silent fallback at every solve.
-  if (auto s = ParseSpatialScheme(options.scheme); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("--scheme: ", s.status().message()));
-  }
-  if (auto s = ParseTimeScheme(options.time_scheme); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("time scheme: ", s.status().message()));
-  }
   if (absl::Status s = storage::MakeDir(options.data_dir); !s.ok()) return s;
   auto abs_dir = storage::AbsolutePath(options.data_dir);
   if (!abs_dir.ok()) return abs_dir.status();
@@ -292,11 +285,7 @@ absl::Status Backend::RunSolve(const std::string& name, const std::string& forec
     return absl::FailedPreconditionError(
         absl::StrFormat("forecast %s ends before the mission's start window", forecast_id));
   }
-  SolverOptions so;
-  so.scheme = *ParseSpatialScheme(options_.scheme);  // checked in Open
-  so.time_scheme = *ParseTimeScheme(options_.time_scheme);
-  so.threads = options_.solve_threads;
-  so.output_interval_s = options_.output_interval_s;
+  SolverOptions so = options_.solver;
   so.forecast_id = forecast_id;
   so.cancel = ctx.cancel;
   so.progress = [&ctx](double fr) { ctx.progress(0.95 * fr); };
@@ -594,7 +583,7 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
   if (!source.empty()) ro.source = source;
   ro.u_var = u_var;
   ro.v_var = v_var;
-  auto read = storage::MakeForecastReader(ro)(paths);
+  auto read = ingest::MakeForecastReader(ro)(paths);
   if (!read.ok()) return read.status();
   absl::StatusOr<storage::IngestResult> r;
   {
@@ -607,15 +596,15 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
 }
 
 absl::Status Backend::PollInbox(double min_age_s) {
-  const storage::ForecastReader reader = storage::MakeForecastReader();
-  absl::StatusOr<std::vector<storage::InboxItem>> items;
+  const ingest::ForecastReader reader = ingest::MakeForecastReader();
+  absl::StatusOr<std::vector<ingest::InboxItem>> items;
   {
     std::lock_guard<std::mutex> l(ingest_mu_);
-    items = storage::ProcessInbox(*catalog_, reader, storage::InboxOptions{min_age_s});
+    items = ingest::ProcessInbox(*catalog_, reader, ingest::InboxOptions{min_age_s});
   }
   if (!items.ok()) return items.status();
-  for (const storage::InboxItem& it : *items) {
-    if (it.outcome == storage::InboxOutcome::kIngested) AfterIngest(it.forecast_id);
+  for (const ingest::InboxItem& it : *items) {
+    if (it.outcome == ingest::InboxOutcome::kIngested) AfterIngest(it.forecast_id);
   }
   return absl::OkStatus();
 }

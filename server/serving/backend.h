@@ -35,6 +35,7 @@
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "server/planning/hj/solver_presets.h"
 #include "server/serving/registry.h"
 #include "server/serving/scheduler.h"
 #include "server/serving/snapshot.h"
@@ -46,11 +47,10 @@ namespace hh::serving {
 struct BackendOptions {
   std::string data_dir;
   int solve_workers = 1;
-  int solve_threads = 1;
   int solve_nice = 10;
-  std::string scheme = "weno3";
-  std::string time_scheme = "rk3";
-  double output_interval_s = 3600;
+  // Schemes, threads per solve and slice spacing of every solve (and of what-ifs); cancel,
+  // progress and forecast_id are set per solve.
+  SolverOptions solver = SolverPreset();
   // Obstacles from the data dir's bathymetry (bathy/data_dir_obstacles.h); < 0: the imported
   // setting.
   double obstacles_min_depth_m = -1;

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "server/hj/value_function.h"
+#include "server/planning/hj/value_function.h"
 
 namespace hh::serving {
 

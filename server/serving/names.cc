@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "server/auth/key_store.h"
+#include "server/serving/auth/key_store.h"
 
 namespace hh::serving {
 

@@ -4,7 +4,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "server/rest/errors.h"
+#include "server/serving/errors.h"
 
 namespace hh::serving {
 namespace {
@@ -59,7 +59,7 @@ metrics::Counter& Pipeline::CountFor(MethodSeries& m, Transport t, absl::StatusC
   std::atomic<metrics::Counter*>& slot = m.counts[static_cast<int>(t)][c];
   metrics::Counter* p = slot.load(std::memory_order_acquire);
   if (p == nullptr) {
-    p = &requests_->WithLabels({TransportName(t), m.short_name, rest::CodeName(code)});
+    p = &requests_->WithLabels({TransportName(t), m.short_name, CodeName(code)});
     slot.store(p, std::memory_order_release);
   }
   return *p;
@@ -94,7 +94,7 @@ absl::Status Pipeline::Call(Transport transport, const std::string& full_method,
     if (!caller.ok()) return caller.status();
     const auth::Decision d = limiter_->Acquire(caller->key_id, series.rate_class, now_());
     if (!d.allowed) {
-      return rest::WithRetryAfter(
+      return WithRetryAfter(
           absl::ResourceExhaustedError(
               absl::StrCat("rate limit of this key for ", auth::RateClassName(series.rate_class),
                            " requests exceeded; retry after ",

@@ -20,10 +20,10 @@
 
 #include "absl/status/status.h"
 #include "google/protobuf/message.h"
-#include "server/auth/key_store.h"
-#include "server/auth/rate_limit.h"
-#include "server/metrics/metrics.h"
 #include "server/serving/api.h"
+#include "server/serving/auth/key_store.h"
+#include "server/serving/auth/rate_limit.h"
+#include "server/serving/metrics/metrics.h"
 
 namespace hh::serving {
 

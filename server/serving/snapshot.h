@@ -17,8 +17,8 @@
 #include <string>
 #include <unordered_map>
 
-#include "server/flow/flow_field.h"
-#include "server/hj/value_function.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/hj/value_function.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {

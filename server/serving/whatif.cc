@@ -7,11 +7,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
-#include "server/geo/geojson.h"
-#include "server/geo/sphere.h"
+#include "server/planning/geo/geojson.h"
+#include "server/planning/geo/sphere.h"
 #include "server/serving/names.h"
 #include "server/sim/controller_factory.h"
 #include "server/sim/ensemble.h"
+#include "server/sim/listed_source.h"
 #include "server/sim/simulator.h"
 
 namespace hh::serving {
@@ -40,26 +41,15 @@ std::string TimeText(double t) {
 }
 
 // The catalogued forecasts as they would have been issued.
-class CatalogSource : public sim::ForecastSource {
- public:
-  explicit CatalogSource(const WhatIfPlan& plan) : plan_(plan) {}
-  absl::StatusOr<sim::ForecastCycle> CycleIssuedAt(double issue) override {
-    // plan_.cycles is newest first: the first one issued at or before `issue`, else the oldest.
-    const storage::ForecastEntry* pick = &plan_.cycles.back();
-    for (const storage::ForecastEntry& e : plan_.cycles) {
-      if (e.issue_unix_s <= issue + 1e-6) {
-        pick = &e;
-        break;
-      }
-    }
-    auto flow = plan_.load(pick->id);
-    if (!flow.ok()) return flow.status();
-    return sim::ForecastCycle{pick->id, std::min(pick->issue_unix_s, issue), *std::move(flow)};
-  }
-
- private:
-  const WhatIfPlan& plan_;
-};
+// The plan's catalogued cycles as issued; a start before the oldest kept cycle uses that one.
+sim::ListedSource CatalogSource(const WhatIfPlan& plan) {
+  std::vector<sim::ListedCycle> cycles;
+  for (const storage::ForecastEntry& e : plan.cycles) cycles.push_back({e.id, e.issue_unix_s});
+  return sim::ListedSource(
+      "the catalogue", std::move(cycles),
+      [&plan](size_t k) { return plan.load(plan.cycles[k].id); },
+      sim::ListedSource::BeforeFirst::kOldest);
+}
 
 // Wraps a controller: reports the run's progress at every step and stops work on cancel (a
 // cancelled run drifts without solving until the simulator returns, which is immediate).
@@ -208,10 +198,8 @@ absl::StatusOr<v1::WhatIfResult> RunWhatIf(const WhatIfPlan& plan, const std::at
   out.set_u_max_mps(plan.u_max_mps);
   out.set_truth_forecast_id(plan.truth_id);
   sim::ControllerConfig cc;
-  cc.solver.scheme = SpatialScheme::kWeno3;
-  cc.solver.time_scheme = TimeScheme::kRk3;
+  cc.solver = plan.solver;
   cc.solver.threads = 1;
-  cc.solver.output_interval_s = 3600;
   cc.solver.cancel = cancel;
   // Every run sees the same catalogued cycles, so runs from the same start time (an ensemble's
   // members, above all) share their multi-time solves.
@@ -244,7 +232,7 @@ absl::StatusOr<v1::WhatIfResult> RunWhatIf(const WhatIfPlan& plan, const std::at
       Watched watched(controller->get(), cancel, [&](double f) {
         if (progress) progress(done, f);
       });
-      CatalogSource source(plan);
+      sim::ListedSource source = CatalogSource(plan);
       sim::SimOptions so;
       so.dt_s = plan.dt_s;
       auto res = sim::Simulate(m, *truth, source, watched, so);
@@ -258,8 +246,8 @@ absl::StatusOr<v1::WhatIfResult> RunWhatIf(const WhatIfPlan& plan, const std::at
       run->set_member(k);
       const std::string status = sim::StatusName(res->status);
       run->set_status(status);
-      const double end_t =
-          res->status == sim::Status::kSuccess ? res->arrival_unix_s : res->track.back().t_unix_s;
+      const sim::RunOutline outline = sim::OutlineRun(*res, 0);
+      const double end_t = outline.end_unix_s;
       if (res->status == sim::Status::kSuccess) {
         *run->mutable_arrival_time() = FromUnixSeconds(res->arrival_unix_s);
         ++successes;
@@ -268,7 +256,7 @@ absl::StatusOr<v1::WhatIfResult> RunWhatIf(const WhatIfPlan& plan, const std::at
       run->set_duration_hours((end_t - s.t_unix_s) / 3600);
       run->set_min_distance_m(res->min_distance_m);
       std::vector<double> lon, lat, t;
-      for (const sim::TrackSample& p : res->track) {
+      for (const sim::TrackSample& p : outline.track) {
         lon.push_back(p.lon_deg);
         lat.push_back(p.lat_deg);
         t.push_back(p.t_unix_s);

@@ -1,4 +1,4 @@
-// What-if service (issue 5 §5): closed-loop simulations of vessels from given starts, as
+// What-if service: closed-loop simulations of vessels from given starts, as
 // long-running operations of PlanningService.CreateWhatIf.
 //
 // Two layers:
@@ -44,7 +44,8 @@
 #include "absl/status/statusor.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
-#include "server/flow/flow_field.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/hj/solver_presets.h"
 #include "server/serving/scheduler.h"
 #include "storage/catalog.h"
 
@@ -86,6 +87,9 @@ struct WhatIfPlan {
   // Forecasts covering the target, newest issue first, and their loader.
   std::vector<storage::ForecastEntry> cycles;
   std::function<absl::StatusOr<std::shared_ptr<const FlowField>>(const std::string& id)> load;
+  // The controllers' solves, each on one thread: the default preset whatever the server's
+  // --scheme, so that `hitchhike whatif --data-dir` gives the same result offline.
+  SolverOptions solver = SolverPreset();
 
   int runs_total() const { return static_cast<int>(starts.size()) * (members > 0 ? members : 1); }
 };

@@ -5,8 +5,8 @@
 #include <limits>
 #include <optional>
 
-#include "server/geo/lonlat_grid.h"
-#include "server/hj/heading.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/hj/heading.h"
 #include "server/sim/kinematics.h"
 
 namespace hh {

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "server/flow/flow_field.h"
-#include "server/hj/value_function.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/hj/value_function.h"
 #include "server/sim/simulator.h"
 
 namespace hh {

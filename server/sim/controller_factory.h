@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "server/hj/solver.h"
+#include "server/planning/hj/solver.h"
 #include "server/sim/simulator.h"
 #include "server/sim/solve_cache.h"
 

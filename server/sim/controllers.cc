@@ -4,11 +4,11 @@
 #include <cmath>
 #include <optional>
 
-#include "server/geo/lonlat_grid.h"
-#include "server/geo/sphere.h"
-#include "server/hj/heading.h"
-#include "server/hj/mission_solve.h"
-#include "server/hj/reach_problem.h"
+#include "server/planning/geo/lonlat_grid.h"
+#include "server/planning/geo/sphere.h"
+#include "server/planning/hj/heading.h"
+#include "server/planning/hj/mission_solve.h"
+#include "server/planning/hj/reach_problem.h"
 #include "server/sim/kinematics.h"
 
 namespace hh::sim {

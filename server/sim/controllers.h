@@ -1,4 +1,4 @@
-// Heading controllers for the closed-loop simulator (issue 5 §2), behind sim::Controller.
+// Heading controllers for the closed-loop simulator, behind sim::Controller.
 //
 // Contract:
 // - NaiveController: full thrust along the initial great-circle bearing to the target centre,
@@ -43,8 +43,8 @@
 #include <string>
 #include <vector>
 
-#include "server/hj/solver.h"
-#include "server/hj/value_function.h"
+#include "server/planning/hj/solver.h"
+#include "server/planning/hj/value_function.h"
 #include "server/sim/simulator.h"
 #include "server/sim/solve_cache.h"
 

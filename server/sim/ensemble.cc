@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
-#include "server/synth/random.h"
+#include "server/sim/synth/random.h"
 
 namespace hh::sim {
 

@@ -1,4 +1,4 @@
-// Forecast-error ensembles for the what-if service (issue 5 §5): a smooth random perturbation
+// Forecast-error ensembles for the what-if service: a smooth random perturbation
 // of a current field, standing in for the error between a forecast and the true ocean.
 //
 // Contract:
@@ -18,7 +18,7 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
-#include "server/flow/flow_field.h"
+#include "server/planning/flow/flow_field.h"
 
 namespace hh::sim {
 

@@ -19,8 +19,8 @@
 #include <optional>
 
 #include "absl/functional/function_ref.h"
-#include "server/flow/flow_field.h"
-#include "server/geo/lonlat_grid.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/geo/lonlat_grid.h"
 
 namespace hh::sim {
 

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "absl/strings/str_format.h"
-#include "server/geo/sphere.h"
+#include "server/planning/geo/sphere.h"
 #include "server/sim/kinematics.h"
 
 namespace hh::sim {
@@ -24,6 +25,21 @@ std::string StatusName(Status s) {
       return "running";
   }
   return "?";
+}
+
+RunOutline OutlineRun(const Result& r, double interval_s) {
+  RunOutline out;
+  out.end_unix_s = r.status == Status::kSuccess ? r.arrival_unix_s
+                   : r.track.empty()            ? std::numeric_limits<double>::quiet_NaN()
+                                                : r.track.back().t_unix_s;
+  double next_t = -std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < r.track.size(); ++k) {
+    const TrackSample& s = r.track[k];
+    if (s.t_unix_s + 1e-6 < next_t && k + 1 != r.track.size()) continue;
+    out.track.push_back(s);
+    next_t = s.t_unix_s + interval_s;
+  }
+  return out;
 }
 
 absl::StatusOr<FlowField> PersistenceForecast(const FlowField& truth, double issue,

@@ -1,4 +1,4 @@
-// Closed-loop simulator (issue 5 §1): one vessel integrated on the TRUE currents while its
+// Closed-loop simulator: one vessel integrated on the TRUE currents while its
 // controller sees only the forecasts issued so far.
 //
 // Contract:
@@ -30,8 +30,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "server/flow/flow_field.h"
-#include "server/hj/reach_problem.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/planning/hj/reach_problem.h"
 
 namespace hh::sim {
 
@@ -129,6 +129,15 @@ struct Result {
   double min_distance_m = std::numeric_limits<double>::infinity();
   std::vector<double> forecast_issues_seen;  // issue times of the cycles delivered, in order
 };
+
+// What the evaluation's records and the what-if results keep of a run: its end (the arrival,
+// else the last sample) and its track thinned to one sample every interval_s (0: every sample),
+// the first and last samples always kept.
+struct RunOutline {
+  double end_unix_s = 0;
+  std::vector<TrackSample> track;
+};
+RunOutline OutlineRun(const Result& result, double interval_s);
 
 // Issue times of the schedule from the last one at or before t0 up to t1.
 std::vector<double> IssueTimes(double t0_unix_s, double t1_unix_s, const SimOptions& options);

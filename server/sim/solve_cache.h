@@ -12,8 +12,8 @@
 #include <mutex>
 #include <string>
 
-#include "server/hj/reach_problem.h"
-#include "server/hj/value_function.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/planning/hj/value_function.h"
 
 namespace hh::sim {
 

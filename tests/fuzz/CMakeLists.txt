@@ -12,17 +12,21 @@ function(hh_fuzz_sources out lib)
   set(${out} ${srcs} PARENT_SCOPE)
 endfunction()
 
-# SBD decoders (server/wire/sbd.h): no crash/UB on any input; accepted input round-trips exactly.
+# SBD decoders (server/serving/wire/sbd.h): no crash/UB on any input; accepted input round-trips exactly.
 hh_fuzz_sources(HH_WIRE_FUZZ_SOURCES hh_wire)
 add_executable(sbd_fuzz sbd_fuzz.cc ${HH_WIRE_FUZZ_SOURCES})
 target_compile_options(sbd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(sbd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(sbd_fuzz PRIVATE hh_core)  # include dirs and absl, as hh_wire gets them
+target_link_libraries(sbd_fuzz PRIVATE hh_planning)  # include dirs and absl, as hh_wire gets them
 
-# REST transcoder (server/rest/router.h): no crash/UB on any method/path/query/body; every error
-# body parses back as hitchhike.v1.ErrorBody. router.cc/errors.cc only (no httplib needed).
-add_executable(rest_fuzz rest_fuzz.cc ${PROJECT_SOURCE_DIR}/server/rest/router.cc
-                         ${PROJECT_SOURCE_DIR}/server/rest/errors.cc)
+# REST transcoder (server/transport/rest/router.h): no crash/UB on any method/path/query/body;
+# every error body parses back as hitchhike.v1.ErrorBody. The rest folder's sources but
+# http_server.cc, and errors.cc (no httplib needed).
+add_executable(rest_fuzz rest_fuzz.cc ${PROJECT_SOURCE_DIR}/server/transport/rest/router.cc
+                         ${PROJECT_SOURCE_DIR}/server/transport/rest/path_template.cc
+                         ${PROJECT_SOURCE_DIR}/server/transport/rest/field_binding.cc
+                         ${PROJECT_SOURCE_DIR}/server/transport/rest/error_response.cc
+                         ${PROJECT_SOURCE_DIR}/server/serving/errors.cc)
 target_compile_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(rest_fuzz PRIVATE hh_core hh_proto_json hh_api hh_googleapis hh_test_protos)
+target_link_libraries(rest_fuzz PRIVATE hh_planning hh_proto_json hh_api hh_googleapis hh_test_protos)

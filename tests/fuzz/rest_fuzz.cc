@@ -1,4 +1,4 @@
-// libFuzzer target for the REST transcoder (server/rest/router.h).
+// libFuzzer target for the REST transcoder (server/transport/rest/router.h).
 //
 // Input layout: byte 0 picks the HTTP method; the rest is "<path>\n<query string>\n<body>" (a
 // path not starting with '/' gets "/v1/" in front, so the fuzzer reaches the real routes). The
@@ -14,7 +14,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "hhtest/rest_test.pb.h"
 #include "hitchhike/v1/common.pb.h"
-#include "server/rest/router.h"
+#include "server/transport/rest/router.h"
 
 namespace {
 

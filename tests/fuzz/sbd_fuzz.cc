@@ -1,6 +1,6 @@
-// libFuzzer target for the SBD decoders (server/wire/sbd.h). Every input goes to both decoders;
-// neither may crash or trip ASan/UBSan. When a decoder accepts the input, the message must
-// re-encode to exactly the same bytes (the encoding is canonical) and decode again to an equal
+// libFuzzer target for the SBD decoders (server/serving/wire/sbd.h). Every input goes to both
+// decoders; neither may crash or trip ASan/UBSan. When a decoder accepts the input, the message
+// must re-encode to exactly the same bytes (the encoding is canonical) and decode again to an equal
 // message; anything else aborts. Each input is also tried with its last two bytes replaced by the
 // correct CRC, so that the fuzzer reaches the field checks behind the CRC without a seed corpus.
 #include <cstddef>
@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
-#include "server/wire/crc.h"
-#include "server/wire/sbd.h"
+#include "server/serving/wire/crc.h"
+#include "server/serving/wire/sbd.h"
 
 namespace {
 

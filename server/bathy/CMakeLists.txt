@@ -1,9 +1,0 @@
-# Bathymetry and obstacles (issue 3 §3): bathymetry readers, conservative coarsening onto a
-# planning grid, depth-threshold obstacle masks and distance-to-obstacle on the sphere.
-add_library(hh_bathy
-  bathymetry.cc
-  coarsen.cc
-  distance.cc
-  data_dir_obstacles.cc
-)
-target_link_libraries(hh_bathy PUBLIC hh_core hh_io hh_netcdf)

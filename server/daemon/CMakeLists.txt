@@ -1,6 +1,0 @@
-# hitchhiked: the planning server process (issue 4 §5).
-add_library(hh_daemon log.cc grpc_services.cc server.cc)
-target_link_libraries(hh_daemon PUBLIC hh_serving gRPC::grpc++ gRPC::grpc++_reflection)
-add_executable(hitchhiked main.cc)
-target_include_directories(hitchhiked PRIVATE ${CLI11_INCLUDE})
-target_link_libraries(hitchhiked PRIVATE hh_daemon)

@@ -1,0 +1,37 @@
+#include "server/ingest/bathy/data_dir_obstacles.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "server/ingest/bathy/bathymetry.h"
+#include "server/ingest/bathy/coarsen.h"
+
+namespace hh {
+
+namespace fs = std::filesystem;
+
+std::string BathymetryDir(const std::string& data_dir) {
+  return (fs::path(data_dir) / "bathymetry").string();
+}
+
+absl::Status ApplyDataDirObstacles(const std::string& data_dir, double min_depth_m,
+                                   FlowField* flow) {
+  const fs::path dir = BathymetryDir(data_dir);
+  std::error_code ec;
+  const bool have_bathy = fs::exists(dir / "bathymetry.nc", ec);
+  if (min_depth_m < 0 && have_bathy) {
+    std::ifstream settings(dir / "settings");
+    std::string key;
+    if (!(settings >> key >> min_depth_m) || key != "min_depth_m") min_depth_m = 150;
+  }
+  if (min_depth_m < 0) return absl::OkStatus();
+  if (!have_bathy) {
+    return absl::FailedPreconditionError(
+        "--obstacles-min-depth-m needs a bathymetry: run `hitchhike bathymetry import` first");
+  }
+  auto bathy = ReadBathymetry((dir / "bathymetry.nc").string());
+  if (!bathy.ok()) return bathy.status();
+  return AddBathymetryObstacles(flow, *bathy, min_depth_m);
+}
+
+}  // namespace hh

@@ -1,0 +1,250 @@
+#include "server/ingest/inbox.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "server/ingest/errors.h"
+#include "storage/fs_util.h"
+#include "storage/hash.h"
+
+namespace hh::ingest {
+
+using storage::AbsolutePath;
+using storage::Catalog;
+using storage::ErrnoError;
+using storage::FsyncPath;
+using storage::HashFiles;
+using storage::IngestResult;
+using storage::ListDirectory;
+using storage::MakeDir;
+using storage::WriteFileAtomically;
+
+ForecastReader MakeForecastReader(ReadOptions options) {
+  return [options](const std::vector<std::string>& paths)
+             -> absl::StatusOr<std::pair<Forecast, std::string>> {
+    auto fc = ReadForecast(paths, options);
+    if (!fc.ok()) return fc.status();
+    auto hash = HashFiles(paths);
+    if (!hash.ok()) return hash.status();
+    return std::make_pair(*std::move(fc), *std::move(hash));
+  };
+}
+namespace {
+
+namespace fs = std::filesystem;
+
+// Best effort: a failed directory fsync does not undo a completed rename.
+void FsyncDir(const std::string& dir) { (void)FsyncPath(dir, true); }
+
+bool InProgressName(const std::string& name) {
+  return name.empty() || name[0] == '.' || absl::EndsWith(name, ".part");
+}
+
+double MtimeS(const struct stat& st) {
+  return static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec);
+}
+
+double NowS() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// A free name "<dir>/<name>", "<dir>/<name>.1", ... (also free of "<candidate>.reason").
+std::string FreeName(const std::string& dir, const std::string& name) {
+  for (int k = 0;; ++k) {
+    const std::string p =
+        k == 0 ? absl::StrCat(dir, "/", name) : absl::StrCat(dir, "/", name, ".", k);
+    struct stat st;
+    if (::lstat(p.c_str(), &st) != 0 && ::lstat((p + ".reason").c_str(), &st) != 0) return p;
+  }
+}
+
+absl::Status MoveTo(const std::string& from, const std::string& to) {
+  if (::rename(from.c_str(), to.c_str()) != 0) {
+    return ErrnoError(absl::StrCat("cannot move ", from, " to ", to));
+  }
+  FsyncDir(fs::path(to).parent_path());
+  FsyncDir(fs::path(from).parent_path());
+  return absl::OkStatus();
+}
+
+// The stable reason code the readers attach (errors.h), else the status code's name.
+std::string ReasonCode(const absl::Status& why) {
+  const std::string reason = IngestReasonName(why);
+  return reason.empty() ? absl::StatusCodeToString(why.code()) : reason;
+}
+
+absl::Status WriteReason(const std::string& path, const absl::Status& why) {
+  return WriteFileAtomically(path, absl::StrCat(ReasonCode(why), ": ", why.message(), "\n"));
+}
+
+// Collects the files of one inbox entry; sets *in_progress when it must be deferred.
+absl::StatusOr<std::vector<std::string>> EntryFiles(const std::string& path, double min_age_s,
+                                                    bool* in_progress) {
+  *in_progress = false;
+  struct stat st;
+  if (::lstat(path.c_str(), &st) != 0) return ErrnoError(absl::StrCat("cannot stat ", path));
+  const double now = NowS();
+  if (S_ISLNK(st.st_mode)) {
+    return absl::InvalidArgumentError("symbolic links are not accepted in the inbox");
+  }
+  if (S_ISREG(st.st_mode)) {
+    *in_progress = now - MtimeS(st) < min_age_s;
+    return std::vector<std::string>{path};
+  }
+  if (!S_ISDIR(st.st_mode)) return absl::InvalidArgumentError("not a regular file or directory");
+  double newest = MtimeS(st);
+  absl::StatusOr<std::vector<std::string>> names = ListDirectory(path);
+  if (!names.ok()) return names.status();
+  std::vector<std::string> files;
+  for (const std::string& name : *names) {
+    const std::string file = absl::StrCat(path, "/", name);
+    struct stat fst;
+    if (::lstat(file.c_str(), &fst) != 0) return ErrnoError(absl::StrCat("cannot stat ", file));
+    newest = std::max(newest, MtimeS(fst));
+    if (InProgressName(name)) {
+      *in_progress = true;
+      continue;
+    }
+    if (!S_ISREG(fst.st_mode)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("cycle directory holds ", name, ", which is not a regular file"));
+    }
+    files.push_back(file);
+  }
+  if (now - newest < min_age_s) *in_progress = true;
+  if (!*in_progress && files.empty()) return absl::InvalidArgumentError("empty cycle directory");
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+bool IsCatalogFailure(const absl::Status& s) {
+  return s.code() == absl::StatusCode::kResourceExhausted ||
+         s.code() == absl::StatusCode::kInternal || s.code() == absl::StatusCode::kUnavailable;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const std::string& name) {
+  if (name.empty()) return absl::InvalidArgumentError("empty inbox file name");
+  if (name.find('\0') != std::string::npos) {
+    return absl::InvalidArgumentError("inbox file name contains a NUL byte");
+  }
+  const fs::path rel(name);
+  if (rel.is_absolute() || rel.has_root_name() || rel.has_root_directory()) {
+    return absl::InvalidArgumentError(absl::StrCat("inbox file name \"", name, "\" is absolute"));
+  }
+  for (const fs::path& part : rel) {
+    if (part == "..") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("inbox file name \"", name, "\" leaves the inbox"));
+    }
+  }
+  absl::StatusOr<std::string> abs_dir = AbsolutePath(data_dir);
+  if (!abs_dir.ok()) return abs_dir.status();
+  const fs::path inbox = (fs::path(*abs_dir) / "inbox").lexically_normal();
+  const fs::path full = (inbox / rel).lexically_normal();
+  std::error_code ec;
+  const fs::path real_inbox = fs::weakly_canonical(inbox, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot resolve ", inbox.string()));
+  const fs::path real = fs::weakly_canonical(full, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot resolve ", full.string()));
+  const auto [a, b] = std::mismatch(real_inbox.begin(), real_inbox.end(), real.begin(), real.end());
+  if (a != real_inbox.end() || real == real_inbox) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("inbox file name \"", name, "\" resolves outside the inbox"));
+  }
+  return full.string();
+}
+
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(Catalog& catalog, const ForecastReader& reader,
+                                                    const InboxOptions& options) {
+  const std::string data = catalog.data_dir();
+  const std::string inbox = data + "/inbox";
+  const std::string archive = data + "/archive";
+  const std::string failed = data + "/failed";
+  for (const std::string& d : {inbox, archive, failed}) {
+    if (absl::Status s = MakeDir(d); !s.ok()) return s;
+  }
+  absl::StatusOr<std::vector<std::string>> listed = ListDirectory(inbox);
+  if (!listed.ok()) return listed.status();
+  std::vector<std::string> names = *std::move(listed);
+  std::sort(names.begin(), names.end());
+
+  std::vector<InboxItem> items;
+  for (const std::string& name : names) {
+    InboxItem item;
+    item.name = name;
+    absl::StatusOr<std::string> path = ResolveInboxPath(data, name);
+    const auto reject = [&](const absl::Status& why) -> absl::Status {
+      item.outcome = InboxOutcome::kRejected;
+      item.status = why;
+      const std::string from = path.ok() ? *path : absl::StrCat(inbox, "/", name);
+      item.moved_to = FreeName(failed, name);
+      if (absl::Status s = WriteReason(item.moved_to + ".reason", why); !s.ok()) return s;
+      return MoveTo(from, item.moved_to);
+    };
+    if (InProgressName(name)) {
+      items.push_back(std::move(item));  // kDeferred, OK: still being written
+      continue;
+    }
+    if (!path.ok()) {
+      if (absl::Status s = reject(path.status()); !s.ok()) return s;
+      items.push_back(std::move(item));
+      continue;
+    }
+    bool in_progress = false;
+    absl::StatusOr<std::vector<std::string>> files =
+        EntryFiles(*path, options.min_age_s, &in_progress);
+    if (in_progress) {
+      items.push_back(std::move(item));
+      continue;
+    }
+    if (!files.ok()) {
+      if (absl::Status s = reject(files.status()); !s.ok()) return s;
+      items.push_back(std::move(item));
+      continue;
+    }
+    absl::StatusOr<std::pair<Forecast, std::string>> read = reader(*files);
+    if (!read.ok()) {
+      if (absl::Status s = reject(read.status()); !s.ok()) return s;
+      items.push_back(std::move(item));
+      continue;
+    }
+    absl::StatusOr<IngestResult> ingested = catalog.Ingest(read->first, read->second);
+    if (!ingested.ok()) {
+      if (IsCatalogFailure(ingested.status())) {
+        item.status = ingested.status();  // kDeferred: retried on the next run
+      } else if (absl::Status s = reject(ingested.status()); !s.ok()) {
+        return s;
+      }
+      items.push_back(std::move(item));
+      continue;
+    }
+    item.outcome = ingested->already_present ? InboxOutcome::kDuplicate : InboxOutcome::kIngested;
+    item.forecast_id = ingested->id;
+    item.moved_to = FreeName(archive, name);
+    if (absl::Status s = MoveTo(*path, item.moved_to); !s.ok()) return s;
+    items.push_back(std::move(item));
+  }
+  return items;
+}
+
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
+                                                    const ForecastReader& reader,
+                                                    const InboxOptions& options) {
+  absl::StatusOr<std::unique_ptr<Catalog>> catalog = Catalog::Open(data_dir);
+  if (!catalog.ok()) return catalog.status();
+  return ProcessInbox(**catalog, reader, options);
+}
+
+}  // namespace hh::ingest

@@ -1,0 +1,76 @@
+// Inbox: files dropped into DATA/inbox/ become catalogued forecasts.
+//
+// Contract:
+// - Each top-level entry of DATA/inbox/ is one forecast cycle: a regular file on its own, or a
+//   directory whose regular files (sorted by name) are the cycle's time steps.
+// - Entries still being written are deferred (left in place and reported, never read): names
+//   ending in ".part" or starting with ".", directories holding such a file, and anything whose
+//   mtime (the newest mtime inside a directory) is less than min_age_s old.
+// - Every other entry ends in exactly one place: accepted (ingested or duplicate) -> moved to
+//   DATA/archive/; rejected (reader error, symlink, invalid forecast) -> moved to DATA/failed/
+//   with DATA/failed/<name>.reason beside it ("<CODE>: <message>\n", CODE the ingest reason such
+//   as NOT_NETCDF when the reader attached one, else the status code). If the catalog itself
+//   fails (e.g. disk full) the entry stays in the inbox and is reported as kDeferred with that
+//   status, to be retried. Name clashes in archive/ and failed/ get a ".1", ".2", ... suffix.
+//   Nothing is deleted and nothing is skipped silently: every entry appears in the report.
+// - The reason file is written (and synced) before the entry is moved, so a crash never leaves a
+//   failed entry without its reason; a crash after ingest but before the move leaves the entry in
+//   the inbox, and the next run archives it as a duplicate.
+#ifndef HITCHHIKE_SERVER_INGEST_INBOX_H_
+#define HITCHHIKE_SERVER_INGEST_INBOX_H_
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "server/ingest/reader.h"
+#include "server/planning/flow/forecast.h"
+#include "storage/catalog.h"
+
+namespace hh::ingest {
+
+// Reads and validates the files of one cycle (in time order); returns the merged Forecast and
+// the content hash of the files (HashFiles()).
+using ForecastReader = std::function<absl::StatusOr<std::pair<Forecast, std::string>>(
+    const std::vector<std::string>& paths)>;
+
+// The reader every caller uses: ingest's ReadForecast with `options`, then HashFiles.
+ForecastReader MakeForecastReader(ReadOptions options = {});
+
+struct InboxOptions {
+  double min_age_s = 10;  // entries modified more recently than this are deferred
+};
+
+enum class InboxOutcome { kIngested, kDuplicate, kRejected, kDeferred };
+
+struct InboxItem {
+  std::string name;  // entry name inside inbox/
+  InboxOutcome outcome = InboxOutcome::kDeferred;
+  std::string forecast_id;  // for kIngested / kDuplicate
+  absl::Status status;      // why rejected / deferred (OK for "still being written")
+  std::string moved_to;     // absolute path in archive/ or failed/, "" when left in the inbox
+};
+
+// Processes every entry of <catalog.data_dir()>/inbox (created if missing). Items are reported
+// in name order. Fails only if the inbox cannot be listed or an entry cannot be moved.
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(storage::Catalog& catalog,
+                                                    const ForecastReader& reader,
+                                                    const InboxOptions& options = {});
+
+// Convenience for one-shot tools: opens the Catalog of `data_dir` (so FailedPrecondition while
+// another process holds it), processes the inbox and closes the catalog again.
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
+                                                    const ForecastReader& reader,
+                                                    const InboxOptions& options = {});
+
+// The absolute path of `name` inside DATA/inbox/. InvalidArgument for an empty or absolute
+// name, any ".." component, a NUL byte, or a path that resolves (through symlinks) outside the
+// inbox.
+absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const std::string& name);
+
+}  // namespace hh::ingest
+
+#endif  // HITCHHIKE_SERVER_INGEST_INBOX_H_

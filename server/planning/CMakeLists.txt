@@ -1,0 +1,30 @@
+# Planning (the bottom stage): lon/lat grids and the sphere, flow fields and planning grids, the
+# HJ solvers, value functions and headings. No I/O beyond the standard library.
+add_library(hh_planning
+  common/thread_pool.cc
+  common/time_util.cc
+  geo/lonlat_grid.cc
+  geo/sphere.cc
+  geo/geojson.cc
+  flow/flow_field.cc
+  flow/analytic.cc
+  flow/planning_grid.cc
+  hj/schemes.cc
+  hj/reach_problem.cc
+  hj/local_reach.cc
+  hj/solver.cc
+  hj/solver_presets.cc
+  hj/mission_solve.cc
+  hj/forward_reach.cc
+  hj/value_function.cc
+  hj/heading.cc
+)
+target_include_directories(hh_planning PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_planning PUBLIC absl::function_ref absl::status absl::statusor
+                      absl::strings absl::str_format absl::time Threads::Threads)
+
+# The one JSON print set-up for protos (common/proto_json.h), apart so that hh_planning needs no
+# protobuf: hh_rest, hh_eval and the CLI link it.
+add_library(hh_proto_json common/proto_json.cc)
+target_include_directories(hh_proto_json PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hh_proto_json PUBLIC absl::status protobuf::libprotobuf)

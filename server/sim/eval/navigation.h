@@ -1,0 +1,104 @@
+// The navigation evaluation: generated missions simulated under each controller
+// and best in hindsight, resumable, with the per-controller statistics of metrics.h.
+//
+// Contract:
+// - Mission i is generated and simulated independently of every other (missions.h), so results
+//   do not depend on the thread count or on how often the run was interrupted.
+// - DIR/options.json records the run's options. A run on a DIR whose options.json differs
+//   fails with FailedPrecondition (use a new --out); the same options resume it. The options
+//   (controllers, CheckMissionGenOptions, StartNodes) are checked before anything is written,
+//   and a run that fails before its first mission is journaled removes the options.json (and
+//   empty journal, and directory) it created, so a corrected rerun on the same DIR starts.
+// - DIR/journal.jsonl: one MissionRecord (proto/hitchhike/eval/v1/navigation.proto, JSON) per
+//   finished mission, appended and flushed as each finishes. On resume, complete lines are kept
+//   (a torn last line from a kill is dropped) and only the missing missions run.
+// - The mission's forecast RMSE: the forecast in force at each 3-hourly time from the start to
+//   best in hindsight's arrival, against the truth, over the truth's water nodes in the box
+//   spanned by start and target (+0.5 deg), as sqrt(mean(du^2 + dv^2)).
+// - Forecast error of the run: ForecastErrorByLead of every cycle issued in [window start,
+//   window end + t_max], averaged lead by lead (synth/forecast_error.h).
+// - A mission index for which generation finds no feasible mission (IsInfeasibleMission) is
+//   skipped: journaled as {index, attempts, infeasible: true}, so a resumed run skips it too
+//   without redrawing; counted in Results.skipped_infeasible / skipped_missions and left out of
+//   the records and statistics.
+// - Any other mission error stops the run (finished missions stay in the journal).
+#ifndef HITCHHIKE_SERVER_SIM_EVAL_NAVIGATION_H_
+#define HITCHHIKE_SERVER_SIM_EVAL_NAVIGATION_H_
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "hitchhike/eval/v1/navigation.pb.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/sim/controller_factory.h"
+#include "server/sim/eval/missions.h"
+#include "server/sim/simulator.h"
+
+namespace hh::eval {
+
+namespace evalpb = ::hitchhike::eval::v1;
+
+struct NavigationRun {
+  evalpb::RunOptions options;  // as recorded in options.json (identity of the run)
+  std::shared_ptr<const FlowField> truth;
+  std::shared_ptr<sim::ForecastSource> forecasts;  // thread-safe
+  MissionGenOptions generation;
+  std::vector<std::string> controllers;
+  sim::ControllerConfig controller_config;
+  int missions = 10;
+  int threads = 1;
+  std::string out_dir;
+  double track_interval_s = 3600;  // track samples kept in records and GeoJSON
+};
+
+struct Progress {
+  int done = 0;  // missions finished, including those resumed from the journal
+  int total = 0;
+  int resumed = 0;  // found in the journal at start
+  int skipped = 0;  // of done: skipped as infeasible
+  double elapsed_s = 0;
+};
+
+// Runs (or resumes) the evaluation and returns the summary; the report files are written by
+// WriteReports (report.h). *records: the evaluated missions (skipped ones are not included).
+absl::StatusOr<evalpb::Results> RunNavigation(
+    const NavigationRun& run, std::vector<evalpb::MissionRecord>* records,
+    const std::function<void(const Progress&)>& on_progress = {});
+
+// The mission's forecast RMSE (see the contract).
+absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::ForecastSource& forecasts,
+                                           const sim::Mission& mission, double end_unix_s,
+                                           const sim::SimOptions& sim);
+
+// The complete MissionRecords of a journal (index in [0, missions)), skipping a torn line;
+// *kept (optional) gets those lines. NotFound when there is no journal.
+absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::string& path,
+                                                                 int missions,
+                                                                 std::string* kept = nullptr);
+
+// Best in hindsight first, then `controllers`, over the records (metrics.h's Summarize).
+absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
+    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers);
+
+evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
+
+// Best in hindsight's consistency over the records (the message's contract). Quantiles as
+// Quantile (metrics.h); NaN fields where no mission qualifies.
+evalpb::HindsightConsistency HindsightConsistencyOf(
+    const std::vector<evalpb::MissionRecord>& records);
+
+// The distribution of the records' lead_hours (type-7 quantiles; NaN fields when empty).
+evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
+
+// Per-controller statistics from the records (hindsight first), with z-tests against "naive"
+// when it was run.
+absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
+    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers);
+
+}  // namespace hh::eval
+
+#endif  // HITCHHIKE_SERVER_SIM_EVAL_NAVIGATION_H_

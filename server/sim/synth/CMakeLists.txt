@@ -1,0 +1,10 @@
+# Synthetic ocean (issue 3 §4): a seeded truth + daily forecasts, provider-style writers, and
+# forecast-error statistics.
+add_library(hh_synth
+  error_normalisation.cc
+  forecast_error.cc
+  ocean_model.cc
+  synthetic_ocean.cc
+  synth_writer.cc
+)
+target_link_libraries(hh_synth PUBLIC hh_planning hh_netcdf_io hh_netcdf)

@@ -1,0 +1,10 @@
+# The `hitchhike` CLI: offline tools that run the stages in-process (local/: plan, query, ingest,
+# synth, eval, admin, what-if on a data directory, demo) and the client commands that talk gRPC to
+# a running hitchhiked (remote/). main.cc wires both; cli_errors.h is their shared error output.
+file(GLOB HH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/local/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/remote/*.cc)
+add_executable(hitchhike main.cc ${HH_CLI_SOURCES})
+set_target_properties(hitchhike PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_include_directories(hitchhike PRIVATE ${CLI11_INCLUDE})
+target_link_libraries(hitchhike PRIVATE hh_planning hh_proto_json hh_netcdf_io hh_ingest hh_bathy
+                      hh_storage hh_sim hh_synth hh_client hh_auth hh_eval hh_serving)

@@ -1,0 +1,274 @@
+#include "server/tools/local/eval_commands.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <utility>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "server/planning/common/proto_json.h"
+#include "server/planning/common/time_util.h"
+#include "server/planning/hj/solver_presets.h"
+#include "server/sim/eval/navigation.h"
+#include "server/sim/eval/pool.h"
+#include "server/sim/eval/report.h"
+#include "server/sim/eval/sources.h"
+#include "server/tools/common/cli_errors.h"
+#include "storage/fs_util.h"
+
+namespace hh::cli {
+namespace {
+
+absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& flag, const std::string& text,
+                                                 size_t count) {
+  std::vector<std::string> parts = absl::StrSplit(text, ',');
+  std::vector<double> out;
+  for (const std::string& p : parts) {
+    double x;
+    if (!absl::SimpleAtod(p, &x) || !std::isfinite(x)) {
+      out.clear();
+      break;
+    }
+    out.push_back(x);
+  }
+  if (out.size() != count) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, " expects ", count, " comma-separated numbers, got '", text, "'"));
+  }
+  return out;
+}
+
+std::string Clock(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--:--";
+  const long t = std::lround(s);
+  return absl::StrFormat("%02d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
+}
+
+}  // namespace
+
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs* pool_args) {
+  CLI::App* eval = app.add_subcommand("eval", "evaluate heading controllers in closed loop");
+  eval->require_subcommand(1);
+  CLI::App* nav = eval->add_subcommand(
+      "navigation", "simulate generated missions under each controller (docs/results.md)");
+  nav->add_option("--truth", a->truth, "true currents: a synthetic-ocean dir or DATA_DIR[:SOURCE]")
+      ->required();
+  nav->add_option("--forecast", a->forecast,
+                  "forecasts the controllers see: a synthetic-ocean dir, DATA_DIR[:SOURCE] or "
+                  "persistence")
+      ->required();
+  nav->add_option("--region", a->region, "start region LON0,LAT0,LON1,LAT1 (degrees)")->required();
+  nav->add_option("--start-window", a->start_window, "start times START,END (RFC 3339)")
+      ->required();
+  nav->add_option("--missions", a->missions, "number of missions (default 10)");
+  nav->add_option("--seed", a->seed, "mission seed (default 1)");
+  nav->add_option("--controllers", a->controllers,
+                  "comma-separated: mtr,naive,floating,waypoint,classic (default all)");
+  nav->add_option("--threads", a->threads, "missions simulated in parallel (default 2)");
+  nav->add_option("--out", a->out, "output directory (resumed if it holds the same run)")
+      ->required();
+  nav->add_option("--u-max", a->u_max_mps, "vessel speed through water, m/s (default 0.1)");
+  nav->add_option("--target-radius-deg", a->target_radius_deg, "target radius (default 0.1)");
+  nav->add_option("--t-max-hours", a->t_max_hours, "mission time limit (default 150)");
+  nav->add_option("--lead-hours", a->lead_hours, "target lead range MIN,MAX (default 20,120)");
+  nav->add_option("--min-land-distance-km", a->min_land_distance_km,
+                  "starts at least this far from land (default 20)");
+  nav->add_option("--dt-s", a->dt_s, "simulation step (default 600)");
+  nav->add_option("--forecast-hour-utc", a->forecast_hour_utc,
+                  "hour of the daily forecast issue (default 0)");
+  nav->add_option("--forecast-horizon-hours", a->forecast_horizon_hours,
+                  "horizon of persistence forecasts (default 120)");
+  nav->add_option("--scheme", a->scheme, "HJ spatial scheme: first|eno2|weno3|weno5 (weno3)");
+  nav->add_option("--output-interval-s", a->output_interval_s,
+                  "value function slice interval (default 3600)");
+  nav->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
+                  "planning grid of the truth solve: target radius in cells (default 4)");
+  nav->add_option("--mission-draw", a->mission_draw,
+                  "targets from the true forward reachable set (forward, default) or from the "
+                  "ends of constant-control paths (paths)");
+  nav->add_flag("--quiet", a->quiet, "no progress on stderr");
+  CLI::App* pool = eval->add_subcommand(
+      "pool", "pool finished navigation runs (e.g. one per ocean seed) into one table");
+  pool->add_option("runs", pool_args->runs, "run directories (each --out of eval navigation)")
+      ->required();
+  pool->add_option("--out", pool_args->out, "also write DIR/pooled.json and DIR/pooled.md");
+  return {nav, pool};
+}
+
+int RunEvalPool(const EvalPoolArgs& a) {
+  auto pooled = eval::PoolRuns(a.runs);
+  if (!pooled.ok()) return Fail(pooled.status());
+  const std::string md = eval::PoolMarkdown(*pooled);
+  if (!a.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) return FailMsg(absl::StrCat("cannot create ", a.out, ": ", ec.message()));
+    std::string json;
+    if (absl::Status s = MessageToJson(*pooled, &json, JsonLayout::kIndented); !s.ok()) {
+      return Fail(s);
+    }
+    for (const auto& [name, text] :
+         {std::pair<std::string, const std::string*>{"pooled.json", &json}, {"pooled.md", &md}}) {
+      if (absl::Status s = storage::WriteFileAtomically(a.out + "/" + name, *text); !s.ok()) {
+        return Fail(s);
+      }
+    }
+  }
+  std::fwrite(md.data(), 1, md.size(), stdout);
+  return 0;
+}
+
+int RunEvalNavigation(const EvalNavigationArgs& a) {
+  auto region = ParseNumbers("--region", a.region, 4);
+  if (!region.ok()) return Fail(region.status());
+  if (!((*region)[0] < (*region)[2]) || !((*region)[1] < (*region)[3])) {
+    return FailMsg(
+        absl::StrCat("--region expects LON0,LAT0,LON1,LAT1 with LON0 < LON1 and LAT0 < "
+                     "LAT1, got '",
+                     a.region, "'"));
+  }
+  auto leads = ParseNumbers("--lead-hours", a.lead_hours, 2);
+  if (!leads.ok()) return Fail(leads.status());
+  std::vector<std::string> window = absl::StrSplit(a.start_window, ',');
+  if (window.size() != 2) {
+    return FailMsg(
+        absl::StrCat("--start-window expects START,END (RFC 3339), got '", a.start_window, "'"));
+  }
+  auto w0 = ParseRfc3339(window[0]);
+  if (!w0.ok()) return Fail(w0.status());
+  auto w1 = ParseRfc3339(window[1]);
+  if (!w1.ok()) return Fail(w1.status());
+  if (*w1 < *w0) return FailMsg("--start-window: END is before START");
+  absl::StatusOr<SolverOptions> solver = WithSchemeNames(SolverPreset(), a.scheme, "");
+  if (!solver.ok()) return FailMsg(absl::StrCat("--", solver.status().message()));
+  auto draw = eval::ParseMissionDraw(a.mission_draw);
+  if (!draw.ok()) return FailMsg(absl::StrCat("--mission-draw: ", draw.status().message()));
+  if (a.missions < 1) return FailMsg("--missions must be >= 1");
+  if (a.threads < 1 || a.threads > 256) return FailMsg("--threads must be in [1, 256]");
+  if (!(a.u_max_mps > 0)) return FailMsg("--u-max must be > 0");
+  if (!(a.target_radius_deg > 0)) return FailMsg("--target-radius-deg must be > 0");
+  if (!(a.t_max_hours > 0)) return FailMsg("--t-max-hours must be > 0");
+  if (!((*leads)[0] > 0 && (*leads)[1] >= (*leads)[0] && (*leads)[1] <= a.t_max_hours)) {
+    return FailMsg("--lead-hours needs 0 < MIN <= MAX <= --t-max-hours");
+  }
+  if (!(a.dt_s > 0) || !(a.output_interval_s > 0)) {
+    return FailMsg("--dt-s and --output-interval-s must be > 0");
+  }
+  if (!(a.hindsight_min_target_cells > 0 && a.hindsight_min_target_cells <= 50)) {
+    return FailMsg(absl::StrFormat("--hindsight-min-target-cells must be in (0, 50], got %g",
+                                   a.hindsight_min_target_cells));
+  }
+  if (a.forecast_hour_utc < 0 || a.forecast_hour_utc > 23) {
+    return FailMsg("--forecast-hour-utc must be in [0, 23]");
+  }
+  std::vector<std::string> controllers = absl::StrSplit(a.controllers, ',', absl::SkipEmpty());
+  if (controllers.empty()) return FailMsg("--controllers is empty");
+
+  auto truth_spec = eval::ParseSourceSpec(a.truth);
+  if (!truth_spec.ok()) return Fail(truth_spec.status());
+  auto fc_spec = eval::ParseSourceSpec(a.forecast);
+  if (!fc_spec.ok()) return Fail(fc_spec.status());
+  const double t_max_s = a.t_max_hours * 3600.0;
+  // From the issue of the cycle the first start uses (daily at --forecast-hour-utc), so that a
+  // persistence forecast issued before the window finds its truth.
+  const double hour_s = a.forecast_hour_utc * 3600.0;
+  const double first_issue = std::floor((*w0 - hour_s) / 86400.0) * 86400.0 + hour_s;
+  auto truth = eval::LoadTruth(*truth_spec, first_issue, *w1 + t_max_s);
+  if (!truth.ok()) return Fail(truth.status());
+  auto forecasts = eval::OpenForecastSource(*fc_spec, *truth, a.forecast_horizon_hours * 3600.0);
+  if (!forecasts.ok()) return Fail(forecasts.status());
+
+  eval::NavigationRun run;
+  eval::evalpb::RunOptions& o = run.options;
+  o.set_truth(a.truth);
+  o.set_forecast(a.forecast);
+  o.set_lon0_deg((*region)[0]);
+  o.set_lat0_deg((*region)[1]);
+  o.set_lon1_deg((*region)[2]);
+  o.set_lat1_deg((*region)[3]);
+  o.set_window_start(FormatRfc3339(*w0));
+  o.set_window_end(FormatRfc3339(*w1));
+  o.set_missions(a.missions);
+  o.set_seed(a.seed);
+  for (const auto& c : controllers) o.add_controllers(c);
+  o.set_u_max_mps(a.u_max_mps);
+  o.set_target_radius_deg(a.target_radius_deg);
+  o.set_t_max_hours(a.t_max_hours);
+  o.set_lead_min_hours((*leads)[0]);
+  o.set_lead_max_hours((*leads)[1]);
+  o.set_min_land_distance_km(a.min_land_distance_km);
+  o.set_dt_s(a.dt_s);
+  o.set_forecast_hour_utc(a.forecast_hour_utc);
+  o.set_forecast_horizon_hours(a.forecast_horizon_hours);
+  o.set_spatial_scheme(a.scheme);
+  o.set_output_interval_s(a.output_interval_s);
+  o.set_hindsight_min_target_cells(a.hindsight_min_target_cells);
+  o.set_mission_draw(eval::MissionDrawName(*draw));
+
+  run.truth = *truth;
+  run.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
+  eval::MissionGenOptions& g = run.generation;
+  g.lon0_deg = o.lon0_deg();
+  g.lat0_deg = o.lat0_deg();
+  g.lon1_deg = o.lon1_deg();
+  g.lat1_deg = o.lat1_deg();
+  g.window_start_unix_s = *w0;
+  g.window_end_unix_s = *w1;
+  g.seed = a.seed;
+  g.min_land_distance_km = a.min_land_distance_km;
+  g.lead_min_s = (*leads)[0] * 3600.0;
+  g.lead_max_s = (*leads)[1] * 3600.0;
+  g.target_radius_deg = a.target_radius_deg;
+  g.u_max_mps = a.u_max_mps;
+  g.t_max_s = t_max_s;
+  g.sim.dt_s = a.dt_s;
+  g.sim.forecast_hour_utc = a.forecast_hour_utc;
+  g.solver = *solver;
+  g.solver.output_interval_s = a.output_interval_s;
+  g.solver.threads = 1;  // missions run in parallel instead
+  g.truth_grid.min_target_cells = a.hindsight_min_target_cells;
+  g.draw = *draw;
+  if (absl::Status s = eval::CheckStartRegion(run.truth->grid(), g); !s.ok()) {
+    return FailMsg(absl::StrCat("--region ", a.region, ": ", s.message()));
+  }
+  run.controllers = controllers;
+  run.controller_config.solver = g.solver;
+  run.missions = a.missions;
+  run.threads = a.threads;
+  run.out_dir = a.out;
+
+  std::vector<eval::evalpb::MissionRecord> records;
+  auto progress = [&](const eval::Progress& p) {
+    if (a.quiet) return;
+    const int ran = p.done - p.resumed;
+    const double rate = ran > 0 && p.elapsed_s > 0 ? ran / (p.elapsed_s / 60.0) : NAN;
+    const double eta = ran > 0 ? p.elapsed_s / ran * (p.total - p.done) : NAN;
+    std::fprintf(stderr, "eval navigation: %d/%d missions (%.0f %%)%s%s, %s missions/min, ETA %s\n",
+                 p.done, p.total, 100.0 * p.done / p.total,
+                 p.resumed ? absl::StrFormat(", %d resumed", p.resumed).c_str() : "",
+                 p.skipped ? absl::StrFormat(", skipped %d infeasible", p.skipped).c_str() : "",
+                 std::isfinite(rate) ? absl::StrFormat("%.1f", rate).c_str() : "-",
+                 Clock(eta).c_str());
+  };
+  auto results = eval::RunNavigation(run, &records, progress);
+  if (!results.ok()) return Fail(results.status());
+  if (absl::Status s = eval::WriteReports(a.out, *results, records); !s.ok()) return Fail(s);
+  std::cout << eval::MarkdownTable(*results);
+  if (results->skipped_infeasible() > 0) {
+    std::fprintf(stderr,
+                 "eval navigation: %d missions evaluated, skipped %d infeasible (no feasible "
+                 "mission in %d draws)\n",
+                 results->missions(), results->skipped_infeasible(), g.max_attempts);
+  }
+  std::fprintf(stderr, "wrote %s/{results.json,missions.csv,table.md,tracks.geojson}\n",
+               a.out.c_str());
+  return 0;
+}
+
+}  // namespace hh::cli

@@ -1,0 +1,58 @@
+// `hitchhike eval navigation`: the closed-loop evaluation of heading controllers
+// over generated missions; see server/sim/eval/navigation.h and docs/results.md. `hitchhike eval
+// pool` pools finished runs. Exit codes as
+// cli_errors.h (2 for anything the user can fix).
+#ifndef HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_
+#define HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace hh::cli {
+
+struct EvalNavigationArgs {
+  std::string truth, forecast, region, start_window, out;
+  int missions = 10;
+  uint64_t seed = 1;
+  std::string controllers = "mtr,naive,floating,waypoint,classic";
+  int threads = 2;
+  double u_max_mps = 0.1;
+  double target_radius_deg = 0.1;
+  double t_max_hours = 150;
+  std::string lead_hours = "20,120";
+  double min_land_distance_km = 20;
+  double dt_s = 600;
+  int forecast_hour_utc = 0;
+  double forecast_horizon_hours = 120;  // persistence forecasts only
+  std::string scheme = "weno3";
+  double output_interval_s = 3600;
+  double hindsight_min_target_cells = 4;
+  std::string mission_draw = "forward";  // forward | paths (server/sim/eval/missions.h)
+  bool quiet = false;
+};
+
+// `hitchhike eval pool RUN... [--out DIR]` (server/sim/eval/pool.h): prints the pooled markdown;
+// with --out also writes DIR/pooled.json (PooledResults) and DIR/pooled.md.
+struct EvalPoolArgs {
+  std::vector<std::string> runs;
+  std::string out;
+};
+
+struct EvalCommands {
+  CLI::App* navigation = nullptr;  // parsed() after app.parse()
+  CLI::App* pool = nullptr;
+};
+
+// Adds `eval navigation` and `eval pool` to app.
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* nav, EvalPoolArgs* pool);
+int RunEvalNavigation(const EvalNavigationArgs& args);
+int RunEvalPool(const EvalPoolArgs& args);
+
+}  // namespace hh::cli
+
+#endif  // HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_

@@ -1,0 +1,136 @@
+// hitchhiked: the Hitchhike planning server (gRPC + REST from one proto, scheduled solves,
+// hot-swapped snapshots). Flags are a contract (docs/api.md, docs/operations.md); every flag
+// can also come from --config FILE (TOML/INI, keys = long flag names).
+#include <signal.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+#include <utility>
+
+#include "server/planning/hj/solver_presets.h"
+#include "server/transport/daemon/log.h"
+#include "server/transport/daemon/server.h"
+
+int main(int argc, char** argv) {
+  hh::daemon::DaemonOptions o;
+  CLI::App app{"hitchhiked: planning server for underactuated vessels riding ocean currents"};
+  app.set_config("--config", "", "read flags from this TOML/INI file");
+  app.add_option("--data-dir", o.backend.data_dir, "data directory (catalog, values, keys)")
+      ->required();
+  app.add_option("--grpc-listen", o.grpc_listen, "gRPC address HOST:PORT (port 0 = any)");
+  app.add_option("--http-listen", o.http_listen, "REST address HOST:PORT (port 0 = any)");
+  app.add_option("--http-threads", o.http_threads, "REST worker threads");
+  app.add_option("--solve-workers", o.backend.solve_workers, "solves run at once");
+  app.add_option("--solve-threads", o.backend.solver.threads, "threads per solve");
+  app.add_option("--solve-nice", o.backend.solve_nice, "CPU nice value of solve threads");
+  std::string scheme, time_scheme;
+  app.add_option("--scheme", scheme, "first|eno2|weno3|weno5 (default weno3)");
+  app.add_option("--time-scheme", time_scheme, "rk1|rk2|rk3 (default rk3)");
+  app.add_option("--output-interval-minutes", o.backend.solver.output_interval_s,
+                 "spacing of stored value slices")
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 60); });
+  app.add_option("--obstacles-min-depth-m", o.backend.obstacles_min_depth_m,
+                 "obstacles where shallower (needs an imported bathymetry; <0: imported setting)");
+  app.add_option("--keep-value-versions", o.backend.keep_value_versions,
+                 "value-function versions kept per mission");
+  app.add_option("--retention-cycles", o.backend.retention.max_cycles_per_source,
+                 "forecast cycles kept per source (0 = all)");
+  app.add_option("--retention-bytes", o.backend.retention.max_total_bytes,
+                 "forecast blob budget in bytes (0 = none)");
+  app.add_option("--daily-at", o.daily_at, "daily recompute time HH:MM UTC (empty = none)");
+  app.add_option("--inbox-poll-s", o.inbox_poll_s, "seconds between DATA/inbox/ scans");
+  app.add_option("--inbox-min-age-s", o.inbox_min_age_s,
+                 "inbox entries younger than this are left for the next scan");
+  app.add_option("--stale-after-hours", o.limits.stale_after_s, "flag answers stale after this")
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
+  app.add_option("--request-deadline-s", o.limits.request_deadline_s,
+                 "server-side deadline of every request");
+  app.add_option("--max-request-bytes", o.max_request_bytes, "largest request body/message");
+  app.add_option("--max-import-bytes", o.limits.max_import_bytes, "largest uploaded forecast");
+  app.add_option("--max-page-size", o.limits.max_page_size, "largest list page");
+  app.add_option("--max-window-samples", o.limits.max_window_samples,
+                 "most start times in a time-to-reach window");
+  app.add_option("--max-schedule-steps", o.limits.max_schedule_steps,
+                 "most steps in a heading schedule");
+  app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
+  app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
+  app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");
+  app.add_option("--rate-vessel-burst", o.rates.vessel_poll.burst, "vessel-poll burst per key");
+  app.add_option("--rate-admin-per-s", o.rates.admin.rate_per_s, "admin rate per key");
+  app.add_option("--rate-admin-burst", o.rates.admin.burst, "admin burst per key");
+  app.add_option("--tls-cert", o.tls_cert, "PEM certificate (with --tls-key: TLS on both ports)");
+  app.add_option("--tls-key", o.tls_key, "PEM private key");
+  app.add_option("--whatif-workers", o.backend.whatif.workers, "what-if operations run at once");
+  app.add_option("--whatif-max-queue", o.backend.whatif.max_queue,
+                 "what-ifs waiting, all operators (more: RESOURCE_EXHAUSTED)");
+  app.add_option("--whatif-per-tenant", o.backend.whatif.per_tenant,
+                 "what-ifs queued or running per operator (more: RESOURCE_EXHAUSTED)");
+  app.add_option("--whatif-nice", o.backend.whatif.nice, "CPU nice value of what-if threads");
+  app.add_option("--whatif-sched-idle", o.backend.whatif.idle_class,
+                 "what-if threads in the SCHED_IDLE class: CPU only when queries leave some "
+                 "(default true)");
+  app.add_option("--whatif-max-runs", o.backend.whatif_limits.max_runs,
+                 "most runs (starts x ensemble members) in one what-if");
+  app.add_option("--whatif-max-members", o.backend.whatif_limits.max_members,
+                 "most ensemble members in one what-if");
+  app.add_option("--whatif-max-t-max-hours", o.backend.whatif_limits.max_t_max_hours,
+                 "largest t_max_hours of a what-if");
+  std::string ports_file;
+  app.add_option("--ports-file", ports_file,
+                 "once serving, write \"GRPC_PORT HTTP_PORT\" here (for port 0)");
+  app.add_option("--drain-timeout-s", o.drain_timeout_s, "SIGTERM: wait this long for requests");
+  // Defaults a demanding operator expects: generous query rates, modest vessel polls.
+  o.rates.query = {200, 400};
+  o.rates.vessel_poll = {1, 20};
+  o.rates.admin = {2, 10};
+  o.backend.whatif.nice = 15;  // below solves: a what-if never delays heading queries
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  // A bad scheme name stops the start, with the accepted names.
+  absl::StatusOr<hh::SolverOptions> solver =
+      hh::WithSchemeNames(o.backend.solver, scheme, time_scheme);
+  if (!solver.ok()) {
+    std::fprintf(stderr, "error: --%s\n", std::string(solver.status().message()).c_str());
+    return 2;
+  }
+  o.backend.solver = *std::move(solver);
+  if (o.tls_cert.empty() != o.tls_key.empty()) {
+    std::fprintf(stderr, "error: --tls-cert and --tls-key go together\n");
+    return 2;
+  }
+  // Signals are taken by a waiting thread (sigwait), never in a handler.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  hh::daemon::Daemon daemon(o);
+  if (absl::Status s = daemon.Start(); !s.ok()) {
+    hh::daemon::Log("error", "cannot start", {{"error", std::string(s.message())}});
+    std::fprintf(stderr, "error: %s\n", std::string(s.message()).c_str());
+    return absl::IsInvalidArgument(s) ? 2 : 1;
+  }
+  if (!ports_file.empty()) {
+    const std::string tmp = ports_file + ".tmp";
+    if (FILE* f = std::fopen(tmp.c_str(), "w")) {
+      std::fprintf(f, "%d %d\n", daemon.grpc_port(), daemon.http_port());
+      std::fclose(f);
+      std::rename(tmp.c_str(), ports_file.c_str());
+    }
+  }
+  int sig = 0;
+  sigwait(&set, &sig);
+  hh::daemon::Log("info", "draining",
+                  {{"signal", std::string(sig == SIGTERM ? "SIGTERM" : "SIGINT")}});
+  daemon.Shutdown();
+  return 0;
+}

@@ -1,0 +1,89 @@
+// Daemon: hitchhiked's process-level wiring. Starts the transports first (they answer
+// UNAVAILABLE / health 503 while loading), opens the Backend (which loads the stored
+// snapshots), then flips to SERVING; runs the inbox watcher and the daily schedule; drains on
+// Shutdown().
+//
+// Contract:
+// - GET /v1/health: 200 {"status":"SERVING"} once the snapshots are loaded, 503
+//   {"status":"NOT_SERVING"} before and while draining. grpc.health.v1 reports the same.
+// - GET /metrics: Prometheus text (requests, latencies, solves, snapshot age, queue depth).
+// - Shutdown(): health goes NOT_SERVING, new requests are refused, in-flight ones get up to
+//   drain_timeout_s to finish, background work stops; running solves are cancelled and rerun at
+//   the next start.
+#ifndef HITCHHIKE_SERVER_TRANSPORT_DAEMON_SERVER_H_
+#define HITCHHIKE_SERVER_TRANSPORT_DAEMON_SERVER_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "absl/status/status.h"
+#include "grpcpp/grpcpp.h"
+#include "server/serving/api.h"
+#include "server/serving/auth/key_store.h"
+#include "server/serving/auth/rate_limit.h"
+#include "server/serving/backend.h"
+#include "server/serving/metrics/metrics.h"
+#include "server/serving/pipeline.h"
+#include "server/transport/daemon/grpc_services.h"
+#include "server/transport/rest/http_server.h"
+#include "server/transport/rest/router.h"
+
+namespace hh::daemon {
+
+struct DaemonOptions {
+  serving::BackendOptions backend;
+  serving::ApiLimits limits;
+  auth::RateLimiterConfig rates;
+  std::string grpc_listen = "127.0.0.1:50051";
+  std::string http_listen = "127.0.0.1:8080";
+  int http_threads = 64;  // cpp-httplib holds a thread per kept-alive connection
+  size_t max_request_bytes = 64u << 20;
+  std::string tls_cert, tls_key;
+  // "HH:MM" UTC for the daily recompute; empty = none.
+  std::string daily_at;
+  double inbox_poll_s = 2;
+  double inbox_min_age_s = 2;
+  double drain_timeout_s = 25;
+};
+
+class Daemon {
+ public:
+  explicit Daemon(DaemonOptions options);
+  ~Daemon();
+
+  absl::Status Start();
+  void Shutdown();
+  int grpc_port() const { return grpc_port_; }
+  int http_port() const { return http_ ? http_->port() : 0; }
+
+ private:
+  void BackgroundLoop();
+  rest::RestResponse Health() const;
+
+  DaemonOptions options_;
+  metrics::Registry metrics_;
+  std::unique_ptr<auth::KeyStore> keys_;
+  std::unique_ptr<auth::RateLimiter> limiter_;
+  std::unique_ptr<serving::Backend> backend_;
+  std::unique_ptr<serving::Api> api_;
+  std::unique_ptr<serving::Pipeline> pipeline_;
+  std::atomic<serving::Pipeline*> ready_{nullptr};
+  std::atomic<bool> draining_{false};
+  rest::Router router_;
+  std::unique_ptr<rest::HttpServer> http_;
+  std::unique_ptr<GrpcServices> grpc_services_;
+  std::unique_ptr<grpc::Server> grpc_;
+  int grpc_port_ = 0;
+  std::thread background_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+};
+
+}  // namespace hh::daemon
+
+#endif  // HITCHHIKE_SERVER_TRANSPORT_DAEMON_SERVER_H_
