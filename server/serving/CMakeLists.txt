@@ -12,6 +12,7 @@ add_library(hh_serving
   names.cc
   registry.cc
   scheduler.cc
+  snapshot.cc
   backend.cc
   isochrones.cc
   api.cc

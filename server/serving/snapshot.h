@@ -1,22 +1,31 @@
-// The immutable serving state that queries read: published value functions by mission, and
-// the forecast catalog they came from.
+// The immutable serving state that queries read: published value functions by mission, the
+// forecast catalog they came from, and the fleet (missions and vessels) as the API shows it.
 //
 // Contract:
 // - A ServingSnapshot never changes after it is published. SnapshotHolder::Publish swaps in a
 //   new one atomically; readers that loaded the old one keep it alive (shared_ptr) until they
 //   finish, so a request in flight during a swap completes on the old version and every later
-//   request sees the new one.
+//   request sees the new one. A request that loads one snapshot reads values, catalog, missions
+//   and vessels of the same moment, and takes no lock.
 // - A MissionValue's ValueFunction typically points into a memory-mapped blob; `flow` is the
 //   forecast it was solved on (shared by every mission on that forecast), used to predict tracks.
+// - FleetSnapshot holds every mission composed as GetMission shows it (value state, version,
+//   error and provenance of the same snapshot; only the provenance's age_s is filled at read
+//   time), every vessel and the SBD handle map. It is never null in a published snapshot.
 #ifndef HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 #define HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
+#include "hitchhike/v1/mission.pb.h"
+#include "hitchhike/v1/vessel.pb.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/hj/value_function.h"
 #include "storage/catalog.h"
@@ -33,13 +42,41 @@ struct MissionValue {
   std::shared_ptr<const FlowField> flow;
 };
 
+struct FleetSnapshot {
+  std::map<std::string, hitchhike::v1::Mission> missions;  // by name, composed
+  std::map<std::string, std::string> mission_operator;     // mission name -> operator id
+  std::map<std::string, hitchhike::v1::Vessel> vessels;    // by name
+  std::map<uint32_t, std::string> vessel_by_handle;        // SBD handle -> vessel name
+};
+
 struct ServingSnapshot {
   uint64_t epoch = 0;
   std::unordered_map<std::string, std::shared_ptr<const MissionValue>> values;
   std::shared_ptr<const storage::CatalogSnapshot> catalog;
   // Issue time of the newest catalogued forecast (0 when none).
   double newest_issue_unix_s = 0;
+  std::shared_ptr<const FleetSnapshot> fleet = std::make_shared<const FleetSnapshot>();
+
+  // `name` is the full resource name; `now_unix_s` fills the provenance's age_s.
+  std::optional<hitchhike::v1::Mission> GetMission(const std::string& name,
+                                                   double now_unix_s) const;
+  std::vector<hitchhike::v1::Mission> ListMissions(const std::string& operator_id,
+                                                   double now_unix_s) const;
+  std::optional<hitchhike::v1::Vessel> GetVessel(const std::string& name) const;
+  std::optional<hitchhike::v1::Vessel> VesselByHandle(uint32_t handle) const;
+  std::vector<hitchhike::v1::Vessel> ListVessels(const std::string& operator_id) const;
 };
+
+// The newest catalogued forecast that covers the mission's target disk and start window
+// (nullptr when none).
+const storage::ForecastEntry* CoveringForecast(const storage::CatalogSnapshot& cat,
+                                               const hitchhike::v1::Mission& m);
+
+// A stored mission as the API shows it: value state (READY with a value; FAILED when the newest
+// solve failed and there is none; else PENDING), version, error and provenance (age_s left 0).
+hitchhike::v1::Mission ComposeMission(hitchhike::v1::Mission stored, const MissionValue* value,
+                                      const std::string* last_error, bool latest_solve_failed,
+                                      const storage::CatalogSnapshot& cat);
 
 class SnapshotHolder {
  public:
