@@ -13,6 +13,7 @@ add_library(hh_serving
   registry.cc
   scheduler.cc
   snapshot.cc
+  fleet_store.cc
   operation_log.cc
   backend.cc
   isochrones.cc

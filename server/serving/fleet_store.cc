@@ -1,0 +1,141 @@
+#include "server/serving/fleet_store.h"
+
+#include <algorithm>
+
+#include "server/serving/names.h"
+
+namespace hh::serving {
+
+using hitchhike::v1::Mission;
+using hitchhike::v1::Vessel;
+
+absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(Registry* registry,
+                                                             FleetStoreOptions options) {
+  auto missions = registry->LoadMissions();
+  if (!missions.ok()) return missions.status();
+  auto vessels = registry->LoadVessels();
+  if (!vessels.ok()) return vessels.status();
+  std::unique_ptr<FleetStore> f(new FleetStore(registry, std::move(options)));
+  std::lock_guard<std::mutex> l(f->mu_);
+  for (Mission& m : *missions) {
+    auto parsed = ParseChildName("name", m.name(), "missions");
+    if (!parsed.ok()) return absl::DataLossError("registry holds a bad mission name " + m.name());
+    f->state_.mission_operator[m.name()] = parsed->operator_id;
+    f->state_.missions[m.name()] = std::move(m);
+  }
+  for (Vessel& v : *vessels) {
+    f->next_handle_ = std::max(f->next_handle_, v.sbd_handle() + 1);
+    f->state_.vessel_by_handle[v.sbd_handle()] = v.name();
+    f->state_.vessels[v.name()] = std::move(v);
+  }
+  f->PublishLocked();
+  return f;
+}
+
+void FleetStore::PublishLocked() {
+  view_.store(std::make_shared<const FleetSnapshot>(state_), std::memory_order_release);
+}
+
+void FleetStore::Changed() {
+  if (options_.on_change) options_.on_change();
+}
+
+absl::StatusOr<Mission> FleetStore::CreateMission(const std::string& operator_id, Mission m) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    if (state_.missions.count(m.name())) {
+      return absl::AlreadyExistsError("mission " + m.name() + " already exists");
+    }
+    m.clear_value_state();
+    if (absl::Status s = registry_->PutMission(m, operator_id); !s.ok()) return s;
+    state_.missions[m.name()] = m;
+    state_.mission_operator[m.name()] = operator_id;
+    PublishLocked();
+  }
+  Changed();
+  return m;
+}
+
+absl::Status FleetStore::DeleteMission(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    if (absl::Status s = registry_->DeleteMission(name); !s.ok()) return s;
+    if (!state_.missions.erase(name)) return absl::NotFoundError("mission " + name + " not found");
+    state_.mission_operator.erase(name);
+    PublishLocked();
+  }
+  Changed();
+  return absl::OkStatus();
+}
+
+bool FleetStore::SetLatestOperation(const std::string& mission, const std::string& operation) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    auto it = state_.missions.find(mission);
+    if (it == state_.missions.end() || it->second.latest_operation() == operation) return false;
+    if (options_.while_writing) options_.while_writing();
+    it->second.set_latest_operation(operation);
+    PublishLocked();
+  }
+  Changed();
+  return true;
+}
+
+absl::StatusOr<Vessel> FleetStore::RegisterVessel(const std::string& operator_id, Vessel v,
+                                                  double now_unix_s) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    if (state_.vessels.count(v.name())) {
+      return absl::AlreadyExistsError("vessel " + v.name() + " already exists");
+    }
+    v.set_sbd_handle(next_handle_++);
+    *v.mutable_create_time() = FromUnixSeconds(now_unix_s);
+    v.set_last_sog_mps(-1);
+    if (absl::Status s = registry_->PutVessel(v, operator_id); !s.ok()) return s;
+    state_.vessels[v.name()] = v;
+    state_.vessel_by_handle[v.sbd_handle()] = v.name();
+    PublishLocked();
+  }
+  Changed();
+  return v;
+}
+
+absl::StatusOr<bool> FleetStore::ReportFix(const std::string& vessel, double lon, double lat,
+                                           double t, double sog_mps,
+                                           std::optional<uint32_t> sequence) {
+  if (sequence) {
+    auto fresh = registry_->MarkSequence(vessel, *sequence);
+    if (!fresh.ok()) return fresh.status();
+    if (!*fresh) return false;
+  }
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    auto it = state_.vessels.find(vessel);
+    if (it == state_.vessels.end()) return absl::NotFoundError("vessel " + vessel + " not found");
+    if (it->second.has_last_position_time() && ToUnixSeconds(it->second.last_position_time()) > t) {
+      return true;  // an older fix arriving late: recorded as seen, position kept
+    }
+    Vessel v = it->second;
+    v.mutable_last_position()->set_lon_deg(lon);
+    v.mutable_last_position()->set_lat_deg(lat);
+    *v.mutable_last_position_time() = FromUnixSeconds(t);
+    v.set_last_sog_mps(sog_mps);
+    const std::string op = ParseChildName("name", vessel, "vessels")->operator_id;
+    if (absl::Status s = registry_->PutVessel(v, op); !s.ok()) return s;
+    it->second = std::move(v);
+    PublishLocked();
+  }
+  Changed();
+  return true;
+}
+
+uint32_t FleetStore::NextScheduleSequence(const std::string& vessel) {
+  std::lock_guard<std::mutex> l(mu_);
+  return ++schedule_seq_[vessel];
+}
+
+}  // namespace hh::serving

@@ -1,0 +1,152 @@
+// FleetStore: missions and vessels persist through the registry, every write publishes a new
+// immutable view, readers never wait for a writer.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "server/serving/fleet_store.h"
+#include "server/serving/names.h"
+#include "server/serving/registry.h"
+#include "tests/temp_dir.h"
+
+namespace hh::serving {
+namespace {
+
+using hitchhike::v1::Mission;
+using hitchhike::v1::Vessel;
+
+Mission TestMission(const std::string& name) {
+  Mission m;
+  m.set_name(name);
+  m.mutable_target()->set_lon_deg(-88.6);
+  m.mutable_target()->set_lat_deg(25.0);
+  m.set_target_radius_m(10000);
+  m.set_u_max_mps(0.5);
+  m.set_objective(Mission::NAVIGATION);
+  return m;
+}
+
+Vessel TestVessel(const std::string& name) {
+  Vessel v;
+  v.set_name(name);
+  v.set_mission("operators/acme/missions/m1");
+  v.set_u_max_mps(0.5);
+  return v;
+}
+
+TEST(FleetStore, MissionsAndVesselsPersistAndEveryWritePublishesANewView) {
+  const std::string dir = test::FreshTestDir("fleet");
+  {
+    auto reg = Registry::Open(dir);
+    ASSERT_TRUE(reg.ok()) << reg.status();
+    int changes = 0;
+    std::unique_ptr<FleetStore> store;
+    auto opened = FleetStore::Open(reg->get(), {.on_change = [&] {
+                                     ++changes;
+                                     // Called after the publish: the view already shows it.
+                                     EXPECT_FALSE(store->view()->missions.empty());
+                                   }});
+    ASSERT_TRUE(opened.ok()) << opened.status();
+    store = *std::move(opened);
+    const auto empty = store->view();
+    Mission m = TestMission("operators/acme/missions/m1");
+    m.set_value_state(Mission::READY);  // never stored
+    auto created = store->CreateMission("acme", m);
+    ASSERT_TRUE(created.ok()) << created.status();
+    EXPECT_EQ(created->value_state(), Mission::VALUE_STATE_UNSPECIFIED);
+    EXPECT_EQ(changes, 1);
+    EXPECT_TRUE(empty->missions.empty());  // the old view is immutable
+    const auto one = store->view();
+    ASSERT_EQ(one->missions.count(m.name()), 1u);
+    EXPECT_EQ(one->mission_operator.at(m.name()), "acme");
+    EXPECT_TRUE(absl::IsAlreadyExists(store->CreateMission("acme", m).status()));
+    EXPECT_EQ(changes, 1);  // a failed write publishes nothing
+    EXPECT_EQ(store->view(), one);
+
+    auto a = store->RegisterVessel("acme", TestVessel("operators/acme/vessels/a"), 1000);
+    auto b = store->RegisterVessel("acme", TestVessel("operators/acme/vessels/b"), 1000);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->sbd_handle(), 1u);
+    EXPECT_EQ(b->sbd_handle(), 2u);
+    EXPECT_EQ(a->last_sog_mps(), -1);
+    EXPECT_TRUE(absl::IsAlreadyExists(
+        store->RegisterVessel("acme", TestVessel("operators/acme/vessels/a"), 1000).status()));
+    EXPECT_EQ(store->view()->vessel_by_handle.at(2), "operators/acme/vessels/b");
+
+    // Newest fix wins; a repeated sequence is reported and changes nothing.
+    EXPECT_TRUE(*store->ReportFix(a->name(), -89, 25, 2000, 1.5, 7));
+    EXPECT_FALSE(*store->ReportFix(a->name(), -80, 20, 3000, 1.5, 7));
+    EXPECT_TRUE(*store->ReportFix(a->name(), -70, 20, 1500, 1.5, std::nullopt));  // older: kept
+    const Vessel got = store->view()->vessels.at(a->name());
+    EXPECT_EQ(got.last_position().lon_deg(), -89);
+    EXPECT_EQ(ToUnixSeconds(got.last_position_time()), 2000);
+    EXPECT_TRUE(absl::IsNotFound(
+        store->ReportFix("operators/acme/vessels/zz", 0, 0, 1, 0, std::nullopt).status()));
+
+    EXPECT_EQ(store->NextScheduleSequence(a->name()), 1u);
+    EXPECT_EQ(store->NextScheduleSequence(a->name()), 2u);
+    EXPECT_EQ(store->NextScheduleSequence(b->name()), 1u);
+
+    EXPECT_TRUE(store->SetLatestOperation(m.name(), "operations/1"));
+    EXPECT_FALSE(store->SetLatestOperation(m.name(), "operations/1"));
+    EXPECT_FALSE(store->SetLatestOperation("operators/acme/missions/nope", "operations/1"));
+    EXPECT_EQ(store->view()->missions.at(m.name()).latest_operation(), "operations/1");
+
+    ASSERT_TRUE(store->CreateMission("acme", TestMission("operators/acme/missions/m2")).ok());
+    EXPECT_TRUE(store->DeleteMission("operators/acme/missions/m2").ok());
+    EXPECT_TRUE(absl::IsNotFound(store->DeleteMission("operators/acme/missions/m2")));
+  }
+  // Reopened: what was written is back, and new handles come after the stored ones.
+  auto reg = Registry::Open(dir);
+  ASSERT_TRUE(reg.ok()) << reg.status();
+  auto store = FleetStore::Open(reg->get());
+  ASSERT_TRUE(store.ok()) << store.status();
+  const auto v = (*store)->view();
+  EXPECT_EQ(v->missions.size(), 1u);
+  EXPECT_EQ(v->mission_operator.at("operators/acme/missions/m1"), "acme");
+  ASSERT_EQ(v->vessels.size(), 2u);
+  EXPECT_EQ(v->vessels.at("operators/acme/vessels/a").last_position().lon_deg(), -89);
+  auto c = (*store)->RegisterVessel("acme", TestVessel("operators/acme/vessels/c"), 1000);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->sbd_handle(), 3u);
+}
+
+TEST(FleetStore, ReadersNeverWaitForAWriterThatHoldsTheLock) {
+  const std::string dir = test::FreshTestDir("noblock");
+  auto reg = Registry::Open(dir);
+  ASSERT_TRUE(reg.ok()) << reg.status();
+  std::unique_ptr<FleetStore> store;
+  std::atomic<bool> reader_done{false};
+  std::atomic<int> missions_seen{-1};
+  std::thread reader;
+  auto opened = FleetStore::Open(
+      reg->get(), {.while_writing = [&] {
+        // The writer holds the store's lock here. A reader thread
+        // must complete its reads before the writer goes on.
+        reader = std::thread([&] {
+          int n = 0;
+          for (int i = 0; i < 1000; ++i) {
+            n = static_cast<int>(store->view()->missions.size());
+          }
+          missions_seen = n;
+          reader_done = true;
+        });
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        while (!reader_done && std::chrono::steady_clock::now() < until) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        EXPECT_TRUE(reader_done) << "a reader waited for the writer";
+      }});
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  store = *std::move(opened);
+  ASSERT_TRUE(store->CreateMission("acme", TestMission("operators/acme/missions/m1")).ok());
+  reader.join();
+  EXPECT_TRUE(reader_done);
+  EXPECT_EQ(missions_seen, 0);  // mid-write, the reader saw the view from before the write
+  EXPECT_EQ(store->view()->missions.size(), 1u);
+}
+
+}  // namespace
+}  // namespace hh::serving
