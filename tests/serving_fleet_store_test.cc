@@ -1,11 +1,13 @@
 // FleetStore: missions and vessels persist through the registry, every write publishes a new
-// immutable view, readers never wait for a writer.
+// immutable view, readers never wait for a writer; and the Backend's snapshot carries the fleet
+// (a snapshot from before a change does not show it, one from after does).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <thread>
 
+#include "server/serving/backend.h"
 #include "server/serving/fleet_store.h"
 #include "server/serving/names.h"
 #include "server/serving/registry.h"
@@ -146,6 +148,45 @@ TEST(FleetStore, ReadersNeverWaitForAWriterThatHoldsTheLock) {
   EXPECT_TRUE(reader_done);
   EXPECT_EQ(missions_seen, 0);  // mid-write, the reader saw the view from before the write
   EXPECT_EQ(store->view()->missions.size(), 1u);
+}
+
+TEST(FleetStore, BackendSnapshotsShowTheFleetOfTheirMoment) {
+  const std::string dir = test::FreshTestDir("snap");
+  BackendOptions o;
+  o.data_dir = dir + "/data";
+  o.now = [] { return 1.7e9; };
+  auto b = Backend::Open(o);
+  ASSERT_TRUE(b.ok()) << b.status();
+  const std::string name = "operators/acme/missions/m1";
+  const auto before = (*b)->snapshot();
+  ASSERT_TRUE((*b)->CreateMission("acme", TestMission(name)).ok());
+  const auto after = (*b)->snapshot();
+  EXPECT_FALSE(before->GetMission(name, 0).has_value());
+  EXPECT_TRUE(before->ListMissions("acme", 0).empty());
+  auto m = after->GetMission(name, 0);
+  ASSERT_TRUE(m.has_value());
+  // Composed as GetMission shows it: no forecast yet, so PENDING with the reason.
+  EXPECT_EQ(m->value_state(), Mission::PENDING);
+  EXPECT_NE(m->value_error().find("no catalogued forecast"), std::string::npos);
+  EXPECT_EQ(after->ListMissions("acme", 0).size(), 1u);
+  EXPECT_TRUE(after->ListMissions("other", 0).empty());
+  EXPECT_EQ((*b)->GetMission(name)->value_state(), Mission::PENDING);
+
+  auto v = (*b)->RegisterVessel("acme", TestVessel("operators/acme/vessels/a"));
+  ASSERT_TRUE(v.ok()) << v.status();
+  const auto registered = (*b)->snapshot();
+  EXPECT_FALSE(after->GetVessel(v->name()).has_value());
+  ASSERT_TRUE(registered->VesselByHandle(v->sbd_handle()).has_value());
+  EXPECT_EQ(registered->VesselByHandle(v->sbd_handle())->name(), v->name());
+  ASSERT_TRUE(*(*b)->ReportFix(v->name(), -89, 25, 1.7e9, 1, std::nullopt));
+  EXPECT_FALSE(registered->GetVessel(v->name())->has_last_position());
+  EXPECT_EQ((*b)->snapshot()->GetVessel(v->name())->last_position().lon_deg(), -89);
+  EXPECT_EQ((*b)->ListVessels("acme").size(), 1u);
+
+  ASSERT_TRUE((*b)->DeleteMission(name).ok());
+  EXPECT_TRUE(after->GetMission(name, 0).has_value());
+  EXPECT_FALSE((*b)->snapshot()->GetMission(name, 0).has_value());
+  EXPECT_FALSE((*b)->GetMission(name).has_value());
 }
 
 }  // namespace

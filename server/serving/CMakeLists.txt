@@ -15,6 +15,7 @@ add_library(hh_serving
   snapshot.cc
   fleet_store.cc
   operation_log.cc
+  solve_publisher.cc
   backend.cc
   isochrones.cc
   api.cc

@@ -299,30 +299,31 @@ absl::Status Api::CreateMission(const Caller& c, const v1::CreateMissionRequest&
 
 absl::Status Api::GetMission(const Caller& c, const v1::GetMissionRequest& r, v1::Mission* out) {
   if (absl::Status s = CheckOwner(c, "name", r.name(), "missions"); !s.ok()) return s;
-  auto m = backend_->GetMission(r.name());
+  auto snap = backend_->snapshot();
+  auto m = snap->GetMission(r.name(), backend_->Now());
   if (!m) return absl::NotFoundError("mission " + r.name() + " not found");
   *out = *std::move(m);
-  FillProvenance(out);
+  FillProvenance(*snap, out);
   return absl::OkStatus();
 }
 
-void Api::FillProvenance(v1::Mission* m) const {
-  auto snap = backend_->snapshot();
-  auto it = snap->values.find(m->name());
-  if (it != snap->values.end()) {
-    *m->mutable_value_provenance() = MakeProvenance(*it->second, *snap, backend_->Now());
+void Api::FillProvenance(const ServingSnapshot& snap, v1::Mission* m) const {
+  auto it = snap.values.find(m->name());
+  if (it != snap.values.end()) {
+    *m->mutable_value_provenance() = MakeProvenance(*it->second, snap, backend_->Now());
   }
 }
 
 absl::Status Api::ListMissions(const Caller& c, const v1::ListMissionsRequest& r,
                                v1::ListMissionsResponse* out) {
   if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
-  const std::vector<v1::Mission> all = backend_->ListMissions(c.operator_id);
+  auto snap = backend_->snapshot();
+  const std::vector<v1::Mission> all = snap->ListMissions(c.operator_id, backend_->Now());
   return Paginate(all, r.page_size(), r.page_token(), limits_.max_page_size,
                   out->mutable_next_page_token(), [&](const v1::Mission& m) {
                     v1::Mission* added = out->add_missions();
                     *added = m;
-                    FillProvenance(added);
+                    FillProvenance(*snap, added);
                   });
 }
 
@@ -341,7 +342,7 @@ absl::Status Api::RegisterVessel(const Caller& c, const v1::RegisterVesselReques
         "vessel_id must match [a-z]([a-z0-9-]{0,61}[a-z0-9])?, got \"", r.vessel_id(), "\""));
   }
   if (absl::Status s = CheckOwner(c, "mission", r.mission(), "missions"); !s.ok()) return s;
-  auto m = backend_->GetMission(r.mission());
+  auto m = backend_->snapshot()->GetMission(r.mission(), backend_->Now());
   if (!m) return absl::NotFoundError("mission " + r.mission() + " not found");
   if (r.u_max_mps() < 0 || r.u_max_mps() > 10 || !Finite(r.u_max_mps())) {
     return absl::InvalidArgumentError("u_max_mps must be in [0, 10] (0 = the mission's)");
@@ -362,7 +363,7 @@ absl::Status Api::ReportPosition(const Caller& c, const v1::ReportPositionReques
     if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
     auto msg = wire::DecodePositionReport(r.sbd_message());
     if (!msg.ok()) return absl::InvalidArgumentError(msg.status().message());
-    auto v = backend_->VesselByHandle(msg->vessel_handle);
+    auto v = backend_->snapshot()->VesselByHandle(msg->vessel_handle);
     if (!v || !absl::StartsWith(v->name(), r.parent() + "/")) {
       return PermissionDenied(absl::StrCat("sbd vessel handle ", msg->vessel_handle));
     }
@@ -382,7 +383,8 @@ absl::Status Api::ReportPosition(const Caller& c, const v1::ReportPositionReques
       ++accepted;
     }
     out->set_fixes_accepted(accepted);
-    *out->mutable_vessel() = *backend_->GetVessel(v->name());
+    // The vessel as the snapshot published by the write shows it.
+    *out->mutable_vessel() = *backend_->snapshot()->GetVessel(v->name());
     return absl::OkStatus();
   }
   if (absl::Status s = CheckOwner(c, "name", r.name(), "vessels"); !s.ok()) return s;
@@ -397,13 +399,18 @@ absl::Status Api::ReportPosition(const Caller& c, const v1::ReportPositionReques
                                 std::nullopt);
   if (!ok.ok()) return ok.status();
   out->set_fixes_accepted(1);
-  *out->mutable_vessel() = *backend_->GetVessel(r.name());
+  *out->mutable_vessel() = *backend_->snapshot()->GetVessel(r.name());
   return absl::OkStatus();
 }
 
 absl::Status Api::GetVessel(const Caller& c, const v1::GetVesselRequest& r, v1::Vessel* out) {
+  return GetVesselIn(c, *backend_->snapshot(), r, out);
+}
+
+absl::Status Api::GetVesselIn(const Caller& c, const ServingSnapshot& snap,
+                              const v1::GetVesselRequest& r, v1::Vessel* out) const {
   if (absl::Status s = CheckOwner(c, "name", r.name(), "vessels"); !s.ok()) return s;
-  auto v = backend_->GetVessel(r.name());
+  auto v = snap.GetVessel(r.name());
   if (!v) return absl::NotFoundError("vessel " + r.name() + " not found");
   *out = *std::move(v);
   if (!out->has_last_position()) {
@@ -413,7 +420,7 @@ absl::Status Api::GetVessel(const Caller& c, const v1::GetVesselRequest& r, v1::
   v1::ComputeHeadingRequest q;
   q.set_vessel(r.name());
   v1::HeadingAnswer a;
-  if (absl::Status s = ComputeHeading(c, q, &a); !s.ok()) {
+  if (absl::Status s = ComputeHeadingIn(c, snap, q, &a); !s.ok()) {
     out->set_plan_note(std::string(s.message()));
     return absl::OkStatus();
   }
@@ -429,12 +436,13 @@ absl::Status Api::GetVessel(const Caller& c, const v1::GetVesselRequest& r, v1::
 absl::Status Api::ListVessels(const Caller& c, const v1::ListVesselsRequest& r,
                               v1::ListVesselsResponse* out) {
   if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
-  const std::vector<v1::Vessel> all = backend_->ListVessels(c.operator_id);
+  auto snap = backend_->snapshot();
+  const std::vector<v1::Vessel> all = snap->ListVessels(c.operator_id);
   return Paginate(all, r.page_size(), r.page_token(), limits_.max_page_size,
                   out->mutable_next_page_token(), [&](const v1::Vessel& v) {
                     v1::GetVesselRequest g;
                     g.set_name(v.name());
-                    if (!GetVessel(c, g, out->add_vessels()).ok()) {
+                    if (!GetVesselIn(c, *snap, g, out->add_vessels()).ok()) {
                       *out->mutable_vessels(out->vessels_size() - 1) = v;
                     }
                   });
@@ -448,7 +456,7 @@ absl::StatusOr<std::shared_ptr<const MissionValue>> Api::ValueOf(const Caller& c
   if (absl::Status s = CheckOwner(c, "mission", mission, "missions"); !s.ok()) return s;
   auto it = snap.values.find(mission);
   if (it != snap.values.end()) return it->second;
-  auto m = backend_->GetMission(mission);
+  auto m = snap.GetMission(mission, backend_->Now());
   if (!m) return absl::NotFoundError("mission " + mission + " not found");
   return absl::FailedPreconditionError(
       absl::StrCat("mission ", mission, " has no value function yet (value_state ",
@@ -495,14 +503,14 @@ absl::Status Api::Answer(const MissionValue& mv, const ServingSnapshot& snap, do
   return absl::OkStatus();
 }
 
-absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const std::string& vessel,
-                                             const std::string& mission, const v1::LonLat* pos,
-                                             bool has_position,
+absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const ServingSnapshot& snap,
+                                             const std::string& vessel, const std::string& mission,
+                                             const v1::LonLat* pos, bool has_position,
                                              const google::protobuf::Timestamp& time) const {
   Start s;
   if (!vessel.empty()) {
     if (absl::Status st = CheckOwner(c, "vessel", vessel, "vessels"); !st.ok()) return st;
-    auto v = backend_->GetVessel(vessel);
+    auto v = snap.GetVessel(vessel);
     if (!v) return absl::NotFoundError("vessel " + vessel + " not found");
     if (!v->has_last_position()) {
       return absl::FailedPreconditionError("vessel " + vessel + " has reported no position yet");
@@ -526,19 +534,25 @@ absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const std::string&
 
 absl::Status Api::ComputeHeading(const Caller& c, const v1::ComputeHeadingRequest& r,
                                  v1::HeadingAnswer* out) {
-  auto start = ResolveStart(c, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
+  return ComputeHeadingIn(c, *backend_->snapshot(), r, out);
+}
+
+absl::Status Api::ComputeHeadingIn(const Caller& c, const ServingSnapshot& snap,
+                                   const v1::ComputeHeadingRequest& r,
+                                   v1::HeadingAnswer* out) const {
+  auto start =
+      ResolveStart(c, snap, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
   if (!start.ok()) return start.status();
-  auto snap = backend_->snapshot();
-  auto mv = ValueOf(c, *snap, start->mission);
+  auto mv = ValueOf(c, snap, start->mission);
   if (!mv.ok()) return mv.status();
-  return Answer(**mv, *snap, start->lon_deg, start->lat_deg, start->t_unix_s, out);
+  return Answer(**mv, snap, start->lon_deg, start->lat_deg, start->t_unix_s, out);
 }
 
 absl::Status Api::GetTimeToReach(const Caller& c, const v1::TimeToReachRequest& r,
                                  v1::TimeToReachResponse* out) {
-  auto start = ResolveStart(c, "", r.mission(), &r.position(), r.has_position(), r.time());
-  if (!start.ok()) return start.status();
   auto snap = backend_->snapshot();
+  auto start = ResolveStart(c, *snap, "", r.mission(), &r.position(), r.has_position(), r.time());
+  if (!start.ok()) return start.status();
   auto mv = ValueOf(c, *snap, start->mission);
   if (!mv.ok()) return mv.status();
   const ValueFunction& vf = (*mv)->vf;
@@ -620,7 +634,9 @@ absl::Status Api::ExportValue(const Caller& c, const v1::ExportValueRequest& r,
 
 absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleRequest& r,
                                      v1::HeadingSchedule* out) {
-  auto start = ResolveStart(c, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
+  auto snap = backend_->snapshot();
+  auto start =
+      ResolveStart(c, *snap, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
   if (!start.ok()) return start.status();
   const double horizon = r.horizon_s() == 0 ? 24 * 3600.0 : r.horizon_s();
   const double step = r.step_s() == 0 ? 1800.0 : r.step_s();
@@ -635,7 +651,6 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
     return absl::InvalidArgumentError(absl::StrFormat(
         "horizon_s / step_s gives %d steps, more than %d", steps, limits_.max_schedule_steps));
   }
-  auto snap = backend_->snapshot();
   auto mv = ValueOf(c, *snap, start->mission);
   if (!mv.ok()) return mv.status();
   const ValueFunction& vf = (*mv)->vf;
@@ -689,7 +704,7 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
   *out->mutable_provenance() = first.provenance();
 
   msg.sequence = out->sequence();
-  if (!start->vessel.empty()) msg.vessel_handle = backend_->GetVessel(start->vessel)->sbd_handle();
+  if (!start->vessel.empty()) msg.vessel_handle = snap->GetVessel(start->vessel)->sbd_handle();
   msg.value_version = static_cast<uint32_t>((*mv)->version);
   msg.start_unix_s = static_cast<int64_t>(std::llround(start->t_unix_s));
   msg.step_s = static_cast<uint32_t>(step);

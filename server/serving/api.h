@@ -10,7 +10,9 @@
 //   OUT_OF_RANGE (positions outside the grid, times outside the value function), NOT_FOUND
 //   (unknown resources of the caller's own operator), FAILED_PRECONDITION (no value function
 //   yet). Every planning answer carries Provenance.
-// - Answers read one ServingSnapshot from start to end (a swap mid-request is invisible).
+// - Reads (planning answers, missions, vessels, forecasts) read one ServingSnapshot from start
+//   to end and take no lock (a swap mid-request is invisible); a write answers from the
+//   snapshot its change published.
 // - Find(full_method) returns a method by its full gRPC name ("/hitchhike.v1.X/Y"), called with
 //   type-erased messages, for transports that work on descriptors.
 #ifndef HITCHHIKE_SERVER_SERVING_API_H_
@@ -115,7 +117,14 @@ class Api {
   absl::Status CheckOwner(const Caller& c, const std::string& field, const std::string& name,
                           const std::string& collection) const;
   // The mission's value_provenance as planning answers give it (stale flag included).
-  void FillProvenance(hitchhike::v1::Mission* m) const;
+  void FillProvenance(const ServingSnapshot& snap, hitchhike::v1::Mission* m) const;
+  // GetVessel and ComputeHeading on a snapshot the request already loaded.
+  absl::Status GetVesselIn(const Caller& c, const ServingSnapshot& snap,
+                           const hitchhike::v1::GetVesselRequest& r,
+                           hitchhike::v1::Vessel* out) const;
+  absl::Status ComputeHeadingIn(const Caller& c, const ServingSnapshot& snap,
+                                const hitchhike::v1::ComputeHeadingRequest& r,
+                                hitchhike::v1::HeadingAnswer* out) const;
   hitchhike::v1::Provenance MakeProvenance(const MissionValue& mv, const ServingSnapshot& snap,
                                            double now_s) const;
   absl::Status Answer(const MissionValue& mv, const ServingSnapshot& snap, double lon_deg,
@@ -126,8 +135,8 @@ class Api {
     std::string vessel;
     double lon_deg = 0, lat_deg = 0, t_unix_s = 0;
   };
-  absl::StatusOr<Start> ResolveStart(const Caller& c, const std::string& vessel,
-                                     const std::string& mission,
+  absl::StatusOr<Start> ResolveStart(const Caller& c, const ServingSnapshot& snap,
+                                     const std::string& vessel, const std::string& mission,
                                      const hitchhike::v1::LonLat* position, bool has_position,
                                      const google::protobuf::Timestamp& time) const;
 

@@ -1,12 +1,15 @@
 // Backend: the server's state and background work, below the API layer.
 //
-// Owns the forecast catalog, the registry (missions, vessels, value versions, jobs), the
-// scheduler and the published ServingSnapshot.
+// Owns the forecast catalog, the registry, the fleet store (missions, vessels: fleet_store.h),
+// the operation log (solve and import jobs: operation_log.h), the solve publisher (value
+// functions and the published ServingSnapshot: solve_publisher.h) and the schedulers; it
+// decides what to solve when, and takes in forecasts.
 //
 // Contract:
-// - Open() loads the newest stored value function of every mission (memory-mapped, checksums
-//   verified) and publishes them before it returns, so a server can report SERVING right after.
-//   Jobs that were queued or running when the previous process died are submitted again.
+// - Open() loads the fleet and the newest stored value function of every mission (memory-mapped,
+//   checksums verified) and publishes them before it returns, so a server can report SERVING
+//   right after. Jobs that were queued or running when the previous process died are submitted
+//   again.
 // - A solve job (mission, forecast) loads the forecast, solves multi-time reachability, writes
 //   the blob durably (storage/value_blob.h), records the version, then publishes a new snapshot.
 //   A failed, cancelled or killed solve publishes nothing: the previous version keeps serving.
@@ -14,6 +17,11 @@
 //   solved again on it except by the daily schedule or when its stored version is missing.
 // - New forecasts (ImportForecast, files in DATA/inbox/) schedule a solve for every mission
 //   whose target they cover, when they are the newest covering forecast.
+// - Every change to missions, vessels, values, mission errors or the catalog publishes a new
+//   snapshot before the changing call returns. Readers (the API; GetMission, ListMissions,
+//   GetVessel, VesselByHandle, ListVessels here) read one snapshot and take no lock.
+// - Operation metadata is bounded (BackendOptions::operations.keep_finished finished entries
+//   per kind; unfinished ones are kept).
 // - Resource methods do no tenant checks: the API layer (api.h) does them.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_BACKEND_H_
@@ -25,7 +33,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <shared_mutex>
 #include <string>
 #include <vector>
 
@@ -36,9 +43,12 @@
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
 #include "server/planning/hj/solver_presets.h"
+#include "server/serving/fleet_store.h"
+#include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
 #include "server/serving/scheduler.h"
 #include "server/serving/snapshot.h"
+#include "server/serving/solve_publisher.h"
 #include "server/serving/whatif.h"
 #include "storage/catalog.h"
 
@@ -67,6 +77,8 @@ struct BackendOptions {
   // What-if operations (whatif.h): their own workers, queue bound and per-operator limit.
   WhatIfRunnerOptions whatif;
   WhatIfLimits whatif_limits;
+  // Bound of the solve and import metadata kept for GetOperation/ListOperations.
+  OperationLogOptions operations;
 };
 
 class Backend {
@@ -74,11 +86,11 @@ class Backend {
   static absl::StatusOr<std::unique_ptr<Backend>> Open(BackendOptions options);
   ~Backend();
 
-  std::shared_ptr<const ServingSnapshot> snapshot() const { return snapshot_.Load(); }
+  std::shared_ptr<const ServingSnapshot> snapshot() const { return publisher_->snapshot(); }
   double Now() const { return options_.now(); }
   const BackendOptions& options() const { return options_; }
 
-  // Missions. `name` is the full resource name.
+  // Missions. `name` is the full resource name. The getters read the current snapshot.
   absl::StatusOr<hitchhike::v1::Mission> CreateMission(const std::string& operator_id,
                                                        hitchhike::v1::Mission mission);
   std::optional<hitchhike::v1::Mission> GetMission(const std::string& name) const;
@@ -135,50 +147,21 @@ class Backend {
 
  private:
   explicit Backend(BackendOptions options);
-  absl::Status Load();
-  absl::Status RunSolve(const std::string& mission, const std::string& forecast_id,
-                        const JobContext& ctx);
   // Submits a solve of `mission` on `forecast_id` unless it is already published (or force).
   void MaybeSchedule(const hitchhike::v1::Mission& m, const std::string& forecast_id,
                      const std::string& trigger, bool force);
-  // The newest catalogued forecast that covers the mission's target and start window.
-  const storage::ForecastEntry* CoveringForecast(const storage::CatalogSnapshot& cat,
-                                                 const hitchhike::v1::Mission& m) const;
-  absl::StatusOr<std::shared_ptr<const FlowField>> FlowFor(const std::string& forecast_id);
-  void PublishLocked();  // requires mu_
   void OnJobChange(const JobInfo& info);
   void AfterIngest(const std::string& forecast_id);
 
   BackendOptions options_;
   std::unique_ptr<storage::Catalog> catalog_;
   std::unique_ptr<Registry> registry_;
+  std::unique_ptr<FleetStore> fleet_;
+  OperationLog log_;
+  std::unique_ptr<SolvePublisher> publisher_;
   std::unique_ptr<Scheduler> scheduler_;
   std::unique_ptr<Scheduler> importer_;   // imports never wait behind solves
   std::unique_ptr<WhatIfRunner> whatif_;  // what-ifs never wait behind solves either
-  SnapshotHolder snapshot_;
-
-  mutable std::mutex mu_;  // guards everything below
-  std::map<std::string, hitchhike::v1::Mission> missions_;
-  std::map<std::string, std::string> mission_operator_;
-  std::map<std::string, hitchhike::v1::Vessel> vessels_;
-  std::map<uint32_t, std::string> vessel_by_handle_;
-  std::map<std::string, uint32_t> schedule_seq_;
-  std::map<std::string, std::shared_ptr<const MissionValue>> values_;
-  std::map<std::string, std::weak_ptr<const FlowField>> flows_;
-  // Solve jobs: id -> (metadata); import jobs: id -> (metadata, response).
-  std::map<std::string, hitchhike::v1::SolveMetadata> solves_;
-  struct ImportJob {
-    hitchhike::v1::ImportForecastMetadata meta;
-    std::optional<hitchhike::v1::ImportForecastResponse> response;
-  };
-  std::map<std::string, ImportJob> imports_;
-  std::map<std::string, std::string> last_error_;  // mission -> last solve error
-  std::map<std::string, std::string> triggers_;    // job key -> why it was submitted
-  std::map<std::string, int64_t> max_version_;     // mission -> highest version recorded
-  uint64_t epoch_ = 0;
-  uint32_t next_handle_ = 1;
-  double last_solve_s_ = 0;
-  int64_t solves_ok_ = 0, solves_failed_ = 0;
   // Set by Shutdown(): jobs cancelled by a shutdown stay "running" in the registry, so the next
   // start runs them again.
   std::atomic<bool> shutting_down_{false};

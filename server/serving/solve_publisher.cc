@@ -1,0 +1,227 @@
+#include "server/serving/solve_publisher.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "server/ingest/bathy/data_dir_obstacles.h"
+#include "server/planning/hj/mission_solve.h"
+#include "server/planning/hj/reach_problem.h"
+#include "server/serving/names.h"
+#include "storage/value_blob.h"
+
+namespace hh::serving {
+
+using hitchhike::v1::Mission;
+
+SolvePublisher::SolvePublisher(SolvePublisherOptions options, storage::Catalog* catalog,
+                               Registry* registry, FleetStore* fleet, OperationLog* log)
+    : options_(std::move(options)),
+      catalog_(catalog),
+      registry_(registry),
+      fleet_(fleet),
+      log_(log) {}
+
+absl::Status SolvePublisher::Load() {
+  auto values = registry_->LatestValues();
+  if (!values.ok()) return values.status();
+  const std::shared_ptr<const FleetSnapshot> fleet = fleet_->view();
+  std::map<std::string, std::shared_ptr<MissionValue>> loaded;
+  for (const ValueRecord& r : *values) {
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      max_version_[r.mission] = r.version;
+    }
+    if (!fleet->missions.count(r.mission)) continue;
+    auto vf = storage::LoadValueBlob(r.path);
+    if (!vf.ok()) {
+      // A damaged blob is reported and the mission is solved again; startup goes on.
+      log_->SetError(r.mission,
+                     "stored value function unreadable: " + std::string(vf.status().message()));
+      continue;
+    }
+    auto mv = std::make_shared<MissionValue>();
+    mv->mission = r.mission;
+    mv->version = r.version;
+    mv->forecast_id = r.forecast_id;
+    mv->forecast_issue_unix_s = r.forecast_issue_unix_s;
+    mv->computed_unix_s = r.computed_unix_s;
+    mv->vf = *std::move(vf);
+    loaded[r.mission] = std::move(mv);
+  }
+  // Forecast flows for track prediction, through FlowFor (obstacles as in a solve, one load per
+  // forecast); a forecast removed by retention leaves `flow` empty.
+  for (auto& [name, mv] : loaded) {
+    if (auto flow = FlowFor(mv->forecast_id); flow.ok()) mv->flow = *std::move(flow);
+  }
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    for (auto& [name, mv] : loaded) values_[name] = std::move(mv);
+  }
+  Publish();
+  return absl::OkStatus();
+}
+
+void SolvePublisher::Publish() {
+  std::lock_guard<std::mutex> pl(publish_mu_);
+  auto s = std::make_shared<ServingSnapshot>();
+  s->epoch = ++epoch_;
+  s->catalog = catalog_->snapshot();
+  for (const storage::ForecastEntry& e : s->catalog->entries()) {
+    s->newest_issue_unix_s = std::max(s->newest_issue_unix_s, e.issue_unix_s);
+  }
+  const std::shared_ptr<const FleetSnapshot> stored = fleet_->view();
+  auto fleet = std::make_shared<FleetSnapshot>();
+  fleet->mission_operator = stored->mission_operator;
+  fleet->vessels = stored->vessels;
+  fleet->vessel_by_handle = stored->vessel_by_handle;
+  {
+    // Values and mission errors are read together: RunSolve changes both under mu_.
+    std::lock_guard<std::mutex> l(mu_);
+    const std::map<std::string, OperationLog::MissionState> states = log_->MissionStates();
+    for (const auto& [name, m] : stored->missions) {
+      auto v = values_.find(name);
+      const MissionValue* value = v == values_.end() ? nullptr : v->second.get();
+      if (value != nullptr) s->values.emplace(name, v->second);
+      auto st = states.find(name);
+      const std::string* err =
+          st != states.end() && st->second.error ? &*st->second.error : nullptr;
+      const bool failed = st != states.end() && st->second.latest_solve_failed;
+      fleet->missions.emplace(name, ComposeMission(m, value, err, failed, *s->catalog));
+    }
+  }
+  s->fleet = std::move(fleet);
+  snapshot_.Publish(std::move(s));
+}
+
+absl::StatusOr<std::shared_ptr<const FlowField>> SolvePublisher::FlowFor(
+    const std::string& forecast_id) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (auto it = flows_.find(forecast_id); it != flows_.end()) {
+      if (auto f = it->second.lock()) return f;
+    }
+  }
+  auto fc = catalog_->LoadForecast(forecast_id);
+  if (!fc.ok()) return fc.status();
+  if (absl::Status s =
+          ApplyDataDirObstacles(options_.data_dir, options_.obstacles_min_depth_m, &fc->flow);
+      !s.ok()) {
+    return s;
+  }
+  auto flow = std::make_shared<const FlowField>(std::move(fc->flow));
+  std::lock_guard<std::mutex> l(mu_);
+  flows_[forecast_id] = flow;
+  return flow;
+}
+
+std::shared_ptr<const MissionValue> SolvePublisher::Value(const std::string& mission) const {
+  std::lock_guard<std::mutex> l(mu_);
+  auto it = values_.find(mission);
+  return it == values_.end() ? nullptr : it->second;
+}
+
+void SolvePublisher::Forget(const std::string& mission) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    values_.erase(mission);
+  }
+  Publish();
+}
+
+absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string& forecast_id,
+                                      const JobContext& ctx) {
+  Mission m;
+  std::string op;
+  {
+    const std::shared_ptr<const FleetSnapshot> fleet = fleet_->view();
+    auto it = fleet->missions.find(name);
+    if (it == fleet->missions.end()) {
+      return absl::CancelledError("mission " + name + " was deleted");
+    }
+    m = it->second;
+    op = fleet->mission_operator.at(name);
+  }
+  const double t_begin = options_.now();
+  auto flow = FlowFor(forecast_id);
+  if (!flow.ok()) return flow.status();
+  const FlowField& f = **flow;
+  double t0 = f.times_unix_s().front();
+  const double t_end = f.times_unix_s().back();
+  if (IsSet(m.start_window_start())) t0 = std::max(t0, ToUnixSeconds(m.start_window_start()));
+  if (t0 >= t_end) {
+    return absl::FailedPreconditionError(
+        absl::StrFormat("forecast %s ends before the mission's start window", forecast_id));
+  }
+  SolverOptions so = options_.solver;
+  so.forecast_id = forecast_id;
+  so.cancel = ctx.cancel;
+  so.progress = [&ctx](double fr) { ctx.progress(0.95 * fr); };
+  auto vf =
+      SolveReach(f, TargetDisk{m.target().lon_deg(), m.target().lat_deg(), m.target_radius_m()},
+                 m.u_max_mps(), t0, t_end - t0, so);
+  if (!vf.ok()) return vf.status();
+  if (ctx.cancel->load()) return absl::CancelledError("solve cancelled");
+
+  int64_t version;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    version = ++max_version_[name];
+  }
+  auto parsed = ParseChildName("name", name, "missions");
+  if (!parsed.ok()) return parsed.status();
+  const std::string dir = absl::StrFormat("%s/values/%s/%s", options_.data_dir, op, parsed->id);
+  auto path =
+      storage::PublishValueBlob(dir, absl::StrFormat("v%06d-%s.hhb", version, forecast_id), *vf,
+                                {{"mission", name}, {"value_version", absl::StrCat(version)}});
+  if (!path.ok()) return path.status();
+  if (options_.after_blob_written) {
+    if (absl::Status s = options_.after_blob_written(); !s.ok()) {
+      ::unlink(path->c_str());
+      return s;
+    }
+  }
+  const storage::ForecastEntry* entry = catalog_->snapshot()->Get(forecast_id);
+  ValueRecord rec{name,           version, forecast_id, entry ? entry->issue_unix_s : 0,
+                  options_.now(), *path};
+  if (absl::Status s = registry_->AddValue(rec); !s.ok()) return s;
+  auto mapped = storage::LoadValueBlob(*path);
+  if (!mapped.ok()) return mapped.status();
+  auto mv = std::make_shared<MissionValue>();
+  mv->mission = name;
+  mv->version = version;
+  mv->forecast_id = forecast_id;
+  mv->forecast_issue_unix_s = rec.forecast_issue_unix_s;
+  mv->computed_unix_s = rec.computed_unix_s;
+  mv->vf = *std::move(mapped);
+  mv->flow = *flow;
+  bool replaced = false;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    // Checked under mu_: a DeleteMission removes the mission from the fleet before it drops
+    // the value (Forget), so a value set here after a delete is always dropped.
+    if (!fleet_->view()->missions.count(name)) {
+      return absl::CancelledError("mission " + name + " was deleted");
+    }
+    auto cur = values_.find(name);
+    // An older forecast's solve never replaces a value function from a newer one.
+    if (cur == values_.end() || cur->second->forecast_issue_unix_s <= mv->forecast_issue_unix_s) {
+      values_[name] = mv;
+      log_->ClearError(name);
+      replaced = true;
+    }
+  }
+  if (replaced) Publish();
+  last_solve_s_.store(options_.now() - t_begin);
+  // Retention of old versions: their mappings stay valid for readers (unlink keeps them).
+  if (auto old = registry_->OldValues(name, std::max(1, options_.keep_value_versions)); old.ok()) {
+    for (const ValueRecord& r : *old) {
+      if (registry_->DeleteValue(r.mission, r.version).ok()) ::unlink(r.path.c_str());
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace hh::serving

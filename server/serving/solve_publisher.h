@@ -1,0 +1,91 @@
+// SolvePublisher: the published value functions of the missions and the ServingSnapshot the
+// API reads.
+//
+// Contract:
+// - Load() maps the newest stored value function of every mission of the fleet (checksums
+//   verified); an unreadable blob is recorded as the mission's error and skipped (the mission
+//   is then solved again), startup goes on.
+// - RunSolve(mission, forecast) loads the forecast (with data-dir obstacles, one load shared by
+//   every solve and query on it), solves multi-time reachability, writes the blob durably
+//   (storage/value_blob.h), records the version in the registry and publishes. A failed,
+//   cancelled or killed solve publishes nothing; an older forecast's solve never replaces a
+//   value function from a newer one; versions beyond keep_value_versions are deleted.
+// - Publish() composes a new ServingSnapshot from the newest state of every source (the fleet
+//   store's view, the operation log's mission errors, the values and the catalog) and swaps it
+//   in. Publishes are serialized and each reads its sources after taking the publish lock, so
+//   once a change's Publish() returns, every later snapshot shows it. Callers must not hold a
+//   lock of the fleet store or the operation log while calling it.
+// - Thread-safe.
+#ifndef HITCHHIKE_SERVER_SERVING_SOLVE_PUBLISHER_H_
+#define HITCHHIKE_SERVER_SERVING_SOLVE_PUBLISHER_H_
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "server/planning/hj/solver.h"
+#include "server/serving/fleet_store.h"
+#include "server/serving/operation_log.h"
+#include "server/serving/registry.h"
+#include "server/serving/scheduler.h"
+#include "server/serving/snapshot.h"
+#include "storage/catalog.h"
+
+namespace hh::serving {
+
+struct SolvePublisherOptions {
+  std::string data_dir;
+  SolverOptions solver;
+  double obstacles_min_depth_m = -1;
+  int keep_value_versions = 3;
+  std::function<absl::Status()> after_blob_written;  // see BackendOptions
+  std::function<double()> now;
+};
+
+class SolvePublisher {
+ public:
+  // Every pointer must outlive the publisher.
+  SolvePublisher(SolvePublisherOptions options, storage::Catalog* catalog, Registry* registry,
+                 FleetStore* fleet, OperationLog* log);
+
+  absl::Status Load();
+  absl::Status RunSolve(const std::string& mission, const std::string& forecast_id,
+                        const JobContext& ctx);
+  absl::StatusOr<std::shared_ptr<const FlowField>> FlowFor(const std::string& forecast_id);
+
+  // The mission's published value (nullptr when none).
+  std::shared_ptr<const MissionValue> Value(const std::string& mission) const;
+  // Drops a deleted mission's value (call after the fleet store deleted it).
+  void Forget(const std::string& mission);
+
+  void Publish();
+  std::shared_ptr<const ServingSnapshot> snapshot() const { return snapshot_.Load(); }
+  // Seconds spent in the last solve that published.
+  double last_solve_s() const { return last_solve_s_.load(); }
+
+ private:
+  const SolvePublisherOptions options_;
+  storage::Catalog* const catalog_;
+  Registry* const registry_;
+  FleetStore* const fleet_;
+  OperationLog* const log_;
+  SnapshotHolder snapshot_;
+  std::atomic<double> last_solve_s_{0};
+
+  std::mutex publish_mu_;  // serializes Publish(); taken before mu_, which is taken before the
+                           // operation log's lock
+  uint64_t epoch_ = 0;     // guarded by publish_mu_
+  mutable std::mutex mu_;  // guards everything below
+  std::map<std::string, std::shared_ptr<const MissionValue>> values_;
+  std::map<std::string, std::weak_ptr<const FlowField>> flows_;
+  std::map<std::string, int64_t> max_version_;  // mission -> highest version recorded
+};
+
+}  // namespace hh::serving
+
+#endif  // HITCHHIKE_SERVER_SERVING_SOLVE_PUBLISHER_H_
