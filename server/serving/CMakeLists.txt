@@ -12,6 +12,10 @@ add_library(hh_serving
   names.cc
   registry.cc
   scheduler.cc
+  snapshot.cc
+  fleet_store.cc
+  operation_log.cc
+  solve_publisher.cc
   backend.cc
   isochrones.cc
   api.cc
