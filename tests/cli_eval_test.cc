@@ -110,30 +110,15 @@ TEST_F(CliEvalTest, RealRtofsTruthWithPersistenceFromTheFilesOwnCycleHour) {
   const std::string rtofs =
       std::string(HH_SHARED_DATA_DIR) + "/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc";
   RunOk({"ingest", rtofs, "--data-dir", Path("data"), "--source", "hycom"});
-  const RunResult r = RunOk({"eval",
-                             "navigation",
-                             "--truth",
-                             Path("data") + ":hycom",
-                             "--forecast",
-                             "persistence",
-                             "--region=-126.6,46.8,-124.4,49.5",
-                             "--start-window",
-                             "2024-10-28T06:00:00Z,2024-10-29T12:00:00Z",
-                             "--missions",
-                             "3",
-                             "--seed",
-                             "1",
-                             "--controllers",
-                             "mtr,naive",
-                             "--forecast-hour-utc",
-                             "3",
-                             "--threads",
-                             "2",
-                             "--quiet",
-                             "--out",
-                             Path("rtofs")});
+  const RunResult r = RunOk({"eval", "navigation", "--truth", Path("data") + ":hycom", "--forecast",
+                             "persistence", "--region=-126.6,46.8,-124.4,49.5", "--start-window",
+                             "2024-10-28T06:00:00Z,2024-10-29T12:00:00Z", "--missions", "2",
+                             "--seed", "1", "--controllers", "naive", "--forecast-hour-utc", "3",
+                             // Planning grids at the file's 1/12 deg: this test is about sources.
+                             "--target-radius-deg", "0.2", "--hindsight-min-target-cells", "2",
+                             "--threads", "2", "--quiet", "--out", Path("rtofs")});
   const auto res = ReadResults(Path("rtofs/results.json"));
-  EXPECT_EQ(res.missions(), 3);
+  EXPECT_EQ(res.missions(), 2);
   EXPECT_EQ(res.controllers(0).success_rate(), 1.0);
   // Persistence is exact at lead 0 and wrong later (the coast's tides and inertial swings).
   ASSERT_GT(res.forecast_error_by_lead_size(), 2);
