@@ -99,12 +99,6 @@ double SampleRmseMps(const OceanModel& model, const SyntheticOceanOptions& o, Er
 
 }  // namespace
 
-double MeanForecastRmseMps(const OceanModel& model, const SyntheticOceanOptions& options,
-                           const LonLatGrid& grid, const std::vector<float>& coast, double factor) {
-  ErrorSample s = MakeSample(model, options, grid, coast);
-  return SampleRmseMps(model, options, s, factor);
-}
-
 double ErrorNormalisation(const OceanModel& model, const SyntheticOceanOptions& options,
                           const LonLatGrid& grid, const std::vector<float>& coast) {
   ErrorSample s = MakeSample(model, options, grid, coast);

@@ -31,10 +31,6 @@ namespace hh::synth {
 inline constexpr double kTargetMeanRmseMps = 0.2;  // HYCOM's published 0-5 day figure
 inline constexpr double kMinFactor = 1.0 / 16, kMaxFactor = 16;
 
-// The mean RMSE (as above) of forecasts drawn with error scale `factor`.
-double MeanForecastRmseMps(const OceanModel& model, const SyntheticOceanOptions& options,
-                           const LonLatGrid& grid, const std::vector<float>& coast, double factor);
-
 double ErrorNormalisation(const OceanModel& model, const SyntheticOceanOptions& options,
                           const LonLatGrid& grid, const std::vector<float>& coast);
 
