@@ -368,6 +368,18 @@ absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
   return out;
 }
 
+absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& records,
+                                 const std::vector<std::string>& controllers,
+                                 evalpb::Results* results) {
+  auto summaries = SummarizeRecords(records, controllers);
+  if (!summaries.ok()) return summaries.status();
+  results->clear_controllers();
+  for (auto& s : *summaries) *results->add_controllers() = std::move(s);
+  *results->mutable_hindsight_consistency() = HindsightConsistencyOf(records);
+  *results->mutable_leads() = LeadDistributionOf(records);
+  return absl::OkStatus();
+}
+
 absl::StatusOr<evalpb::Results> RunNavigation(
     const NavigationRun& run, std::vector<evalpb::MissionRecord>* records,
     const std::function<void(const Progress&)>& on_progress) {
@@ -478,11 +490,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
     e->set_vector_correlation(s.vector_correlation);
     e->set_samples(s.samples);
   }
-  auto summaries = SummarizeRecords(*records, run.controllers);
-  if (!summaries.ok()) return summaries.status();
-  for (auto& s : *summaries) *res.add_controllers() = std::move(s);
-  *res.mutable_hindsight_consistency() = HindsightConsistencyOf(*records);
-  *res.mutable_leads() = LeadDistributionOf(*records);
+  if (absl::Status s = SetRecordStatistics(*records, run.controllers, &res); !s.ok()) return s;
   return res;
 }
 

@@ -86,6 +86,12 @@ absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
 
 evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
 
+// Sets results->controllers (SummarizeRecords), hindsight_consistency and leads from the
+// records: the statistics a run and a pool (pool.h) both report.
+absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& records,
+                                 const std::vector<std::string>& controllers,
+                                 evalpb::Results* results);
+
 // Best in hindsight's consistency over the records (the message's contract). Quantiles as
 // Quantile (metrics.h); NaN fields where no mission qualifies.
 evalpb::HindsightConsistency HindsightConsistencyOf(
@@ -93,6 +99,12 @@ evalpb::HindsightConsistency HindsightConsistencyOf(
 
 // The distribution of the records' lead_hours (type-7 quantiles; NaN fields when empty).
 evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
+
+// Sets results->controllers (SummarizeRecords), hindsight_consistency and leads from the
+// records: the statistics a run and a pool (pool.h) both report.
+absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& records,
+                                 const std::vector<std::string>& controllers,
+                                 evalpb::Results* results);
 
 // Per-controller statistics from the records (hindsight first), with z-tests against "naive"
 // when it was run.

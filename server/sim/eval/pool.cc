@@ -68,12 +68,7 @@ absl::StatusOr<evalpb::PooledResults> PoolRuns(const std::vector<std::string>& d
                           records.size()));
     }
     // The run's own figures, from the same records and code as the pooled ones.
-    auto summaries = SummarizeRecords(records, controllers);
-    if (!summaries.ok()) return summaries.status();
-    r->clear_controllers();
-    for (auto& s : *summaries) *r->add_controllers() = std::move(s);
-    *r->mutable_hindsight_consistency() = HindsightConsistencyOf(records);
-    *r->mutable_leads() = LeadDistributionOf(records);
+    if (absl::Status s = SetRecordStatistics(records, controllers, &*r); !s.ok()) return s;
     skipped += r->skipped_infeasible();
     wall_s += r->wall_s();
     out.add_runs(dir);
@@ -85,11 +80,7 @@ absl::StatusOr<evalpb::PooledResults> PoolRuns(const std::vector<std::string>& d
   p.set_skipped_infeasible(skipped);
   p.set_wall_s(wall_s);
   p.set_mean_forecast_rmse_mps(all.empty() ? std::nan("") : rmse_sum / all.size());
-  auto summaries = SummarizeRecords(all, controllers);
-  if (!summaries.ok()) return summaries.status();
-  for (auto& s : *summaries) *p.add_controllers() = std::move(s);
-  *p.mutable_hindsight_consistency() = HindsightConsistencyOf(all);
-  *p.mutable_leads() = LeadDistributionOf(all);
+  if (absl::Status s = SetRecordStatistics(all, controllers, &p); !s.ok()) return s;
   return out;
 }
 
