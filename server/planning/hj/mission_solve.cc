@@ -10,27 +10,17 @@
 namespace hh {
 namespace {
 
-// The planning grid that the speed bound allows for box_horizon_s.
-absl::StatusOr<PlanningGrid> GridFor(const FlowField& forecast, const TargetDisk& target,
-                                     double u_max_mps, double box_horizon_s,
-                                     const PlanningGridOptions& grid) {
-  return ChoosePlanningGrid(forecast, target.lon_deg, target.lat_deg, target.radius_m, u_max_mps,
-                            box_horizon_s, grid);
-}
-
-// One backward solve over [t_start, t_start + horizon_s] on `plan`, with the TTR capped at cap_s
-// (0: none).
-absl::StatusOr<ValueFunction> SolveOn(const FlowField& forecast, const PlanningGrid& plan,
-                                      const TargetDisk& target, double u_max_mps, double t_start,
-                                      double horizon_s, double cap_s, const SolverOptions& solver,
+// One backward solve over [t_start, t_start + horizon_s] on flow's grid, with the TTR capped at
+// cap_s (0: none).
+absl::StatusOr<ValueFunction> SolveOn(const FlowField& on, const TargetDisk& target,
+                                      double u_max_mps, double t_start, double horizon_s,
+                                      double cap_s, const SolverOptions& solver,
                                       SolveStats* stats) {
-  auto flow = RegridFlow(forecast, plan.grid);
-  if (!flow.ok()) return flow.status();
-  auto problem = MakeReachProblem(*flow, target, u_max_mps, t_start, horizon_s);
+  auto problem = MakeReachProblem(on, target, u_max_mps, t_start, horizon_s);
   if (!problem.ok()) return problem.status();
   problem->ttr_cap_s = cap_s;
   SolveStats own;
-  auto vf = SolveBackward(*problem, *flow, solver, &own);
+  auto vf = SolveBackward(*problem, on, solver, &own);
   if (!vf.ok()) return vf.status();
   if (stats != nullptr) {
     stats->steps += own.steps;
@@ -98,8 +88,11 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
   // speed-bound radius spans kMinCapCells planning cells (a scale-free rule: scaling every speed
   // by k and the horizon by 1/k keeps the same caps), each on the box its cap allows, blended in
   // from the largest to the smallest.
-  auto plan = GridFor(forecast, target, u_max_mps, horizon_s, grid);
-  if (!plan.ok()) return plan.status();
+  auto planned = PlanningFlowFor(forecast, target.lon_deg, target.lat_deg, target.radius_m,
+                                 u_max_mps, horizon_s, grid);
+  if (!planned.ok()) return planned.status();
+  const PlanningGrid* plan = &planned->plan;
+  const FlowField& flow = planned->flow;
   std::vector<double> caps;
   if (solver.nested_ttr_caps) {
     const LonLatGrid& g = plan->grid;
@@ -123,7 +116,7 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
     }
     return o;
   };
-  auto full = SolveOn(forecast, *plan, target, u_max_mps, t_start, horizon_s, 0, share(0), stats);
+  auto full = SolveOn(flow, target, u_max_mps, t_start, horizon_s, 0, share(0), stats);
   if (!full.ok()) return full.status();
   ValueMeta meta = full->meta();
   meta.forecast_box = forecast.grid().Box();
@@ -134,9 +127,14 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
   std::vector<float> values(full->values().begin(), full->values().end());
   int blended = 0;
   for (size_t n = 0; n < caps.size(); ++n) {
-    auto inner_plan = GridFor(forecast, target, u_max_mps, caps[n], grid);
+    auto inner_plan = ChoosePlanningGrid(forecast, target.lon_deg, target.lat_deg, target.radius_m,
+                                         u_max_mps, caps[n], grid);
     if (!inner_plan.ok()) return inner_plan.status();
-    auto inner = SolveOn(forecast, *inner_plan, target, u_max_mps, t_start, horizon_s, caps[n],
+    // The capped box is a sub-box of the planning grid (same nodes): cut it from the planning
+    // flow rather than interpolating the forecast again.
+    auto cut = RegridFlow(flow, inner_plan->grid);
+    if (!cut.ok()) return cut.status();
+    auto inner = SolveOn(*cut, target, u_max_mps, t_start, horizon_s, caps[n],
                          share(static_cast<double>(n + 1)), stats);
     if (!inner.ok()) return inner.status();
     if (BlendCapped(*inner, caps[n], *full, &values)) ++blended;
