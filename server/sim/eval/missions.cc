@@ -91,31 +91,34 @@ absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& 
       std::ceil(half_m / (g.dlon_deg * kDegToRad * kEarthRadiusM * g.cos_lat_at(m.start_lat_deg))));
   const int reach_j =
       static_cast<int>(std::ceil(half_m / (g.dlat_deg * kDegToRad * kEarthRadiusM)));
+  // The lead of a target centred on node (i, j): the earliest arrival within half a radius.
+  auto lead_at = [&](int i, int j) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int b = std::max(0, j - reach_j); b <= std::min(g.nlat - 1, j + reach_j); ++b) {
+      for (int a = std::max(0, i - reach_i); a <= std::min(g.nlon - 1, i + reach_i); ++a) {
+        const double t = fr->arrival_at(a, b);
+        if (!(t < best)) continue;
+        if (GreatCircleDistanceM(g.lon_deg(a), g.lat_deg(b), g.lon_deg(i), g.lat_deg(j)) <=
+            half_m) {
+          best = t;
+        }
+      }
+    }
+    return best;
+  };
   std::vector<size_t> candidates;
-  std::vector<double> lead(g.size(), std::nan(""));
   double cos_max = 0;
   for (int j = 0; j < g.nlat; ++j) {
     for (int i = 0; i < g.nlon; ++i) {
       // The planning grid's obstacles already hold the truth's land: a node is land there when
       // any truth node it interpolates from is, its nearest (IsLandAt's) included.
       if (fr->obstacle[g.index(i, j)]) continue;
-      double best = std::numeric_limits<double>::infinity();
-      for (int b = std::max(0, j - reach_j); b <= std::min(g.nlat - 1, j + reach_j); ++b) {
-        for (int a = std::max(0, i - reach_i); a <= std::min(g.nlon - 1, i + reach_i); ++a) {
-          const double t = fr->arrival_at(a, b);
-          if (!(t < best)) continue;
-          if (GreatCircleDistanceM(g.lon_deg(a), g.lat_deg(b), g.lon_deg(i), g.lat_deg(j)) <=
-              half_m) {
-            best = t;
-          }
-        }
-      }
-      if (!(best >= o.lead_min_s && best <= o.lead_max_s)) continue;
+      const double lead = lead_at(i, j);
+      if (!(lead >= o.lead_min_s && lead <= o.lead_max_s)) continue;
       if (GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, g.lon_deg(i), g.lat_deg(j)) <
           2 * radius_m) {
         continue;
       }
-      lead[g.index(i, j)] = best;
       candidates.push_back(g.index(i, j));
       cos_max = std::max(cos_max, g.cos_lat(j));
     }
@@ -128,7 +131,7 @@ absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& 
       std::clamp(g.lon_deg(i) + rng.Uniform(-0.5, 0.5) * g.dlon_deg, g.lon0_deg, g.lon_max_deg());
   t.lat_deg =
       std::clamp(g.lat_deg(j) + rng.Uniform(-0.5, 0.5) * g.dlat_deg, g.lat0_deg, g.lat_max_deg());
-  t.lead_s = lead[q];
+  t.lead_s = lead_at(i, j);
   return t;
 }
 constexpr char kInfeasiblePayload[] = "type.hitchhike/eval.InfeasibleMission";
