@@ -113,11 +113,6 @@ int RunPlan(const PlanArgs& a) {
     flow = std::move(fc->flow);
   }
   if (!flow.ok()) return Fail(flow.status());
-  if (a.grid_deg != 0) {
-    auto resampled = ResampleFlow(*flow, a.grid_deg);
-    if (!resampled.ok()) return Fail(resampled.status());
-    flow = std::move(resampled);
-  }
   if (flow->num_times() == 1) {
     std::fprintf(stderr, "note: the currents have one time step; treating them as steady\n");
   }
@@ -132,6 +127,18 @@ int RunPlan(const PlanArgs& a) {
     auto box = ParseNumbers(a.operating_area, 4, "--operating-area");
     if (!box.ok()) return Fail(box.status());
     grid_opt.operating_area = LonLatBox{(*box)[0], (*box)[2], (*box)[1], (*box)[3]};
+  }
+  if (a.grid_deg != 0) {
+    // Resample only the planning box (the speed bound or the operating area, cut from the
+    // forecast's own nodes), not the whole forecast; SolveReach then keeps that box.
+    PlanningGridOptions box_only = grid_opt;
+    box_only.min_target_cells = 1e-9;  // the forecast's spacing: the cut copies nodes
+    auto box = PlanningFlowFor(*flow, disk.lon_deg, disk.lat_deg, disk.radius_m, a.u_max_mps,
+                               a.horizon_hours * 3600.0, box_only);
+    if (!box.ok()) return Fail(box.status());
+    auto resampled = ResampleFlow(box->flow, a.grid_deg);
+    if (!resampled.ok()) return Fail(resampled.status());
+    flow = std::move(resampled);
   }
   SolverOptions opt = *solver;
   opt.cfl = a.cfl;
