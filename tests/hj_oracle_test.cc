@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <random>
 #include <vector>
@@ -255,7 +256,12 @@ TEST(Oracles, RandomStrongCurrentFields) {
     if (flow->IsLandAt(tg.lon_deg, tg.lat_deg)) continue;
     SolverOptions so;
     so.scheme = seed % 2 ? SpatialScheme::kWeno5 : SpatialScheme::kWeno3;
-    auto vf = SolveReach(*flow, tg, 0.1, kT0, horizon, so);
+    // The resolution sweep of docs/numerics.md ("Oracles"): HH_ORACLE_MIN_TARGET_CELLS=4 ...
+    PlanningGridOptions grid_options;
+    if (const char* cells = std::getenv("HH_ORACLE_MIN_TARGET_CELLS")) {
+      grid_options.min_target_cells = std::atof(cells);
+    }
+    auto vf = SolveReach(*flow, tg, 0.1, kT0, horizon, so, grid_options);
     ASSERT_TRUE(vf.ok()) << vf.status();
     const OracleStats st = CheckOracles(*vf, *flow, tg, 0.1, seed);
     ++cases;
@@ -276,8 +282,10 @@ TEST(Oracles, RandomStrongCurrentFields) {
   }
   ASSERT_GE(cases, 6);
   EXPECT_GE(drift_checked, 50);
-  std::printf("arrival / TTR over %zu followers: median %.4f p95 %.4f\n", all_ratios.size(),
-              Quantile(all_ratios, 0.5), Quantile(all_ratios, 0.95));
+  const auto lost = std::count_if(all_ratios.begin(), all_ratios.end(),
+                                  [](double r) { return !std::isfinite(r); });
+  std::printf("arrival / TTR over %zu followers: median %.4f p95 %.4f, %td never arrive\n",
+              all_ratios.size(), Quantile(all_ratios, 0.5), Quantile(all_ratios, 0.95), lost);
 }
 
 // The Gaussian jet (1.5 m/s, 20 km) along the equator with a target 2 degrees downstream, through
