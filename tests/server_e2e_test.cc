@@ -458,12 +458,15 @@ TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
 
 TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
   // A fine grid so that the second solve runs long enough to be killed in the middle (a few
-  // seconds optimised, with the nested TTR caps; sanitizer builds are ~5x slower, so they use a
-  // grid with 4x less work) and that its value file exceeds gRPC's default 4 MB message.
+  // seconds optimised, with the nested TTR caps) and that its value file exceeds gRPC's default
+  // 4 MB message. Sanitizer builds are ~5x slower: they use a grid with 12x less work, still
+  // seconds per solve there, and leave the large export to the optimised build.
 #ifdef HH_SANITIZED
-  const double resolution_deg = 0.025;
+  const double resolution_deg = 0.035;
+  const bool large_value = false;
 #else
   const double resolution_deg = 0.016;
+  const bool large_value = true;
 #endif
   const std::vector<std::string> cycles = SynthCycles(Path("synth"), resolution_deg);
   ASSERT_EQ(cycles.size(), 2u);
@@ -513,11 +516,13 @@ TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   EXPECT_EQ(m.value_version(), 2) << server_->Log();
-  // This value function is larger than gRPC's default 4 MB message: the export still works.
+  // The value function (larger than gRPC's default 4 MB message when large_value) exports.
   const std::string nc = Path("big.nc");
   RunOk({"--server", server_->grpc_target(), "--api-key", acme_, "export", "--mission",
          "operators/acme/missions/m1", "--format", "netcdf", "--out", nc});
-  EXPECT_GT(std::filesystem::file_size(nc), 4u << 20);
+  if (large_value) {
+    EXPECT_GT(std::filesystem::file_size(nc), 4u << 20);
+  }
   RunOk({"query", "--value", nc, "--lon", "-89.5", "--lat", "25.2", "--time",
          "2024-01-02T06:00:00Z", "--json"});
 }

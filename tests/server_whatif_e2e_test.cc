@@ -28,16 +28,20 @@ namespace v1 = ::hitchhike::v1;
 using google::protobuf::util::TimeUtil;
 
 const char kMission[] = "operators/acme/missions/m1";
-const char kMissionBody[] =
-    R"({"mission_id":"m1","target":{"lon_deg":-88.7,"lat_deg":25.0},"target_radius_m":10000,)"
-    R"("u_max_mps":0.5,"objective":"NAVIGATION"})";
 
-// Sanitizer builds run ~5x slower: a coarser ocean keeps the test well under a minute.
+// Sanitizer builds run ~5x slower: a coarser ocean and a target twice as wide (the planning grid
+// resolves the target radius with 2 cells, so the target sets the grid) keep the test well under
+// a minute there.
 #ifdef HH_SANITIZED
-constexpr double kResolutionDeg = 0.05;
+constexpr double kResolutionDeg = 0.08;
+constexpr int kTargetRadiusM = 20000;
 #else
 constexpr double kResolutionDeg = 0.04;
+constexpr int kTargetRadiusM = 10000;
 #endif
+const std::string kMissionBody = absl::StrCat(
+    R"({"mission_id":"m1","target":{"lon_deg":-88.7,"lat_deg":25.0},"target_radius_m":)",
+    kTargetRadiusM, R"(,"u_max_mps":0.5,"objective":"NAVIGATION"})");
 
 // Two starts (the second 3 h later) and a 3-member ensemble.
 const std::vector<std::string> kStarts = {"-89.5,25.2,2024-01-02T00:00:00Z",
@@ -57,7 +61,8 @@ class ServerWhatIfE2eTest : public ServerFixture {
            Path("synth")});
     server_ = std::make_unique<ServerProcess>();
     std::string error;
-    ASSERT_TRUE(server_->Start(data_, Path("server.log"), {"--rate-query-per-s", "0"}, &error))
+    ASSERT_TRUE(server_->Start(data_, Path("server.log"),
+                               {"--rate-query-per-s", "0", "--whatif-sched-idle", "false"}, &error))
         << error;
     for (const char* day : {"20240101", "20240102"}) {
       for (const auto& e :
@@ -266,8 +271,9 @@ TEST_F(ServerWhatIfE2eTest, CreatePollCancelTenancyAndTheCliAgree) {
   const int status = server_->Wait();
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
   std::vector<std::string> local = WhatIfArgs();
-  local.insert(local.end(),
-               {"--data-dir", data_, "--mission-target", "-88.7,25.0,10000", "--u-max", "0.5"});
+  local.insert(local.end(), {std::string("--data-dir"), data_, std::string("--mission-target"),
+                             absl::StrCat("-88.7,25.0,", kTargetRadiusM), std::string("--u-max"),
+                             std::string("0.5")});
   r = RunOk(local);
   v1::WhatIfResult cli_local;
   ASSERT_TRUE(ParseJson(r.out, &cli_local)) << r.out;

@@ -30,6 +30,9 @@ namespace v1 = hitchhike::v1;
 using test::kT0;
 
 constexpr char kMission[] = "operators/acme/missions/m1";
+// 2.7 cells of the 0.05 deg ocean below: the planning grid is the ocean's own (a 10 km target
+// needed a 2x refinement, 8x the work of every MTR run).
+constexpr double kTargetRadiusM = 15000;
 
 class WhatIfTest : public ::testing::Test {
  protected:
@@ -43,6 +46,9 @@ class WhatIfTest : public ::testing::Test {
     o.data_dir = dir_ + "/data";
     o.now = [] { return kT0 + 3600; };
     o.whatif = std::move(ro);
+    // SCHED_IDLE threads get no CPU while parallel tests keep both cores busy (a cancel test
+    // took 59 s under ctest -j2, 5 s alone). The class itself is tested in the scheduler's test.
+    o.whatif.idle_class = false;
     o.whatif_limits.max_runs = 12;
     o.whatif_limits.max_members = 6;
     o.whatif_limits.max_t_max_hours = 100;
@@ -80,7 +86,7 @@ class WhatIfTest : public ::testing::Test {
     r.set_mission_id(id);
     r.mutable_target()->set_lon_deg(lon);
     r.mutable_target()->set_lat_deg(lat);
-    r.set_target_radius_m(10000);
+    r.set_target_radius_m(kTargetRadiusM);
     r.set_u_max_mps(u_max);
     r.set_objective(v1::Mission::NAVIGATION);
     v1::Mission m;
@@ -231,7 +237,8 @@ TEST_F(WhatIfTest, UMaxZeroAfterDefaultsIsInvalid) {
   cat.load = [](const std::string&) -> absl::StatusOr<std::shared_ptr<const FlowField>> {
     return absl::InternalError("not loaded");
   };
-  auto p = PrepareWhatIf(r, WhatIfTarget{"m", -88.0, 25.5, 10000, 0.0}, cat, WhatIfLimits{}, kT0);
+  auto p = PrepareWhatIf(r, WhatIfTarget{"m", -88.0, 25.5, kTargetRadiusM, 0.0}, cat,
+                         WhatIfLimits{}, kT0);
   ASSERT_FALSE(p.ok());
   EXPECT_TRUE(absl::IsInvalidArgument(p.status())) << p.status();
   EXPECT_NE(p.status().message().find("u_max_mps"), absl::string_view::npos);
@@ -309,8 +316,9 @@ TEST_F(WhatIfTest, RunsGiveSaneDeterministicResults) {
 }
 
 TEST_F(WhatIfTest, ProgressRisesMonotonicallyTo100) {
-  auto plan = PrepareWhatIf(Request("mtr", 2), WhatIfTarget{kMission, -88.0, 25.5, 10000, 0.5},
-                            Catalog(), WhatIfLimits{}, kT0);
+  auto plan =
+      PrepareWhatIf(Request("mtr", 2), WhatIfTarget{kMission, -88.0, 25.5, kTargetRadiusM, 0.5},
+                    Catalog(), WhatIfLimits{}, kT0);
   ASSERT_TRUE(plan.ok()) << plan.status();
   std::vector<double> seen;
   auto r = RunWhatIf(*plan, nullptr, [&](int done, double f) { seen.push_back(done + f); });
@@ -423,8 +431,8 @@ TEST_F(WhatIfTest, PerTenantLimitAndGlobalQueueBound) {
   ASSERT_TRUE(absl::IsResourceExhausted(a3.status())) << a3.status();
   EXPECT_NE(a3.status().message().find("--whatif-per-tenant"), absl::string_view::npos);
   // Another operator has its own limit, but the queue (1) is full.
-  auto plan = PrepareWhatIf(Request(), WhatIfTarget{kMission, -88.0, 25.5, 10000, 0.5}, Catalog(),
-                            WhatIfLimits{}, kT0);
+  auto plan = PrepareWhatIf(Request(), WhatIfTarget{kMission, -88.0, 25.5, kTargetRadiusM, 0.5},
+                            Catalog(), WhatIfLimits{}, kT0);
   ASSERT_TRUE(plan.ok()) << plan.status();
   auto other = backend_->whatif()->Submit("other", *std::move(plan));
   ASSERT_TRUE(absl::IsResourceExhausted(other.status())) << other.status();
