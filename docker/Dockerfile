@@ -1,6 +1,6 @@
 # hitchhiked on Debian 12 (bookworm). Build from the repository root:
 #   docker build -f docker/Dockerfile -t hitchhike .
-# Untested: the development machine has no Docker engine (see docker/README.md).
+# Checked with buildah by scripts/check-container.sh (docker/README.md says what it covers).
 
 # ---- Build stage ----
 FROM debian:12 AS build
