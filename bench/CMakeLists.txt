@@ -22,4 +22,7 @@ target_link_libraries(load_gen PRIVATE hh_api gRPC::grpc++ absl::time absl::stri
 if(TARGET hh_ingest AND TARGET hh_eval)
   add_executable(ttr_follow ttr_follow.cc)
   target_link_libraries(ttr_follow PRIVATE hh_planning hh_netcdf_io hh_ingest hh_sim hh_eval)
+  # Prototype semi-Lagrangian solve (docs/numerics.md, "TTR across jumps"): a measurement tool.
+  add_executable(sl_proto sl_proto.cc)
+  target_link_libraries(sl_proto PRIVATE hh_planning hh_netcdf_io hh_ingest)
 endif()
