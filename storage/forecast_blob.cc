@@ -26,6 +26,7 @@ absl::Status WriteForecastBlob(const std::string& path, const Forecast& forecast
                {"issue_unix_s", absl::StrFormat("%.17g", forecast.issue_unix_s)},
                {"flow_source_id", flow.source_id()}};
   for (const std::string& f : forecast.files) spec.meta.emplace_back("file", f);
+  for (const auto& [k, val] : forecast.ingest_meta) spec.meta.emplace_back(k, val);
   return WriteBlobFile(path, spec, fault);
 }
 
@@ -57,6 +58,7 @@ absl::StatusOr<Forecast> ForecastFromBlob(const MappedBlob& blob) {
   fc.issue_unix_s = std::strtod(blob.MetaValue("issue_unix_s").c_str(), nullptr);
   for (const auto& [k, val] : blob.meta()) {
     if (k == "file") fc.files.push_back(val);
+    if (k.starts_with("ingest.")) fc.ingest_meta.emplace_back(k, val);
   }
   fc.flow = *std::move(flow);
   return fc;

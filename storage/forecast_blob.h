@@ -2,7 +2,8 @@
 //
 // Contract:
 // - WriteForecastBlob stores the flow's grid, times, u/v (land nodes hold 0, as in FlowField),
-//   the land mask and the metadata (source, product, issue time, input files, flow source id).
+//   the land mask and the metadata (source, product, issue time, input files, flow source id,
+//   and the forecast's ingest_meta pairs, only when there are any).
 // - ForecastFromBlob copies the mapped arrays back into an owning Forecast whose FlowField has
 //   the same land mask, velocities, times and grid, bit for bit. Use the MappedBlob directly
 //   (zero copy) when a copy is not needed.

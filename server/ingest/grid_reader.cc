@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <utility>
 
@@ -153,6 +154,25 @@ absl::Status SliceReader::Read(size_t k, std::vector<double>* out) {
 
 absl::Status SliceReader::SpeedError(double value, size_t k) const {
   return ::hh::ingest::SpeedError(path_, ncid_, varid_, value, k);
+}
+
+bool DeclaresFillLand(int ncid) {
+  return Normalized(TextAtt(ncid, NC_GLOBAL, "land_encoding").value_or("")) == "fill";
+}
+
+void NoteZeroLand(size_t count, std::vector<std::pair<std::string, std::string>>* meta) {
+  if (count == 0) return;
+  size_t total = count;
+  for (auto& [k, val] : *meta) {
+    if (k == "ingest.zero_land_nodes") {
+      total += std::strtoull(val.c_str(), nullptr, 10);
+      val = absl::StrCat(total);
+      return;
+    }
+  }
+  meta->emplace_back("ingest.zero_land_nodes", absl::StrCat(total));
+  meta->emplace_back("ingest.zero_land_rule",
+                     "u = v = 0 at every time step taken as land (override: --zero-is-water)");
 }
 
 absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const LonLatGrid& grid,

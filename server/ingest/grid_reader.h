@@ -15,8 +15,11 @@
 #define HITCHHIKE_SERVER_INGEST_GRID_READER_H_
 
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -73,6 +76,39 @@ class SliceReader {
   Packing packing_;
   std::string path_;
 };
+
+// Land stored as exact zeros: over nt steps of n nodes each (u and v laid out step by step, NaN =
+// land), sets to NaN every node whose u and v are both exactly 0 at every step. Returns how many
+// nodes it marked.
+template <typename T>
+size_t MarkZeroLand(std::vector<T>* u, std::vector<T>* v, size_t n) {
+  const size_t nt = n == 0 ? 0 : u->size() / n;
+  std::vector<uint8_t> zero(n, 1);
+  for (size_t k = 0; k < nt; ++k) {
+    const T* uk = u->data() + k * n;
+    const T* vk = v->data() + k * n;
+    for (size_t q = 0; q < n; ++q) {
+      if (!(uk[q] == 0 && vk[q] == 0)) zero[q] = 0;  // a value, or NaN (already land)
+    }
+  }
+  size_t count = 0;
+  for (size_t q = 0; q < n; ++q) count += zero[q];
+  if (count == 0) return 0;
+  const T nan = std::numeric_limits<T>::quiet_NaN();
+  for (size_t k = 0; k < nt; ++k) {
+    for (size_t q = 0; q < n; ++q) {
+      if (zero[q]) (*u)[k * n + q] = (*v)[k * n + q] = nan;
+    }
+  }
+  return count;
+}
+
+// True if the file declares that its land is fill or NaN only (global attribute
+// land_encoding = "fill", as WriteCfCurrents writes): exact zeros there are calm water.
+bool DeclaresFillLand(int ncid);
+
+// Records `count` more nodes taken as land from exact zeros in f->ingest_meta (see reader.h).
+void NoteZeroLand(size_t count, std::vector<std::pair<std::string, std::string>>* meta);
 
 // The single-file Forecast from decoded arrays (land as NaN): FlowField, ALL_LAND check,
 // product name and issue time.

@@ -3,6 +3,7 @@
 #include <netcdf.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <new>
@@ -13,6 +14,7 @@
 #include "absl/strings/str_join.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
+#include "server/ingest/grid_reader.h"
 #include "server/ingest/netcdf/netcdf_util.h"
 #include "server/planning/common/time_util.h"
 
@@ -31,10 +33,13 @@ absl::StatusOr<const ForecastReader*> PickReader(int ncid, const std::string& pa
                                                               "' (need hycom, cmems, cf or auto)"));
 }
 
-absl::StatusOr<Forecast> ReadOne(const std::string& path, const ReadOptions& options) {
+// *fill_land: the file declares its land as fill only (ingest::DeclaresFillLand).
+absl::StatusOr<Forecast> ReadOne(const std::string& path, const ReadOptions& options,
+                                 bool* fill_land) {
   absl::StatusOr<int> ncid = ingest::OpenChecked(path);
   if (!ncid.ok()) return ncid.status();
   netcdf_util::NcCloser closer(*ncid);
+  *fill_land = ingest::DeclaresFillLand(*ncid);
   absl::StatusOr<const ForecastReader*> reader = PickReader(*ncid, path, options.source);
   if (!reader.ok()) return reader.status();
   return (*reader)->Read(*ncid, path, options);
@@ -91,6 +96,13 @@ absl::StatusOr<Forecast> Merge(std::vector<Forecast> parts) {
     }
   }
   Forecast out;
+  for (const Forecast& p : parts) {
+    for (const auto& [k, val] : p.ingest_meta) {
+      if (k == "ingest.zero_land_nodes") {
+        ingest::NoteZeroLand(std::strtoull(val.c_str(), nullptr, 10), &out.ingest_meta);
+      }
+    }
+  }
   out.source = parts[0].source;
   out.product = parts[0].product;
   out.issue_unix_s = parts[0].issue_unix_s;
@@ -112,17 +124,69 @@ absl::StatusOr<Forecast> Merge(std::vector<Forecast> parts) {
   return out;
 }
 
+// Land stored as exact zeros (reader.h), over the whole merged cycle.
+absl::Status ApplyZeroLand(Forecast* f, const ReadOptions& options) {
+  if (options.zero_is_water) return absl::OkStatus();
+  const FlowField& flow = f->flow;
+  const size_t n = flow.grid().size(), nt = flow.num_times();
+  const std::vector<uint8_t>& land = flow.land_mask();
+  std::vector<uint8_t> zero(land.size());
+  bool any = false;
+  for (size_t q = 0; q < n; ++q) zero[q] = !land[q];
+  for (size_t k = 0; k < nt; ++k) {
+    const float* u = flow.u_slice(k);
+    const float* v = flow.v_slice(k);
+    for (size_t q = 0; q < n; ++q) {
+      if (u[q] != 0 || v[q] != 0) zero[q] = 0;
+    }
+  }
+  for (size_t q = 0; q < n && !any; ++q) any = zero[q] != 0;
+  if (!any) return absl::OkStatus();
+  std::vector<float> u(nt * n), v(nt * n);
+  size_t count = 0;
+  for (size_t q = 0; q < n; ++q) count += zero[q];
+  for (size_t k = 0; k < nt; ++k) {
+    for (size_t q = 0; q < n; ++q) {
+      const bool dry = land[q] || zero[q];
+      u[k * n + q] = dry ? kNanF : flow.u_slice(k)[q];
+      v[k * n + q] = dry ? kNanF : flow.v_slice(k)[q];
+    }
+  }
+  absl::StatusOr<FlowField> out = FlowField::Create(flow.grid(), flow.times_unix_s(), std::move(u),
+                                                    std::move(v), flow.source_id());
+  if (!out.ok()) {
+    return IngestError(IngestReason::kUnsupported, std::string(out.status().message()));
+  }
+  if (out->land_fraction() >= 1.0) {
+    return IngestError(IngestReason::kAllLand,
+                       absl::StrCat(absl::StrJoin(f->files, ", "),
+                                    ": every ocean node has u = v = 0 at every time step, which is "
+                                    "read as land; if the water is calm, pass --zero-is-water"));
+  }
+  f->flow = std::move(*out);
+  ingest::NoteZeroLand(count, &f->ingest_meta);
+  return absl::OkStatus();
+}
+
 absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
                                           const ReadOptions& options) {
   if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
   std::vector<Forecast> parts;
+  bool all_fill_land = true;
   for (const std::string& path : paths) {
-    absl::StatusOr<Forecast> f = ReadOne(path, options);
+    bool fill_land = false;
+    absl::StatusOr<Forecast> f = ReadOne(path, options, &fill_land);
     if (!f.ok()) return f.status();
+    all_fill_land = all_fill_land && fill_land;
     parts.push_back(std::move(*f));
   }
-  if (parts.size() == 1) return std::move(parts[0]);
-  return Merge(std::move(parts));
+  absl::StatusOr<Forecast> f =
+      parts.size() == 1 ? absl::StatusOr<Forecast>(std::move(parts[0])) : Merge(std::move(parts));
+  if (!f.ok()) return f.status();
+  if (!all_fill_land) {
+    if (absl::Status s = ApplyZeroLand(&*f, options); !s.ok()) return s;
+  }
+  return f;
 }
 
 }  // namespace

@@ -14,6 +14,11 @@
 // - Issue time: options.issued_unix_s if given; else a forecast reference time in the file
 //   (a `forecast_reference_time`, `time_run` or `reftime` variable, or a global attribute
 //   `forecast_reference_time`, `time_origin` or `field_date`); else the first valid time.
+// - Land stored as exact zeros (NEMO): a node whose u and v are both exactly 0 at every time
+//   step is land, unless options.zero_is_water. The count is recorded in the forecast's
+//   ingest_meta ("ingest.zero_land_nodes", "ingest.zero_land_rule"). On regular grids the test
+//   runs over the merged cycle; on curvilinear grids over each file, before regridding. Files
+//   with the global attribute land_encoding = "fill" (WriteCfCurrents writes it) are exempt.
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
@@ -31,7 +36,8 @@ struct ReadOptions {
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string u_var, v_var;     // explicit variable names (optional)
   std::optional<double> issued_unix_s = std::nullopt;
-  double regrid_deg = 0;  // target spacing for curvilinear grids; 0 = mean native spacing
+  double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = mean native spacing
+  bool zero_is_water = false;  // true: u = v = 0 at every time is calm water, not land
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,

@@ -63,6 +63,7 @@ void WriteFile(const FlowField& flow, const std::map<std::string, std::string>& 
     comp[c].putAtt("units", "m s-1");
   }
   f.putAtt("Conventions", "CF-1.8");
+  f.putAtt("land_encoding", "fill");  // zeros are calm water (server/ingest/reader.h)
   for (const auto& [key, value] : global_attrs) f.putAtt(key, value);
 
   tv.putVar(std::vector<size_t>{0}, std::vector<size_t>{nt}, flow.times_unix_s().data());

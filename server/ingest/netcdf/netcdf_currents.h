@@ -4,7 +4,8 @@
 // Writer contract: dimensions time (unlimited), lat, lon; time as double "seconds since
 // 1970-01-01 00:00:00"; lat/lon as double with CF attributes (rows south to north); u, v as float
 // (time, lat, lon) in m s-1 with standard_name eastward/northward_sea_water_velocity and
-// _FillValue NaN on land; global Conventions "CF-1.8" plus the given attributes. The file is
+// _FillValue NaN on land; global Conventions "CF-1.8", land_encoding "fill" (the readers then
+// take exact zeros as calm water, not land) plus the given attributes. The file is
 // written to PATH.tmp and renamed, so a failed write never leaves a half file.
 #ifndef HITCHHIKE_SERVER_INGEST_NETCDF_NETCDF_CURRENTS_H_
 #define HITCHHIKE_SERVER_INGEST_NETCDF_NETCDF_CURRENTS_H_

@@ -100,8 +100,12 @@ int RunPlan(const PlanArgs& a) {
     ReadOptions ro;
     ro.u_var = a.u_var;
     ro.v_var = a.v_var;
+    ro.zero_is_water = a.zero_is_water;
     auto fc = ReadForecast(a.currents, ro);
     if (!fc.ok()) return Fail(fc.status());
+    for (const auto& [k, val] : fc->ingest_meta) {
+      std::fprintf(stderr, "note: %s = %s\n", k.c_str(), val.c_str());
+    }
     flow = std::move(fc->flow);
     if (a.obstacles_min_depth_m >= 0) {
       return FailMsg("--obstacles-min-depth-m needs --data-dir with an imported bathymetry");

@@ -25,6 +25,7 @@ struct PlanArgs {
   int threads = 1;
   double output_interval_minutes = 60;
   std::string u_var, v_var;
+  bool zero_is_water = false;  // --currents: u = v = 0 at every time is calm water, not land
   std::string out;
   // Alternatively, a catalogued forecast: --data-dir DIR --forecast ID|latest.
   std::string data_dir;

@@ -75,6 +75,7 @@ int RunIngest(const IngestArgs& a) {
   opt.source = a.source;
   opt.u_var = a.u_var;
   opt.v_var = a.v_var;
+  opt.zero_is_water = a.zero_is_water;
   if (!a.issued.empty()) {
     auto t = ParseRfc3339(a.issued);
     if (!t.ok()) return Fail(t.status());
@@ -87,6 +88,9 @@ int RunIngest(const IngestArgs& a) {
   if (!catalog.ok()) return Fail(catalog.status());
   auto read = ingest::MakeForecastReader(opt)(a.files);
   if (!read.ok()) return Fail(read.status());
+  for (const auto& [k, val] : read->first.ingest_meta) {
+    std::fprintf(stderr, "note: %s = %s\n", k.c_str(), val.c_str());
+  }
   auto result = (*catalog)->Ingest(read->first, read->second);
   if (!result.ok()) return Fail(result.status());
   if (a.json) {
