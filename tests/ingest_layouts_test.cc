@@ -218,5 +218,116 @@ TEST(IngestLayoutsTest, AllZeroFileNamesTheOverride) {
   EXPECT_EQ(d->flow.land_fraction(), 0.0);
 }
 
+// ---- 2. Invalid coordinates (NEMO's eliminated land processors) ----
+
+// A curvilinear file (dims y, x; 2-D nav_lon/nav_lat) whose node (j, i) is at node(j, i), with
+// eastward/northward components u(k, j, i), v(k, j, i).
+File CurvilinearFile(int nt, int ny, int nx,
+                     const std::function<std::pair<double, double>(int, int)>& node,
+                     const std::function<double(int, int, int)>& u,
+                     const std::function<double(int, int, int)>& v, const std::string& u_std,
+                     const std::string& v_std) {
+  File f;
+  f.dims = {{"time", nt}, {"y", ny}, {"x", nx}};
+  f.vars.push_back(TimeVar(nt));
+  Var lat = MakeVar("nav_lat", {"y", "x"}, {{"units", "degrees_north"}});
+  Var lon = MakeVar("nav_lon", {"y", "x"}, {{"units", "degrees_east"}});
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      lon.values.push_back(node(j, i).first);
+      lat.values.push_back(node(j, i).second);
+    }
+  }
+  f.vars.push_back(lat);
+  f.vars.push_back(lon);
+  Var uv[2] = {MakeVar("uo", {"time", "y", "x"}, {{"units", "m s-1"}}),
+               MakeVar("vo", {"time", "y", "x"}, {{"units", "m s-1"}})};
+  for (int c = 0; c < 2; ++c) {
+    uv[c].text["coordinates"] = "nav_lon nav_lat";
+    uv[c].nan_fill = true;
+    const std::string& sn = c == 0 ? u_std : v_std;
+    if (!sn.empty()) uv[c].text["standard_name"] = sn;
+    for (int k = 0; k < nt; ++k) {
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) uv[c].values.push_back((c == 0 ? u : v)(k, j, i));
+      }
+    }
+  }
+  f.vars.push_back(uv[0]);
+  f.vars.push_back(uv[1]);
+  return f;
+}
+
+TEST(IngestLayoutsTest, OriginCoordinatesDoNotStretchTheGrid) {
+  // A 0.1 deg grid over 20..21.9 E, 50..51.4 N stored with 2-D coordinates; a 4 x 5 block in one
+  // corner (an eliminated land processor) has lon = lat = 0 and zero velocities.
+  const int ny = 15, nx = 20;
+  auto block = [](int j, int i) { return j >= 11 && i >= 15; };
+  auto node = [&](int j, int i) {
+    return block(j, i) ? std::make_pair(0.0, 0.0) : std::make_pair(20 + 0.1 * i, 50 + 0.1 * j);
+  };
+  const std::string path =
+      Write("origin_block",
+            CurvilinearFile(
+                2, ny, nx, node, [&](int, int j, int i) { return block(j, i) ? 0.0 : 0.4; },
+                [&](int, int j, int i) { return block(j, i) ? 0.0 : -0.1; },
+                "eastward_sea_water_velocity", "northward_sea_water_velocity"));
+  absl::StatusOr<Forecast> f = ReadForecast({path}, {});
+  ASSERT_TRUE(f.ok()) << f.status();
+  const LonLatGrid& g = f->flow.grid();
+  // The hull and spacing of the valid points only (without the fix: lon0 = lat0 = 0, and a
+  // spacing stretched by the 50-degree jumps).
+  EXPECT_NEAR(g.lon0_deg, 20.0, 1e-9);
+  EXPECT_NEAR(g.lat0_deg, 50.0, 1e-9);
+  EXPECT_NEAR(g.dlon_deg, 0.1, 1e-9);
+  EXPECT_NEAR(g.dlat_deg, 0.1, 1e-9);
+  EXPECT_EQ(g.nlon, nx);
+  EXPECT_EQ(g.nlat, ny);
+  EXPECT_EQ(Meta(*f, "ingest.invalid_coordinate_nodes"), "20");
+  // Water keeps its flow; the block's place (21.5.. E, 51.1.. N) is land, not water.
+  EXPECT_FALSE(f->flow.IsLandNode(3, 3));
+  EXPECT_NEAR(U(*f, 1, 3, 3), 0.4, 1e-6);
+  EXPECT_NEAR(V(*f, 1, 3, 3), -0.1, 1e-6);
+  EXPECT_TRUE(f->flow.IsLandNode(17, 13));
+  EXPECT_TRUE(f->flow.IsLandNode(15, 11));  // corner of a cell touching the block
+  EXPECT_FALSE(f->flow.IsLandNode(14, 10));
+}
+
+TEST(IngestLayoutsTest, FillCoordinatesAreDroppedAndARealOriginNodeIsKept) {
+  // A grid around (0, 0) (Gulf of Guinea): its node at exactly (0, 0) is real. Row 0 has fill
+  // coordinates (-999) instead.
+  const int ny = 6, nx = 6;
+  auto node = [](int j, int i) {
+    return j == 0 ? std::make_pair(-999.0, -999.0)
+                  : std::make_pair(0.1 * (i - 2), 0.1 * (j - 3));  // exactly (0, 0) at j 3, i 2
+  };
+  File file = CurvilinearFile(
+      1, ny, nx, node, [](int, int, int) { return 0.3; }, [](int, int, int) { return 0.0; },
+      "eastward_sea_water_velocity", "northward_sea_water_velocity");
+  const std::string path = Write("fill_coords", file);
+  {
+    int ncid = -1;
+    NC_OK(nc_open(path.c_str(), NC_WRITE, &ncid));
+    NC_OK(nc_redef(ncid));
+    const double fill = -999;
+    for (const char* name : {"nav_lat", "nav_lon"}) {
+      int id = -1;
+      NC_OK(nc_inq_varid(ncid, name, &id));
+      NC_OK(nc_put_att_double(ncid, id, "missing_value", NC_DOUBLE, 1, &fill));
+    }
+    NC_OK(nc_close(ncid));
+  }
+  absl::StatusOr<Forecast> f = ReadForecast({path}, {});
+  ASSERT_TRUE(f.ok()) << f.status();
+  const LonLatGrid& g = f->flow.grid();
+  EXPECT_NEAR(g.lat0_deg, -0.2, 1e-9);
+  EXPECT_NEAR(g.lon0_deg, -0.2, 1e-9);
+  EXPECT_NEAR(g.dlon_deg, 0.1, 1e-9);
+  EXPECT_EQ(Meta(*f, "ingest.invalid_coordinate_nodes"), "6");
+  // The node at the origin is water.
+  EXPECT_FALSE(f->flow.IsLandNode(2, 2));
+  EXPECT_NEAR(U(*f, 0, 2, 2), 0.3, 1e-6);
+}
+
 }  // namespace
 }  // namespace hh

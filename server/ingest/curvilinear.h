@@ -6,6 +6,10 @@
 // Besides the two dimensions of the 2-D coordinates, u may have a time dimension and one other
 // (e.g. depth; its surface level is read). Failures are IngestError statuses; the result is a
 // single-file Forecast as from ReadGridded.
+// Nodes with invalid coordinates (non-finite, the coordinate's fill value, out of range, or NEMO's
+// (0, 0) points of eliminated land processors) are land and do not shape the regular grid's hull
+// or spacing; their count is ingest_meta "ingest.invalid_coordinate_nodes". Land stored as exact
+// zeros is found on the source nodes, per file (reader.h).
 #ifndef HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 #define HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 

@@ -40,17 +40,19 @@ bool InverseBilinear(P2 p00, P2 p10, P2 p01, P2 p11, P2 t, double* a, double* b)
 
 absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
                                       const std::vector<double>& lat, int ny, int nx,
-                                      double grid_deg) {
+                                      double grid_deg, const std::vector<uint8_t>* valid) {
   const size_t n = static_cast<size_t>(ny) * nx;
   if (ny < 2 || nx < 2 || lon.size() != n || lat.size() != n) {
     return IngestError(IngestReason::kUnsupported, "curvilinear grid needs at least 2 x 2 nodes");
   }
-  double lon_min = lon[0], lon_max = lon[0], lat_min = lat[0], lat_max = lat[0];
+  auto ok = [valid](size_t q) { return valid == nullptr || (*valid)[q] != 0; };
+  double lon_min = 1e300, lon_max = -1e300, lat_min = 1e300, lat_max = -1e300;
   double dist_sum = 0;
   int dist_n = 0;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const size_t q = static_cast<size_t>(j) * nx + i;
+      if (!ok(q)) continue;
       if (!std::isfinite(lon[q]) || !std::isfinite(lat[q])) {
         return IngestError(IngestReason::kUnsupported, "curvilinear coordinates are not finite");
       }
@@ -58,15 +60,19 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
       lon_max = std::max(lon_max, lon[q]);
       lat_min = std::min(lat_min, lat[q]);
       lat_max = std::max(lat_max, lat[q]);
-      if (i + 1 < nx) {
+      if (i + 1 < nx && ok(q + 1)) {
         dist_sum += std::hypot(lon[q + 1] - lon[q], lat[q + 1] - lat[q]);
         ++dist_n;
       }
-      if (j + 1 < ny) {
+      if (j + 1 < ny && ok(q + nx)) {
         dist_sum += std::hypot(lon[q + nx] - lon[q], lat[q + nx] - lat[q]);
         ++dist_n;
       }
     }
+  }
+  if (dist_n == 0) {
+    return IngestError(IngestReason::kUnsupported,
+                       "curvilinear grid has no two neighbouring nodes with valid coordinates");
   }
   const double d = grid_deg > 0 ? grid_deg : dist_sum / dist_n;
   if (!(d > 0)) return IngestError(IngestReason::kUnsupported, "curvilinear grid has no extent");
@@ -92,6 +98,7 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
   for (int j = 0; j + 1 < ny; ++j) {
     for (int i = 0; i + 1 < nx; ++i) {
       const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i, (j + 1) * nx + i + 1};
+      if (!ok(q[0]) || !ok(q[1]) || !ok(q[2]) || !ok(q[3])) continue;
       P2 p[4];
       double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
       for (int c = 0; c < 4; ++c) {

@@ -6,12 +6,15 @@
 //   into one continuous range) and builds a regular target grid covering their bounding box at
 //   `grid_deg` spacing (0: the mean distance between neighbouring source nodes, in degrees).
 // - Each target node inside a source cell gets the bilinear value of the cell's four corners at
-//   the inverse-bilinear position (exact for linear fields on parallelogram cells). A target node
-//   outside every source cell, or whose cell has a NaN corner, is NaN (land): land can grow by up
-//   to one source cell, never shrink.
+//   the inverse-bilinear position (exact for linear fields on parallelogram cells). When `valid`
+//   is given (ny*nx, 1 = usable), invalid nodes take no part: they neither widen the bounding box
+//   nor enter the mean spacing, and cells with an invalid corner cover no target node. A target
+//   node outside every source cell, or whose cell has a NaN corner, is NaN (land): land can grow by
+//   up to one source cell, never shrink.
 #ifndef HITCHHIKE_SERVER_INGEST_REGRID_H_
 #define HITCHHIKE_SERVER_INGEST_REGRID_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -28,7 +31,7 @@ struct RegridPlan {
 
 absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon_deg,
                                       const std::vector<double>& lat_deg, int ny, int nx,
-                                      double grid_deg);
+                                      double grid_deg, const std::vector<uint8_t>* valid = nullptr);
 
 // dst has plan.grid.size() values; src has ny*nx values (NaN for land).
 void ApplyRegrid(const RegridPlan& plan, const double* src, float* dst);
