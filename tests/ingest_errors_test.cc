@@ -274,6 +274,8 @@ TEST(IngestErrorsTest, CurvilinearRegridIsExactForLinearFields) {
   auto fv = [](double lon, double lat) { return -0.4 + 0.05 * (lon + 20) + 0.3 * (lat - 30); };
   Spec s;
   s.curvilinear = true;
+  s.u_std = "eastward_sea_water_velocity";  // east/north components (the frame must be known)
+  s.v_std = "northward_sea_water_velocity";
   s.lon.assign(20, 0);
   s.lat.assign(16, 0);
   s.node = node;

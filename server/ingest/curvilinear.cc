@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/ingest/errors.h"
@@ -64,11 +66,120 @@ std::vector<uint8_t> ValidCoordinates(int ncid, int lon_id, int lat_id,
   return valid;
 }
 
+// A unit vector on the sphere.
+struct V3 {
+  double x, y, z;
+};
+V3 Unit(double lon_deg, double lat_deg) {
+  const double lo = lon_deg * kDegToRad, la = lat_deg * kDegToRad;
+  return {std::cos(la) * std::cos(lo), std::cos(la) * std::sin(lo), std::sin(la)};
+}
+
+// The direction (radians counter-clockwise from east) of the grid's i axis (di = 1) or j axis
+// (dj = 1) at node (j, i): central differences of the 3-D node positions, second-order
+// one-sided at edges or next to invalid nodes, projected on the local east/north plane. NaN
+// where no neighbour along that axis is valid.
+double AxisAngle(const std::vector<double>& lon, const std::vector<double>& lat,
+                 const std::vector<uint8_t>& valid, int ny, int nx, int j, int i, int dj, int di) {
+  auto at = [&](int k) -> std::optional<V3> {
+    const int jj = j + k * dj, ii = i + k * di;
+    if (jj < 0 || jj >= ny || ii < 0 || ii >= nx) return std::nullopt;
+    const size_t q = static_cast<size_t>(jj) * nx + ii;
+    if (!valid[q]) return std::nullopt;
+    return Unit(lon[q], lat[q]);
+  };
+  const std::optional<V3> p0 = at(0), pm = at(-1), pp = at(1);
+  V3 d{0, 0, 0};
+  if (pm && pp) {
+    d = {pp->x - pm->x, pp->y - pm->y, pp->z - pm->z};
+  } else if (pp) {
+    if (const std::optional<V3> p2 = at(2)) {
+      d = {-3 * p0->x + 4 * pp->x - p2->x, -3 * p0->y + 4 * pp->y - p2->y,
+           -3 * p0->z + 4 * pp->z - p2->z};
+    } else {
+      d = {pp->x - p0->x, pp->y - p0->y, pp->z - p0->z};
+    }
+  } else if (pm) {
+    if (const std::optional<V3> m2 = at(-2)) {
+      d = {3 * p0->x - 4 * pm->x + m2->x, 3 * p0->y - 4 * pm->y + m2->y,
+           3 * p0->z - 4 * pm->z + m2->z};
+    } else {
+      d = {p0->x - pm->x, p0->y - pm->y, p0->z - pm->z};
+    }
+  } else {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const size_t q = static_cast<size_t>(j) * nx + i;
+  const double lo = lon[q] * kDegToRad, la = lat[q] * kDegToRad;
+  const double de = -std::sin(lo) * d.x + std::cos(lo) * d.y;
+  const double dn =
+      -std::sin(la) * std::cos(lo) * d.x - std::sin(la) * std::sin(lo) * d.y + std::cos(la) * d.z;
+  if (de == 0 && dn == 0) return std::numeric_limits<double>::quiet_NaN();
+  return std::atan2(dn, de);
+}
+
+// A 2-D variable named `angle` (any case) on the coordinates' dimensions, or -1.
+int AngleVar(int ncid, const std::vector<int>& cdims) {
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (int id = 0; id < nvars; ++id) {
+    if (absl::AsciiStrToLower(VarName(ncid, id)) == "angle" && VarDims(ncid, id) == cdims) {
+      return id;
+    }
+  }
+  return -1;
+}
+
+// Per source node: cos and sin of the i axis' angle from east, and +1 / -1 for a right- / left-
+// handed grid (the j axis 90 deg counter-clockwise / clockwise of the i axis). NaN cos where the
+// direction cannot be known.
+struct Rotation {
+  std::vector<double> cos, sin, hand;
+};
+
+absl::StatusOr<Rotation> GridRotation(int ncid, const std::string& path,
+                                      const std::vector<int>& cdims, const std::vector<double>& lon,
+                                      const std::vector<double>& lat,
+                                      const std::vector<uint8_t>& valid, int ny, int nx) {
+  const size_t n = lon.size();
+  Rotation r;
+  r.cos.resize(n);
+  r.sin.resize(n);
+  r.hand.assign(n, 1.0);
+  if (const int aid = AngleVar(ncid, cdims); aid >= 0) {
+    std::vector<double> a(n);
+    if (nc_get_var_double(ncid, aid, a.data()) != NC_NOERR) {
+      return IngestError(IngestReason::kTruncated, absl::StrCat(path, ": cannot read 'angle'"));
+    }
+    const std::string units = Normalized(netcdf_util::TextAtt(ncid, aid, "units").value_or(""));
+    const double scale = units.starts_with("deg") ? kDegToRad : 1.0;
+    for (size_t q = 0; q < n; ++q) {
+      r.cos[q] = std::cos(a[q] * scale);
+      r.sin[q] = std::sin(a[q] * scale);
+    }
+    return r;
+  }
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const size_t q = static_cast<size_t>(j) * nx + i;
+      const double ai = valid[q] ? AxisAngle(lon, lat, valid, ny, nx, j, i, 0, 1)
+                                 : std::numeric_limits<double>::quiet_NaN();
+      const double aj = valid[q] ? AxisAngle(lon, lat, valid, ny, nx, j, i, 1, 0)
+                                 : std::numeric_limits<double>::quiet_NaN();
+      r.cos[q] = std::cos(ai);
+      r.sin[q] = std::sin(ai);
+      if (std::isfinite(aj) && std::sin(aj - ai) < 0) r.hand[q] = -1.0;
+    }
+  }
+  return r;
+}
+
 }  // namespace
 
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
-                                         const std::string& source, const ReadOptions& options) {
+                                         VectorFrame frame, const std::string& source,
+                                         const ReadOptions& options) {
   const int lat_id = Find2dCoord(ncid, uid, true), lon_id = Find2dCoord(ncid, uid, false);
   const std::string uname = VarName(ncid, uid);
   if (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id)) {
@@ -159,6 +270,35 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   if (invalid > 0) meta.emplace_back("ingest.invalid_coordinate_nodes", absl::StrCat(invalid));
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
     NoteZeroLand(MarkZeroLand(&src[0], &src[1], ns), &meta);
+  if (frame == VectorFrame::kUnknown) {
+    if (AngleVar(ncid, cdims) < 0) {
+      return IngestError(
+          IngestReason::kUnsupported,
+          absl::StrCat(path, ": '", uname, "' and '", VarName(ncid, vid),
+                       "' are on a curvilinear grid but their frame is unknown (no standard_name, "
+                       "no 'angle' variable): set their standard_name attributes to "
+                       "eastward_/northward_sea_water_velocity or sea_water_x_/y_velocity, or "
+                       "pass --vector-frame east-north|grid"));
+    }
+    frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
+  }
+  if (frame == VectorFrame::kGrid) {
+    absl::StatusOr<Rotation> rot = GridRotation(ncid, path, cdims, lon, lat, valid, ny, nx);
+    if (!rot.ok()) return rot.status();
+    for (size_t k = 0; k < nt; ++k) {
+      double* u = src[0].data() + k * ns;
+      double* v = src[1].data() + k * ns;
+      for (size_t q = 0; q < ns; ++q) {
+        const double c = rot->cos[q], sn = rot->sin[q], h = rot->hand[q];
+        const double e = u[q] * c - h * v[q] * sn, nn = u[q] * sn + h * v[q] * c;
+        u[q] = e;  // NaN where the direction is unknown: land
+        v[q] = nn;
+      }
+    }
+    meta.emplace_back("ingest.vector_rotation",
+                      AngleVar(ncid, cdims) >= 0 ? "grid-relative, rotated by 'angle'"
+                                                 : "grid-relative, rotated by the grid direction");
+  }
   std::vector<float> uv[2];
   for (int c = 0; c < 2; ++c) {
     uv[c].resize(nt * n);

@@ -9,7 +9,9 @@
 // Nodes with invalid coordinates (non-finite, the coordinate's fill value, out of range, or NEMO's
 // (0, 0) points of eliminated land processors) are land and do not shape the regular grid's hull
 // or spacing; their count is ingest_meta "ingest.invalid_coordinate_nodes". Land stored as exact
-// zeros is found on the source nodes, per file (reader.h).
+// zeros is found on the source nodes, per file (reader.h). Grid-relative components (`frame`, or
+// kUnknown with an `angle` variable) are rotated to east/north on the source nodes, before
+// regridding (reader.h gives the rule); kUnknown without `angle` is UNSUPPORTED.
 #ifndef HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 #define HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/ingest/grid_reader.h"
 #include "server/ingest/reader.h"
 #include "server/planning/flow/forecast.h"
 
@@ -24,7 +27,8 @@ namespace hh::ingest {
 
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
-                                         const std::string& source, const ReadOptions& options);
+                                         VectorFrame frame, const std::string& source,
+                                         const ReadOptions& options);
 
 }  // namespace hh::ingest
 

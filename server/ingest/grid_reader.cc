@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/nc_decode.h"
@@ -156,6 +157,19 @@ absl::Status SliceReader::SpeedError(double value, size_t k) const {
   return ::hh::ingest::SpeedError(path_, ncid_, varid_, value, k);
 }
 
+VectorFrame FrameFromStandardName(const std::string& standard_name) {
+  const std::string sn = Normalized(standard_name);
+  if (sn.starts_with("grid_eastward") || sn.starts_with("grid_northward"))
+    return VectorFrame::kGrid;
+  for (absl::string_view w : absl::StrSplit(sn, '_')) {
+    if (w == "x" || w == "y") return VectorFrame::kGrid;
+  }
+  if (sn.find("eastward") != std::string::npos || sn.find("northward") != std::string::npos) {
+    return VectorFrame::kEastNorth;
+  }
+  return VectorFrame::kUnknown;
+}
+
 bool DeclaresFillLand(int ncid) {
   return Normalized(TextAtt(ncid, NC_GLOBAL, "land_encoding").value_or("")) == "fill";
 }
@@ -244,6 +258,27 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
                      ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
   }
+  VectorFrame frame = VectorFrame::kUnknown;
+  if (options.vector_frame == "east-north") {
+    frame = VectorFrame::kEastNorth;
+  } else if (options.vector_frame == "grid") {
+    frame = VectorFrame::kGrid;
+  } else if (options.vector_frame == "auto" || options.vector_frame.empty()) {
+    const VectorFrame fu = FrameFromStandardName(TextAtt(ncid, uid, "standard_name").value_or(""));
+    const VectorFrame fv = FrameFromStandardName(TextAtt(ncid, vid, "standard_name").value_or(""));
+    if (fu != fv && fu != VectorFrame::kUnknown && fv != VectorFrame::kUnknown) {
+      return IngestError(IngestReason::kUnsupported,
+                         absl::StrCat(path, ": '", uname, "' and '", vname,
+                                      "' disagree on their frame (one east/north, one "
+                                      "grid-relative by standard_name); fix the standard_name "
+                                      "or pass --vector-frame east-north|grid"));
+    }
+    frame = fu != VectorFrame::kUnknown ? fu : fv;
+  } else {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": unknown vector frame '", options.vector_frame,
+                                    "' (need --vector-frame auto, east-north or grid)"));
+  }
   absl::StatusOr<double> uscale = VelocityScale(ncid, uid, path);
   if (!uscale.ok()) return uscale.status();
   absl::StatusOr<double> vscale = VelocityScale(ncid, vid, path);
@@ -272,7 +307,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   }
   if (pos_lat < 0 || pos_lon < 0) {
     if (HasCurvilinearCoords(ncid, uid)) {
-      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, source, options);
+      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options);
     }
     bad_dims = true;
   }
@@ -314,6 +349,10 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   const size_t file_nlon = DimLen(ncid, dims[pos_lon]);
   std::vector<double> file_slice;
   std::vector<float> uv[2];
+  // Grid-relative components on a lon/lat grid point east/north along increasing file indices.
+  const bool grid_rel = frame == VectorFrame::kGrid;
+  const double sign[2] = {grid_rel && ax_lon->reversed ? -1.0 : 1.0,
+                          grid_rel && ax_lat->reversed ? -1.0 : 1.0};
   for (int c = 0; c < 2; ++c) {
     SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_lat, DimLen(ncid, dims[pos_lat]),
                        pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);
@@ -326,7 +365,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
         for (int i = 0; i < ax_lon->n; ++i) {
           const double value = file_slice[jj * file_nlon + ax_lon->file_index[i]];
           if (std::abs(value) > kMaxCurrentMps) return reader.SpeedError(value, k);
-          slice[grid->index(i, j)] = static_cast<float>(value);
+          slice[grid->index(i, j)] = static_cast<float>(sign[c] * value);
         }
       }
     }

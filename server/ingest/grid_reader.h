@@ -77,6 +77,12 @@ class SliceReader {
   std::string path_;
 };
 
+// The frame of a velocity component (reader.h).
+enum class VectorFrame { kEastNorth, kGrid, kUnknown };
+// From a standard_name: grid_eastward_/grid_northward_ or an x / y word (x_sea_water_velocity,
+// sea_water_x_velocity) is kGrid; eastward / northward is kEastNorth; otherwise kUnknown.
+VectorFrame FrameFromStandardName(const std::string& standard_name);
+
 // Land stored as exact zeros: over nt steps of n nodes each (u and v laid out step by step, NaN =
 // land), sets to NaN every node whose u and v are both exactly 0 at every step. Returns how many
 // nodes it marked.

@@ -19,6 +19,15 @@
 //   ingest_meta ("ingest.zero_land_nodes", "ingest.zero_land_rule"). On regular grids the test
 //   runs over the merged cycle; on curvilinear grids over each file, before regridding. Files
 //   with the global attribute land_encoding = "fill" (WriteCfCurrents writes it) are exempt.
+// - Vectors come out east/north. The components' frame is their standard_name's (eastward_ /
+//   northward_ as is; x_ / y_ / grid_eastward_ grid-relative) or options.vector_frame. On a
+//   regular lon/lat grid grid-relative is east/north (sign flipped along a reversed axis). On a
+//   curvilinear grid grid-relative components are rotated by a ROMS/CROCO `angle` variable
+//   (radians unless its units say degrees; the angle from east to the i axis) when present,
+//   else by the local direction of the i axis computed from the 2-D lon/lat on the sphere
+//   (central differences, second-order one-sided at edges; a left-handed grid flips v).
+//   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
+//   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
@@ -38,6 +47,9 @@ struct ReadOptions {
   std::optional<double> issued_unix_s = std::nullopt;
   double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = mean native spacing
   bool zero_is_water = false;  // true: u = v = 0 at every time is calm water, not land
+  // The components' frame: auto (from their standard_name), east-north, or grid (along the
+  // grid's i and j axes, rotated to east/north).
+  std::string vector_frame = "auto";
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,

@@ -101,6 +101,7 @@ int RunPlan(const PlanArgs& a) {
     ro.u_var = a.u_var;
     ro.v_var = a.v_var;
     ro.zero_is_water = a.zero_is_water;
+    ro.vector_frame = a.vector_frame;
     auto fc = ReadForecast(a.currents, ro);
     if (!fc.ok()) return Fail(fc.status());
     for (const auto& [k, val] : fc->ingest_meta) {

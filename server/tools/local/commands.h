@@ -25,7 +25,8 @@ struct PlanArgs {
   int threads = 1;
   double output_interval_minutes = 60;
   std::string u_var, v_var;
-  bool zero_is_water = false;  // --currents: u = v = 0 at every time is calm water, not land
+  std::string vector_frame = "auto";  // auto|east-north|grid
+  bool zero_is_water = false;         // --currents: u = v = 0 at every time is calm water, not land
   std::string out;
   // Alternatively, a catalogued forecast: --data-dir DIR --forecast ID|latest.
   std::string data_dir;

@@ -76,6 +76,7 @@ int RunIngest(const IngestArgs& a) {
   opt.u_var = a.u_var;
   opt.v_var = a.v_var;
   opt.zero_is_water = a.zero_is_water;
+  opt.vector_frame = a.vector_frame;
   if (!a.issued.empty()) {
     auto t = ParseRfc3339(a.issued);
     if (!t.ok()) return Fail(t.status());

@@ -19,7 +19,8 @@ struct IngestArgs {
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string issued;           // RFC 3339, optional
   std::string u_var, v_var;
-  bool zero_is_water = false;  // u = v = 0 at every time is calm water, not land
+  std::string vector_frame = "auto";  // auto|east-north|grid
+  bool zero_is_water = false;         // u = v = 0 at every time is calm water, not land
   bool json = false;
 };
 int RunIngest(const IngestArgs& a);
