@@ -476,5 +476,48 @@ TEST(IngestLayoutsTest, CurvilinearWithoutAFrameIsRefusedNamingTheFix) {
   EXPECT_TRUE(ReadForecast({path}, grid).ok());
 }
 
+// ---- 4. Staggering detected from the coordinates ----
+
+// NEMO-style U and V on the same dimensions (y, x) but on their own coordinates: nav_lon_u/
+// nav_lat_u and nav_lon_v/nav_lat_v, `offset` cells apart.
+File TwoPointFile(double offset) {
+  const int ny = 6, nx = 8;
+  File f = CurvilinearFile(
+      1, ny, nx, [](int j, int i) { return std::make_pair(10 + 0.25 * i, 50 + 0.25 * j); },
+      [](int, int, int) { return 0.5; }, [](int, int, int) { return 0.0; },
+      "eastward_sea_water_velocity", "northward_sea_water_velocity");
+  f.vars[1].name = "nav_lat_u";
+  f.vars[2].name = "nav_lon_u";
+  Var lat_v = f.vars[1], lon_v = f.vars[2];
+  lat_v.name = "nav_lat_v";
+  lon_v.name = "nav_lon_v";
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      f.vars[2].values[j * nx + i] += 0.25 * offset;  // U points: half a cell east
+      lat_v.values[j * nx + i] += 0.25 * offset;      // V points: half a cell north
+    }
+  }
+  f.vars.push_back(lat_v);
+  f.vars.push_back(lon_v);
+  f.vars[3].text["coordinates"] = "nav_lon_u nav_lat_u";
+  f.vars[4].text["coordinates"] = "nav_lon_v nav_lat_v";
+  return f;
+}
+
+TEST(IngestLayoutsTest, HalfCellOffsetCoordinatesAreAStaggeredGrid) {
+  absl::StatusOr<Forecast> r = ReadForecast({Write("cgrid", TwoPointFile(0.5))}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(IngestReasonName(r.status()), "STAGGERED_GRID");
+  const std::string m(r.status().message());
+  EXPECT_NE(m.find("unsupported: staggered C-grid"), std::string::npos) << m;
+  EXPECT_NE(m.find("nav_lon_u/nav_lat_u"), std::string::npos) << m;
+  EXPECT_NE(m.find("nav_lon_v/nav_lat_v"), std::string::npos) << m;
+  EXPECT_NE(m.find("0.125 deg"), std::string::npos) << m;
+  // Two copies of the same coordinates are collocated: accepted, flow as written.
+  absl::StatusOr<Forecast> same = ReadForecast({Write("cgrid0", TwoPointFile(0.0))}, {});
+  ASSERT_TRUE(same.ok()) << same.status();
+  EXPECT_NEAR(U(*same, 0, 2, 2), 0.5, 1e-6);
+}
+
 }  // namespace
 }  // namespace hh

@@ -35,6 +35,69 @@ std::optional<double> ParseDateText(const std::string& text) {
   return std::nullopt;
 }
 
+// The longitude (want_lat false) or latitude variable named in a variable's `coordinates`
+// attribute, or -1.
+int NamedCoord(int ncid, int varid, bool want_lat) {
+  for (absl::string_view n :
+       absl::StrSplit(TextAtt(ncid, varid, "coordinates").value_or(""), ' ', absl::SkipEmpty())) {
+    int id = -1;
+    if (nc_inq_varid(ncid, std::string(n).c_str(), &id) != NC_NOERR) continue;
+    const std::string sn = Normalized(TextAtt(ncid, id, "standard_name").value_or(""));
+    const std::string units = Normalized(TextAtt(ncid, id, "units").value_or(""));
+    const std::string lower = absl::AsciiStrToLower(n);
+    const bool lat = sn == "latitude" || units == "degrees_north" ||
+                     (sn.empty() && lower.find("lat") != std::string::npos);
+    const bool lon = sn == "longitude" || units == "degrees_east" ||
+                     (sn.empty() && lower.find("lon") != std::string::npos);
+    if (want_lat ? lat : lon) return id;
+  }
+  return -1;
+}
+
+// STAGGERED_GRID when u and v name different lon/lat variables (`coordinates`) whose values
+// differ: a C-grid with u and v on their own points, whatever the dimensions are called.
+absl::Status CheckCollocated(int ncid, const std::string& path, int uid, int vid) {
+  std::string where[2];
+  double max_diff = 0;
+  bool differ = false;
+  for (bool want_lat : {false, true}) {
+    const int cu = NamedCoord(ncid, uid, want_lat), cv = NamedCoord(ncid, vid, want_lat);
+    if (cu < 0 || cv < 0) return absl::OkStatus();
+    absl::StrAppend(&where[0], want_lat ? "/" : "", VarName(ncid, cu));
+    absl::StrAppend(&where[1], want_lat ? "/" : "", VarName(ncid, cv));
+    if (cu == cv) continue;
+    size_t nu = 1, nv = 1;
+    for (int d : VarDims(ncid, cu)) nu *= DimLen(ncid, d);
+    for (int d : VarDims(ncid, cv)) nv *= DimLen(ncid, d);
+    if (nu != nv) {
+      differ = true;
+      continue;
+    }
+    std::vector<double> a(nu), b(nv);
+    if (nc_get_var_double(ncid, cu, a.data()) != NC_NOERR ||
+        nc_get_var_double(ncid, cv, b.data()) != NC_NOERR) {
+      return IngestError(IngestReason::kTruncated,
+                         absl::StrCat(path, ": cannot read the coordinates of '",
+                                      VarName(ncid, uid), "' and '", VarName(ncid, vid), "'"));
+    }
+    for (size_t q = 0; q < nu; ++q) {
+      double d = std::abs(a[q] - b[q]);
+      if (!want_lat) d = std::abs(std::remainder(a[q] - b[q], 360.0));
+      if (std::isfinite(d)) max_diff = std::max(max_diff, d);
+    }
+  }
+  if (!differ && max_diff <= 1e-5) return absl::OkStatus();
+  return IngestError(
+      IngestReason::kStaggeredGrid,
+      absl::StrFormat(
+          "%s: unsupported: staggered C-grid ('%s' on %s, '%s' on %s, %s): u and v "
+          "are not on the same points (NEMO U/V points, ROMS/CROCO u/v points), and "
+          "destaggering is not built yet; interpolate both onto one set of points "
+          "(T or rho points) first, or name collocated variables with --u-var/--v-var",
+          path, VarName(ncid, uid), where[0], VarName(ncid, vid), where[1],
+          differ ? "of different sizes" : absl::StrFormat("up to %.3g deg apart", max_diff)));
+}
+
 }  // namespace
 
 bool HasVar(int ncid, const char* name) {
@@ -258,6 +321,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
                      ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
   }
+  if (absl::Status s = CheckCollocated(ncid, path, uid, vid); !s.ok()) return s;
   VectorFrame frame = VectorFrame::kUnknown;
   if (options.vector_frame == "east-north") {
     frame = VectorFrame::kEastNorth;

@@ -3,9 +3,12 @@
 //
 // Contract (see reader.h for the overall rules):
 // - u and v must have the same dimensions; otherwise STAGGERED_GRID ("unsupported: staggered
-//   grid"). Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time
-//   dimension may be absent when a scalar time variable exists. Of the extra dimension the level
-//   nearest the surface (smallest |coordinate|, else level 0) is read.
+//   grid"). They must also sit on the same points: when their `coordinates` attributes name
+//   different lon/lat variables whose values differ (by more than 1e-5 deg, or in size), it is
+//   STAGGERED_GRID ("unsupported: staggered C-grid", naming both sets; destaggering is not built).
+//   Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time dimension may
+//   be absent when a scalar time variable exists. Of the extra dimension the level nearest the
+//   surface (smallest |coordinate|, else level 0) is read.
 // - 2-D (curvilinear) lon/lat coordinates on the same points as u/v are regridded bilinearly
 //   onto a regular grid at options.regrid_deg (0: the mean native spacing), see regrid.h.
 // - Values are decoded (scale_factor/add_offset, _FillValue/missing_value/NaN as land, cm/s to
