@@ -519,5 +519,71 @@ TEST(IngestLayoutsTest, HalfCellOffsetCoordinatesAreAStaggeredGrid) {
   EXPECT_NEAR(U(*same, 0, 2, 2), 0.5, 1e-6);
 }
 
+// ---- 5. Readable CF ----
+
+TEST(IngestLayoutsTest, NamesAndUnitAttributesInAnyCase) {
+  for (const auto& [u_name, v_name] : {std::pair<std::string, std::string>{"U", "V"},
+                                       std::pair<std::string, std::string>{"UVEL", "VVEL"}}) {
+    SCOPED_TRACE(u_name);
+    File f = RegularFile(
+        2, 3, 4, [](int, int, int) { return 50.0; }, [](int, int, int) { return -20.0; });
+    f.vars[0].text = {{"Unit", "hours since 2024-01-01"}};  // time
+    f.vars[3].name = u_name;
+    f.vars[4].name = v_name;
+    for (int c : {3, 4}) f.vars[c].text = {{"UNITS", "cm/s"}};  // no standard_name
+    absl::StatusOr<Forecast> r = ReadForecast({Write("case_" + u_name, f)}, {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_NEAR(U(*r, 1, 2, 1), 0.5, 1e-6);  // cm/s understood from UNITS
+    EXPECT_NEAR(V(*r, 1, 2, 1), -0.2, 1e-6);
+    EXPECT_DOUBLE_EQ(r->flow.times_unix_s()[1] - r->flow.times_unix_s()[0], 3 * 3600.0);
+    EXPECT_DOUBLE_EQ(r->flow.times_unix_s()[0], 1704067200);  // 2024-01-01T00:00:00Z from "Unit"
+  }
+}
+
+TEST(IngestLayoutsTest, RegularSpacingToleranceIsRelativeToTheSpacing) {
+  // 1/12 deg latitudes from float32 arithmetic, stored as float64: node 5 is 1.1e-5 deg off (the
+  // issue's 48.083344 for 48.083333); accepted. 1 % of a cell off is not a regular grid.
+  for (const double err : {1.1e-5, 0.01 / 12}) {
+    SCOPED_TRACE(err);
+    File f = RegularFile(
+        1, 9, 4, [](int, int, int) { return 0.3; }, [](int, int, int) { return 0.0; });
+    for (int j = 0; j < 9; ++j) f.vars[1].values[j] = 48 + j / 12.0 + (j == 5 ? err : 0.0);
+    absl::StatusOr<Forecast> r = ReadForecast({Write("spacing", f)}, {});
+    if (err < 1e-4) {
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_NEAR(r->flow.grid().dlat_deg, 1 / 12.0, 1e-12);
+      EXPECT_NEAR(r->flow.grid().lat0_deg, 48, 1e-12);
+    } else {
+      ASSERT_FALSE(r.ok());
+      EXPECT_NE(r.status().message().find("not regularly spaced"), std::string::npos);
+    }
+  }
+}
+
+TEST(IngestLayoutsTest, UnstructuredMeshIsRefusedAsSuch) {
+  // FESOM-style: u(time, nod2), lon(nod2), lat(nod2).
+  File f;
+  const int n = 12;
+  f.dims = {{"time", 1}, {"nod2", n}};
+  f.vars.push_back(TimeVar(1));
+  Var lon = MakeVar("lon", {"nod2"}, {{"units", "degrees_east"}});
+  Var lat = MakeVar("lat", {"nod2"}, {{"units", "degrees_north"}});
+  Var u = MakeVar("u", {"time", "nod2"}, {{"units", "m/s"}});
+  Var v = MakeVar("v", {"time", "nod2"}, {{"units", "m/s"}});
+  for (int q = 0; q < n; ++q) {
+    lon.values.push_back(q * 0.37);
+    lat.values.push_back(50 + q * 0.21);
+    u.values.push_back(0.1);
+    v.values.push_back(0.0);
+  }
+  f.vars = {f.vars[0], lon, lat, u, v};
+  absl::StatusOr<Forecast> r = ReadForecast({Write("fesom", f)}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(IngestReasonName(r.status()), "UNSUPPORTED");
+  EXPECT_NE(r.status().message().find("unsupported: unstructured mesh (FESOM, ADCIRC"),
+            std::string::npos)
+      << r.status();
+}
+
 }  // namespace
 }  // namespace hh

@@ -151,7 +151,7 @@ absl::StatusOr<Rotation> GridRotation(int ncid, const std::string& path,
     if (nc_get_var_double(ncid, aid, a.data()) != NC_NOERR) {
       return IngestError(IngestReason::kTruncated, absl::StrCat(path, ": cannot read 'angle'"));
     }
-    const std::string units = Normalized(netcdf_util::TextAtt(ncid, aid, "units").value_or(""));
+    const std::string units = Normalized(UnitsAtt(ncid, aid).value_or(""));
     const double scale = units.starts_with("deg") ? kDegToRad : 1.0;
     for (size_t q = 0; q < n; ++q) {
       r.cos[q] = std::cos(a[q] * scale);

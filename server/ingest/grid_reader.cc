@@ -43,7 +43,7 @@ int NamedCoord(int ncid, int varid, bool want_lat) {
     int id = -1;
     if (nc_inq_varid(ncid, std::string(n).c_str(), &id) != NC_NOERR) continue;
     const std::string sn = Normalized(TextAtt(ncid, id, "standard_name").value_or(""));
-    const std::string units = Normalized(TextAtt(ncid, id, "units").value_or(""));
+    const std::string units = Normalized(UnitsAtt(ncid, id).value_or(""));
     const std::string lower = absl::AsciiStrToLower(n);
     const bool lat = sn == "latitude" || units == "degrees_north" ||
                      (sn.empty() && lower.find("lat") != std::string::npos);
@@ -98,18 +98,60 @@ absl::Status CheckCollocated(int ncid, const std::string& path, int uid, int vid
           differ ? "of different sizes" : absl::StrFormat("up to %.3g deg apart", max_diff)));
 }
 
+// A variable by name: the exact name, else the first one equal to it ignoring
+// case (`U`, `UVEL`); -1 if none.
+int FindVarNoCase(int ncid, const std::string& name) {
+  int varid = -1;
+  if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
+  const std::string lower = absl::AsciiStrToLower(name);
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (int id = 0; id < nvars; ++id) {
+    if (absl::AsciiStrToLower(VarName(ncid, id)) == lower) return id;
+  }
+  return -1;
+}
+
+// UNSUPPORTED for an unstructured mesh: a UGRID mesh_topology variable, a `mesh`/`location`
+// attribute on u, or u with one spatial dimension along which both a lon and a lat variable run.
+absl::Status CheckNotUnstructured(int ncid, const std::string& path, int uid) {
+  bool mesh = TextAtt(ncid, uid, "mesh").has_value() || TextAtt(ncid, uid, "location").has_value();
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (int id = 0; id < nvars && !mesh; ++id) {
+    mesh = Normalized(TextAtt(ncid, id, "cf_role").value_or("")) == "mesh_topology";
+  }
+  std::vector<int> spatial;
+  for (int d : VarDims(ncid, uid)) {
+    if (ClassifyDim(ncid, d) != AxisKind::kTime && DimLen(ncid, d) > 1) spatial.push_back(d);
+  }
+  if (!mesh && spatial.size() == 1) {  // lon and lat both along u's one spatial dimension
+    bool lon = false, lat = false;
+    for (int id = 0; id < nvars; ++id) {
+      if (id == uid || VarDims(ncid, id) != spatial) continue;
+      const std::string lower = absl::AsciiStrToLower(VarName(ncid, id));
+      lon = lon || lower.find("lon") != std::string::npos || lower == "x";
+      lat = lat || lower.find("lat") != std::string::npos || lower == "y";
+    }
+    mesh = lon && lat;
+  }
+  if (!mesh) return absl::OkStatus();
+  return IngestError(IngestReason::kUnsupported,
+                     absl::StrCat(path, ": '", VarName(ncid, uid),
+                                  "' is on an unstructured mesh: unsupported: unstructured mesh "
+                                  "(FESOM, ADCIRC, FVCOM, SCHISM, …); interpolate it onto a "
+                                  "regular or curvilinear lon/lat grid first (e.g. cdo remapbil)"));
+}
+
 }  // namespace
 
-bool HasVar(int ncid, const char* name) {
-  int varid = -1;
-  return nc_inq_varid(ncid, name, &varid) == NC_NOERR;
-}
+bool HasVar(int ncid, const char* name) { return FindVarNoCase(ncid, name) >= 0; }
 
 absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
                                  const std::string& explicit_name, const VelocityLookup& lookup) {
   int varid = -1;
   if (!explicit_name.empty()) {
-    if (nc_inq_varid(ncid, explicit_name.c_str(), &varid) == NC_NOERR) return varid;
+    if ((varid = FindVarNoCase(ncid, explicit_name)) >= 0) return varid;
     return IngestError(IngestReason::kMissingVariable,
                        absl::StrCat(path, ": no variable '", explicit_name, "' (requested as the ",
                                     lookup.direction, " current)"));
@@ -132,6 +174,9 @@ absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
   }
   for (const std::string& name : lookup.names) {
     if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
+  }
+  for (const std::string& name : lookup.names) {  // `U`, `UVEL`: known names in another case
+    if ((varid = FindVarNoCase(ncid, name)) >= 0) return varid;
   }
   const std::string by_standard_name =
       lookup.standard_names.empty()
@@ -321,6 +366,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
                      ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
   }
+  if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;
   if (absl::Status s = CheckCollocated(ncid, path, uid, vid); !s.ok()) return s;
   VectorFrame frame = VectorFrame::kUnknown;
   if (options.vector_frame == "east-north") {

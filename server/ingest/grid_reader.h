@@ -6,6 +6,10 @@
 //   grid"). They must also sit on the same points: when their `coordinates` attributes name
 //   different lon/lat variables whose values differ (by more than 1e-5 deg, or in size), it is
 //   STAGGERED_GRID ("unsupported: staggered C-grid", naming both sets; destaggering is not built).
+// - Unstructured meshes (UGRID mesh_topology, a `mesh`/`location` attribute, or lon and lat along
+//   u's one spatial dimension) are UNSUPPORTED: "unsupported: unstructured mesh (FESOM, ADCIRC,
+//   ...)". Variable names are matched exactly, then ignoring case (`U`, `UVEL`); unit attributes
+//   in any case (`units`, `Unit`, `UNITS`), time included.
 //   Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time dimension may
 //   be absent when a scalar time variable exists. Of the extra dimension the level nearest the
 //   surface (smallest |coordinate|, else level 0) is read.

@@ -30,6 +30,22 @@ std::string Normalized(absl::string_view s) {
   return out;
 }
 
+std::optional<std::string> UnitsAtt(int ncid, int varid) {
+  if (std::optional<std::string> u = TextAtt(ncid, varid, "units")) return u;
+  int natts = 0;
+  if (varid == NC_GLOBAL) return std::nullopt;
+  nc_inq_varnatts(ncid, varid, &natts);
+  for (int a = 0; a < natts; ++a) {
+    char name[NC_MAX_NAME + 1] = {0};
+    if (nc_inq_attname(ncid, varid, a, name) != NC_NOERR) continue;
+    const std::string lower = absl::AsciiStrToLower(name);
+    if (lower == "units" || lower == "unit") {
+      if (std::optional<std::string> u = TextAtt(ncid, varid, name)) return u;
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<double> VelocityUnitScale(absl::string_view units) {
   static const char* const kDenominators[] = {
       " s-1",   "/s",      " s^-1",  " second-1", ".s-1",        " seconds-1",
@@ -55,8 +71,7 @@ std::optional<double> VelocityUnitScale(absl::string_view units) {
 }
 
 absl::StatusOr<double> VelocityScale(int ncid, int varid, const std::string& path) {
-  std::optional<std::string> units = TextAtt(ncid, varid, "units");
-  if (!units) units = TextAtt(ncid, varid, "Unit");
+  std::optional<std::string> units = UnitsAtt(ncid, varid);
   if (!units || Normalized(*units).empty()) return 1.0;
   if (std::optional<double> s = VelocityUnitScale(*units)) return *s;
   return IngestError(
@@ -146,7 +161,7 @@ absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, b
     return IngestError(IngestReason::kGridMismatch,
                        absl::StrFormat("%s: %s coordinate is not strictly monotonic", path, what));
   }
-  const double tol = 1e-4 * std::abs(dx) + (is_float ? 4 * FLT_EPSILON * max_abs : 0.0);
+  const double tol = 1e-3 * std::abs(dx) + (is_float ? 4 * FLT_EPSILON * max_abs : 0.0);
   for (int k = 0; k < n; ++k) {
     const double expected = kept[0] + k * dx;
     if (std::abs(kept[k] - expected) > tol) {
@@ -165,8 +180,13 @@ absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, b
 }
 
 absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path) {
-  const std::optional<std::string> units = TextAtt(ncid, varid, "units");
-  if (!units) return IngestError(IngestReason::kBadTime, absl::StrCat(path, ": time has no units"));
+  const std::optional<std::string> units = UnitsAtt(ncid, varid);
+  if (!units) {
+    return IngestError(IngestReason::kBadTime,
+                       absl::StrCat(path, ": time variable '", VarName(ncid, varid),
+                                    "' has no units attribute (add one, e.g. ncatted -a "
+                                    "units,time,o,c,'hours since 2024-01-01 00:00:00')"));
+  }
   absl::StatusOr<CfTimeUnits> tu = ParseCfTimeUnits(*units);
   if (!tu.ok()) {
     return IngestError(IngestReason::kBadTime, absl::StrCat(path, ": ", tu.status().message()));

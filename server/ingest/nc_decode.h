@@ -23,9 +23,13 @@ using netcdf_util::VarName;
 // Lower case, whitespace collapsed to single spaces.
 std::string Normalized(absl::string_view s);
 
+// A variable's unit attribute, whatever its case: `units`, else any attribute named units or unit
+// in another case (`Unit`, `UNITS`); nullopt if none is text.
+std::optional<std::string> UnitsAtt(int ncid, int varid);
+
 // Metres per second per unit of `units` (1 for m/s forms, 0.01 for cm/s forms), or nullopt.
 std::optional<double> VelocityUnitScale(absl::string_view units);
-// The velocity variable's unit scale from its `units` (else `Unit`) attribute; missing or empty
+// The velocity variable's unit scale from its unit attribute (UnitsAtt); missing or empty
 // units are taken as m/s. UNKNOWN_UNITS otherwise.
 absl::StatusOr<double> VelocityScale(int ncid, int varid, const std::string& path);
 
@@ -49,12 +53,14 @@ struct RegularAxis {
   std::vector<int> file_index;  // axis node -> index in the file's dimension
 };
 // Longitudes are unwrapped (jumps of more than 180 deg are removed). Latitude nodes with
-// |lat| > 89 are dropped. Spacing must be regular to 1e-4 of a cell plus float32 rounding.
+// |lat| > 89 are dropped. Spacing must be regular to 1e-3 of a cell (float32 coordinates stored
+// as float64 pass) plus float32 rounding for float32 coordinates.
 absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, bool is_float,
                                            const std::string& path, const char* what);
 
 // Decoded times (unix s) of a time coordinate variable, unsorted and unchecked for order.
-// BAD_TIME if units or calendar cannot be decoded or a value is not finite.
+// The unit attribute is found by UnitsAtt. BAD_TIME if units or calendar cannot be decoded or a
+// value is not finite.
 absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path);
 
 // Checks that times are strictly increasing: DUPLICATE_TIME or NON_MONOTONIC_TIME otherwise.

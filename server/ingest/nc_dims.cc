@@ -32,7 +32,7 @@ AxisKind ClassifyDim(int ncid, int dimid) {
   if (varid < 0) return AxisKind::kOther;
   const std::string sn = Normalized(TextAtt(ncid, varid, "standard_name").value_or(""));
   const std::string axis = Normalized(TextAtt(ncid, varid, "axis").value_or(""));
-  const std::string units = Normalized(TextAtt(ncid, varid, "units").value_or(""));
+  const std::string units = Normalized(UnitsAtt(ncid, varid).value_or(""));
   if (sn == "time" || axis == "t" || units.find(" since ") != std::string::npos) {
     return AxisKind::kTime;
   }
@@ -122,7 +122,7 @@ int Find2dCoord(int ncid, int uid, bool want_lat) {
     if (nc_inq_varid(ncid, n.c_str(), &varid) != NC_NOERR) continue;
     if (VarDims(ncid, varid).size() != 2) continue;
     const std::string sn = Normalized(TextAtt(ncid, varid, "standard_name").value_or(""));
-    const std::string units = Normalized(TextAtt(ncid, varid, "units").value_or(""));
+    const std::string units = Normalized(UnitsAtt(ncid, varid).value_or(""));
     const std::string lower = absl::AsciiStrToLower(n);
     const bool is_lat = sn == "latitude" || units == "degrees_north" ||
                         (sn.empty() && lower.find("lat") != std::string::npos);
