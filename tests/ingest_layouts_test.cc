@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -15,6 +17,9 @@
 #include "gtest/gtest.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
+#include "storage/blob.h"
+#include "storage/forecast_blob.h"
+#include "tests/cli_util.h"
 #include "tests/temp_dir.h"
 
 namespace hh {
@@ -583,6 +588,42 @@ TEST(IngestLayoutsTest, UnstructuredMeshIsRefusedAsSuch) {
   EXPECT_NE(r.status().message().find("unsupported: unstructured mesh (FESOM, ADCIRC"),
             std::string::npos)
       << r.status();
+}
+
+// ---- The CLI: the note, the stored metadata and the override ----
+
+class IngestLayoutsCliTest : public test::CliFixture {};
+
+TEST_F(IngestLayoutsCliTest, IngestRecordsZeroLandAndTakesZeroIsWater) {
+  const std::string file = Path("zero_land.nc");
+  WriteFile(file, ZeroLandFile());
+  test::RunResult r = RunOk({"ingest", file, "--data-dir", Path("d1")});
+  EXPECT_NE(r.err.find("note: ingest.zero_land_nodes = 6"), std::string::npos) << r.err;
+  // Stored with the forecast.
+  int blobs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(Path("d1") + "/blobs")) {
+    absl::StatusOr<std::shared_ptr<const storage::MappedBlob>> b =
+        storage::MappedBlob::Open(e.path().string());
+    ASSERT_TRUE(b.ok()) << b.status();
+    absl::StatusOr<Forecast> fc = storage::ForecastFromBlob(**b);
+    ASSERT_TRUE(fc.ok()) << fc.status();
+    EXPECT_EQ(Meta(*fc, "ingest.zero_land_nodes"), "6");
+    EXPECT_TRUE(fc->flow.IsLandNode(1, 2));
+    EXPECT_FALSE(fc->flow.IsLandNode(4, 0));
+    ++blobs;
+  }
+  EXPECT_EQ(blobs, 1);
+  test::RunResult w = RunOk({"ingest", file, "--data-dir", Path("d2"), "--zero-is-water"});
+  EXPECT_EQ(w.err.find("zero_land"), std::string::npos) << w.err;
+
+  const std::string still = Path("all_zero.nc");
+  WriteFile(still,
+            RegularFile(
+                2, 3, 3, [](int, int, int) { return 0.0; }, [](int, int, int) { return 0.0; }));
+  test::RunResult bad = Run({"ingest", still, "--data-dir", Path("d3")});
+  EXPECT_TRUE(bad.exited && bad.exit_code != 0) << bad.err;
+  EXPECT_NE(bad.err.find("ALL_LAND"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--zero-is-water"), std::string::npos) << bad.err;
 }
 
 }  // namespace
