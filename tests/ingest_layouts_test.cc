@@ -300,6 +300,33 @@ TEST(IngestLayoutsTest, OriginCoordinatesDoNotStretchTheGrid) {
   EXPECT_FALSE(f->flow.IsLandNode(14, 10));
 }
 
+TEST(IngestLayoutsTest, MergedCurvilinearFilesKeepTheirIngestMetadata) {
+  // Two one-step files of one cycle, each with the (0, 0) block and a grid-relative frame.
+  std::vector<std::string> paths;
+  for (int k = 0; k < 2; ++k) {
+    auto block = [](int j, int i) { return j >= 11 && i >= 15; };
+    File f = CurvilinearFile(
+        1, 15, 20,
+        [&](int j, int i) {
+          return block(j, i) ? std::make_pair(0.0, 0.0)
+                             : std::make_pair(20 + 0.1 * i, 50 + 0.1 * j);
+        },
+        [&](int, int j, int i) { return block(j, i) ? 0.0 : 0.4; },
+        [&](int, int j, int i) { return block(j, i) ? 0.0 : -0.1; }, "sea_water_x_velocity",
+        "sea_water_y_velocity");
+    f.vars[0].values = {3.0 * k};
+    paths.push_back(Write("merge_part" + std::to_string(k), f));
+  }
+  absl::StatusOr<Forecast> f = ReadForecast(paths, {});
+  ASSERT_TRUE(f.ok()) << f.status();
+  ASSERT_EQ(f->flow.num_times(), 2);
+  EXPECT_EQ(Meta(*f, "ingest.invalid_coordinate_nodes"), "20");
+  EXPECT_EQ(Meta(*f, "ingest.vector_rotation"), "grid-relative, rotated by the grid direction");
+  EXPECT_EQ(Meta(*f, "ingest.zero_land_nodes"), "");  // the block is invalid, not zero land
+  EXPECT_NEAR(U(*f, 1, 3, 3), 0.4, 1e-6);  // a 0.1 deg lon/lat grid: its axes are east/north
+  EXPECT_NEAR(V(*f, 1, 3, 3), -0.1, 1e-6);
+}
+
 TEST(IngestLayoutsTest, FillCoordinatesAreDroppedAndARealOriginNodeIsKept) {
   // A grid around (0, 0) (Gulf of Guinea): its node at exactly (0, 0) is real. Row 0 has fill
   // coordinates (-999) instead.

@@ -96,10 +96,14 @@ absl::StatusOr<Forecast> Merge(std::vector<Forecast> parts) {
     }
   }
   Forecast out;
-  for (const Forecast& p : parts) {
+  for (const Forecast& p : parts) {  // counts of exact-zero land add up; the rest is per grid
     for (const auto& [k, val] : p.ingest_meta) {
       if (k == "ingest.zero_land_nodes") {
         ingest::NoteZeroLand(std::strtoull(val.c_str(), nullptr, 10), &out.ingest_meta);
+      } else if (k != "ingest.zero_land_rule" &&
+                 std::none_of(out.ingest_meta.begin(), out.ingest_meta.end(),
+                              [&k](const auto& kv) { return kv.first == k; })) {
+        out.ingest_meta.emplace_back(k, val);
       }
     }
   }
