@@ -267,37 +267,41 @@ File CurvilinearFile(int nt, int ny, int nx,
 
 TEST(IngestLayoutsTest, OriginCoordinatesDoNotStretchTheGrid) {
   // A 0.1 deg grid over 20..21.9 E, 50..51.4 N stored with 2-D coordinates; a 4 x 5 block in one
-  // corner (an eliminated land processor) has lon = lat = 0 and zero velocities.
-  const int ny = 15, nx = 20;
-  auto block = [](int j, int i) { return j >= 11 && i >= 15; };
-  auto node = [&](int j, int i) {
-    return block(j, i) ? std::make_pair(0.0, 0.0) : std::make_pair(20 + 0.1 * i, 50 + 0.1 * j);
-  };
-  const std::string path =
-      Write("origin_block",
-            CurvilinearFile(
-                2, ny, nx, node, [&](int, int j, int i) { return block(j, i) ? 0.0 : 0.4; },
-                [&](int, int j, int i) { return block(j, i) ? 0.0 : -0.1; },
-                "eastward_sea_water_velocity", "northward_sea_water_velocity"));
-  absl::StatusOr<Forecast> f = ReadForecast({path}, {});
-  ASSERT_TRUE(f.ok()) << f.status();
-  const LonLatGrid& g = f->flow.grid();
-  // The hull and spacing of the valid points only (without the fix: lon0 = lat0 = 0, and a
-  // spacing stretched by the 50-degree jumps).
-  EXPECT_NEAR(g.lon0_deg, 20.0, 1e-9);
-  EXPECT_NEAR(g.lat0_deg, 50.0, 1e-9);
-  EXPECT_NEAR(g.dlon_deg, 0.1, 1e-9);
-  EXPECT_NEAR(g.dlat_deg, 0.1, 1e-9);
-  EXPECT_EQ(g.nlon, nx);
-  EXPECT_EQ(g.nlat, ny);
-  EXPECT_EQ(Meta(*f, "ingest.invalid_coordinate_nodes"), "20");
-  // Water keeps its flow; the block's place (21.5.. E, 51.1.. N) is land, not water.
-  EXPECT_FALSE(f->flow.IsLandNode(3, 3));
-  EXPECT_NEAR(U(*f, 1, 3, 3), 0.4, 1e-6);
-  EXPECT_NEAR(V(*f, 1, 3, 3), -0.1, 1e-6);
-  EXPECT_TRUE(f->flow.IsLandNode(17, 13));
-  EXPECT_TRUE(f->flow.IsLandNode(15, 11));  // corner of a cell touching the block
-  EXPECT_FALSE(f->flow.IsLandNode(14, 10));
+  // corner (an eliminated land processor) has lon = lat = 0 and zero velocities (or garbage,
+  // which is not range-checked there).
+  for (const double junk : {0.0, 1e20}) {
+    SCOPED_TRACE(junk);
+    const int ny = 15, nx = 20;
+    auto block = [](int j, int i) { return j >= 11 && i >= 15; };
+    auto node = [&](int j, int i) {
+      return block(j, i) ? std::make_pair(0.0, 0.0) : std::make_pair(20 + 0.1 * i, 50 + 0.1 * j);
+    };
+    const std::string path =
+        Write("origin_block",
+              CurvilinearFile(
+                  2, ny, nx, node, [&](int, int j, int i) { return block(j, i) ? junk : 0.4; },
+                  [&](int, int j, int i) { return block(j, i) ? 0.0 : -0.1; },
+                  "eastward_sea_water_velocity", "northward_sea_water_velocity"));
+    absl::StatusOr<Forecast> f = ReadForecast({path}, {});
+    ASSERT_TRUE(f.ok()) << f.status();
+    const LonLatGrid& g = f->flow.grid();
+    // The hull and spacing of the valid points only (without the fix: lon0 = lat0 = 0, and a
+    // spacing stretched by the 50-degree jumps).
+    EXPECT_NEAR(g.lon0_deg, 20.0, 1e-9);
+    EXPECT_NEAR(g.lat0_deg, 50.0, 1e-9);
+    EXPECT_NEAR(g.dlon_deg, 0.1, 1e-9);
+    EXPECT_NEAR(g.dlat_deg, 0.1, 1e-9);
+    EXPECT_EQ(g.nlon, nx);
+    EXPECT_EQ(g.nlat, ny);
+    EXPECT_EQ(Meta(*f, "ingest.invalid_coordinate_nodes"), "20");
+    // Water keeps its flow; the block's place (21.5.. E, 51.1.. N) is land, not water.
+    EXPECT_FALSE(f->flow.IsLandNode(3, 3));
+    EXPECT_NEAR(U(*f, 1, 3, 3), 0.4, 1e-6);
+    EXPECT_NEAR(V(*f, 1, 3, 3), -0.1, 1e-6);
+    EXPECT_TRUE(f->flow.IsLandNode(17, 13));
+    EXPECT_TRUE(f->flow.IsLandNode(15, 11));  // corner of a cell touching the block
+    EXPECT_FALSE(f->flow.IsLandNode(14, 10));
+  }
 }
 
 TEST(IngestLayoutsTest, MergedCurvilinearFilesKeepTheirIngestMetadata) {

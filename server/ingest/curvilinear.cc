@@ -239,6 +239,18 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": ", plan.status().message()));
   }
+  if (frame == VectorFrame::kUnknown) {
+    if (AngleVar(ncid, cdims) < 0) {
+      return IngestError(
+          IngestReason::kUnsupported,
+          absl::StrCat(path, ": '", uname, "' and '", VarName(ncid, vid),
+                       "' are on a curvilinear grid but their frame is unknown (no standard_name, "
+                       "no 'angle' variable): set their standard_name attributes to "
+                       "eastward_/northward_sea_water_velocity or sea_water_x_/y_velocity, or "
+                       "pass --vector-frame east-north|grid"));
+    }
+    frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
+  }
   absl::StatusOr<std::vector<double>> times = ReadValidTimes(ncid, dims, pos_time, path, uname);
   if (!times.ok()) return times.status();
 
@@ -253,8 +265,8 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     src[c].resize(nt * ns);
     for (size_t k = 0; k < nt; ++k) {
       if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;
-      for (double value : slice) {
-        if (std::abs(value) > kMaxCurrentMps) return reader.SpeedError(value, k);
+      for (size_t q = 0; q < ns; ++q) {  // nodes with invalid coordinates are land, unchecked
+        if (valid[q] && std::abs(slice[q]) > kMaxCurrentMps) return reader.SpeedError(slice[q], k);
       }
       std::copy(slice.begin(), slice.end(), src[c].begin() + k * ns);
     }
@@ -270,18 +282,6 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   if (invalid > 0) meta.emplace_back("ingest.invalid_coordinate_nodes", absl::StrCat(invalid));
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
     NoteZeroLand(MarkZeroLand(&src[0], &src[1], ns), &meta);
-  if (frame == VectorFrame::kUnknown) {
-    if (AngleVar(ncid, cdims) < 0) {
-      return IngestError(
-          IngestReason::kUnsupported,
-          absl::StrCat(path, ": '", uname, "' and '", VarName(ncid, vid),
-                       "' are on a curvilinear grid but their frame is unknown (no standard_name, "
-                       "no 'angle' variable): set their standard_name attributes to "
-                       "eastward_/northward_sea_water_velocity or sea_water_x_/y_velocity, or "
-                       "pass --vector-frame east-north|grid"));
-    }
-    frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
-  }
   if (frame == VectorFrame::kGrid) {
     absl::StatusOr<Rotation> rot = GridRotation(ncid, path, cdims, lon, lat, valid, ny, nx);
     if (!rot.ok()) return rot.status();
