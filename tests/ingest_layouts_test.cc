@@ -497,6 +497,23 @@ TEST(IngestLayoutsTest, GridRelativeNearThePoleReadsEastward) {
   EXPECT_GT(north, 0);
 }
 
+TEST(IngestLayoutsTest, ProjectedXYInKmBesideLonLatReadsEastward) {
+  // Polar stereographic style (OpenDrift): 1-D x/y in km with axis X/Y (once taken for lon/lat
+  // degrees), 2-D lon/lat, x_/y_ components.
+  File f = EastwardOnGrid(Polar, 17, 17, "x_sea_water_velocity", "y_sea_water_velocity");
+  Var x = MakeVar("x", {"x"}, {{"units", "km"}, {"axis", "X"}});
+  Var y = MakeVar("y", {"y"}, {{"units", "km"}, {"axis", "Y"}});
+  for (int i = 0; i < 17; ++i) x.values.push_back(-400 + 50 * i);
+  for (int j = 0; j < 17; ++j) y.values.push_back(-1000 + 50 * j);
+  x.text["standard_name"] = "projection_x_coordinate";
+  f.vars.push_back(x);
+  f.vars.push_back(y);
+  absl::StatusOr<Forecast> r = ReadForecast({Write("polar_xy", f)}, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->flow.grid().lat0_deg, 80.0);  // real latitudes, not kilometres
+  EXPECT_GT(ExpectEastward(*r), 50);
+}
+
 TEST(IngestLayoutsTest, CurvilinearWithoutAFrameIsRefusedNamingTheFix) {
   const File f = CurvilinearFile(
       1, 16, 20, [](int j, int i) { return Rotated30(j, i); }, [](int, int, int) { return 0.5; },

@@ -36,6 +36,14 @@ AxisKind ClassifyDim(int ncid, int dimid) {
   if (sn == "time" || axis == "t" || units.find(" since ") != std::string::npos) {
     return AxisKind::kTime;
   }
+  // Projected X/Y (metres or km, e.g. polar stereographic) are never longitudes or latitudes.
+  static const char* const kLengthUnits[] = {"m",         "km",         "meter",     "meters",
+                                             "metre",     "metres",     "kilometer", "kilometers",
+                                             "kilometre", "kilometres", "100 km",    "1000 m"};
+  for (const char* u : kLengthUnits) {
+    if (units == u) return AxisKind::kOther;
+  }
+  if (sn.starts_with("projection_") || sn.starts_with("grid_")) return AxisKind::kOther;
   if (sn == "latitude" || axis == "y" || units == "degrees_north") return AxisKind::kLat;
   if (sn == "longitude" || axis == "x" || units == "degrees_east") return AxisKind::kLon;
   return AxisKind::kOther;

@@ -2,8 +2,10 @@
 //
 // Contract: ClassifyDim recognises time/lat/lon dimensions by name (time, t, lat, latitude, lon,
 // longitude) or by their coordinate variable's standard_name, axis or units; everything else is
-// kOther. SurfaceLevel is the index of the smallest |coordinate| along a dimension (0 without a
-// readable coordinate). Find2dCoord finds a 2-D latitude or longitude variable of a data
+// kOther; so is a coordinate in length units (m, km) or with a projection_/grid_ standard_name
+// (projected X/Y or rotated-pole axes beside 2-D lon/lat, read as a curvilinear grid).
+// SurfaceLevel is the index of the smallest |coordinate| along a dimension (0 without a readable
+// coordinate). Find2dCoord finds a 2-D latitude or longitude variable of a data
 // variable (from its `coordinates` attribute, else lat/lon/latitude/longitude/nav_lat/nav_lon).
 #ifndef HITCHHIKE_SERVER_INGEST_NC_DIMS_H_
 #define HITCHHIKE_SERVER_INGEST_NC_DIMS_H_
