@@ -514,6 +514,21 @@ TEST(IngestLayoutsTest, ProjectedXYInKmBesideLonLatReadsEastward) {
   EXPECT_GT(ExpectEastward(*r), 50);
 }
 
+TEST(IngestLayoutsTest, GridRelativeOnALonLatGridIsEastNorthInAnyStorageOrder) {
+  // x_/y_ components on a 1-D lon/lat grid stored north to south: CF's y component is positive
+  // towards increasing latitude, so 0.2 north stays 0.2 north (no mirroring).
+  File f = RegularFile(
+      2, 4, 3, [](int, int, int) { return 0.3; }, [](int, int j, int) { return 0.2 + 0.01 * j; });
+  std::reverse(f.vars[1].values.begin(), f.vars[1].values.end());  // lat 40.3 .. 40.0
+  f.vars[3].text["standard_name"] = "x_sea_water_velocity";
+  f.vars[4].text["standard_name"] = "y_sea_water_velocity";
+  absl::StatusOr<Forecast> r = ReadForecast({Write("ns_grid", f)}, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(U(*r, 1, 0, 0), 0.3, 1e-6);
+  EXPECT_NEAR(V(*r, 1, 0, 0), 0.23, 1e-6);  // southern row = file row 3
+  EXPECT_NEAR(V(*r, 1, 0, 3), 0.20, 1e-6);
+}
+
 TEST(IngestLayoutsTest, CurvilinearWithoutAFrameIsRefusedNamingTheFix) {
   const File f = CurvilinearFile(
       1, 16, 20, [](int j, int i) { return Rotated30(j, i); }, [](int, int, int) { return 0.5; },

@@ -459,10 +459,8 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   const size_t file_nlon = DimLen(ncid, dims[pos_lon]);
   std::vector<double> file_slice;
   std::vector<float> uv[2];
-  // Grid-relative components on a lon/lat grid point east/north along increasing file indices.
-  const bool grid_rel = frame == VectorFrame::kGrid;
-  const double sign[2] = {grid_rel && ax_lon->reversed ? -1.0 : 1.0,
-                          grid_rel && ax_lat->reversed ? -1.0 : 1.0};
+  // On a lon/lat grid, grid-relative components are east/north: CF's x_/y_ components are
+  // positive towards increasing coordinate values (east, north), whatever the storage order.
   for (int c = 0; c < 2; ++c) {
     SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_lat, DimLen(ncid, dims[pos_lat]),
                        pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);
@@ -475,7 +473,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
         for (int i = 0; i < ax_lon->n; ++i) {
           const double value = file_slice[jj * file_nlon + ax_lon->file_index[i]];
           if (std::abs(value) > kMaxCurrentMps) return reader.SpeedError(value, k);
-          slice[grid->index(i, j)] = static_cast<float>(sign[c] * value);
+          slice[grid->index(i, j)] = static_cast<float>(value);
         }
       }
     }

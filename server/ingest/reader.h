@@ -21,7 +21,8 @@
 //   with the global attribute land_encoding = "fill" (WriteCfCurrents writes it) are exempt.
 // - Vectors come out east/north. The components' frame is their standard_name's (eastward_ /
 //   northward_ as is; x_ / y_ / grid_eastward_ grid-relative) or options.vector_frame. On a
-//   regular lon/lat grid grid-relative is east/north (sign flipped along a reversed axis). On a
+//   regular lon/lat grid grid-relative is east/north (CF: positive towards increasing x/y
+//   coordinate values, whatever the storage order). On a
 //   curvilinear grid grid-relative components are rotated by a ROMS/CROCO `angle` variable
 //   (radians unless its units say degrees; the angle from east to the i axis) when present,
 //   else by the local direction of the i axis computed from the 2-D lon/lat on the sphere
