@@ -572,6 +572,23 @@ File TwoPointFile(double offset) {
   return f;
 }
 
+TEST(IngestLayoutsTest, RomsStaggeredDimensionsNameTheWayOut) {
+  // ROMS: u(time, eta_u, xi_u), v(time, eta_v, xi_v).
+  File f;
+  f.dims = {{"time", 1}, {"eta_u", 3}, {"xi_u", 3}, {"eta_v", 2}, {"xi_v", 4}};
+  f.vars = {TimeVar(1), MakeVar("u", {"time", "eta_u", "xi_u"}),
+            MakeVar("v", {"time", "eta_v", "xi_v"})};
+  f.vars[1].values.assign(9, 0.1);
+  f.vars[2].values.assign(8, 0.1);
+  absl::StatusOr<Forecast> r = ReadForecast({Write("roms_cgrid", f)}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(IngestReasonName(r.status()), "STAGGERED_GRID");
+  EXPECT_NE(r.status().message().find("--u-var/--v-var"), std::string::npos) << r.status();
+  EXPECT_NE(r.status().message().find("interpolate u and v onto one set of points"),
+            std::string::npos)
+      << r.status();
+}
+
 TEST(IngestLayoutsTest, HalfCellOffsetCoordinatesAreAStaggeredGrid) {
   absl::StatusOr<Forecast> r = ReadForecast({Write("cgrid", TwoPointFile(0.5))}, {});
   ASSERT_FALSE(r.ok());

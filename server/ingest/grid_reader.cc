@@ -364,7 +364,11 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
     return IngestError(
         IngestReason::kStaggeredGrid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
-                     ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
+                     ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)),
+                     "): destaggering C-grids (ROMS/CROCO u/v points, NEMO U/V points) is not "
+                     "built yet; interpolate u and v onto one set of points (rho or T points) "
+                     "first, or name collocated variables with --u-var/--v-var (e.g. ROMS "
+                     "u_eastward/v_northward)"));
   }
   if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;
   if (absl::Status s = CheckCollocated(ncid, path, uid, vid); !s.ok()) return s;
