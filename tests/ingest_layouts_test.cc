@@ -604,6 +604,63 @@ TEST(IngestLayoutsTest, HalfCellOffsetCoordinatesAreAStaggeredGrid) {
   EXPECT_NEAR(U(*same, 0, 2, 2), 0.5, 1e-6);
 }
 
+// NEMO-style C-grid in one file: T points nav_lon/nav_lat (0.25 deg), U points half a cell east,
+// V points half a cell north; u = 0.2 + 0.1 (lon - 10), v = -0.1 + 0.05 (lat - 50) on their own
+// points, and land T cells (j 3..4, i 5..6) whose faces are 0 (umask = tmask(i) tmask(i+1)).
+TEST(IngestLayoutsTest, NemoCGridWithTPointsIsAveragedOntoTheTPoints) {
+  // sd = +1: NEMO (U east of T, V north of T); sd = -1: faces on the west/south sides.
+  for (const int sd : {1, -1}) {
+    SCOPED_TRACE(sd);
+    const int ny = 8, nx = 10;
+    auto land = [](int j, int i) { return j >= 3 && j <= 4 && i >= 5 && i <= 6; };
+    auto t = [](double j, double i) { return std::make_pair(10 + 0.25 * i, 50 + 0.25 * j); };
+    auto fu = [](double lon) { return 0.2 + 0.1 * (lon - 10); };
+    auto fv = [](double lat) { return -0.1 + 0.05 * (lat - 50); };
+    File f = CurvilinearFile(
+        1, ny, nx, [&](int j, int i) { return t(j, i); },
+        [&](int, int j, int i) {
+          return land(j, i) || land(j, i + sd) ? 0.0 : fu(t(j, i + 0.5 * sd).first);
+        },
+        [&](int, int j, int i) {
+          return land(j, i) || land(j + sd, i) ? 0.0 : fv(t(j + 0.5 * sd, i).second);
+        },
+        "eastward_sea_water_velocity", "northward_sea_water_velocity");
+    Var pts[4] = {MakeVar("nav_lon_u", {"y", "x"}, {{"units", "degrees_east"}}),
+                  MakeVar("nav_lat_u", {"y", "x"}, {{"units", "degrees_north"}}),
+                  MakeVar("nav_lon_v", {"y", "x"}, {{"units", "degrees_east"}}),
+                  MakeVar("nav_lat_v", {"y", "x"}, {{"units", "degrees_north"}})};
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        pts[0].values.push_back(t(j, i + 0.5 * sd).first);
+        pts[1].values.push_back(t(j, i + 0.5 * sd).second);
+        pts[2].values.push_back(t(j + 0.5 * sd, i).first);
+        pts[3].values.push_back(t(j + 0.5 * sd, i).second);
+      }
+    }
+    for (const Var& p : pts) f.vars.push_back(p);
+    f.vars[3].text["coordinates"] = "nav_lon_u nav_lat_u";
+    f.vars[4].text["coordinates"] = "nav_lon_v nav_lat_v";
+    absl::StatusOr<Forecast> r = ReadForecast({Write("cgrid" + std::to_string(sd + 1), f)}, {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    const LonLatGrid& g = r->flow.grid();
+    EXPECT_NEAR(g.lon0_deg, 10, 1e-9);  // the T points' grid
+    EXPECT_NEAR(g.lat0_deg, 50, 1e-9);
+    EXPECT_NEAR(g.dlon_deg, 0.25, 1e-9);
+    EXPECT_NE(Meta(*r, "ingest.destaggered").find("nav_lon/nav_lat"), std::string::npos);
+    // Ocean T points carry the field at the T point (not at a face, 0.0125 m/s off).
+    for (const auto& [i, j] : {std::pair{2, 6}, std::pair{7, 2}, std::pair{3, 2}}) {
+      SCOPED_TRACE(testing::Message() << i << "," << j);
+      ASSERT_FALSE(r->flow.IsLandNode(i, j));
+      EXPECT_NEAR(U(*r, 0, i, j), fu(t(j, i).first), 1e-6);
+      EXPECT_NEAR(V(*r, 0, i, j), fv(t(j, i).second), 1e-6);
+    }
+    // Land T cells (all faces 0) are land; so is the edge column without its second face.
+    EXPECT_TRUE(r->flow.IsLandNode(5, 3));
+    EXPECT_TRUE(r->flow.IsLandNode(6, 4));
+    EXPECT_TRUE(r->flow.IsLandNode(sd > 0 ? 0 : nx - 1, 5));
+  }
+}
+
 // ---- 5. Readable CF ----
 
 TEST(IngestLayoutsTest, NamesAndUnitAttributesInAnyCase) {

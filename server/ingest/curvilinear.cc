@@ -174,13 +174,88 @@ absl::StatusOr<Rotation> GridRotation(int ncid, const std::string& path,
   return r;
 }
 
+bool Read2d(int ncid, int id, std::vector<double>* out) {
+  size_t n = 1;
+  for (int d : VarDims(ncid, id)) n *= DimLen(ncid, d);
+  out->resize(n);
+  return nc_get_var_double(ncid, id, out->data()) == NC_NOERR;
+}
+
+// +1 if point (j, i) of (plon, plat) lies halfway between T(j, i) and T(j + dj, i + di) for at
+// least 90 % of the nodes that have both, -1 if halfway between T(j - dj, i - di) and T(j, i),
+// else 0.
+int FaceSide(const std::vector<double>& plon, const std::vector<double>& plat,
+             const std::vector<double>& tlon, const std::vector<double>& tlat, int ny, int nx,
+             int dj, int di) {
+  int votes[2] = {0, 0}, checked = 0;
+  for (int j = 1; j + 1 < ny; ++j) {
+    for (int i = 1; i + 1 < nx; ++i) {
+      const size_t q = static_cast<size_t>(j) * nx + i;
+      if (plon[q] == 0 && plat[q] == 0) continue;
+      ++checked;
+      for (int side = 0; side < 2; ++side) {
+        const int s = side == 0 ? 1 : -1;
+        const size_t r = static_cast<size_t>(j + s * dj) * nx + (i + s * di);
+        const double dlon = std::remainder(tlon[r] - tlon[q], 360.0), dlat = tlat[r] - tlat[q];
+        const double mlon = tlon[q] + 0.5 * dlon, mlat = tlat[q] + 0.5 * dlat;
+        const double cell = std::hypot(dlon, dlat);
+        if (cell > 0 &&
+            std::hypot(std::remainder(plon[q] - mlon, 360.0), plat[q] - mlat) < 0.1 * cell) {
+          ++votes[side];
+        }
+      }
+    }
+  }
+  if (checked == 0) return 0;
+  if (votes[0] >= 0.9 * checked) return 1;
+  if (votes[1] >= 0.9 * checked) return -1;
+  return 0;
+}
+
 }  // namespace
+
+std::optional<CGrid> FindCGrid(int ncid, int uid, int vid, int u_lon, int u_lat, int v_lon,
+                               int v_lat) {
+  const std::vector<int> cdims = VarDims(ncid, u_lon);
+  if (cdims.size() != 2) return std::nullopt;
+  for (int id : {u_lat, v_lon, v_lat}) {
+    if (VarDims(ncid, id) != cdims) return std::nullopt;
+  }
+  static const char* const kT[][2] = {{"nav_lon", "nav_lat"},    {"glamt", "gphit"},
+                                      {"lon_rho", "lat_rho"},    {"lon", "lat"},
+                                      {"longitude", "latitude"}, {"nav_lon_t", "nav_lat_t"}};
+  for (const auto& names : kT) {
+    int tlon_id = -1, tlat_id = -1;
+    if (nc_inq_varid(ncid, names[0], &tlon_id) != NC_NOERR ||
+        nc_inq_varid(ncid, names[1], &tlat_id) != NC_NOERR) {
+      continue;
+    }
+    if (VarDims(ncid, tlon_id) != cdims || VarDims(ncid, tlat_id) != cdims) continue;
+    if (tlon_id == u_lon || tlon_id == v_lon) continue;
+    std::vector<double> tlon, tlat, ulon, ulat, vlon, vlat;
+    if (!Read2d(ncid, tlon_id, &tlon) || !Read2d(ncid, tlat_id, &tlat) ||
+        !Read2d(ncid, u_lon, &ulon) || !Read2d(ncid, u_lat, &ulat) || !Read2d(ncid, v_lon, &vlon) ||
+        !Read2d(ncid, v_lat, &vlat)) {
+      return std::nullopt;
+    }
+    const int ny = static_cast<int>(DimLen(ncid, cdims[0]));
+    const int nx = static_cast<int>(DimLen(ncid, cdims[1]));
+    const int u_di = FaceSide(ulon, ulat, tlon, tlat, ny, nx, 0, 1);
+    const int v_dj = FaceSide(vlon, vlat, tlon, tlat, ny, nx, 1, 0);
+    if (u_di == 0 || v_dj == 0) return std::nullopt;
+    (void)uid;
+    (void)vid;
+    return CGrid{tlon_id, tlat_id, u_di, v_dj};
+  }
+  return std::nullopt;
+}
 
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options) {
-  const int lat_id = Find2dCoord(ncid, uid, true), lon_id = Find2dCoord(ncid, uid, false);
+                                         const ReadOptions& options, const CGrid* cgrid) {
+  const int lat_id = cgrid != nullptr ? cgrid->lat_id : Find2dCoord(ncid, uid, true);
+  const int lon_id = cgrid != nullptr ? cgrid->lon_id : Find2dCoord(ncid, uid, false);
   const std::string uname = VarName(ncid, uid);
   if (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id)) {
     return IngestError(IngestReason::kUnsupported,
@@ -271,6 +346,31 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
       std::copy(slice.begin(), slice.end(), src[c].begin() + k * ns);
     }
   }
+  std::vector<std::pair<std::string, std::string>> meta;
+  if (cgrid != nullptr) {  // faces -> T points: the mean of the two faces, land without both
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> face;
+    for (int c = 0; c < 2; ++c) {
+      const int dj = c == 0 ? 0 : cgrid->v_dj, di = c == 0 ? cgrid->u_di : 0;
+      for (size_t k = 0; k < nt; ++k) {
+        double* x = src[c].data() + k * ns;
+        face.assign(x, x + ns);
+        for (int j = 0; j < ny; ++j) {
+          for (int i = 0; i < nx; ++i) {
+            // T(j, i) lies between the faces at (j, i) and (j - dj, i - di).
+            const int jj = j - dj, ii = i - di;
+            const size_t q = static_cast<size_t>(j) * nx + i;
+            x[q] = jj < 0 || jj >= ny || ii < 0 || ii >= nx
+                       ? nan
+                       : 0.5 * (face[q] + face[static_cast<size_t>(jj) * nx + ii]);
+          }
+        }
+      }
+    }
+    meta.emplace_back("ingest.destaggered",
+                      absl::StrCat("C-grid: u and v averaged from their faces onto the points of ",
+                                   VarName(ncid, lon_id), "/", VarName(ncid, lat_id)));
+  }
   for (int c = 0; c < 2; ++c) {
     for (size_t k = 0; k < nt; ++k) {
       for (size_t q = 0; q < ns; ++q) {
@@ -278,7 +378,6 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
       }
     }
   }
-  std::vector<std::pair<std::string, std::string>> meta;
   if (invalid > 0) meta.emplace_back("ingest.invalid_coordinate_nodes", absl::StrCat(invalid));
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
     NoteZeroLand(MarkZeroLand(&src[0], &src[1], ns), &meta);

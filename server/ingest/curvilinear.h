@@ -15,6 +15,7 @@
 #ifndef HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 #define HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,10 +26,25 @@
 
 namespace hh::ingest {
 
+// A C-grid on one set of dimensions (NEMO: u on U points, v on V points, T-point coordinates in
+// the file): u at (j, i) lies between T points i and i + u_di (u_di = +1: east face, -1: west
+// face), v between T rows j and j + v_dj.
+struct CGrid {
+  int lon_id = -1, lat_id = -1;  // the T-point coordinates
+  int u_di = 1, v_dj = 1;
+};
+// The C-grid layout of u and v whose `coordinates` name different lon/lat variables, found from
+// the coordinates' values (each U point halfway between two T points along i, each V point along
+// j), or nullopt.
+std::optional<CGrid> FindCGrid(int ncid, int uid, int vid, int u_lon, int u_lat, int v_lon,
+                               int v_lat);
+
+// With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
+// both faces is land) and the T coordinates are used.
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options);
+                                         const ReadOptions& options, const CGrid* cgrid = nullptr);
 
 }  // namespace hh::ingest
 

@@ -91,9 +91,11 @@ absl::Status CheckCollocated(int ncid, const std::string& path, int uid, int vid
       IngestReason::kStaggeredGrid,
       absl::StrFormat(
           "%s: unsupported: staggered C-grid ('%s' on %s, '%s' on %s, %s): u and v "
-          "are not on the same points (NEMO U/V points, ROMS/CROCO u/v points), and "
-          "destaggering is not built yet; interpolate both onto one set of points "
-          "(T or rho points) first, or name collocated variables with --u-var/--v-var",
+          "are not on the same points (NEMO U/V points, ROMS/CROCO u/v points), and no "
+          "T-point coordinates to average them onto were found (2-D nav_lon/nav_lat, "
+          "glamt/gphit or lon_rho/lat_rho halfway between them); add those, interpolate "
+          "both onto one set of points first, or name collocated variables with "
+          "--u-var/--v-var",
           path, VarName(ncid, uid), where[0], VarName(ncid, vid), where[1],
           differ ? "of different sizes" : absl::StrFormat("up to %.3g deg apart", max_diff)));
 }
@@ -371,7 +373,15 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                      "u_eastward/v_northward)"));
   }
   if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;
-  if (absl::Status s = CheckCollocated(ncid, path, uid, vid); !s.ok()) return s;
+  std::optional<CGrid> cgrid;  // u and v on their own points, with T points to average onto
+  absl::Status collocated = CheckCollocated(ncid, path, uid, vid);
+  if (!collocated.ok()) {
+    if (IngestReasonName(collocated) == "STAGGERED_GRID") {
+      cgrid = FindCGrid(ncid, uid, vid, NamedCoord(ncid, uid, false), NamedCoord(ncid, uid, true),
+                        NamedCoord(ncid, vid, false), NamedCoord(ncid, vid, true));
+    }
+    if (!cgrid) return collocated;
+  }
   VectorFrame frame = VectorFrame::kUnknown;
   if (options.vector_frame == "east-north") {
     frame = VectorFrame::kEastNorth;
@@ -420,11 +430,13 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
     *slot = d;
   }
   if (pos_lat < 0 || pos_lon < 0) {
-    if (HasCurvilinearCoords(ncid, uid)) {
-      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options);
+    if (cgrid || HasCurvilinearCoords(ncid, uid)) {
+      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options,
+                             cgrid ? &*cgrid : nullptr);
     }
     bad_dims = true;
   }
+  if (cgrid) return collocated;  // never read a C-grid as collocated
   if (bad_dims) {
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": '", uname, "' has dimensions ", DimList(ncid, dims),
