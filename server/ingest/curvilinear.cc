@@ -214,8 +214,7 @@ int FaceSide(const std::vector<double>& plon, const std::vector<double>& plat,
 
 }  // namespace
 
-std::optional<CGrid> FindCGrid(int ncid, int uid, int vid, int u_lon, int u_lat, int v_lon,
-                               int v_lat) {
+std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat) {
   const std::vector<int> cdims = VarDims(ncid, u_lon);
   if (cdims.size() != 2) return std::nullopt;
   for (int id : {u_lat, v_lon, v_lat}) {
@@ -243,8 +242,6 @@ std::optional<CGrid> FindCGrid(int ncid, int uid, int vid, int u_lon, int u_lat,
     const int u_di = FaceSide(ulon, ulat, tlon, tlat, ny, nx, 0, 1);
     const int v_dj = FaceSide(vlon, vlat, tlon, tlat, ny, nx, 1, 0);
     if (u_di == 0 || v_dj == 0) return std::nullopt;
-    (void)uid;
-    (void)vid;
     return CGrid{tlon_id, tlat_id, u_di, v_dj};
   }
   return std::nullopt;

@@ -36,8 +36,7 @@ struct CGrid {
 // The C-grid layout of u and v whose `coordinates` name different lon/lat variables, found from
 // the coordinates' values (each U point halfway between two T points along i, each V point along
 // j), or nullopt.
-std::optional<CGrid> FindCGrid(int ncid, int uid, int vid, int u_lon, int u_lat, int v_lon,
-                               int v_lat);
+std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat);
 
 // With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
 // both faces is land) and the T coordinates are used.

@@ -377,7 +377,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   absl::Status collocated = CheckCollocated(ncid, path, uid, vid);
   if (!collocated.ok()) {
     if (IngestReasonName(collocated) == "STAGGERED_GRID") {
-      cgrid = FindCGrid(ncid, uid, vid, NamedCoord(ncid, uid, false), NamedCoord(ncid, uid, true),
+      cgrid = FindCGrid(ncid, NamedCoord(ncid, uid, false), NamedCoord(ncid, uid, true),
                         NamedCoord(ncid, vid, false), NamedCoord(ncid, vid, true));
     }
     if (!cgrid) return collocated;
