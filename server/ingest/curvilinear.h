@@ -6,21 +6,44 @@
 // Besides the two dimensions of the 2-D coordinates, u may have a time dimension and one other
 // (e.g. depth; its surface level is read). Failures are IngestError statuses; the result is a
 // single-file Forecast as from ReadGridded.
+// Nodes with invalid coordinates (non-finite, the coordinate's fill value, out of range, or NEMO's
+// (0, 0) points of eliminated land processors) are land and do not shape the regular grid's hull
+// or spacing; their count is ingest_meta "ingest.invalid_coordinate_nodes". Land stored as exact
+// zeros is found on the source nodes, per file (reader.h). Grid-relative components (`frame`, or
+// kUnknown with an `angle` variable) are rotated to east/north on the source nodes, before
+// regridding (reader.h gives the rule); kUnknown without `angle` is UNSUPPORTED.
 #ifndef HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 #define HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/ingest/grid_reader.h"
 #include "server/ingest/reader.h"
 #include "server/planning/flow/forecast.h"
 
 namespace hh::ingest {
 
+// A C-grid on one set of dimensions (NEMO: u on U points, v on V points, T-point coordinates in
+// the file): u at (j, i) lies between T points i and i + u_di (u_di = +1: east face, -1: west
+// face), v between T rows j and j + v_dj.
+struct CGrid {
+  int lon_id = -1, lat_id = -1;  // the T-point coordinates
+  int u_di = 1, v_dj = 1;
+};
+// The C-grid layout of u and v whose `coordinates` name different lon/lat variables, found from
+// the coordinates' values (each U point halfway between two T points along i, each V point along
+// j), or nullopt.
+std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat);
+
+// With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
+// both faces is land) and the T coordinates are used.
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
-                                         const std::string& source, const ReadOptions& options);
+                                         VectorFrame frame, const std::string& source,
+                                         const ReadOptions& options, const CGrid* cgrid = nullptr);
 
 }  // namespace hh::ingest
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <utility>
 
@@ -11,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/nc_decode.h"
@@ -33,18 +35,125 @@ std::optional<double> ParseDateText(const std::string& text) {
   return std::nullopt;
 }
 
+// The longitude (want_lat false) or latitude variable named in a variable's `coordinates`
+// attribute, or -1.
+int NamedCoord(int ncid, int varid, bool want_lat) {
+  for (absl::string_view n :
+       absl::StrSplit(TextAtt(ncid, varid, "coordinates").value_or(""), ' ', absl::SkipEmpty())) {
+    int id = -1;
+    if (nc_inq_varid(ncid, std::string(n).c_str(), &id) != NC_NOERR) continue;
+    const std::string sn = Normalized(TextAtt(ncid, id, "standard_name").value_or(""));
+    const std::string units = Normalized(UnitsAtt(ncid, id).value_or(""));
+    const std::string lower = absl::AsciiStrToLower(n);
+    const bool lat = sn == "latitude" || units == "degrees_north" ||
+                     (sn.empty() && lower.find("lat") != std::string::npos);
+    const bool lon = sn == "longitude" || units == "degrees_east" ||
+                     (sn.empty() && lower.find("lon") != std::string::npos);
+    if (want_lat ? lat : lon) return id;
+  }
+  return -1;
+}
+
+// STAGGERED_GRID when u and v name different lon/lat variables (`coordinates`) whose values
+// differ: a C-grid with u and v on their own points, whatever the dimensions are called.
+absl::Status CheckCollocated(int ncid, const std::string& path, int uid, int vid) {
+  std::string where[2];
+  double max_diff = 0;
+  bool differ = false;
+  for (bool want_lat : {false, true}) {
+    const int cu = NamedCoord(ncid, uid, want_lat), cv = NamedCoord(ncid, vid, want_lat);
+    if (cu < 0 || cv < 0) return absl::OkStatus();
+    absl::StrAppend(&where[0], want_lat ? "/" : "", VarName(ncid, cu));
+    absl::StrAppend(&where[1], want_lat ? "/" : "", VarName(ncid, cv));
+    if (cu == cv) continue;
+    size_t nu = 1, nv = 1;
+    for (int d : VarDims(ncid, cu)) nu *= DimLen(ncid, d);
+    for (int d : VarDims(ncid, cv)) nv *= DimLen(ncid, d);
+    if (nu != nv) {
+      differ = true;
+      continue;
+    }
+    std::vector<double> a(nu), b(nv);
+    if (nc_get_var_double(ncid, cu, a.data()) != NC_NOERR ||
+        nc_get_var_double(ncid, cv, b.data()) != NC_NOERR) {
+      return IngestError(IngestReason::kTruncated,
+                         absl::StrCat(path, ": cannot read the coordinates of '",
+                                      VarName(ncid, uid), "' and '", VarName(ncid, vid), "'"));
+    }
+    for (size_t q = 0; q < nu; ++q) {
+      double d = std::abs(a[q] - b[q]);
+      if (!want_lat) d = std::abs(std::remainder(a[q] - b[q], 360.0));
+      if (std::isfinite(d)) max_diff = std::max(max_diff, d);
+    }
+  }
+  if (!differ && max_diff <= 1e-5) return absl::OkStatus();
+  return IngestError(
+      IngestReason::kStaggeredGrid,
+      absl::StrFormat(
+          "%s: unsupported: staggered C-grid ('%s' on %s, '%s' on %s, %s): u and v "
+          "are not on the same points (NEMO U/V points, ROMS/CROCO u/v points), and no "
+          "T-point coordinates to average them onto were found (2-D nav_lon/nav_lat, "
+          "glamt/gphit or lon_rho/lat_rho halfway between them); add those, interpolate "
+          "both onto one set of points first, or name collocated variables with "
+          "--u-var/--v-var",
+          path, VarName(ncid, uid), where[0], VarName(ncid, vid), where[1],
+          differ ? "of different sizes" : absl::StrFormat("up to %.3g deg apart", max_diff)));
+}
+
+// A variable by name: the exact name, else the first one equal to it ignoring
+// case (`U`, `UVEL`); -1 if none.
+int FindVarNoCase(int ncid, const std::string& name) {
+  int varid = -1;
+  if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
+  const std::string lower = absl::AsciiStrToLower(name);
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (int id = 0; id < nvars; ++id) {
+    if (absl::AsciiStrToLower(VarName(ncid, id)) == lower) return id;
+  }
+  return -1;
+}
+
+// UNSUPPORTED for an unstructured mesh: a UGRID mesh_topology variable, a `mesh`/`location`
+// attribute on u, or u with one spatial dimension along which both a lon and a lat variable run.
+absl::Status CheckNotUnstructured(int ncid, const std::string& path, int uid) {
+  bool mesh = TextAtt(ncid, uid, "mesh").has_value() || TextAtt(ncid, uid, "location").has_value();
+  int nvars = 0;
+  nc_inq_nvars(ncid, &nvars);
+  for (int id = 0; id < nvars && !mesh; ++id) {
+    mesh = Normalized(TextAtt(ncid, id, "cf_role").value_or("")) == "mesh_topology";
+  }
+  std::vector<int> spatial;
+  for (int d : VarDims(ncid, uid)) {
+    if (ClassifyDim(ncid, d) != AxisKind::kTime && DimLen(ncid, d) > 1) spatial.push_back(d);
+  }
+  if (!mesh && spatial.size() == 1) {  // lon and lat both along u's one spatial dimension
+    bool lon = false, lat = false;
+    for (int id = 0; id < nvars; ++id) {
+      if (id == uid || VarDims(ncid, id) != spatial) continue;
+      const std::string lower = absl::AsciiStrToLower(VarName(ncid, id));
+      lon = lon || lower.find("lon") != std::string::npos || lower == "x";
+      lat = lat || lower.find("lat") != std::string::npos || lower == "y";
+    }
+    mesh = lon && lat;
+  }
+  if (!mesh) return absl::OkStatus();
+  return IngestError(IngestReason::kUnsupported,
+                     absl::StrCat(path, ": '", VarName(ncid, uid),
+                                  "' is on an unstructured mesh: unsupported: unstructured mesh "
+                                  "(FESOM, ADCIRC, FVCOM, SCHISM, …); interpolate it onto a "
+                                  "regular or curvilinear lon/lat grid first (e.g. cdo remapbil)"));
+}
+
 }  // namespace
 
-bool HasVar(int ncid, const char* name) {
-  int varid = -1;
-  return nc_inq_varid(ncid, name, &varid) == NC_NOERR;
-}
+bool HasVar(int ncid, const char* name) { return FindVarNoCase(ncid, name) >= 0; }
 
 absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
                                  const std::string& explicit_name, const VelocityLookup& lookup) {
   int varid = -1;
   if (!explicit_name.empty()) {
-    if (nc_inq_varid(ncid, explicit_name.c_str(), &varid) == NC_NOERR) return varid;
+    if ((varid = FindVarNoCase(ncid, explicit_name)) >= 0) return varid;
     return IngestError(IngestReason::kMissingVariable,
                        absl::StrCat(path, ": no variable '", explicit_name, "' (requested as the ",
                                     lookup.direction, " current)"));
@@ -67,6 +176,9 @@ absl::StatusOr<int> FindVelocity(int ncid, const std::string& path,
   }
   for (const std::string& name : lookup.names) {
     if (nc_inq_varid(ncid, name.c_str(), &varid) == NC_NOERR) return varid;
+  }
+  for (const std::string& name : lookup.names) {  // `U`, `UVEL`: known names in another case
+    if ((varid = FindVarNoCase(ncid, name)) >= 0) return varid;
   }
   const std::string by_standard_name =
       lookup.standard_names.empty()
@@ -155,6 +267,38 @@ absl::Status SliceReader::SpeedError(double value, size_t k) const {
   return ::hh::ingest::SpeedError(path_, ncid_, varid_, value, k);
 }
 
+VectorFrame FrameFromStandardName(const std::string& standard_name) {
+  const std::string sn = Normalized(standard_name);
+  if (sn.starts_with("grid_eastward") || sn.starts_with("grid_northward"))
+    return VectorFrame::kGrid;
+  for (absl::string_view w : absl::StrSplit(sn, '_')) {
+    if (w == "x" || w == "y") return VectorFrame::kGrid;
+  }
+  if (sn.find("eastward") != std::string::npos || sn.find("northward") != std::string::npos) {
+    return VectorFrame::kEastNorth;
+  }
+  return VectorFrame::kUnknown;
+}
+
+bool DeclaresFillLand(int ncid) {
+  return Normalized(TextAtt(ncid, NC_GLOBAL, "land_encoding").value_or("")) == "fill";
+}
+
+void NoteZeroLand(size_t count, std::vector<std::pair<std::string, std::string>>* meta) {
+  if (count == 0) return;
+  size_t total = count;
+  for (auto& [k, val] : *meta) {
+    if (k == "ingest.zero_land_nodes") {
+      total += std::strtoull(val.c_str(), nullptr, 10);
+      val = absl::StrCat(total);
+      return;
+    }
+  }
+  meta->emplace_back("ingest.zero_land_nodes", absl::StrCat(total));
+  meta->emplace_back("ingest.zero_land_rule",
+                     "u = v = 0 at every time step taken as land (override: --zero-is-water)");
+}
+
 absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const LonLatGrid& grid,
                                         std::vector<double> times, std::vector<float> u,
                                         std::vector<float> v, const std::string& source,
@@ -222,7 +366,42 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
     return IngestError(
         IngestReason::kStaggeredGrid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
-                     ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)), ")"));
+                     ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)),
+                     "): destaggering C-grids (ROMS/CROCO u/v points, NEMO U/V points) is not "
+                     "built yet; interpolate u and v onto one set of points (rho or T points) "
+                     "first, or name collocated variables with --u-var/--v-var (e.g. ROMS "
+                     "u_eastward/v_northward)"));
+  }
+  if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;
+  std::optional<CGrid> cgrid;  // u and v on their own points, with T points to average onto
+  absl::Status collocated = CheckCollocated(ncid, path, uid, vid);
+  if (!collocated.ok()) {
+    if (IngestReasonName(collocated) == "STAGGERED_GRID") {
+      cgrid = FindCGrid(ncid, NamedCoord(ncid, uid, false), NamedCoord(ncid, uid, true),
+                        NamedCoord(ncid, vid, false), NamedCoord(ncid, vid, true));
+    }
+    if (!cgrid) return collocated;
+  }
+  VectorFrame frame = VectorFrame::kUnknown;
+  if (options.vector_frame == "east-north") {
+    frame = VectorFrame::kEastNorth;
+  } else if (options.vector_frame == "grid") {
+    frame = VectorFrame::kGrid;
+  } else if (options.vector_frame == "auto" || options.vector_frame.empty()) {
+    const VectorFrame fu = FrameFromStandardName(TextAtt(ncid, uid, "standard_name").value_or(""));
+    const VectorFrame fv = FrameFromStandardName(TextAtt(ncid, vid, "standard_name").value_or(""));
+    if (fu != fv && fu != VectorFrame::kUnknown && fv != VectorFrame::kUnknown) {
+      return IngestError(IngestReason::kUnsupported,
+                         absl::StrCat(path, ": '", uname, "' and '", vname,
+                                      "' disagree on their frame (one east/north, one "
+                                      "grid-relative by standard_name); fix the standard_name "
+                                      "or pass --vector-frame east-north|grid"));
+    }
+    frame = fu != VectorFrame::kUnknown ? fu : fv;
+  } else {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": unknown vector frame '", options.vector_frame,
+                                    "' (need --vector-frame auto, east-north or grid)"));
   }
   absl::StatusOr<double> uscale = VelocityScale(ncid, uid, path);
   if (!uscale.ok()) return uscale.status();
@@ -251,11 +430,13 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
     *slot = d;
   }
   if (pos_lat < 0 || pos_lon < 0) {
-    if (HasCurvilinearCoords(ncid, uid)) {
-      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, source, options);
+    if (cgrid || HasCurvilinearCoords(ncid, uid)) {
+      return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options,
+                             cgrid ? &*cgrid : nullptr);
     }
     bad_dims = true;
   }
+  if (cgrid) return collocated;  // never read a C-grid as collocated
   if (bad_dims) {
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": '", uname, "' has dimensions ", DimList(ncid, dims),
@@ -294,6 +475,8 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   const size_t file_nlon = DimLen(ncid, dims[pos_lon]);
   std::vector<double> file_slice;
   std::vector<float> uv[2];
+  // On a lon/lat grid, grid-relative components are east/north: CF's x_/y_ components are
+  // positive towards increasing coordinate values (east, north), whatever the storage order.
   for (int c = 0; c < 2; ++c) {
     SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_lat, DimLen(ncid, dims[pos_lat]),
                        pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);

@@ -3,9 +3,19 @@
 //
 // Contract (see reader.h for the overall rules):
 // - u and v must have the same dimensions; otherwise STAGGERED_GRID ("unsupported: staggered
-//   grid"). Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time
-//   dimension may be absent when a scalar time variable exists. Of the extra dimension the level
-//   nearest the surface (smallest |coordinate|, else level 0) is read.
+//   grid"). They must also sit on the same points: when their `coordinates` attributes name
+//   different lon/lat variables whose values differ (by more than 1e-5 deg, or in size), they are
+//   a C-grid: when 2-D T-point coordinates (nav_lon/nav_lat, glamt/gphit, lon_rho/lat_rho, ...)
+//   lie halfway between the U points along i and the V points along j, u and v are averaged
+//   onto the T points (curvilinear.h; ingest_meta "ingest.destaggered"); otherwise
+//   STAGGERED_GRID ("unsupported: staggered C-grid", naming both sets and the fix).
+// - Unstructured meshes (UGRID mesh_topology, a `mesh`/`location` attribute, or lon and lat along
+//   u's one spatial dimension) are UNSUPPORTED: "unsupported: unstructured mesh (FESOM, ADCIRC,
+//   ...)". Variable names are matched exactly, then ignoring case (`U`, `UVEL`); unit attributes
+//   in any case (`units`, `Unit`, `UNITS`), time included.
+//   Dimensions are (time, [one other, e.g. depth,] lat, lon) in any order; the time dimension may
+//   be absent when a scalar time variable exists. Of the extra dimension the level nearest the
+//   surface (smallest |coordinate|, else level 0) is read.
 // - 2-D (curvilinear) lon/lat coordinates on the same points as u/v are regridded bilinearly
 //   onto a regular grid at options.regrid_deg (0: the mean native spacing), see regrid.h.
 // - Values are decoded (scale_factor/add_offset, _FillValue/missing_value/NaN as land, cm/s to
@@ -15,8 +25,11 @@
 #define HITCHHIKE_SERVER_INGEST_GRID_READER_H_
 
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -73,6 +86,45 @@ class SliceReader {
   Packing packing_;
   std::string path_;
 };
+
+// The frame of a velocity component (reader.h).
+enum class VectorFrame { kEastNorth, kGrid, kUnknown };
+// From a standard_name: grid_eastward_/grid_northward_ or an x / y word (x_sea_water_velocity,
+// sea_water_x_velocity) is kGrid; eastward / northward is kEastNorth; otherwise kUnknown.
+VectorFrame FrameFromStandardName(const std::string& standard_name);
+
+// Land stored as exact zeros: over nt steps of n nodes each (u and v laid out step by step, NaN =
+// land), sets to NaN every node whose u and v are both exactly 0 at every step. Returns how many
+// nodes it marked.
+template <typename T>
+size_t MarkZeroLand(std::vector<T>* u, std::vector<T>* v, size_t n) {
+  const size_t nt = n == 0 ? 0 : u->size() / n;
+  std::vector<uint8_t> zero(n, 1);
+  for (size_t k = 0; k < nt; ++k) {
+    const T* uk = u->data() + k * n;
+    const T* vk = v->data() + k * n;
+    for (size_t q = 0; q < n; ++q) {
+      if (!(uk[q] == 0 && vk[q] == 0)) zero[q] = 0;  // a value, or NaN (already land)
+    }
+  }
+  size_t count = 0;
+  for (size_t q = 0; q < n; ++q) count += zero[q];
+  if (count == 0) return 0;
+  const T nan = std::numeric_limits<T>::quiet_NaN();
+  for (size_t k = 0; k < nt; ++k) {
+    for (size_t q = 0; q < n; ++q) {
+      if (zero[q]) (*u)[k * n + q] = (*v)[k * n + q] = nan;
+    }
+  }
+  return count;
+}
+
+// True if the file declares that its land is fill or NaN only (global attribute
+// land_encoding = "fill", as WriteCfCurrents writes): exact zeros there are calm water.
+bool DeclaresFillLand(int ncid);
+
+// Records `count` more nodes taken as land from exact zeros in f->ingest_meta (see reader.h).
+void NoteZeroLand(size_t count, std::vector<std::pair<std::string, std::string>>* meta);
 
 // The single-file Forecast from decoded arrays (land as NaN): FlowField, ALL_LAND check,
 // product name and issue time.

@@ -32,10 +32,18 @@ AxisKind ClassifyDim(int ncid, int dimid) {
   if (varid < 0) return AxisKind::kOther;
   const std::string sn = Normalized(TextAtt(ncid, varid, "standard_name").value_or(""));
   const std::string axis = Normalized(TextAtt(ncid, varid, "axis").value_or(""));
-  const std::string units = Normalized(TextAtt(ncid, varid, "units").value_or(""));
+  const std::string units = Normalized(UnitsAtt(ncid, varid).value_or(""));
   if (sn == "time" || axis == "t" || units.find(" since ") != std::string::npos) {
     return AxisKind::kTime;
   }
+  // Projected X/Y (metres or km, e.g. polar stereographic) are never longitudes or latitudes.
+  static const char* const kLengthUnits[] = {"m",         "km",         "meter",     "meters",
+                                             "metre",     "metres",     "kilometer", "kilometers",
+                                             "kilometre", "kilometres", "100 km",    "1000 m"};
+  for (const char* u : kLengthUnits) {
+    if (units == u) return AxisKind::kOther;
+  }
+  if (sn.starts_with("projection_") || sn.starts_with("grid_")) return AxisKind::kOther;
   if (sn == "latitude" || axis == "y" || units == "degrees_north") return AxisKind::kLat;
   if (sn == "longitude" || axis == "x" || units == "degrees_east") return AxisKind::kLon;
   return AxisKind::kOther;
@@ -122,7 +130,7 @@ int Find2dCoord(int ncid, int uid, bool want_lat) {
     if (nc_inq_varid(ncid, n.c_str(), &varid) != NC_NOERR) continue;
     if (VarDims(ncid, varid).size() != 2) continue;
     const std::string sn = Normalized(TextAtt(ncid, varid, "standard_name").value_or(""));
-    const std::string units = Normalized(TextAtt(ncid, varid, "units").value_or(""));
+    const std::string units = Normalized(UnitsAtt(ncid, varid).value_or(""));
     const std::string lower = absl::AsciiStrToLower(n);
     const bool is_lat = sn == "latitude" || units == "degrees_north" ||
                         (sn.empty() && lower.find("lat") != std::string::npos);

@@ -10,10 +10,27 @@
 //   as land, strictly increasing times, |u|,|v| <= 10 m/s, at least one ocean node.
 // - Rows poleward of +-89 deg are dropped (LonLatGrid does not represent them).
 // - Curvilinear files (2-D lon/lat on the u/v points) are regridded bilinearly (regrid.h);
-//   staggered C-grids (u and v on different dimensions) are STAGGERED_GRID.
+//   staggered C-grids (u and v on different dimensions) are STAGGERED_GRID; so are u and v on
+//   the same dimensions but different coordinates, unless T-point coordinates let them be
+//   averaged onto the T points (grid_reader.h).
 // - Issue time: options.issued_unix_s if given; else a forecast reference time in the file
 //   (a `forecast_reference_time`, `time_run` or `reftime` variable, or a global attribute
 //   `forecast_reference_time`, `time_origin` or `field_date`); else the first valid time.
+// - Land stored as exact zeros (NEMO): a node whose u and v are both exactly 0 at every time
+//   step is land, unless options.zero_is_water. The count is recorded in the forecast's
+//   ingest_meta ("ingest.zero_land_nodes", "ingest.zero_land_rule"). On regular grids the test
+//   runs over the merged cycle; on curvilinear grids over each file, before regridding. Files
+//   with the global attribute land_encoding = "fill" (WriteCfCurrents writes it) are exempt.
+// - Vectors come out east/north. The components' frame is their standard_name's (eastward_ /
+//   northward_ as is; x_ / y_ / grid_eastward_ grid-relative) or options.vector_frame. On a
+//   regular lon/lat grid grid-relative is east/north (CF: positive towards increasing x/y
+//   coordinate values, whatever the storage order). On a
+//   curvilinear grid grid-relative components are rotated by a ROMS/CROCO `angle` variable
+//   (radians unless its units say degrees; the angle from east to the i axis) when present,
+//   else by the local direction of the i axis computed from the 2-D lon/lat on the sphere
+//   (central differences, second-order one-sided at edges; a left-handed grid flips v).
+//   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
+//   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
@@ -31,7 +48,11 @@ struct ReadOptions {
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string u_var, v_var;     // explicit variable names (optional)
   std::optional<double> issued_unix_s = std::nullopt;
-  double regrid_deg = 0;  // target spacing for curvilinear grids; 0 = mean native spacing
+  double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = mean native spacing
+  bool zero_is_water = false;  // true: u = v = 0 at every time is calm water, not land
+  // The components' frame: auto (from their standard_name), east-north, or grid (along the
+  // grid's i and j axes, rotated to east/north).
+  std::string vector_frame = "auto";
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
