@@ -19,6 +19,10 @@ add_library(hh_serving
   backend.cc
   isochrones.cc
   api.cc
+  api_forecasts.cc
+  api_fleet.cc
+  api_queries.cc
+  api_whatif.cc
   pipeline.cc
   whatif.cc
 )

@@ -1,6 +1,7 @@
 // Api: the transport-neutral implementation of every RPC of hitchhike.v1, on top of Backend.
 // The gRPC services (grpc_services.h) and the REST router (server/transport/rest/) both call it, so
-// the two transports have the same semantics by construction.
+// the two transports have the same semantics by construction. The methods are defined in api.cc
+// and one api_*.cc per RPC family (api_internal.h lists them).
 //
 // Contract:
 // - Every method takes the authenticated Caller and checks tenancy: a resource of another
