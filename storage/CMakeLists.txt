@@ -9,5 +9,6 @@ add_library(hh_storage
   value_blob.cc
   sqlite_util.cc
   catalog.cc
+  sqlite_catalog.cc
 )
 target_link_libraries(hh_storage PUBLIC hh_planning SQLite::SQLite3)

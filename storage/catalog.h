@@ -1,31 +1,25 @@
-// Catalog: the forecast catalog of one data directory (embedded default: SQLite + blob files).
+// Catalog: the forecast catalog of one data directory, as an interface (the embedded default is
+// SqliteCatalog: SQLite + blob files, sqlite_catalog.h), and the immutable snapshots readers
+// take.
 //
-// Layout: DATA/catalog.sqlite (one row per forecast), DATA/blobs/<id>.hhb (blob.h format),
-// DATA/catalog.lock (the writer lock).
-//
-// Contract:
-// - Ingest is atomic and idempotent. The blob is written to blobs/<id>.hhb.tmp, fsynced,
-//   renamed to blobs/<id>.hhb, the directory fsynced, then the row inserted in one transaction.
-//   A crash at any point leaves either no row (any blob without a row, and every *.tmp, is
-//   removed by the next Open) or the full row with a valid blob. Ingesting a content hash that
-//   is already catalogued writes nothing and reports the existing id.
+// Contract (every implementation):
+// - Ingest is atomic and idempotent: after a crash the forecast is either fully catalogued (row
+//   and valid blob) or absent. Ingesting a content hash that is already catalogued writes
+//   nothing and reports the existing id.
 // - Forecast ids are "fc-<source>-<issue yyyymmddThhmmZ>-<first 8 hex digits of the hash>".
 // - Readers take snapshot(): an immutable CatalogSnapshot swapped atomically after every change.
 //   Lookups on a snapshot never wait for an ingest; writers (Ingest, Delete, Pin, Unpin,
-//   ApplyRetention) are serialised among themselves.
+//   ApplyRetention) are serialised among themselves. A change is in every snapshot taken after
+//   its call returned.
 // - A pinned forecast is never deleted: Delete() refuses it and ApplyRetention() skips it.
 //   Pinning is a flag (not a count), persisted in the catalog.
-// - At most one open Catalog per data directory (across processes): Open takes an exclusive
-//   flock on DATA/catalog.lock and fails with FailedPrecondition while another holds it, so
-//   recovery never removes a blob another writer is about to commit. The lock is released when
-//   the Catalog is destroyed or its process dies. Do not use a Catalog across fork().
+// - Thread-safe.
 #ifndef HITCHHIKE_STORAGE_CATALOG_H_
 #define HITCHHIKE_STORAGE_CATALOG_H_
 
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -34,8 +28,6 @@
 #include "absl/status/statusor.h"
 #include "server/planning/flow/forecast.h"
 #include "storage/blob.h"
-
-struct sqlite3;
 
 namespace hh::storage {
 
@@ -119,46 +111,43 @@ struct RetentionPolicy {
   int64_t max_total_bytes = 0;    // then delete oldest forecasts until blobs fit the budget
 };
 
+// The catalog as its users see it. Catalog::Open picks the embedded default, SqliteCatalog
+// (sqlite_catalog.h); another implementation (e.g. a database shared by several nodes) plugs in
+// behind the same interface. tests/storage_catalog_contract_test.cc holds every implementation
+// to the contract above.
 class Catalog {
  public:
-  // Creates DATA/, DATA/blobs/ and the schema as needed, removes stray *.tmp and unreferenced
-  // blobs, and loads the first snapshot.
+  // The embedded default for `data_dir`: SqliteCatalog::Open.
   static absl::StatusOr<std::unique_ptr<Catalog>> Open(const std::string& data_dir);
-  ~Catalog();
-  Catalog(const Catalog&) = delete;
-  Catalog& operator=(const Catalog&) = delete;
+  virtual ~Catalog() = default;
 
-  const std::string& data_dir() const { return data_dir_; }
-  std::shared_ptr<const CatalogSnapshot> snapshot() const;
+  // The data directory whose blobs/ (and inbox/) this catalog serves (absolute).
+  virtual const std::string& data_dir() const = 0;
+  virtual std::shared_ptr<const CatalogSnapshot> snapshot() const = 0;
 
   // `forecast` is parsed and validated; `content_hash` is HashFiles() of its source files.
   absl::StatusOr<IngestResult> Ingest(const Forecast& forecast, const std::string& content_hash,
-                                      const IngestHooks& hooks = {});
-  // Maps the forecast's blob (checksum verified) / copies it into an owning Forecast.
-  absl::StatusOr<std::shared_ptr<const MappedBlob>> OpenBlob(const std::string& id) const;
-  absl::StatusOr<Forecast> LoadForecast(const std::string& id) const;
+                                      const IngestHooks& hooks = {}) {
+    return DoIngest(forecast, content_hash, hooks);
+  }
+  // Copies the forecast's blob (checksum verified) into an owning Forecast. NotFound for
+  // unknown ids, DataLoss for a damaged blob.
+  virtual absl::StatusOr<Forecast> LoadForecast(const std::string& id) const = 0;
 
   // Removes the row, then the blob. NotFound for unknown ids, FailedPrecondition if pinned.
-  absl::Status Delete(const std::string& id);
-  absl::Status Pin(const std::string& id);
-  absl::Status Unpin(const std::string& id);
+  virtual absl::Status Delete(const std::string& id) = 0;
+  // NotFound for unknown ids.
+  virtual absl::Status Pin(const std::string& id) = 0;
+  virtual absl::Status Unpin(const std::string& id) = 0;
   // Returns the ids it deleted. Pinned forecasts are kept even if the budget stays exceeded.
-  absl::StatusOr<std::vector<std::string>> ApplyRetention(const RetentionPolicy& policy);
+  virtual absl::StatusOr<std::vector<std::string>> ApplyRetention(
+      const RetentionPolicy& policy) = 0;
 
- private:
-  Catalog() = default;
-  absl::Status Recover();
-  absl::Status Refresh();  // reloads the snapshot from the database
-  absl::Status SetPinned(const std::string& id, bool pinned);
-  absl::Status DeleteLocked(const std::string& id);
-  std::string BlobPath(const std::string& id) const;
-
-  std::string data_dir_;
-  sqlite3* db_ = nullptr;
-  int lock_fd_ = -1;                // holds flock(LOCK_EX) on DATA/catalog.lock
-  std::mutex write_mu_;             // serialises writers
-  mutable std::mutex snapshot_mu_;  // guards snapshot_ (held only to copy/swap the pointer)
-  std::shared_ptr<const CatalogSnapshot> snapshot_;
+ protected:
+  // Ingest without a default argument (virtual functions take none).
+  virtual absl::StatusOr<IngestResult> DoIngest(const Forecast& forecast,
+                                                const std::string& content_hash,
+                                                const IngestHooks& hooks) = 0;
 };
 
 // "fc-<source>-<yyyymmddThhmmZ>-<8 hex>". InvalidArgument unless source is [a-z0-9_]+ (at most
