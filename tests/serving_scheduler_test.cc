@@ -22,7 +22,7 @@ using namespace std::chrono_literals;
 TEST(Scheduler, DeduplicatesQueuedAndRunningJobsByKey) {
   std::atomic<bool> release{false};
   std::atomic<int> runs{0};
-  Scheduler s(SchedulerOptions{.workers = 1});
+  Scheduler s(JobQueueOptions{.workers = 1});
   auto blocker = [&](const JobContext&) {
     ++runs;
     test::WaitUntil([&] { return release.load(); }, "the test to release the job");
@@ -48,7 +48,7 @@ TEST(Scheduler, DeduplicatesQueuedAndRunningJobsByKey) {
 
 TEST(Scheduler, NeverRunsMoreThanWorkersAtOnce) {
   std::atomic<int> running{0}, peak{0};
-  Scheduler s(SchedulerOptions{.workers = 2});
+  Scheduler s(JobQueueOptions{.workers = 2});
   for (int i = 0; i < 8; ++i) {
     ASSERT_TRUE(s.Submit(absl::StrCat("k", i), [&](const JobContext&) {
                    const int now = ++running;
@@ -66,7 +66,7 @@ TEST(Scheduler, NeverRunsMoreThanWorkersAtOnce) {
 
 TEST(Scheduler, BoundedQueueRejectsWithResourceExhausted) {
   std::atomic<bool> release{false};
-  Scheduler s(SchedulerOptions{.workers = 1, .max_queue = 2});
+  Scheduler s(JobQueueOptions{.workers = 1, .max_queue = 2});
   auto wait = [&](const JobContext&) {
     test::WaitUntil([&] { return release.load(); }, "the test to release the job");
     return absl::OkStatus();
@@ -84,7 +84,7 @@ TEST(Scheduler, BoundedQueueRejectsWithResourceExhausted) {
 
 TEST(Scheduler, CancelDropsQueuedJobsAndSignalsRunningOnes) {
   std::atomic<bool> ran_queued{false};
-  Scheduler s(SchedulerOptions{.workers = 1});
+  Scheduler s(JobQueueOptions{.workers = 1});
   std::vector<JobState> seen;
   auto running = s.Submit("r", [](const JobContext& ctx) {
     test::WaitUntil([&] { return ctx.cancel->load(); }, "the job's cancel flag");
@@ -110,7 +110,7 @@ TEST(Scheduler, FailureStateCarriesTheMessageAndProgressIsVisible) {
   std::vector<JobState> states;
   std::mutex mu;
   std::atomic<bool> release{false};  // outlives the scheduler and its job
-  Scheduler s(SchedulerOptions{.workers = 1}, [&](const JobInfo& j) {
+  Scheduler s(JobQueueOptions{.workers = 1}, [&](const JobInfo& j) {
     std::lock_guard<std::mutex> l(mu);
     states.push_back(j.state);
   });
@@ -135,7 +135,7 @@ TEST(Scheduler, FailureStateCarriesTheMessageAndProgressIsVisible) {
 TEST(Scheduler, WorkersRunNicedAndOptionallyInTheIdleClass) {
   for (bool idle : {false, true}) {
     std::atomic<int> policy{-1}, nice{-100};
-    Scheduler s(SchedulerOptions{.workers = 1, .nice = 7, .idle_class = idle});
+    Scheduler s(JobQueueOptions{.workers = 1, .nice = 7, .idle_class = idle});
     ASSERT_TRUE(s.Submit("k", [&](const JobContext&) {
                    policy = sched_getscheduler(0);
                    nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));

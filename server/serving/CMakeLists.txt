@@ -11,6 +11,7 @@ target_link_libraries(hh_errors PUBLIC hh_planning hh_googleapis protobuf::libpr
 add_library(hh_serving
   names.cc
   registry.cc
+  sqlite_registry.cc
   scheduler.cc
   snapshot.cc
   fleet_store.cc

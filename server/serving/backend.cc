@@ -9,6 +9,7 @@
 #include "server/ingest/inbox.h"
 #include "server/ingest/reader.h"
 #include "server/serving/names.h"
+#include "server/serving/scheduler.h"
 #include "storage/fs_util.h"
 
 namespace hh::serving {
@@ -52,10 +53,13 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
   options.data_dir = *abs_dir;
   std::unique_ptr<Backend> b(new Backend(std::move(options)));
   Backend* self = b.get();
-  auto catalog = storage::Catalog::Open(b->options_.data_dir);
+  const BackendStores& stores = b->options_.stores;
+  auto catalog = stores.open_catalog ? stores.open_catalog(b->options_.data_dir)
+                                     : storage::Catalog::Open(b->options_.data_dir);
   if (!catalog.ok()) return catalog.status();
   b->catalog_ = *std::move(catalog);
-  auto registry = Registry::Open(b->options_.data_dir);
+  auto registry = stores.open_registry ? stores.open_registry(b->options_.data_dir)
+                                       : Registry::Open(b->options_.data_dir);
   if (!registry.ok()) return registry.status();
   b->registry_ = *std::move(registry);
   // Every fleet change publishes a snapshot (the publisher exists before the first change).
@@ -74,13 +78,14 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
                             .now = o.now},
       b->catalog_.get(), b->registry_.get(), b->fleet_.get(), &b->log_);
   if (absl::Status s = b->publisher_->Load(); !s.ok()) return s;
-  b->scheduler_ = std::make_unique<Scheduler>(
-      SchedulerOptions{.workers = o.solve_workers, .nice = o.solve_nice},
-      [self](const JobInfo& info) { self->OnJobChange(info); });
-  b->importer_ =
-      std::make_unique<Scheduler>(SchedulerOptions{.workers = 1, .nice = 5},
-                                  [self](const JobInfo& info) { self->OnJobChange(info); });
-  b->whatif_ = std::make_unique<WhatIfRunner>(o.whatif);
+  b->scheduler_ =
+      MakeJobQueue(stores.make_job_queue, {.workers = o.solve_workers, .nice = o.solve_nice},
+                   [self](const JobInfo& info) { self->OnJobChange(info); });
+  b->importer_ = MakeJobQueue(stores.make_job_queue, {.workers = 1, .nice = 5},
+                              [self](const JobInfo& info) { self->OnJobChange(info); });
+  WhatIfRunnerOptions whatif = o.whatif;
+  if (!whatif.make_queue) whatif.make_queue = stores.make_job_queue;
+  b->whatif_ = std::make_unique<WhatIfRunner>(std::move(whatif));
   // Jobs that were queued or running when the last process stopped run again, under their ids.
   auto jobs = b->registry_->LoadJobs();
   if (!jobs.ok()) return jobs.status();

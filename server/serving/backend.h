@@ -1,8 +1,9 @@
 // Backend: the server's state and background work, below the API layer.
 //
-// Owns the forecast catalog, the registry, the fleet store (missions, vessels: fleet_store.h),
+// Owns the forecast catalog, the registry (both through their interfaces, opened by
+// BackendOptions::stores), the fleet store (missions, vessels: fleet_store.h),
 // the operation log (solve and import jobs: operation_log.h), the solve publisher (value
-// functions and the published ServingSnapshot: solve_publisher.h) and the schedulers; it
+// functions and the published ServingSnapshot: solve_publisher.h) and the job queues; it
 // decides what to solve when, and takes in forecasts.
 //
 // Contract:
@@ -44,9 +45,9 @@
 #include "hitchhike/v1/vessel.pb.h"
 #include "server/planning/hj/solver_presets.h"
 #include "server/serving/fleet_store.h"
+#include "server/serving/job_queue.h"
 #include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
-#include "server/serving/scheduler.h"
 #include "server/serving/snapshot.h"
 #include "server/serving/solve_publisher.h"
 #include "server/serving/whatif.h"
@@ -54,8 +55,20 @@
 
 namespace hh::serving {
 
+// Where the backend keeps its state, behind narrow interfaces. Each factory left empty picks
+// the embedded default: the SQLite catalog (storage/sqlite_catalog.h), the SQLite registry
+// (sqlite_registry.h) and in-process job queues (scheduler.h) for solves, imports and what-ifs.
+struct BackendStores {
+  std::function<absl::StatusOr<std::unique_ptr<storage::Catalog>>(const std::string& data_dir)>
+      open_catalog;
+  std::function<absl::StatusOr<std::unique_ptr<Registry>>(const std::string& data_dir)>
+      open_registry;
+  JobQueueFactory make_job_queue;
+};
+
 struct BackendOptions {
   std::string data_dir;
+  BackendStores stores;
   int solve_workers = 1;
   int solve_nice = 10;
   // Schemes, threads per solve and slice spacing of every solve (and of what-ifs); cancel,
@@ -159,8 +172,8 @@ class Backend {
   std::unique_ptr<FleetStore> fleet_;
   OperationLog log_;
   std::unique_ptr<SolvePublisher> publisher_;
-  std::unique_ptr<Scheduler> scheduler_;
-  std::unique_ptr<Scheduler> importer_;   // imports never wait behind solves
+  std::unique_ptr<JobQueue> scheduler_;   // solves
+  std::unique_ptr<JobQueue> importer_;    // imports never wait behind solves
   std::unique_ptr<WhatIfRunner> whatif_;  // what-ifs never wait behind solves either
   // Set by Shutdown(): jobs cancelled by a shutdown stay "running" in the registry, so the next
   // start runs them again.

@@ -26,7 +26,7 @@
 #include "absl/status/statusor.h"
 #include "hitchhike/v1/forecast.pb.h"
 #include "hitchhike/v1/operations.pb.h"
-#include "server/serving/scheduler.h"
+#include "server/serving/job_queue.h"
 
 namespace hh::serving {
 

@@ -1,18 +1,22 @@
-// Registry: the server's durable record of API resources in DATA/server.sqlite (SQLite, WAL).
+// Registry: the server's durable record of API resources, as an interface. The embedded default
+// is SqliteRegistry (DATA/server.sqlite, sqlite_registry.h); another implementation (e.g. a
+// database shared by several nodes) plugs in behind the same interface.
 //
-// Contract:
-// - Holds missions and vessels (as serialized protos), seen (vessel, sequence) pairs of SBD
-//   reports, published value-function versions (mission, version, forecast, blob path) and
-//   solve jobs (SolveMetadata). Every Put/Add is one committed transaction: after it returns
-//   OK the row survives a crash.
+// Contract (every implementation; tests/serving_registry_contract_test.cc checks it):
+// - Holds missions and vessels (by name, with their operator), seen (vessel, sequence) pairs of
+//   SBD reports, published value-function versions (mission, version, forecast, blob path) and
+//   solve jobs (SolveMetadata). Every Put/Add/Delete is durable once it returns OK: the row
+//   survives a crash and is seen by the next Open of the same store.
+// - Put* of an existing name (id; mission and version) replaces the row. LoadMissions and
+//   LoadVessels return every row once, by name; LoadJobs every job once with its last
+//   metadata, in the order of the last PutJob of each.
 // - It is a plain store: it checks nothing about tenants or the meaning of rows (the service
-//   does). Thread-safe (one connection behind a mutex; calls are short).
+//   does). Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_REGISTRY_H_
 #define HITCHHIKE_SERVER_SERVING_REGISTRY_H_
 
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -21,8 +25,6 @@
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
-
-struct sqlite3;
 
 namespace hh::serving {
 
@@ -42,34 +44,32 @@ struct JobRecord {
 
 class Registry {
  public:
+  // The embedded default for `data_dir`: SqliteRegistry::Open.
   static absl::StatusOr<std::unique_ptr<Registry>> Open(const std::string& data_dir);
-  ~Registry();
+  virtual ~Registry() = default;
 
-  absl::Status PutMission(const hitchhike::v1::Mission& m, const std::string& operator_id);
-  absl::Status DeleteMission(const std::string& name);
-  absl::StatusOr<std::vector<hitchhike::v1::Mission>> LoadMissions();
+  virtual absl::Status PutMission(const hitchhike::v1::Mission& m,
+                                  const std::string& operator_id) = 0;
+  // OK when there is no such mission.
+  virtual absl::Status DeleteMission(const std::string& name) = 0;
+  virtual absl::StatusOr<std::vector<hitchhike::v1::Mission>> LoadMissions() = 0;
 
-  absl::Status PutVessel(const hitchhike::v1::Vessel& v, const std::string& operator_id);
-  absl::StatusOr<std::vector<hitchhike::v1::Vessel>> LoadVessels();
+  virtual absl::Status PutVessel(const hitchhike::v1::Vessel& v,
+                                 const std::string& operator_id) = 0;
+  virtual absl::StatusOr<std::vector<hitchhike::v1::Vessel>> LoadVessels() = 0;
   // Records (vessel, sequence); false if it was recorded before.
-  absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence);
+  virtual absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) = 0;
 
-  absl::Status AddValue(const ValueRecord& r);
-  // The newest version of every mission.
-  absl::StatusOr<std::vector<ValueRecord>> LatestValues();
-  // All versions of a mission except the newest `keep` (for retention).
-  absl::StatusOr<std::vector<ValueRecord>> OldValues(const std::string& mission, int keep);
-  absl::Status DeleteValue(const std::string& mission, int64_t version);
+  virtual absl::Status AddValue(const ValueRecord& r) = 0;
+  // The newest version of every mission, by mission.
+  virtual absl::StatusOr<std::vector<ValueRecord>> LatestValues() = 0;
+  // All versions of a mission except the newest `keep`, newest first (for retention).
+  virtual absl::StatusOr<std::vector<ValueRecord>> OldValues(const std::string& mission,
+                                                             int keep) = 0;
+  virtual absl::Status DeleteValue(const std::string& mission, int64_t version) = 0;
 
-  absl::Status PutJob(const JobRecord& j);
-  absl::StatusOr<std::vector<JobRecord>> LoadJobs();
-
- private:
-  explicit Registry(sqlite3* db) : db_(db) {}
-  absl::Status Exec(const std::string& sql);
-
-  std::mutex mu_;
-  sqlite3* db_;
+  virtual absl::Status PutJob(const JobRecord& j) = 0;
+  virtual absl::StatusOr<std::vector<JobRecord>> LoadJobs() = 0;
 };
 
 }  // namespace hh::serving

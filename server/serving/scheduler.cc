@@ -17,7 +17,7 @@ double NowS() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
 
 }  // namespace
 
-Scheduler::Scheduler(SchedulerOptions options, OnChange on_change)
+Scheduler::Scheduler(JobQueueOptions options, OnChange on_change)
     : options_(options), on_change_(std::move(on_change)) {
   for (int i = 0; i < std::max(1, options_.workers); ++i) {
     threads_.emplace_back([this] { Worker(); });
@@ -99,13 +99,6 @@ absl::StatusOr<JobInfo> Scheduler::Get(const std::string& id) const {
   return it->second->info;
 }
 
-std::vector<JobInfo> Scheduler::List() const {
-  std::lock_guard<std::mutex> l(mu_);
-  std::vector<JobInfo> out;
-  for (const auto& [id, job] : by_id_) out.push_back(job->info);
-  return out;
-}
-
 int Scheduler::queue_depth() const {
   std::lock_guard<std::mutex> l(mu_);
   return static_cast<int>(queue_.size());
@@ -184,6 +177,12 @@ void Scheduler::Worker() {
     }
     idle_cv_.notify_all();
   }
+}
+
+std::unique_ptr<JobQueue> MakeJobQueue(const JobQueueFactory& factory, JobQueueOptions options,
+                                       JobQueue::OnChange on_change) {
+  if (factory) return factory(options, std::move(on_change));
+  return std::make_unique<Scheduler>(options, std::move(on_change));
 }
 
 }  // namespace hh::serving

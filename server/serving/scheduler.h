@@ -1,26 +1,18 @@
-// Scheduler: a bounded pool of background workers for long jobs (value-function solves),
-// separate from the threads that answer queries.
+// Scheduler: the in-process JobQueue (job_queue.h): a bounded pool of background worker threads
+// for long jobs (value-function solves), separate from the threads that answer queries.
 //
-// Contract:
-// - Submit(key, fn) queues a job; while a job with the same key is queued or running, Submit
-//   returns that job's id instead (deduplication). Ids are "operations/<n>-<random>".
-// - At most `workers` jobs run at once; the queue holds at most `max_queue` jobs (more:
-//   ResourceExhausted). Worker threads run at a lower CPU priority (nice +`nice`, or the
-//   SCHED_IDLE class with idle_class), so a solve
-//   never starves the query threads of a 2-core machine.
-// - Jobs see a cancel flag and report progress in [0, 1]; Cancel(id) sets the flag of a
-//   running job and drops a queued one (state kCancelled). A job's final state is kSucceeded
-//   when fn returns OK, kCancelled when it returns Cancelled, else kFailed with the message.
-// - on_change (optional) is called after every state change, outside the scheduler's lock; the
-//   call for a job's final state happens before WaitIdle() can return.
-// - Shutdown() cancels everything and joins the workers; it is called by the destructor.
+// Contract (beyond job_queue.h):
+// - Ids are "operations/<n>-<random>" unless Submit is given one.
+// - Worker threads run at a lower CPU priority (nice +`nice`, or the SCHED_IDLE class with
+//   idle_class), so a solve never starves the query threads of a 2-core machine.
+// - Jobs live in this process only: a queued job is lost when the process stops (the Backend
+//   records solve jobs in the registry and submits them again at the next start).
 #ifndef HITCHHIKE_SERVER_SERVING_SCHEDULER_H_
 #define HITCHHIKE_SERVER_SERVING_SCHEDULER_H_
 
 #include <atomic>
 #include <condition_variable>
 #include <deque>
-#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -30,54 +22,24 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "server/serving/job_queue.h"
 
 namespace hh::serving {
 
-enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
-
-struct JobContext {
-  const std::atomic<bool>* cancel = nullptr;
-  std::function<void(double fraction)> progress;
-};
-
-using JobFn = std::function<absl::Status(const JobContext&)>;
-
-struct JobInfo {
-  std::string id;
-  std::string key;
-  JobState state = JobState::kQueued;
-  double progress = 0;
-  std::string error;
-  double create_unix_s = 0, start_unix_s = 0, end_unix_s = 0;
-};
-
-struct SchedulerOptions {
-  int workers = 1;
-  int max_queue = 1000;
-  int nice = 10;
-  // Linux SCHED_IDLE for the workers: they run only on CPU time nothing else wants (what-ifs),
-  // instead of merely at a lower nice (solves, which must finish).
-  bool idle_class = false;
-  // Finished jobs kept for Get/List (oldest forgotten first).
-  int keep_finished = 1000;
-};
-
-class Scheduler {
+class Scheduler final : public JobQueue {
  public:
-  using OnChange = std::function<void(const JobInfo&)>;
-  Scheduler(SchedulerOptions options, OnChange on_change = nullptr);
-  ~Scheduler();
+  explicit Scheduler(JobQueueOptions options, OnChange on_change = nullptr);
+  ~Scheduler() override;
 
-  // Returns the id of the new job, or of the queued/running job with this key.
-  absl::StatusOr<std::string> Submit(const std::string& key, JobFn fn, const std::string& id = "");
-  absl::Status Cancel(const std::string& id);
-  absl::StatusOr<JobInfo> Get(const std::string& id) const;
-  std::vector<JobInfo> List() const;
-  int queue_depth() const;
-  int running() const;
-  // Blocks until no job is queued or running (tests and shutdown).
-  void WaitIdle();
-  void Shutdown();
+  using JobQueue::Submit;
+  absl::StatusOr<std::string> Submit(const std::string& key, JobFn fn,
+                                     const std::string& id) override;
+  absl::Status Cancel(const std::string& id) override;
+  absl::StatusOr<JobInfo> Get(const std::string& id) const override;
+  int queue_depth() const override;
+  int running() const override;
+  void WaitIdle() override;
+  void Shutdown() override;
 
  private:
   struct Job {
@@ -88,7 +50,7 @@ class Scheduler {
   void Worker();
   void Notify(const JobInfo& info);
 
-  SchedulerOptions options_;
+  JobQueueOptions options_;
   OnChange on_change_;
   mutable std::mutex mu_;
   std::condition_variable cv_, idle_cv_;
@@ -101,6 +63,10 @@ class Scheduler {
   uint64_t next_ = 1;
   std::vector<std::thread> threads_;
 };
+
+// `factory`'s queue, or a Scheduler when the factory is empty.
+std::unique_ptr<JobQueue> MakeJobQueue(const JobQueueFactory& factory, JobQueueOptions options,
+                                       JobQueue::OnChange on_change);
 
 }  // namespace hh::serving
 

@@ -30,9 +30,9 @@
 #include "absl/status/statusor.h"
 #include "server/planning/hj/solver.h"
 #include "server/serving/fleet_store.h"
+#include "server/serving/job_queue.h"
 #include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
-#include "server/serving/scheduler.h"
 #include "server/serving/snapshot.h"
 #include "storage/catalog.h"
 

@@ -10,6 +10,7 @@
 #include "server/planning/geo/geojson.h"
 #include "server/planning/geo/sphere.h"
 #include "server/serving/names.h"
+#include "server/serving/scheduler.h"
 #include "server/sim/controller_factory.h"
 #include "server/sim/ensemble.h"
 #include "server/sim/listed_source.h"
@@ -303,18 +304,18 @@ bool Finished(v1::SolveMetadata::State s) {
 
 WhatIfRunner::WhatIfRunner(WhatIfRunnerOptions options) : options_(std::move(options)) {
   if (!options_.run) options_.run = RunWhatIf;
-  scheduler_ = std::make_unique<Scheduler>(
-      SchedulerOptions{.workers = std::max(1, options_.workers),
-                       .max_queue = std::max(0, options_.max_queue),
-                       .nice = options_.nice,
-                       .idle_class = options_.idle_class,
-                       .keep_finished = std::max(1, options_.keep_finished)},
-      [this](const JobInfo& info) { OnChange(info); });
+  queue_ = MakeJobQueue(options_.make_queue,
+                        JobQueueOptions{.workers = std::max(1, options_.workers),
+                                        .max_queue = std::max(0, options_.max_queue),
+                                        .nice = options_.nice,
+                                        .idle_class = options_.idle_class,
+                                        .keep_finished = std::max(1, options_.keep_finished)},
+                        [this](const JobInfo& info) { OnChange(info); });
 }
 
 WhatIfRunner::~WhatIfRunner() { Shutdown(); }
 
-void WhatIfRunner::Shutdown() { scheduler_->Shutdown(); }
+void WhatIfRunner::Shutdown() { queue_->Shutdown(); }
 
 absl::StatusOr<v1::Operation> WhatIfRunner::Submit(const std::string& operator_id,
                                                    WhatIfPlan plan) {
@@ -340,7 +341,7 @@ absl::StatusOr<v1::Operation> WhatIfRunner::Submit(const std::string& operator_i
     order_.push_back(id);
   }
   auto shared = std::make_shared<const WhatIfPlan>(std::move(plan));
-  auto submitted = scheduler_->Submit(
+  auto submitted = queue_->Submit(
       id,
       [this, id, shared](const JobContext& ctx) -> absl::Status {
         const int total = std::max(1, shared->runs_total());
@@ -439,7 +440,7 @@ absl::Status WhatIfRunner::Cancel(const std::string& name) {
     std::lock_guard<std::mutex> l(mu_);
     if (!entries_.count(name)) return absl::NotFoundError("operation " + name + " not found");
   }
-  absl::Status s = scheduler_->Cancel(name);
+  absl::Status s = queue_->Cancel(name);
   // A finished job the scheduler has forgotten: nothing to cancel.
   return absl::IsNotFound(s) ? absl::OkStatus() : s;
 }

@@ -5,9 +5,10 @@
 // - The engine (PrepareWhatIf + RunWhatIf): request -> validated plan -> runs -> WhatIfResult.
 //   The server's jobs and `hitchhike whatif --data-dir` (offline) both call it, so the same
 //   request on the same catalogue gives the same result bit for bit.
-// - WhatIfRunner: the operations. Its own Scheduler (separate from solves: `workers` SCHED_IDLE
-//   threads, at most `max_queue` queued what-ifs, more -> RESOURCE_EXHAUSTED), a per-operator
-//   limit of queued + running what-ifs (more -> RESOURCE_EXHAUSTED), progress, cancel.
+// - WhatIfRunner: the operations. Its own job queue (job_queue.h; separate from solves: by
+//   default `workers` SCHED_IDLE threads, at most `max_queue` queued what-ifs, more ->
+//   RESOURCE_EXHAUSTED), a per-operator limit of queued + running what-ifs (more ->
+//   RESOURCE_EXHAUSTED), progress, cancel.
 //
 // Engine contract:
 // - Truth: the newest catalogued forecast whose grid covers the target disk (loaded through
@@ -46,7 +47,7 @@
 #include "hitchhike/v1/planning.pb.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/hj/solver_presets.h"
-#include "server/serving/scheduler.h"
+#include "server/serving/job_queue.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {
@@ -119,6 +120,8 @@ struct WhatIfRunnerOptions {
   bool idle_class = true;
   // Finished what-ifs kept for GetOperation (oldest forgotten first).
   int keep_finished = 100;
+  // The queue the what-ifs run on (job_queue.h); empty: an in-process Scheduler.
+  JobQueueFactory make_queue;
   // Test hook: runs a plan instead of RunWhatIf.
   std::function<absl::StatusOr<hitchhike::v1::WhatIfResult>(
       const WhatIfPlan&, const std::atomic<bool>*, const WhatIfProgress&)>
@@ -141,9 +144,9 @@ class WhatIfRunner {
   std::vector<std::string> Names(const std::string& mission) const;
   // Queued + running what-ifs of an operator.
   int active(const std::string& operator_id) const;
-  int queue_depth() const { return scheduler_->queue_depth(); }
-  int running() const { return scheduler_->running(); }
-  void WaitIdle() { scheduler_->WaitIdle(); }
+  int queue_depth() const { return queue_->queue_depth(); }
+  int running() const { return queue_->running(); }
+  void WaitIdle() { queue_->WaitIdle(); }
   void Shutdown();
 
  private:
@@ -161,7 +164,7 @@ class WhatIfRunner {
   std::deque<std::string> order_;
   std::map<std::string, int> active_;
   uint64_t next_ = 1;
-  std::unique_ptr<Scheduler> scheduler_;  // last: its workers stop before the maps go
+  std::unique_ptr<JobQueue> queue_;  // last: its workers stop before the maps go
 };
 
 }  // namespace hh::serving
