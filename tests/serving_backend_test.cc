@@ -1,7 +1,9 @@
 // Backend: solves on new forecasts, publishes by atomic swap, never replaces a good value
-// function with a failed solve, and serves stored versions after a restart without solving.
+// function with a failed solve, and serves stored versions after a restart without solving; its
+// catalog, registry and job queues come from the injected factories (BackendStores).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 
@@ -10,6 +12,7 @@
 #include "server/planning/hj/heading.h"
 #include "server/serving/backend.h"
 #include "server/serving/names.h"
+#include "server/serving/scheduler.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
@@ -188,6 +191,48 @@ TEST(Backend, RetentionDropsOldForecastsButKeepsServing) {
   ASSERT_NE(snap->catalog->Get(second->id), nullptr);
   EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->version, 2);
   EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->forecast_id, second->id);
+}
+
+TEST(Backend, OpensItsStoresAndQueuesThroughTheInjectedFactories) {
+  const std::string dir = FreshDir("stores");
+  BackendOptions o = Options(dir);
+  std::vector<std::string> opened;
+  int queues = 0;
+  std::atomic<int> job_changes{0};
+  o.stores.open_catalog = [&](const std::string& data_dir) {
+    opened.push_back("catalog " + data_dir);
+    return storage::Catalog::Open(data_dir);
+  };
+  o.stores.open_registry = [&](const std::string& data_dir) {
+    opened.push_back("registry " + data_dir);
+    return Registry::Open(data_dir);
+  };
+  o.stores.make_job_queue = [&](const JobQueueOptions& qo, JobQueue::OnChange on_change) {
+    ++queues;
+    return MakeJobQueue(nullptr, qo, [&job_changes, on_change](const JobInfo& info) {
+      ++job_changes;
+      on_change(info);
+    });
+  };
+  {
+    auto b = Backend::Open(o);
+    ASSERT_TRUE(b.ok()) << b.status();
+    const std::string data = (*b)->options().data_dir;
+    EXPECT_EQ(opened, (std::vector<std::string>{"catalog " + data, "registry " + data}));
+    EXPECT_EQ(queues, 3);  // solves, imports, what-ifs
+    ASSERT_TRUE((*b)->CreateMission("acme", TestMission()).ok());
+    ASSERT_TRUE((*b)->IngestFiles({WriteForecast(dir, "a.nc", kT0, 0.2)}, "", "", "").ok());
+    (*b)->WaitIdle();
+    EXPECT_EQ((*b)->GetMission("operators/acme/missions/m1")->value_state(),
+              hitchhike::v1::Mission::READY);
+    EXPECT_GE(job_changes.load(), 3);  // the solve ran on an injected queue: queued, running, done
+  }
+  // A store that does not open stops the backend with its error.
+  o.stores.open_registry = [](const std::string&) -> absl::StatusOr<std::unique_ptr<Registry>> {
+    return absl::UnavailableError("registry down");
+  };
+  auto b = Backend::Open(o);
+  EXPECT_TRUE(absl::IsUnavailable(b.status())) << b.status();
 }
 
 }  // namespace
