@@ -23,3 +23,9 @@ if(TARGET hh_ingest AND TARGET hh_eval)
   add_executable(ttr_follow ttr_follow.cc)
   target_link_libraries(ttr_follow PRIVATE hh_planning hh_netcdf_io hh_ingest hh_sim hh_eval)
 endif()
+
+# Fleet publish cost of one SBD vessel fix with 10 / 100 / 1000 vessels and 100 missions.
+if(TARGET hh_serving)
+  add_executable(serving_bench serving_bench.cc)
+  target_link_libraries(serving_bench PRIVATE hh_serving benchmark::benchmark)
+endif()
