@@ -66,7 +66,7 @@ TEST(Backend, SolvesPublishesAndSwapsOnANewerForecast) {
   (*b)->WaitIdle();
   const auto before = (*b)->snapshot();
   ASSERT_EQ(before->values.count("operators/acme/missions/m1"), 1u);
-  const MissionValue& v1 = *before->values.at("operators/acme/missions/m1");
+  const MissionValue& v1 = before->values.at("operators/acme/missions/m1");
   EXPECT_EQ(v1.version, 1);
   EXPECT_EQ(v1.forecast_id, first->id);
   EXPECT_EQ((*b)->GetMission("operators/acme/missions/m1")->value_state(),
@@ -83,14 +83,14 @@ TEST(Backend, SolvesPublishesAndSwapsOnANewerForecast) {
   ASSERT_TRUE(second.ok()) << second.status();
   (*b)->WaitIdle();
   const auto after = (*b)->snapshot();
-  const MissionValue& v2 = *after->values.at("operators/acme/missions/m1");
+  const MissionValue& v2 = after->values.at("operators/acme/missions/m1");
   EXPECT_EQ(v2.version, 2);
   EXPECT_EQ(v2.forecast_id, second->id);
   EXPECT_GT(after->epoch, before->epoch);
   // The old snapshot is immutable: a reader that holds it still sees version 1, intact.
-  EXPECT_EQ(before->values.at("operators/acme/missions/m1")->version, 1);
+  EXPECT_EQ(before->values.at("operators/acme/missions/m1").version, 1);
   EXPECT_TRUE(
-      QueryPoint(before->values.at("operators/acme/missions/m1")->vf, -89.2, 25.0, kT0).ok());
+      QueryPoint(before->values.at("operators/acme/missions/m1").vf, -89.2, 25.0, kT0).ok());
 }
 
 TEST(Backend, AFailedSolveNeverReplacesAGoodValueAndRestartServesStoredVersions) {
@@ -113,8 +113,8 @@ TEST(Backend, AFailedSolveNeverReplacesAGoodValueAndRestartServesStoredVersions)
     ASSERT_TRUE((*b)->IngestFiles({WriteForecast(dir, "b.nc", kT0 + 86400, 0.1)}, "", "", "").ok());
     (*b)->WaitIdle();
     const auto snap = (*b)->snapshot();
-    EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->version, 1);
-    EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->forecast_id, good_forecast);
+    EXPECT_EQ(snap->values.at("operators/acme/missions/m1").version, 1);
+    EXPECT_EQ(snap->values.at("operators/acme/missions/m1").forecast_id, good_forecast);
     auto m = (*b)->GetMission("operators/acme/missions/m1");
     EXPECT_EQ(m->value_state(), hitchhike::v1::Mission::READY);  // still serving version 1
     EXPECT_NE(m->value_error().find("injected crash"), std::string::npos);
@@ -130,13 +130,13 @@ TEST(Backend, AFailedSolveNeverReplacesAGoodValueAndRestartServesStoredVersions)
   ASSERT_TRUE(b.ok()) << b.status();
   const auto snap = (*b)->snapshot();
   ASSERT_EQ(snap->values.count("operators/acme/missions/m1"), 1u);
-  EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->forecast_id, good_forecast);
-  EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->version, 1);
+  EXPECT_EQ(snap->values.at("operators/acme/missions/m1").forecast_id, good_forecast);
+  EXPECT_EQ(snap->values.at("operators/acme/missions/m1").version, 1);
   (*b)->WaitIdle();
   const auto later = (*b)->snapshot();
-  EXPECT_NE(later->values.at("operators/acme/missions/m1")->forecast_id, good_forecast);
+  EXPECT_NE(later->values.at("operators/acme/missions/m1").forecast_id, good_forecast);
   // Version numbers never repeat, even though the failed job had taken version 2.
-  EXPECT_GE(later->values.at("operators/acme/missions/m1")->version, 2);
+  EXPECT_GE(later->values.at("operators/acme/missions/m1").version, 2);
 }
 
 TEST(Backend, RestartWithNothingNewSolvesNothing) {
@@ -156,7 +156,7 @@ TEST(Backend, RestartWithNothingNewSolvesNothing) {
   (*b)->SolveStats(&last, &ok, &failed);
   EXPECT_EQ(ok, 0);
   EXPECT_EQ(failed, 0);
-  EXPECT_EQ((*b)->snapshot()->values.at("operators/acme/missions/m1")->version, 1);
+  EXPECT_EQ((*b)->snapshot()->values.at("operators/acme/missions/m1").version, 1);
 }
 
 TEST(Backend, DeletedMissionDisappearsFromTheSnapshot) {
@@ -189,8 +189,8 @@ TEST(Backend, RetentionDropsOldForecastsButKeepsServing) {
   const auto snap = (*b)->snapshot();
   EXPECT_EQ(snap->catalog->Get(first->id), nullptr);  // the older cycle is gone
   ASSERT_NE(snap->catalog->Get(second->id), nullptr);
-  EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->version, 2);
-  EXPECT_EQ(snap->values.at("operators/acme/missions/m1")->forecast_id, second->id);
+  EXPECT_EQ(snap->values.at("operators/acme/missions/m1").version, 2);
+  EXPECT_EQ(snap->values.at("operators/acme/missions/m1").forecast_id, second->id);
 }
 
 TEST(Backend, OpensItsStoresAndQueuesThroughTheInjectedFactories) {
@@ -233,6 +233,48 @@ TEST(Backend, OpensItsStoresAndQueuesThroughTheInjectedFactories) {
   };
   auto b = Backend::Open(o);
   EXPECT_TRUE(absl::IsUnavailable(b.status())) << b.status();
+}
+
+TEST(Backend, AFixPublishesASnapshotThatSharesTheComposedMissionsAndValues) {
+  const std::string dir = FreshDir("fixshare");
+  auto b = Backend::Open(Options(dir));
+  ASSERT_TRUE(b.ok()) << b.status();
+  const std::string m1 = "operators/acme/missions/m1";
+  ASSERT_TRUE((*b)->CreateMission("acme", TestMission()).ok());
+  ASSERT_TRUE((*b)->IngestFiles({WriteForecast(dir, "a.nc", kT0, 0.2)}, "", "", "").ok());
+  (*b)->WaitIdle();
+  hitchhike::v1::Vessel v;
+  v.set_name("operators/acme/vessels/a");
+  v.set_mission(m1);
+  v.set_u_max_mps(0.5);
+  ASSERT_TRUE((*b)->RegisterVessel("acme", v).ok());
+  const auto ready = (*b)->snapshot();
+  ASSERT_EQ(ready->GetMission(m1, 0)->value_version(), 1);
+  ASSERT_TRUE(*(*b)->ReportFix(v.name(), -89.5, 25, kT0, 0.3, std::nullopt));
+  const auto fixed = (*b)->snapshot();
+  EXPECT_GT(fixed->epoch, ready->epoch);
+  // Nothing a mission is composed from changed: the new snapshot shares them and the values.
+  EXPECT_TRUE(fixed->fleet->missions.SameAs(ready->fleet->missions));
+  EXPECT_TRUE(fixed->values.SameAs(ready->values));
+  EXPECT_FALSE(fixed->fleet->vessels.SameAs(ready->fleet->vessels));
+  EXPECT_EQ(fixed->GetVessel(v.name())->last_position().lon_deg(), -89.5);
+  EXPECT_FALSE(ready->GetVessel(v.name())->has_last_position());
+  // A newer forecast's solve is composed in, and a fix after it keeps showing it.
+  ASSERT_TRUE((*b)->IngestFiles({WriteForecast(dir, "b.nc", kT0 + 86400, 0.1)}, "", "", "").ok());
+  (*b)->WaitIdle();
+  const auto resolved = (*b)->snapshot();
+  EXPECT_FALSE(resolved->fleet->missions.SameAs(fixed->fleet->missions));
+  EXPECT_EQ(resolved->GetMission(m1, 0)->value_version(), 2);
+  ASSERT_TRUE(*(*b)->ReportFix(v.name(), -89.4, 25, kT0 + 60, 0.3, std::nullopt));
+  const auto later = (*b)->snapshot();
+  EXPECT_TRUE(later->fleet->missions.SameAs(resolved->fleet->missions));
+  EXPECT_EQ(later->GetMission(m1, 0)->value_version(), 2);
+  EXPECT_EQ(later->values.at(m1).version, 2);
+  EXPECT_EQ(later->GetVessel(v.name())->last_position().lon_deg(), -89.4);
+  // Deleting the mission recomposes: it is gone from the missions and the values.
+  ASSERT_TRUE((*b)->DeleteMission(m1).ok());
+  EXPECT_EQ((*b)->snapshot()->fleet->missions.count(m1), 0u);
+  EXPECT_EQ((*b)->snapshot()->values.count(m1), 0u);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // OperationLog: solve and import metadata as Operations show it, bounded to keep_finished
 // finished entries per kind (the first to finish forgotten first, unfinished ones never), with
-// triggers consumed on finish and the last error and latest-failed state per mission.
+// triggers consumed on finish and the last error and latest-failed state per mission, with a
+// generation that changes exactly when those states do.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -148,6 +149,40 @@ TEST(OperationLog, TriggersAreConsumedAndTheLatestFailureIsTracked) {
   log.SetError(m, "queue full");
   log.ForgetMission(m);
   EXPECT_TRUE(log.MissionStates().empty());
+}
+
+TEST(OperationLog, MissionStatesSinceAnswersOnlyWhenTheStatesChanged) {
+  OperationLog log;
+  const std::string m = "operators/a/missions/m";
+  uint64_t gen = 0;
+  auto first = log.MissionStatesSince(&gen);
+  ASSERT_TRUE(first.has_value());  // generation 0 is never current
+  EXPECT_TRUE(first->empty());
+  EXPECT_GE(gen, 1u);
+  EXPECT_FALSE(log.MissionStatesSince(&gen).has_value());
+  // Job changes that leave the states as they are: no new generation.
+  log.RecordSolve(Solve(1, JobState::kQueued, m), 0);  // latest_failed false: a first entry
+  ASSERT_TRUE(log.MissionStatesSince(&gen).has_value());
+  log.RecordSolve(Solve(1, JobState::kRunning, m), 0);
+  log.ClearError(m);  // no error to clear
+  EXPECT_FALSE(log.MissionStatesSince(&gen).has_value());
+  // A failure, an error, a cleared error and a forgotten mission each do.
+  log.RecordSolve(Solve(1, JobState::kFailed, m), 0);
+  auto failed = log.MissionStatesSince(&gen);
+  ASSERT_TRUE(failed.has_value());
+  EXPECT_TRUE((*failed)[m].latest_solve_failed);
+  EXPECT_EQ(*(*failed)[m].error, "boom 1");
+  log.SetError(m, "queue full");
+  auto error = log.MissionStatesSince(&gen);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_EQ(*(*error)[m].error, "queue full");
+  log.ClearError(m);
+  ASSERT_TRUE(log.MissionStatesSince(&gen).has_value());
+  log.ForgetMission(m);
+  auto forgotten = log.MissionStatesSince(&gen);
+  ASSERT_TRUE(forgotten.has_value());
+  EXPECT_TRUE(forgotten->empty());
+  EXPECT_FALSE(log.MissionStatesSince(&gen).has_value());
 }
 
 }  // namespace

@@ -140,9 +140,9 @@ class WhatIfTest : public ::testing::Test {
     Backend* b = backend_.get();
     cat.load = [b](const std::string& id) -> absl::StatusOr<std::shared_ptr<const FlowField>> {
       auto snap = b->snapshot();
-      auto it = snap->values.find(kMission);
-      if (it == snap->values.end() || !it->second->flow) return absl::InternalError(id);
-      return it->second->flow;
+      std::shared_ptr<const MissionValue> v = snap->values.Get(kMission);
+      if (!v || !v->flow) return absl::InternalError(id);
+      return v->flow;
     };
     return cat;
   }

@@ -72,9 +72,8 @@ absl::Status Api::GetMission(const Caller& c, const v1::GetMissionRequest& r, v1
 }
 
 void Api::FillProvenance(const ServingSnapshot& snap, v1::Mission* m) const {
-  auto it = snap.values.find(m->name());
-  if (it != snap.values.end()) {
-    *m->mutable_value_provenance() = MakeProvenance(*it->second, snap, backend_->Now());
+  if (std::shared_ptr<const MissionValue> v = snap.values.Get(m->name())) {
+    *m->mutable_value_provenance() = MakeProvenance(*v, snap, backend_->Now());
   }
 }
 

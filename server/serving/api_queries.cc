@@ -32,8 +32,7 @@ absl::StatusOr<std::shared_ptr<const MissionValue>> Api::ValueOf(const Caller& c
                                                                  const ServingSnapshot& snap,
                                                                  const std::string& mission) const {
   if (absl::Status s = CheckOwner(c, "mission", mission, "missions"); !s.ok()) return s;
-  auto it = snap.values.find(mission);
-  if (it != snap.values.end()) return it->second;
+  if (std::shared_ptr<const MissionValue> v = snap.values.Get(mission)) return v;
   auto m = snap.GetMission(mission, backend_->Now());
   if (!m) return absl::NotFoundError("mission " + mission + " not found");
   return absl::FailedPreconditionError(

@@ -128,8 +128,8 @@ void Backend::MaybeSchedule(const Mission& m, const std::string& forecast_id,
 void Backend::ScheduleAll(const std::string& trigger, bool force) {
   std::vector<std::pair<Mission, std::string>> todo;
   auto cat = catalog_->snapshot();
-  for (const auto& [name, m] : fleet_->view()->missions) {
-    if (const storage::ForecastEntry* e = CoveringForecast(*cat, m)) todo.emplace_back(m, e->id);
+  for (const std::shared_ptr<const Mission>& m : fleet_->view()->missions) {
+    if (const storage::ForecastEntry* e = CoveringForecast(*cat, *m)) todo.emplace_back(*m, e->id);
   }
   for (const auto& [m, fid] : todo) MaybeSchedule(m, fid, trigger, force);
 }
@@ -259,9 +259,9 @@ void Backend::AfterIngest(const std::string& forecast_id) {
   publisher_->Publish();
   std::vector<Mission> todo;
   auto cat = catalog_->snapshot();
-  for (const auto& [name, m] : fleet_->view()->missions) {
-    const storage::ForecastEntry* e = CoveringForecast(*cat, m);
-    if (e != nullptr && e->id == forecast_id) todo.push_back(m);
+  for (const std::shared_ptr<const Mission>& m : fleet_->view()->missions) {
+    const storage::ForecastEntry* e = CoveringForecast(*cat, *m);
+    if (e != nullptr && e->id == forecast_id) todo.push_back(*m);
   }
   for (const Mission& m : todo) MaybeSchedule(m, forecast_id, "new-forecast", false);
 }

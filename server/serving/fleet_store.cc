@@ -20,13 +20,13 @@ absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(Registry* registry,
   for (Mission& m : *missions) {
     auto parsed = ParseChildName("name", m.name(), "missions");
     if (!parsed.ok()) return absl::DataLossError("registry holds a bad mission name " + m.name());
-    f->state_.mission_operator[m.name()] = parsed->operator_id;
-    f->state_.missions[m.name()] = std::move(m);
+    f->state_.mission_operator.Set(m.name(), parsed->operator_id);
+    f->state_.missions = f->state_.missions.With(std::make_shared<const Mission>(std::move(m)));
   }
   for (Vessel& v : *vessels) {
     f->next_handle_ = std::max(f->next_handle_, v.sbd_handle() + 1);
-    f->state_.vessel_by_handle[v.sbd_handle()] = v.name();
-    f->state_.vessels[v.name()] = std::move(v);
+    f->state_.vessel_by_handle.Set(v.sbd_handle(), v.name());
+    f->state_.vessels = f->state_.vessels.With(std::make_shared<const Vessel>(std::move(v)));
   }
   f->PublishLocked();
   return f;
@@ -49,8 +49,8 @@ absl::StatusOr<Mission> FleetStore::CreateMission(const std::string& operator_id
     }
     m.clear_value_state();
     if (absl::Status s = registry_->PutMission(m, operator_id); !s.ok()) return s;
-    state_.missions[m.name()] = m;
-    state_.mission_operator[m.name()] = operator_id;
+    state_.missions = state_.missions.With(std::make_shared<const Mission>(m));
+    state_.mission_operator.Set(m.name(), operator_id);
     PublishLocked();
   }
   Changed();
@@ -62,8 +62,9 @@ absl::Status FleetStore::DeleteMission(const std::string& name) {
     std::lock_guard<std::mutex> l(mu_);
     if (options_.while_writing) options_.while_writing();
     if (absl::Status s = registry_->DeleteMission(name); !s.ok()) return s;
-    if (!state_.missions.erase(name)) return absl::NotFoundError("mission " + name + " not found");
-    state_.mission_operator.erase(name);
+    if (!state_.missions.count(name)) return absl::NotFoundError("mission " + name + " not found");
+    state_.missions = state_.missions.Without(name);
+    state_.mission_operator.Erase(name);
     PublishLocked();
   }
   Changed();
@@ -73,10 +74,12 @@ absl::Status FleetStore::DeleteMission(const std::string& name) {
 bool FleetStore::SetLatestOperation(const std::string& mission, const std::string& operation) {
   {
     std::lock_guard<std::mutex> l(mu_);
-    auto it = state_.missions.find(mission);
-    if (it == state_.missions.end() || it->second.latest_operation() == operation) return false;
+    const std::shared_ptr<const Mission> stored = state_.missions.Get(mission);
+    if (!stored || stored->latest_operation() == operation) return false;
     if (options_.while_writing) options_.while_writing();
-    it->second.set_latest_operation(operation);
+    auto m = std::make_shared<Mission>(*stored);
+    m->set_latest_operation(operation);
+    state_.missions = state_.missions.With(std::move(m));
     PublishLocked();
   }
   Changed();
@@ -95,8 +98,8 @@ absl::StatusOr<Vessel> FleetStore::RegisterVessel(const std::string& operator_id
     *v.mutable_create_time() = FromUnixSeconds(now_unix_s);
     v.set_last_sog_mps(-1);
     if (absl::Status s = registry_->PutVessel(v, operator_id); !s.ok()) return s;
-    state_.vessels[v.name()] = v;
-    state_.vessel_by_handle[v.sbd_handle()] = v.name();
+    state_.vessels = state_.vessels.With(std::make_shared<const Vessel>(v));
+    state_.vessel_by_handle.Set(v.sbd_handle(), v.name());
     PublishLocked();
   }
   Changed();
@@ -114,19 +117,20 @@ absl::StatusOr<bool> FleetStore::ReportFix(const std::string& vessel, double lon
   {
     std::lock_guard<std::mutex> l(mu_);
     if (options_.while_writing) options_.while_writing();
-    auto it = state_.vessels.find(vessel);
-    if (it == state_.vessels.end()) return absl::NotFoundError("vessel " + vessel + " not found");
-    if (it->second.has_last_position_time() && ToUnixSeconds(it->second.last_position_time()) > t) {
+    const std::shared_ptr<const Vessel> stored = state_.vessels.Get(vessel);
+    if (!stored) return absl::NotFoundError("vessel " + vessel + " not found");
+    if (stored->has_last_position_time() && ToUnixSeconds(stored->last_position_time()) > t) {
       return true;  // an older fix arriving late: recorded as seen, position kept
     }
-    Vessel v = it->second;
-    v.mutable_last_position()->set_lon_deg(lon);
-    v.mutable_last_position()->set_lat_deg(lat);
-    *v.mutable_last_position_time() = FromUnixSeconds(t);
-    v.set_last_sog_mps(sog_mps);
+    auto v = std::make_shared<Vessel>(*stored);
+    v->mutable_last_position()->set_lon_deg(lon);
+    v->mutable_last_position()->set_lat_deg(lat);
+    *v->mutable_last_position_time() = FromUnixSeconds(t);
+    v->set_last_sog_mps(sog_mps);
     const std::string op = ParseChildName("name", vessel, "vessels")->operator_id;
-    if (absl::Status s = registry_->PutVessel(v, op); !s.ok()) return s;
-    it->second = std::move(v);
+    if (absl::Status s = registry_->PutVessel(*v, op); !s.ok()) return s;
+    // Only the vessel map changes: the new view shares every mission and every other vessel.
+    state_.vessels = state_.vessels.With(std::move(v));
     PublishLocked();
   }
   Changed();

@@ -11,7 +11,9 @@
 //   only (as they always did).
 // - view() never takes the lock: it loads the newest published FleetSnapshot atomically. Its
 //   missions are as stored (value_state unset; latest_operation as last set); composing them
-//   with value state is the Backend's publish (snapshot.h).
+//   with value state is the Backend's publish (snapshot.h). A published view shares the maps
+//   a change did not touch with the view before it (a fix replaces one vessel and shares the
+//   missions), so a publish costs pointer copies.
 // - on_change (optional) is called after every published change, outside the lock, on the
 //   writer's thread. Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_FLEET_STORE_H_

@@ -79,8 +79,14 @@ SolveMetadata OperationLog::RecordSolve(const JobInfo& info, int64_t value_versi
   } else if (md.state() == SolveMetadata::FAILED) {
     ++failed_;
     last_error_[md.mission()] = info.error;
+    ++states_generation_;
   }
-  latest_failed_[md.mission()] = md.state() == SolveMetadata::FAILED;
+  const bool failed = md.state() == SolveMetadata::FAILED;
+  if (auto [it, added] = latest_failed_.try_emplace(md.mission(), failed);
+      added || it->second != failed) {
+    it->second = failed;
+    ++states_generation_;
+  }
   const SolveMetadata out = md;  // `md` may be pruned below
   if (IsFinished(out.state())) {
     if (s.finished_seq == 0) s.finished_seq = next_seq_++;
@@ -137,21 +143,29 @@ void OperationLog::SetImportResponse(const std::string& id, ImportForecastRespon
 void OperationLog::SetError(const std::string& mission, const std::string& error) {
   std::lock_guard<std::mutex> l(mu_);
   last_error_[mission] = error;
+  ++states_generation_;
 }
 
 void OperationLog::ClearError(const std::string& mission) {
   std::lock_guard<std::mutex> l(mu_);
-  last_error_.erase(mission);
+  if (last_error_.erase(mission)) ++states_generation_;
 }
 
 void OperationLog::ForgetMission(const std::string& mission) {
   std::lock_guard<std::mutex> l(mu_);
-  last_error_.erase(mission);
-  latest_failed_.erase(mission);
+  if (last_error_.erase(mission) + latest_failed_.erase(mission) > 0) ++states_generation_;
 }
 
 std::map<std::string, OperationLog::MissionState> OperationLog::MissionStates() const {
+  uint64_t generation = 0;  // never current: generations start at 1
+  return *MissionStatesSince(&generation);
+}
+
+std::optional<std::map<std::string, OperationLog::MissionState>> OperationLog::MissionStatesSince(
+    uint64_t* generation) const {
   std::lock_guard<std::mutex> l(mu_);
+  if (*generation == states_generation_) return std::nullopt;
+  *generation = states_generation_;
   std::map<std::string, MissionState> out;
   for (const auto& [m, e] : last_error_) out[m].error = e;
   for (const auto& [m, f] : latest_failed_) {

@@ -68,6 +68,10 @@ class OperationLog {
     bool latest_solve_failed = false;
   };
   std::map<std::string, MissionState> MissionStates() const;
+  // MissionStates() with its generation (>= 1), which changes with every change of them:
+  // nullopt when *generation is still the current one, else the states, with *generation set
+  // to theirs. Lets a publisher skip recomposing missions when nothing changed.
+  std::optional<std::map<std::string, MissionState>> MissionStatesSince(uint64_t* generation) const;
 
   // The operation `name` as GetOperation shows it; `live` is the scheduler's view of the job
   // (required for imports). NotFound when unknown or forgotten.
@@ -100,6 +104,7 @@ class OperationLog {
   std::map<std::string, std::string> last_error_;  // mission -> last solve error
   std::map<std::string, bool> latest_failed_;      // mission -> its newest solve change failed
   int64_t succeeded_ = 0, failed_ = 0;
+  uint64_t states_generation_ = 1;  // bumped by every change of last_error_ or latest_failed_
 };
 
 }  // namespace hh::serving

@@ -65,9 +65,9 @@ Mission ComposeMission(Mission m, const MissionValue* v, const std::string* err,
 
 std::optional<Mission> ServingSnapshot::GetMission(const std::string& name,
                                                    double now_unix_s) const {
-  auto it = fleet->missions.find(name);
-  if (it == fleet->missions.end()) return std::nullopt;
-  Mission m = it->second;
+  const std::shared_ptr<const Mission> stored = fleet->missions.Get(name);
+  if (!stored) return std::nullopt;
+  Mission m = *stored;
   if (m.has_value_provenance()) {
     m.mutable_value_provenance()->set_age_s(now_unix_s -
                                             ToUnixSeconds(m.value_provenance().computed_time()));
@@ -86,9 +86,9 @@ std::vector<Mission> ServingSnapshot::ListMissions(const std::string& operator_i
 }
 
 std::optional<Vessel> ServingSnapshot::GetVessel(const std::string& name) const {
-  auto it = fleet->vessels.find(name);
-  if (it == fleet->vessels.end()) return std::nullopt;
-  return it->second;
+  const std::shared_ptr<const Vessel> v = fleet->vessels.Get(name);
+  if (!v) return std::nullopt;
+  return *v;
 }
 
 std::optional<Vessel> ServingSnapshot::VesselByHandle(uint32_t handle) const {
@@ -100,8 +100,8 @@ std::optional<Vessel> ServingSnapshot::VesselByHandle(uint32_t handle) const {
 std::vector<Vessel> ServingSnapshot::ListVessels(const std::string& operator_id) const {
   const std::string prefix = "operators/" + operator_id + "/vessels/";
   std::vector<Vessel> out;
-  for (const auto& [name, v] : fleet->vessels) {
-    if (absl::StartsWith(name, prefix)) out.push_back(v);
+  for (const std::shared_ptr<const Vessel>& v : fleet->vessels) {
+    if (absl::StartsWith(v->name(), prefix)) out.push_back(*v);
   }
   return out;
 }

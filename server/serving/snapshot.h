@@ -12,6 +12,8 @@
 // - FleetSnapshot holds every mission composed as GetMission shows it (value state, version,
 //   error and provenance of the same snapshot; only the provenance's age_s is filled at read
 //   time), every vessel and the SBD handle map. It is never null in a published snapshot.
+//   Its maps and `values` are shared with the snapshots before and after that did not change
+//   them (immutable_maps.h): a vessel fix shares every mission and value.
 #ifndef HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 #define HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 
@@ -21,18 +23,19 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/hj/value_function.h"
+#include "server/serving/immutable_maps.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {
 
 struct MissionValue {
+  const std::string& name() const { return mission; }  // the key in a NamedMap
   std::string mission;
   int64_t version = 0;
   std::string forecast_id;
@@ -42,16 +45,17 @@ struct MissionValue {
   std::shared_ptr<const FlowField> flow;
 };
 
+// Copying one copies four pointers (immutable_maps.h); a change replaces only the map it changes.
 struct FleetSnapshot {
-  std::map<std::string, hitchhike::v1::Mission> missions;  // by name, composed
-  std::map<std::string, std::string> mission_operator;     // mission name -> operator id
-  std::map<std::string, hitchhike::v1::Vessel> vessels;    // by name
-  std::map<uint32_t, std::string> vessel_by_handle;        // SBD handle -> vessel name
+  NamedMap<hitchhike::v1::Mission> missions;             // by name, composed
+  SharedMap<std::string, std::string> mission_operator;  // mission name -> operator id
+  NamedMap<hitchhike::v1::Vessel> vessels;               // by name
+  SharedMap<uint32_t, std::string> vessel_by_handle;     // SBD handle -> vessel name
 };
 
 struct ServingSnapshot {
   uint64_t epoch = 0;
-  std::unordered_map<std::string, std::shared_ptr<const MissionValue>> values;
+  NamedMap<MissionValue> values;  // by mission name
   std::shared_ptr<const storage::CatalogSnapshot> catalog;
   // Issue time of the newest catalogued forecast (0 when none).
   double newest_issue_unix_s = 0;

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <optional>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -59,6 +61,7 @@ absl::Status SolvePublisher::Load() {
   {
     std::lock_guard<std::mutex> l(mu_);
     for (auto& [name, mv] : loaded) values_[name] = std::move(mv);
+    ++values_generation_;
   }
   Publish();
   return absl::OkStatus();
@@ -69,29 +72,49 @@ void SolvePublisher::Publish() {
   auto s = std::make_shared<ServingSnapshot>();
   s->epoch = ++epoch_;
   s->catalog = catalog_->snapshot();
-  for (const storage::ForecastEntry& e : s->catalog->entries()) {
-    s->newest_issue_unix_s = std::max(s->newest_issue_unix_s, e.issue_unix_s);
-  }
   const std::shared_ptr<const FleetSnapshot> stored = fleet_->view();
-  auto fleet = std::make_shared<FleetSnapshot>();
-  fleet->mission_operator = stored->mission_operator;
-  fleet->vessels = stored->vessels;
-  fleet->vessel_by_handle = stored->vessel_by_handle;
   {
     // Values and mission errors are read together: RunSolve changes both under mu_.
     std::lock_guard<std::mutex> l(mu_);
-    const std::map<std::string, OperationLog::MissionState> states = log_->MissionStates();
-    for (const auto& [name, m] : stored->missions) {
-      auto v = values_.find(name);
-      const MissionValue* value = v == values_.end() ? nullptr : v->second.get();
-      if (value != nullptr) s->values.emplace(name, v->second);
-      auto st = states.find(name);
-      const std::string* err =
-          st != states.end() && st->second.error ? &*st->second.error : nullptr;
-      const bool failed = st != states.end() && st->second.latest_solve_failed;
-      fleet->missions.emplace(name, ComposeMission(m, value, err, failed, *s->catalog));
+    std::optional<std::map<std::string, OperationLog::MissionState>> states =
+        log_->MissionStatesSince(&composed_.states_generation);
+    // The missions are composed again only when something they are composed from changed; a
+    // vessel fix changes none of it, and its snapshot shares the composed missions and values.
+    if (states || !composed_.stored.SameAs(stored->missions) || composed_.catalog != s->catalog ||
+        composed_.values_generation != values_generation_) {
+      if (!states) states = log_->MissionStates();
+      std::vector<std::shared_ptr<const Mission>> missions;
+      std::vector<std::shared_ptr<const MissionValue>> values;
+      missions.reserve(stored->missions.size());
+      for (const std::shared_ptr<const Mission>& m : stored->missions) {  // by name
+        auto v = values_.find(m->name());
+        const MissionValue* value = v == values_.end() ? nullptr : v->second.get();
+        if (value != nullptr) values.push_back(v->second);
+        auto st = states->find(m->name());
+        const std::string* err =
+            st != states->end() && st->second.error ? &*st->second.error : nullptr;
+        const bool failed = st != states->end() && st->second.latest_solve_failed;
+        missions.push_back(
+            std::make_shared<const Mission>(ComposeMission(*m, value, err, failed, *s->catalog)));
+      }
+      composed_.missions = NamedMap<Mission>::FromSorted(std::move(missions));
+      composed_.values = NamedMap<MissionValue>::FromSorted(std::move(values));
+      composed_.stored = stored->missions;
+      composed_.catalog = s->catalog;
+      composed_.values_generation = values_generation_;
+      composed_.newest_issue_unix_s = 0;
+      for (const storage::ForecastEntry& e : s->catalog->entries()) {
+        composed_.newest_issue_unix_s = std::max(composed_.newest_issue_unix_s, e.issue_unix_s);
+      }
     }
   }
+  s->values = composed_.values;
+  s->newest_issue_unix_s = composed_.newest_issue_unix_s;
+  auto fleet = std::make_shared<FleetSnapshot>();
+  fleet->missions = composed_.missions;
+  fleet->mission_operator = stored->mission_operator;
+  fleet->vessels = stored->vessels;
+  fleet->vessel_by_handle = stored->vessel_by_handle;
   s->fleet = std::move(fleet);
   snapshot_.Publish(std::move(s));
 }
@@ -126,7 +149,7 @@ std::shared_ptr<const MissionValue> SolvePublisher::Value(const std::string& mis
 void SolvePublisher::Forget(const std::string& mission) {
   {
     std::lock_guard<std::mutex> l(mu_);
-    values_.erase(mission);
+    if (values_.erase(mission)) ++values_generation_;
   }
   Publish();
 }
@@ -137,11 +160,9 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   std::string op;
   {
     const std::shared_ptr<const FleetSnapshot> fleet = fleet_->view();
-    auto it = fleet->missions.find(name);
-    if (it == fleet->missions.end()) {
-      return absl::CancelledError("mission " + name + " was deleted");
-    }
-    m = it->second;
+    const std::shared_ptr<const Mission> stored = fleet->missions.Get(name);
+    if (!stored) return absl::CancelledError("mission " + name + " was deleted");
+    m = *stored;
     op = fleet->mission_operator.at(name);
   }
   const double t_begin = options_.now();
@@ -209,6 +230,7 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
     // An older forecast's solve never replaces a value function from a newer one.
     if (cur == values_.end() || cur->second->forecast_issue_unix_s <= mv->forecast_issue_unix_s) {
       values_[name] = mv;
+      ++values_generation_;
       log_->ClearError(name);
       replaced = true;
     }

@@ -13,8 +13,11 @@
 // - Publish() composes a new ServingSnapshot from the newest state of every source (the fleet
 //   store's view, the operation log's mission errors, the values and the catalog) and swaps it
 //   in. Publishes are serialized and each reads its sources after taking the publish lock, so
-//   once a change's Publish() returns, every later snapshot shows it. Callers must not hold a
-//   lock of the fleet store or the operation log while calling it.
+//   once a change's Publish() returns, every later snapshot shows it. Missions are composed
+//   again only when the stored missions, the values, the mission errors or the catalog changed
+//   since the last publish; otherwise (a vessel fix) the new snapshot shares the composed
+//   missions and values of the previous one. Callers must not hold a lock of the fleet store or
+//   the operation log while calling it.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_SOLVE_PUBLISHER_H_
 #define HITCHHIKE_SERVER_SERVING_SOLVE_PUBLISHER_H_
@@ -80,8 +83,19 @@ class SolvePublisher {
   std::mutex publish_mu_;  // serializes Publish(); taken before mu_, which is taken before the
                            // operation log's lock
   uint64_t epoch_ = 0;     // guarded by publish_mu_
+  // What the last Publish composed and what from (guarded by publish_mu_; read under mu_).
+  struct Composed {
+    NamedMap<hitchhike::v1::Mission> stored;  // the fleet store's missions
+    std::shared_ptr<const storage::CatalogSnapshot> catalog;
+    uint64_t values_generation = 0;             // of values_
+    uint64_t states_generation = 0;             // of the operation log's mission states
+    NamedMap<hitchhike::v1::Mission> missions;  // composed
+    NamedMap<MissionValue> values;              // of the stored missions
+    double newest_issue_unix_s = 0;
+  } composed_;
   mutable std::mutex mu_;  // guards everything below
   std::map<std::string, std::shared_ptr<const MissionValue>> values_;
+  uint64_t values_generation_ = 1;  // changes with every change of values_
   std::map<std::string, std::weak_ptr<const FlowField>> flows_;
   std::map<std::string, int64_t> max_version_;  // mission -> highest version recorded
 };

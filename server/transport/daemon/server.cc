@@ -188,7 +188,7 @@ absl::Status Daemon::Start() {
       g.ok()) {
     (*g)->WithLabels({}).Set([b] {
       double newest = 0;
-      for (const auto& [name, mv] : b->snapshot()->values) {
+      for (const auto& mv : b->snapshot()->values) {
         newest = std::max(newest, mv->computed_unix_s);
       }
       return newest > 0 ? NowS() - newest : 0.0;
