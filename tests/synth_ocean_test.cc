@@ -262,6 +262,29 @@ TEST(SynthOceanTest, ErrorNormalisationHoldsPerSeedAndRegion) {
   }
 }
 
+// The normalisation's cache is looked up before the ocean (model and coast factor) is built:
+// a cached answer costs a lookup, not a model draw.
+TEST(SynthOceanTest, ACachedNormalisationBuildsNoOcean) {
+  SyntheticOceanOptions o = Region(23);
+  const int64_t before = SyntheticOceanBuilds();
+  const double f = *ForecastErrorNormalisation(o);
+  EXPECT_EQ(SyntheticOceanBuilds(), before + 1);  // a miss builds the ocean once
+  EXPECT_EQ(*ForecastErrorNormalisation(o), f);
+  EXPECT_EQ(SyntheticOceanBuilds(), before + 1);  // a hit builds nothing
+  // A forecast of the same ocean builds its own fields' ocean, and takes the cached factor.
+  ASSERT_TRUE(SynthesizeForecast(o, 0).ok());
+  EXPECT_EQ(SyntheticOceanBuilds(), before + 2);
+  // Without normalisation there is nothing to build.
+  SyntheticOceanOptions raw = o;
+  raw.normalise_errors = false;
+  EXPECT_EQ(*ForecastErrorNormalisation(raw), 1.0);
+  EXPECT_EQ(SyntheticOceanBuilds(), before + 2);
+  // Another seed is another ocean: a miss.
+  o.seed = 24;
+  ASSERT_TRUE(ForecastErrorNormalisation(o).ok());
+  EXPECT_EQ(SyntheticOceanBuilds(), before + 3);
+}
+
 // Issue 5 §4 "low-error" setting: the forecast is the truth for the first day, then perturbed.
 TEST(SynthOceanTest, ErrorFreeHoursGiveTheTruthThenErrors) {
   SyntheticOceanOptions o = Region(1);

@@ -1,5 +1,6 @@
 #include "server/sim/synth/synthetic_ocean.h"
 
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <functional>
@@ -54,11 +55,24 @@ absl::StatusOr<LonLatGrid> CheckedGrid(const SyntheticOceanOptions& o) {
   return grid;
 }
 
+std::atomic<int64_t> ocean_builds{0};
+
+// The drawn ocean model and coast factor of the options' grid: what every field and the
+// normalisation are evaluated on (the model draw and the coast distances cost milliseconds).
+struct Ocean {
+  synth::OceanModel model;
+  std::vector<float> coast;
+};
+
+Ocean BuildOcean(const SyntheticOceanOptions& o, const LonLatGrid& g) {
+  ocean_builds.fetch_add(1, std::memory_order_relaxed);
+  return Ocean{synth::DrawOceanModel(o, g), synth::CoastFactor(g, o.land_mask, o.coast_fade_km)};
+}
+
 // The normalisation costs about as much as one forecast; the writer and the tests ask for
 // every forecast of the same ocean, so the last few answers are kept, keyed by every option
-// it depends on (all but error_scale and error_free_hours).
-double Normalisation(const SyntheticOceanOptions& o, const synth::OceanModel& model,
-                     const LonLatGrid& g, const std::vector<float>& coast) {
+// it depends on (all but error_scale and error_free_hours). `compute` runs on a miss only.
+double Normalisation(const SyntheticOceanOptions& o, const std::function<double()>& compute) {
   if (!o.normalise_errors) return 1.0;
   const SynthComponents& c = o.components;
   const std::string key = absl::StrFormat(
@@ -75,7 +89,7 @@ double Normalisation(const SyntheticOceanOptions& o, const synth::OceanModel& mo
       if (k == key) return f;
     }
   }
-  const double f = synth::ErrorNormalisation(model, o, g, coast);
+  const double f = compute();
   std::lock_guard<std::mutex> lock(mu);
   memo->emplace_back(key, f);
   if (memo->size() > 8) memo->pop_front();
@@ -87,12 +101,17 @@ absl::StatusOr<FlowField> Synthesize(const SyntheticOceanOptions& o, int issue_d
   absl::StatusOr<LonLatGrid> grid = CheckedGrid(o);
   if (!grid.ok()) return grid.status();
   const LonLatGrid& g = *grid;
-  const synth::OceanModel model = synth::DrawOceanModel(o, g);
-  const std::vector<float> coast = synth::CoastFactor(g, o.land_mask, o.coast_fade_km);
+  const Ocean ocean = BuildOcean(o, g);
+  const synth::OceanModel& model = ocean.model;
+  const std::vector<float>& coast = ocean.coast;
   synth::ForecastErrors errors;
   if (issue_day >= 0) {
     errors = synth::DrawForecastErrors(model, o.seed, issue_day);
-    errors.error_scale = o.error_scale > 0 ? o.error_scale * Normalisation(o, model, g, coast) : 0;
+    errors.error_scale =
+        o.error_scale > 0
+            ? o.error_scale *
+                  Normalisation(o, [&] { return synth::ErrorNormalisation(model, o, g, coast); })
+            : 0;
     errors.error_free_s = o.error_free_hours * 3600.0;
   }
   const size_t n = g.size();
@@ -136,9 +155,14 @@ absl::StatusOr<FlowField> SynthesizeTruth(const SyntheticOceanOptions& o) {
 absl::StatusOr<double> ForecastErrorNormalisation(const SyntheticOceanOptions& o) {
   absl::StatusOr<LonLatGrid> grid = CheckedGrid(o);
   if (!grid.ok()) return grid.status();
-  const synth::OceanModel model = synth::DrawOceanModel(o, *grid);
-  return Normalisation(o, model, *grid, synth::CoastFactor(*grid, o.land_mask, o.coast_fade_km));
+  // The ocean is built only when the answer is not cached.
+  return Normalisation(o, [&] {
+    const Ocean ocean = BuildOcean(o, *grid);
+    return synth::ErrorNormalisation(ocean.model, o, *grid, ocean.coast);
+  });
 }
+
+int64_t SyntheticOceanBuilds() { return ocean_builds.load(std::memory_order_relaxed); }
 
 absl::StatusOr<FlowField> SynthesizeForecast(const SyntheticOceanOptions& o, int issue_day) {
   if (absl::Status s = Validate(o); !s.ok()) return s;

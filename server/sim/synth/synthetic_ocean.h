@@ -61,11 +61,16 @@ absl::StatusOr<LonLatGrid> SyntheticOceanGrid(const SyntheticOceanOptions& optio
 // The truth (hindcast) over the whole period.
 absl::StatusOr<FlowField> SynthesizeTruth(const SyntheticOceanOptions& options);
 
-// The factor the error model is scaled by before error_scale: 1 without normalise_errors.
+// The factor the error model is scaled by before error_scale: 1 without normalise_errors. The
+// last few answers are cached (by every option they depend on); a cached answer builds no ocean.
 absl::StatusOr<double> ForecastErrorNormalisation(const SyntheticOceanOptions& options);
 
 // Forecast number `issue_day` (0 <= issue_day < days), issued at start + issue_day days.
 absl::StatusOr<FlowField> SynthesizeForecast(const SyntheticOceanOptions& options, int issue_day);
+
+// Diagnostics: how many times this process built an ocean (drew the model and the coast factor
+// of a grid), the costly set-up every field and uncached normalisation starts with.
+int64_t SyntheticOceanBuilds();
 
 }  // namespace hh
 
