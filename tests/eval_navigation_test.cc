@@ -89,19 +89,6 @@ MissionGenOptions Gen() {
   return g;
 }
 
-class ConstantControl : public sim::Controller {
- public:
-  explicit ConstantControl(sim::Control c) : c_(c) {}
-  std::string name() const override { return "constant"; }
-  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
-    return absl::OkStatus();
-  }
-  sim::Control Decide(const sim::VesselState&, const sim::Mission&) override { return c_; }
-
- private:
-  sim::Control c_;
-};
-
 // Brute force: the great-circle distance from a point to the nearest land node of the grid.
 double NearestLandKm(const FlowField& f, double lon, double lat) {
   const LonLatGrid& g = f.grid();
@@ -178,7 +165,7 @@ TEST(MissionGeneration, EveryMissionIsReachedByBestInHindsightAndRespectsTheDraw
     sim::Mission path = ms;
     path.t_max_s = m->lead_s;
     path.target = TargetDisk{ms.start_lon_deg + 180, -ms.start_lat_deg, 1.0};  // never reached
-    ConstantControl walker(m->path_control);
+    sim::ConstantController walker(m->path_control);
     sim::TruthSource ignored(truth);
     auto walked = sim::Simulate(path, *truth, ignored, walker, g.sim);
     ASSERT_TRUE(walked.ok()) << walked.status();

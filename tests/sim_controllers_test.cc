@@ -1,7 +1,8 @@
 // Heading controllers (issue 5 §2): HJ + waypoint tracking and the classic fixed-terminal-time HJ
 // closed loop, against closed forms on the sphere: straight-line time in still water, the
 // constant-current time-to-reach, the crab angle of the vector triangle; a current highway where
-// naive-to-target times out and both succeed; re-planning when the forecast was wrong; the factory.
+// naive-to-target times out and both succeed; re-planning when the forecast was wrong; the factory;
+// the constant control.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,6 +97,30 @@ TEST(CrabHeading, GroundVelocityPointsAtTheBearing) {
   ASSERT_TRUE(fast.has_value());
   const double gn = 0.2 + 0.5 * std::cos(*fast * kDegToRad);
   EXPECT_NEAR(gn, 0, 1e-12);
+}
+
+TEST(ConstantController, HoldsItsControlAndInStillWaterCoversThrustTimesSpeed) {
+  StillWater w;
+  ConstantController c(Control{90, 0.5});
+  EXPECT_EQ(c.name(), "constant");
+  for (const VesselState& s : {VesselState{-0.4, 24.7, kT0}, VesselState{0.3, 25.5, kT0 + 1e5}}) {
+    const Control got = c.Decide(s, w.m);
+    EXPECT_EQ(got.heading_deg, 90);
+    EXPECT_EQ(got.thrust_fraction, 0.5);
+  }
+  // Due east at 0.5 * 0.5 m/s for 10 h, towards a target it never reaches: 9 km along 24.7 N.
+  Mission m = w.m;
+  m.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
+  m.t_max_s = 10 * 3600;
+  TruthSource src(w.truth);
+  auto r = Simulate(m, *w.truth, src, c);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->status, Status::kTimeout);
+  const TrackSample& end = r->track.back();
+  EXPECT_NEAR(end.lat_deg, m.start_lat_deg, 1e-6);
+  EXPECT_GT(end.lon_deg, m.start_lon_deg);
+  EXPECT_NEAR(GreatCircleDistanceM(m.start_lon_deg, m.start_lat_deg, end.lon_deg, end.lat_deg),
+              0.25 * 10 * 3600, 0.005 * 9000);
 }
 
 TEST(Controllers, StillWaterWaypointAndClassicArriveInStraightLineTime) {

@@ -4,6 +4,9 @@
 // - NaiveController: full thrust along the initial great-circle bearing to the target centre,
 //   recomputed at every step; ignores forecasts.
 // - FloatingController: no thrust (drift with the current).
+// - ConstantController ("constant"): the same heading and thrust fraction at every step;
+//   ignores forecasts. An admissible control: eval's path draw walks a mission's recorded path
+//   with it (eval/missions.h), and its test walks it again.
 // - MtrController ("ours"): on every forecast arrival, solves multi-time reachability to the
 //   target on that forecast from max(issue, now) to the forecast's end; at every step the
 //   heading and thrust come from the gradient of that value function (hj/heading.h). Where the
@@ -66,6 +69,19 @@ class FloatingController : public Controller {
     return absl::OkStatus();
   }
   Control Decide(const VesselState&, const Mission&) override { return Control{}; }
+};
+
+class ConstantController : public Controller {
+ public:
+  explicit ConstantController(Control control) : control_(control) {}
+  std::string name() const override { return "constant"; }
+  absl::Status OnForecast(const ForecastCycle&, const Mission&) override {
+    return absl::OkStatus();
+  }
+  Control Decide(const VesselState&, const Mission&) override { return control_; }
+
+ private:
+  Control control_;
 };
 
 // The heading and thrust from a value function's gradient at the vessel (hj/heading.h); the

@@ -22,20 +22,6 @@
 namespace hh::eval {
 namespace {
 
-// A constant heading and thrust fraction: an admissible control.
-class ConstantController : public sim::Controller {
- public:
-  explicit ConstantController(sim::Control c) : c_(c) {}
-  std::string name() const override { return "constant"; }
-  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
-    return absl::OkStatus();
-  }
-  sim::Control Decide(const sim::VesselState&, const sim::Mission&) override { return c_; }
-
- private:
-  sim::Control c_;
-};
-
 // The path and best-in-hindsight controllers ignore forecasts: a source with nothing in it.
 class NoForecasts : public sim::ForecastSource {
  public:
@@ -280,7 +266,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
       path.t_max_s = lead_s;
       // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
       path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
-      ConstantController walker(path_control);
+      sim::ConstantController walker(path_control);
       auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
       if (!walked.ok()) return walked.status();
       if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain
