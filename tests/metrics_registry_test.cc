@@ -1,5 +1,6 @@
-#include "server/serving/metrics/metrics.h"
-
+// The Prometheus metrics registry (serving/metrics/metrics.h): exact text format 0.0.4 output,
+// value formatting, exact counts under concurrent updates, stable series references, name, label
+// and bucket checks, escaping, callback gauges and the scoped timer.
 #include <atomic>
 #include <cstdlib>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/serving/metrics/metrics.h"
 
 namespace hh::metrics {
 namespace {
