@@ -35,7 +35,7 @@ class CliEvalTest : public CliFixture {
             "mtr,naive,floating", "--t-max-hours", "72", "--lead-hours", "20,48",
             // Reports and resumption do not hinge on the resolution. A 0.2 deg target keeps the
             // planning grids at the ocean's 0.1 deg (0.1 refines them to 0.05, 8x the work), and
-            // the reference at 2 cells instead of 4 (eval_navigation_test checks what 4 buys).
+            // the reference at 2 cells instead of 4 (eval_missions_test checks what 4 buys).
             "--target-radius-deg", "0.2", "--hindsight-min-target-cells", "2", "--threads", "2",
             "--out", out};
   }

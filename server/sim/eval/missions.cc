@@ -51,12 +51,13 @@ struct ForwardTarget {
 // target radius, on the truth solve's spacing (truth_grid), so a node's arrival is that of the
 // start point to within half a radius; the lead of a target centre y is then the earliest
 // arrival at any node within the other half radius of y: the start point's arrival at the disk
-// around y. Measured against best in hindsight's TTR on eval_navigation_test's eddy field (16
-// missions): TTR/lead 0.81-1.23 so; 0.63-1.17 on a grid twice as coarse (the fixed-time solve's
-// dissipation erodes a disk one cell wide, and the leads come out late); 1.02-2.06 from a
-// full-radius disk with the full-radius neighbourhood (twice the slack). A target centre is drawn
-// uniformly in area over the nodes whose lead lies in [lead_min, lead_max], at least 2 radii from
-// the start and on the truth's water, and jittered within its cell. nullopt when there is none.
+// around y. Measured against best in hindsight's TTR on the eval tests' eddy field
+// (eval_test_util.h, 16 missions): TTR/lead 0.81-1.23 so; 0.63-1.17 on a grid twice as coarse (the
+// fixed-time solve's dissipation erodes a disk one cell wide, and the leads come out
+// late); 1.02-2.06 from a full-radius disk with the full-radius neighbourhood (twice the slack). A
+// target centre is drawn uniformly in area over the nodes whose lead lies in [lead_min, lead_max],
+// at least 2 radii from the start and on the truth's water, and jittered within its cell. nullopt
+// when there is none.
 absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& truth,
                                                                const sim::Mission& m,
                                                                double radius_m,
