@@ -41,6 +41,7 @@ void Scheduler::Shutdown() {
 absl::StatusOr<std::string> Scheduler::Submit(const std::string& key, JobFn fn,
                                               const std::string& id) {
   std::shared_ptr<Job> job;
+  JobInfo queued;
   {
     std::lock_guard<std::mutex> l(mu_);
     if (stop_) return absl::UnavailableError("the scheduler is shutting down");
@@ -60,10 +61,17 @@ absl::StatusOr<std::string> Scheduler::Submit(const std::string& key, JobFn fn,
     by_id_[job->info.id] = job;
     active_by_key_[key] = job->info.id;
     queue_.push_back(job);
+    queued = job->info;
   }
-  cv_.notify_one();
-  Notify(job->info);
-  return job->info.id;
+  // Observers hear of the queued job (a copy taken under the lock) before a worker may start it:
+  // workers wait until the job is announced, so kQueued is never reported after kRunning.
+  Notify(queued);
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    job->announced = true;
+  }
+  cv_.notify_all();
+  return queued.id;
 }
 
 absl::Status Scheduler::Cancel(const std::string& id) {
@@ -129,17 +137,19 @@ void Scheduler::Worker() {
   }
   for (;;) {
     std::shared_ptr<Job> job;
+    JobInfo started;
     {
       std::unique_lock<std::mutex> l(mu_);
-      cv_.wait(l, [&] { return stop_ || !queue_.empty(); });
+      cv_.wait(l, [&] { return stop_ || (!queue_.empty() && queue_.front()->announced); });
       if (stop_) return;
       job = queue_.front();
       queue_.pop_front();
       job->info.state = JobState::kRunning;
       job->info.start_unix_s = NowS();
       ++running_;
+      started = job->info;
     }
-    Notify(job->info);
+    Notify(started);
     JobContext ctx;
     ctx.cancel = &job->cancel;
     ctx.progress = [this, job](double f) {

@@ -46,6 +46,7 @@ class Scheduler final : public JobQueue {
     JobInfo info;
     JobFn fn;
     std::atomic<bool> cancel{false};
+    bool announced = false;  // its kQueued change was reported: a worker may start it
   };
   void Worker();
   void Notify(const JobInfo& info);
