@@ -11,6 +11,7 @@ target_link_libraries(hh_errors PUBLIC hh_planning hh_googleapis protobuf::libpr
 add_library(hh_serving
   names.cc
   registry.cc
+  sqlite_registry.cc
   scheduler.cc
   snapshot.cc
   fleet_store.cc
@@ -19,6 +20,10 @@ add_library(hh_serving
   backend.cc
   isochrones.cc
   api.cc
+  api_forecasts.cc
+  api_fleet.cc
+  api_queries.cc
+  api_whatif.cc
   pipeline.cc
   whatif.cc
 )

@@ -9,6 +9,7 @@
 #include "server/ingest/inbox.h"
 #include "server/ingest/reader.h"
 #include "server/serving/names.h"
+#include "server/serving/scheduler.h"
 #include "storage/fs_util.h"
 
 namespace hh::serving {
@@ -52,10 +53,13 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
   options.data_dir = *abs_dir;
   std::unique_ptr<Backend> b(new Backend(std::move(options)));
   Backend* self = b.get();
-  auto catalog = storage::Catalog::Open(b->options_.data_dir);
+  const BackendStores& stores = b->options_.stores;
+  auto catalog = stores.open_catalog ? stores.open_catalog(b->options_.data_dir)
+                                     : storage::Catalog::Open(b->options_.data_dir);
   if (!catalog.ok()) return catalog.status();
   b->catalog_ = *std::move(catalog);
-  auto registry = Registry::Open(b->options_.data_dir);
+  auto registry = stores.open_registry ? stores.open_registry(b->options_.data_dir)
+                                       : Registry::Open(b->options_.data_dir);
   if (!registry.ok()) return registry.status();
   b->registry_ = *std::move(registry);
   // Every fleet change publishes a snapshot (the publisher exists before the first change).
@@ -74,13 +78,14 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
                             .now = o.now},
       b->catalog_.get(), b->registry_.get(), b->fleet_.get(), &b->log_);
   if (absl::Status s = b->publisher_->Load(); !s.ok()) return s;
-  b->scheduler_ = std::make_unique<Scheduler>(
-      SchedulerOptions{.workers = o.solve_workers, .nice = o.solve_nice},
-      [self](const JobInfo& info) { self->OnJobChange(info); });
-  b->importer_ =
-      std::make_unique<Scheduler>(SchedulerOptions{.workers = 1, .nice = 5},
-                                  [self](const JobInfo& info) { self->OnJobChange(info); });
-  b->whatif_ = std::make_unique<WhatIfRunner>(o.whatif);
+  b->scheduler_ =
+      MakeJobQueue(stores.make_job_queue, {.workers = o.solve_workers, .nice = o.solve_nice},
+                   [self](const JobInfo& info) { self->OnJobChange(info); });
+  b->importer_ = MakeJobQueue(stores.make_job_queue, {.workers = 1, .nice = 5},
+                              [self](const JobInfo& info) { self->OnJobChange(info); });
+  WhatIfRunnerOptions whatif = o.whatif;
+  if (!whatif.make_queue) whatif.make_queue = stores.make_job_queue;
+  b->whatif_ = std::make_unique<WhatIfRunner>(std::move(whatif));
   // Jobs that were queued or running when the last process stopped run again, under their ids.
   auto jobs = b->registry_->LoadJobs();
   if (!jobs.ok()) return jobs.status();
@@ -123,8 +128,8 @@ void Backend::MaybeSchedule(const Mission& m, const std::string& forecast_id,
 void Backend::ScheduleAll(const std::string& trigger, bool force) {
   std::vector<std::pair<Mission, std::string>> todo;
   auto cat = catalog_->snapshot();
-  for (const auto& [name, m] : fleet_->view()->missions) {
-    if (const storage::ForecastEntry* e = CoveringForecast(*cat, m)) todo.emplace_back(m, e->id);
+  for (const std::shared_ptr<const Mission>& m : fleet_->view()->missions) {
+    if (const storage::ForecastEntry* e = CoveringForecast(*cat, *m)) todo.emplace_back(*m, e->id);
   }
   for (const auto& [m, fid] : todo) MaybeSchedule(m, fid, trigger, force);
 }
@@ -254,9 +259,9 @@ void Backend::AfterIngest(const std::string& forecast_id) {
   publisher_->Publish();
   std::vector<Mission> todo;
   auto cat = catalog_->snapshot();
-  for (const auto& [name, m] : fleet_->view()->missions) {
-    const storage::ForecastEntry* e = CoveringForecast(*cat, m);
-    if (e != nullptr && e->id == forecast_id) todo.push_back(m);
+  for (const std::shared_ptr<const Mission>& m : fleet_->view()->missions) {
+    const storage::ForecastEntry* e = CoveringForecast(*cat, *m);
+    if (e != nullptr && e->id == forecast_id) todo.push_back(*m);
   }
   for (const Mission& m : todo) MaybeSchedule(m, forecast_id, "new-forecast", false);
 }

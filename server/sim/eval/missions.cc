@@ -22,20 +22,6 @@
 namespace hh::eval {
 namespace {
 
-// A constant heading and thrust fraction: an admissible control.
-class ConstantController : public sim::Controller {
- public:
-  explicit ConstantController(sim::Control c) : c_(c) {}
-  std::string name() const override { return "constant"; }
-  absl::Status OnForecast(const sim::ForecastCycle&, const sim::Mission&) override {
-    return absl::OkStatus();
-  }
-  sim::Control Decide(const sim::VesselState&, const sim::Mission&) override { return c_; }
-
- private:
-  sim::Control c_;
-};
-
 // The path and best-in-hindsight controllers ignore forecasts: a source with nothing in it.
 class NoForecasts : public sim::ForecastSource {
  public:
@@ -65,12 +51,13 @@ struct ForwardTarget {
 // target radius, on the truth solve's spacing (truth_grid), so a node's arrival is that of the
 // start point to within half a radius; the lead of a target centre y is then the earliest
 // arrival at any node within the other half radius of y: the start point's arrival at the disk
-// around y. Measured against best in hindsight's TTR on eval_navigation_test's eddy field (16
-// missions): TTR/lead 0.81-1.23 so; 0.63-1.17 on a grid twice as coarse (the fixed-time solve's
-// dissipation erodes a disk one cell wide, and the leads come out late); 1.02-2.06 from a
-// full-radius disk with the full-radius neighbourhood (twice the slack). A target centre is drawn
-// uniformly in area over the nodes whose lead lies in [lead_min, lead_max], at least 2 radii from
-// the start and on the truth's water, and jittered within its cell. nullopt when there is none.
+// around y. Measured against best in hindsight's TTR on the eval tests' eddy field
+// (eval_test_util.h, 16 missions): TTR/lead 0.81-1.23 so; 0.63-1.17 on a grid twice as coarse (the
+// fixed-time solve's dissipation erodes a disk one cell wide, and the leads come out
+// late); 1.02-2.06 from a full-radius disk with the full-radius neighbourhood (twice the slack). A
+// target centre is drawn uniformly in area over the nodes whose lead lies in [lead_min, lead_max],
+// at least 2 radii from the start and on the truth's water, and jittered within its cell. nullopt
+// when there is none.
 absl::StatusOr<std::optional<ForwardTarget>> DrawForwardTarget(const FlowField& truth,
                                                                const sim::Mission& m,
                                                                double radius_m,
@@ -283,7 +270,7 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
       path.t_max_s = lead_s;
       // A target that can never be hit (the start's antipode, 1 m): the path runs for the lead.
       path.target = TargetDisk{m.start_lon_deg + 180, -m.start_lat_deg, 1.0};
-      ConstantController walker(path_control);
+      sim::ConstantController walker(path_control);
       auto walked = sim::Simulate(path, truth, no_forecasts, walker, o.sim);
       if (!walked.ok()) return walked.status();
       if (walked->status != sim::Status::kTimeout) continue;  // stranded or left the domain
