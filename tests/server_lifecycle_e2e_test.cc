@@ -147,15 +147,16 @@ TEST_F(ServerE2eTest, HotSwapUnderLoadSwitchesVersionOnceWithNoFailures) {
 }
 
 TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
-  // A fine grid so that the second solve runs long enough to be killed in the middle (a few
-  // seconds optimised, with the nested TTR caps) and that its value file exceeds gRPC's default
-  // 4 MB message. Sanitizer builds are ~5x slower: they use a grid with 12x less work, still
-  // seconds per solve there, and leave the large export to the optimised build.
+  // A fine grid so that the second solve runs long enough to be killed in the middle and that
+  // its value file exceeds gRPC's default 4 MB message (101 x 101 nodes x 121 slices: 4.9 MB).
+  // WENO5 in this ocean's currents at 0.02 deg takes about 12 s per solve optimised and alone
+  // (the CFL step is short), several times that under ctest -j2. Sanitizer builds are ~5x
+  // slower: they use a grid with 6x less work and leave the large export to the optimised build.
 #ifdef HH_SANITIZED
   const double resolution_deg = 0.035;
   const bool large_value = false;
 #else
-  const double resolution_deg = 0.016;
+  const double resolution_deg = 0.02;
   const bool large_value = true;
 #endif
   const std::vector<std::string> cycles = SynthCycles(Path("synth"), resolution_deg);
@@ -198,7 +199,7 @@ TEST_F(ServerE2eTest, KillDuringASolveKeepsTheLastGoodSnapshotAndRerunsTheJob) {
   RestResult rerun = Rest("GET", absl::StrCat("/v1/", op), acme_);
   EXPECT_EQ(rerun.status, 200) << rerun.body;
   EXPECT_NE(rerun.body.find(R"("trigger":"restart")"), std::string::npos) << rerun.body;
-  const auto deadline2 = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  const auto deadline2 = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   v1::Mission m;
   while (std::chrono::steady_clock::now() < deadline2) {
     ASSERT_TRUE(ParseJson(Rest("GET", kMission, acme_).body, &m));
