@@ -97,7 +97,10 @@ absl::StatusOr<Forecast> Merge(std::vector<Forecast> parts) {
   }
   Forecast out;
   for (const Forecast& p : parts) {  // counts of exact-zero land add up; the rest is per grid
-    for (const auto& [k, val] : p.ingest_meta) {
+    for (const auto& entry : p.ingest_meta) {
+      // Not a structured binding: clang 14 (Debian 12) cannot capture one in the lambda below.
+      const std::string& k = entry.first;
+      const std::string& val = entry.second;
       if (k == "ingest.zero_land_nodes") {
         ingest::NoteZeroLand(std::strtoull(val.c_str(), nullptr, 10), &out.ingest_meta);
       } else if (k != "ingest.zero_land_rule" &&
