@@ -20,6 +20,7 @@
 #include "hitchhike/v1/common.pb.h"
 #include "server/serving/errors.h"
 #include "server/transport/rest/router.h"
+#include "tests/rest_test_util.h"
 
 namespace hh::rest {
 namespace {
@@ -33,29 +34,9 @@ const pb::ServiceDescriptor* LibraryService() {
   return hhtest::Book::descriptor()->file()->FindServiceByName("Library");
 }
 
-hitchhike::v1::ErrorBody ParseErrorBody(const RestResponse& r) {
-  hitchhike::v1::ErrorBody body;
-  pb::util::JsonParseOptions strict;  // Unknown fields would fail: the shape is exact.
-  EXPECT_TRUE(pb::util::JsonStringToMessage(r.body, &body, strict).ok()) << r.body;
-  return body;
-}
-
-google::rpc::ErrorInfo ErrorInfoOf(const hitchhike::v1::ErrorBody& body) {
-  google::rpc::ErrorInfo info;
-  EXPECT_GE(body.error().details_size(), 1);
-  if (body.error().details_size() >= 1) {
-    EXPECT_EQ(body.error().details(0).type_url(), "type.googleapis.com/google.rpc.ErrorInfo");
-    EXPECT_TRUE(body.error().details(0).UnpackTo(&info));
-  }
-  return info;
-}
-
-std::string Header(const RestResponse& r, const std::string& name) {
-  for (const auto& [k, v] : r.headers) {
-    if (k == name) return v;
-  }
-  return "<none>";
-}
+using test::ErrorInfoOf;
+using test::Header;
+using test::ParseErrorBody;
 // ---- Router over the test service ----
 
 class RouterTest : public ::testing::Test {
