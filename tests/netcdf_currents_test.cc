@@ -24,6 +24,7 @@
 #include "server/planning/flow/analytic.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/geo/lonlat_grid.h"
+#include "tests/nc_test_util.h"
 #include "tests/temp_dir.h"
 
 namespace hh {
@@ -123,21 +124,7 @@ void WriteRaw(const std::string& path, const RawSpec& s) {
   NC_OK(nc_close(ncid));
 }
 
-// Reads one text global attribute with the C API.
-std::string GlobalText(const std::string& path, const char* name) {
-  int ncid = -1;
-  if (nc_open(path.c_str(), NC_NOWRITE, &ncid) != NC_NOERR) return "<open failed>";
-  size_t len = 0;
-  std::string s;
-  if (nc_inq_attlen(ncid, NC_GLOBAL, name, &len) == NC_NOERR) {
-    s.resize(len);
-    nc_get_att_text(ncid, NC_GLOBAL, name, s.data());
-  } else {
-    s = "<missing>";
-  }
-  nc_close(ncid);
-  return s;
-}
+using test::GlobalText;
 
 // ---- Synthetic flows ----
 

@@ -23,6 +23,7 @@
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/geo/lonlat_grid.h"
 #include "server/planning/hj/value_function.h"
+#include "tests/nc_test_util.h"
 #include "tests/temp_dir.h"
 
 namespace hh {
@@ -36,21 +37,7 @@ constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 // A per-test file name under the test temp dir.
 std::string TempPath(const std::string& suffix) { return test::TestTempDir() + "/" + suffix; }
 
-// Reads one text global attribute with the C API.
-std::string GlobalText(const std::string& path, const char* name) {
-  int ncid = -1;
-  if (nc_open(path.c_str(), NC_NOWRITE, &ncid) != NC_NOERR) return "<open failed>";
-  size_t len = 0;
-  std::string s;
-  if (nc_inq_attlen(ncid, NC_GLOBAL, name, &len) == NC_NOERR) {
-    s.resize(len);
-    nc_get_att_text(ncid, NC_GLOBAL, name, s.data());
-  } else {
-    s = "<missing>";
-  }
-  nc_close(ncid);
-  return s;
-}
+using test::GlobalText;
 
 // ---- Value files ----
 
