@@ -61,6 +61,23 @@ struct StillWater {
   double edge_m = 0, straight_s = 0;
 };
 
+// Uniform 0.3 m/s east on the same box; the target (10 km) 80 km due north of the start, u_max
+// 0.5 m/s: the constant-current TTR is the optimum (crab into the current).
+struct CrossCurrent {
+  CrossCurrent() {
+    truth = Sampled(UniformFlow(0.3, 0), -1, 1, 24, 26, 0.05, 100);
+    m.start_lon_deg = -0.2;
+    m.start_lat_deg = 24.6;
+    m.start_unix_s = kT0;
+    DestinationPoint(m.start_lon_deg, m.start_lat_deg, 0, 80000, &m.target.lon_deg,
+                     &m.target.lat_deg);
+    m.target.radius_m = 10000;
+    m.u_max_mps = 0.5;
+  }
+  std::shared_ptr<const FlowField> truth;
+  Mission m;
+};
+
 double PathLengthM(const std::vector<Waypoint>& p) {
   double len = 0;
   for (size_t k = 1; k < p.size(); ++k) {
@@ -141,16 +158,10 @@ TEST(Controllers, StillWaterWaypointAndClassicArriveInStraightLineTime) {
 TEST(Controllers, UniformCrossCurrentWaypointAndClassicCrabNaiveIsLate) {
   // 0.3 m/s east everywhere, target 80 km due north, u_max 0.5: the optimum is the constant-
   // current time-to-reach (crab into the current); naive aims at the centre and is swept east.
-  auto truth = Sampled(UniformFlow(0.3, 0), -1, 1, 24, 26, 0.05, 100);
+  CrossCurrent w;
+  auto truth = w.truth;
   TruthSource src(truth);
-  Mission m;
-  m.start_lon_deg = -0.2;
-  m.start_lat_deg = 24.6;
-  m.start_unix_s = kT0;
-  DestinationPoint(m.start_lon_deg, m.start_lat_deg, 0, 80000, &m.target.lon_deg,
-                   &m.target.lat_deg);
-  m.target.radius_m = 10000;
-  m.u_max_mps = 0.5;
+  Mission m = w.m;
   m.t_max_s = 90 * 3600;
   const double ttr = test::ConstantCurrentTtr(0, 80000, 10000, 0.5, 0.3, 0);
   ASSERT_GT(ttr, 0);
@@ -295,16 +306,10 @@ TEST(Waypoint, SteersThroughAKnownCurrentAtTheLookaheadPoint) {
   // constant and points from the drifted start x0 + c T to the target centre (T = the constant-
   // current TTR); the path is the straight ground line, so steering at its lookahead point
   // through the known current must give that thrust heading.
-  auto truth = Sampled(UniformFlow(0.3, 0), -1, 1, 24, 26, 0.05, 100);
+  CrossCurrent w;
+  auto truth = w.truth;
   TruthSource src(truth);
-  Mission m;
-  m.start_lon_deg = -0.2;
-  m.start_lat_deg = 24.6;
-  m.start_unix_s = kT0;
-  DestinationPoint(m.start_lon_deg, m.start_lat_deg, 0, 80000, &m.target.lon_deg,
-                   &m.target.lat_deg);
-  m.target.radius_m = 10000;
-  m.u_max_mps = 0.5;
+  Mission m = w.m;
   auto cycle = src.CycleIssuedAt(kT0);
   ASSERT_TRUE(cycle.ok());
   WaypointController c(Fast(), 3 * 3600.0);
