@@ -48,9 +48,11 @@ const ForecastEntry* CatalogSnapshot::LatestCovering(const Region& region, doubl
   constexpr double kTimeEps = 1e-6;
   for (size_t i = 0; i < keys_.size(); ++i) {
     const Key& k = keys_[i];
-    if (t_unix_s < k.valid_start - kTimeEps || t_unix_s > k.valid_end + kTimeEps) continue;
-    if (region.lat_min_deg < k.lat_min || region.lat_max_deg > k.lat_max) continue;
     const ForecastEntry& e = entries_[i];
+    if (!e.steady() && (t_unix_s < k.valid_start - kTimeEps || t_unix_s > k.valid_end + kTimeEps)) {
+      continue;
+    }
+    if (region.lat_min_deg < k.lat_min || region.lat_max_deg > k.lat_max) continue;
     if (!source.empty() && e.source != source) continue;
     if (EntryCoversRegion(e, region)) return &e;
   }

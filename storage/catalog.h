@@ -47,6 +47,8 @@ struct ForecastEntry {
   bool pinned = false;
   double ingested_unix_s = 0;
   std::vector<std::string> files;
+  // One time step (a daily or monthly mean): held steady, so it covers every time (flow_field.h).
+  bool steady() const { return num_times == 1; }
 };
 
 // A lon/lat box in degrees; lon_max_deg >= lon_min_deg (use e.g. 170..190 across the date line).
@@ -66,7 +68,7 @@ class CatalogSnapshot {
   int64_t total_blob_bytes() const { return total_bytes_; }
   const ForecastEntry* Get(const std::string& id) const;
   // The newest-issued forecast whose grid contains `region` and whose valid times contain
-  // t_unix_s; nullptr if none. Optionally restricted to one source ("" = any).
+  // t_unix_s (a steady one contains every time); nullptr if none. Optionally restricted to one source ("" = any).
   const ForecastEntry* LatestCovering(const Region& region, double t_unix_s,
                                       const std::string& source = "") const;
   // Forecasts of `source` ("" = any) issued within [t0, t1], newest first.

@@ -43,6 +43,7 @@ absl::Status WriteValueBlob(const std::string& path, const ValueFunction& vf, co
                {"created_unix_s", Num(m.created_unix_s)},
                {"discount_tau_s", Num(m.discount_tau_s)},
                {"planning_grid", m.planning_grid}};
+  if (m.steady_currents) spec.meta.push_back({"steady_currents", "true"});
   if (m.forecast_box) {
     spec.meta.push_back(
         {"forecast_box_deg",
@@ -76,6 +77,7 @@ absl::StatusOr<ValueFunction> ValueFromBlob(std::shared_ptr<const MappedBlob> bl
   m.created_unix_s = ParseNum(blob->MetaValue("created_unix_s"));
   m.discount_tau_s = ParseNum(blob->MetaValue("discount_tau_s"));
   m.planning_grid = blob->MetaValue("planning_grid");
+  m.steady_currents = blob->MetaValue("steady_currents") == "true";
   if (const std::vector<std::string> box = absl::StrSplit(blob->MetaValue("forecast_box_deg"), ',');
       box.size() == 4) {
     m.forecast_box =

@@ -356,5 +356,36 @@ TEST(EvalSourcesTest, CatalogHindcastNeedsOneGrid) {
   fs::remove_all(data);
 }
 
+TEST(EvalSourcesTest, ACatalogOfOneDailyMeanIsASteadyTruth) {
+  const SyntheticOceanOptions o = Ocean(8);
+  const FlowField full = *SynthesizeForecast(o, 0);
+  // The first slice alone, as a daily-mean product stores it.
+  const size_t n = full.grid().size();
+  std::vector<float> u(full.u_slice(0), full.u_slice(0) + n),
+      v(full.v_slice(0), full.v_slice(0) + n);
+  for (size_t q = 0; q < n; ++q) {
+    if (full.land_mask()[q]) u[q] = v[q] = std::numeric_limits<float>::quiet_NaN();
+  }
+  Forecast fc;
+  fc.source = "cmems";
+  fc.product = "daily mean";
+  fc.flow = *FlowField::Create(full.grid(), {o.start_unix_s}, u, v);
+  fc.issue_unix_s = o.start_unix_s;
+  fc.files = {"mean.nc"};
+  const std::string data = FreshDir("steady");
+  {
+    auto cat = *storage::Catalog::Open(data);
+    ASSERT_TRUE(cat->Ingest(fc, "0123456789abcdef").ok());
+  }
+  const SourceSpec spec = *ParseSourceSpec(data);
+  // Any window, also days after the mean's time stamp.
+  const auto truth = LoadTruth(spec, o.start_unix_s + 2 * kDay, o.start_unix_s + 8 * kDay);
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  EXPECT_TRUE((*truth)->steady());
+  EXPECT_TRUE((*truth)->CoversTime(o.start_unix_s + 8 * kDay));
+  EXPECT_EQ(At(**truth, 10, 12, 0).u_mps, At(full, 10, 12, 0).u_mps);
+  fs::remove_all(data);
+}
+
 }  // namespace
 }  // namespace hh::eval

@@ -143,6 +143,23 @@ TEST(FlowFieldTest, SampleIsLinearInTimeAndHeldOutside) {
   EXPECT_TRUE(f->CoversTime(kT0 + dt));
   EXPECT_FALSE(f->CoversTime(kT0 - 1));
   EXPECT_FALSE(f->CoversTime(kT0 + dt + 1));
+  EXPECT_FALSE(f->steady());
+}
+
+TEST(FlowFieldTest, OneSliceIsSteadyAndCoversEveryTime) {
+  const LonLatGrid g = MakeGrid(10, 20, 0.5, 0.25, 9, 7);
+  Arrays a = Fill(g, {kT0}, [](double lon, double lat, double t) { return Bilinear(lon, lat, t); });
+  absl::StatusOr<FlowField> f = FlowField::Create(g, {kT0}, a.u, a.v);
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_TRUE(f->steady());
+  const Velocity e = Bilinear(12.3, 20.9, 0);
+  for (double t : {kT0 - 86400.0 * 30, kT0, kT0 + 3600.0, kT0 + 86400.0 * 30}) {
+    EXPECT_TRUE(f->CoversTime(t)) << t - kT0;
+    Velocity w;
+    ASSERT_TRUE(f->Sample(12.3, 20.9, t, &w));
+    EXPECT_NEAR(w.u_mps, e.u_mps, 1e-6);
+    EXPECT_NEAR(w.v_mps, e.v_mps, 1e-6);
+  }
 }
 
 TEST(FlowFieldTest, SampleOutsideGridReturnsFalse) {

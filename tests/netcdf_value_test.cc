@@ -116,6 +116,7 @@ TEST(ValueNetcdfTest, RoundTripMaximizeAndPlanar) {
   ValueMeta meta = base.meta();
   meta.discount_tau_s = 6 * 3600.0;
   meta.forecast_id.clear();
+  meta.steady_currents = true;
   const ValueFunction vf(
       planar, base.times_unix_s(), std::vector<float>(base.values().begin(), base.values().end()),
       std::vector<uint8_t>(base.obstacle().begin(), base.obstacle().end()), meta);
@@ -128,6 +129,8 @@ TEST(ValueNetcdfTest, RoundTripMaximizeAndPlanar) {
   EXPECT_EQ(back->meta().objective, Objective::kMaximize);
   EXPECT_EQ(back->meta().discount_tau_s, 6 * 3600.0);
   EXPECT_EQ(back->meta().forecast_id, "");
+  EXPECT_TRUE(back->meta().steady_currents);
+  EXPECT_EQ(GlobalText(path, "steady_currents"), "true");
   EXPECT_TRUE(std::ranges::equal(back->values(), vf.values()));
 }
 

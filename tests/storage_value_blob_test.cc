@@ -56,6 +56,12 @@ TEST(ValueBlob, PublishAndMapRoundTripsBitForBit) {
   EXPECT_EQ(back->meta().u_max_mps, 0.5);
   EXPECT_EQ(back->meta().target.radius_m, 15000);
   EXPECT_EQ(back->meta().spatial_scheme, vf.meta().spatial_scheme);
+  EXPECT_FALSE(back->meta().steady_currents);
+  ValueMeta steady = vf.meta();
+  steady.steady_currents = true;
+  auto sp = PublishValueBlob(dir + "/values/acme/m1", "v000002.hhb", vf.WithMeta(steady), {});
+  ASSERT_TRUE(sp.ok()) << sp.status();
+  EXPECT_TRUE(LoadValueBlob(*sp)->meta().steady_currents);
   // Copies share the mapping: the data outlive the first ValueFunction.
   ValueFunction copy = *back;
   back = absl::InternalError("dropped");

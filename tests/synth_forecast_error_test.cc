@@ -139,9 +139,14 @@ TEST(ForecastErrorTest, LandInEitherIsSkippedAndTruthIsInterpolated) {
 }
 
 TEST(ForecastErrorTest, NoOverlapFails) {
-  const FlowField truth = Field({kT0}, 0, 0), fc = Field({kT0 + 86400, kT0 + 90000}, 0, 0);
-  // A single-slice truth covers only its own time.
+  const FlowField truth = Field({kT0, kT0 + 3600}, 0, 0),
+                  fc = Field({kT0 + 86400, kT0 + 90000}, 0, 0);
   EXPECT_FALSE(ForecastErrorByLead(truth, fc).ok());
+  // A single-slice truth (a daily mean) is steady: it covers every lead (flow_field.h).
+  const absl::StatusOr<std::vector<LeadStats>> steady =
+      ForecastErrorByLead(Field({kT0}, 0, 0), fc);
+  ASSERT_TRUE(steady.ok()) << steady.status();
+  EXPECT_EQ(steady->size(), 2u);
 }
 
 TEST(ForecastErrorTest, AverageByLeadCombinesMse) {

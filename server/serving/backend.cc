@@ -73,6 +73,7 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
       SolvePublisherOptions{.data_dir = o.data_dir,
                             .solver = o.solver,
                             .obstacles_min_depth_m = o.obstacles_min_depth_m,
+                            .steady_horizon_s = o.steady_horizon_s,
                             .keep_value_versions = o.keep_value_versions,
                             .after_blob_written = o.after_blob_written,
                             .now = o.now},

@@ -77,6 +77,9 @@ struct BackendOptions {
   // Obstacles from the data dir's bathymetry (bathy/data_dir_obstacles.h); < 0: the imported
   // setting.
   double obstacles_min_depth_m = -1;
+  // A forecast with one time step (a daily mean) is held steady over this many seconds from its
+  // time (or the mission's start window, when later); the value's provenance says so.
+  double steady_horizon_s = 120 * 3600.0;
   // Value versions kept on disk per mission (the published one included).
   int keep_value_versions = 3;
   storage::RetentionPolicy retention;

@@ -31,8 +31,8 @@ const storage::ForecastEntry* CoveringForecast(const storage::CatalogSnapshot& c
   const double we = IsSet(m.start_window_end()) ? ToUnixSeconds(m.start_window_end()) : 0;
   for (const storage::ForecastEntry& e : cat.entries()) {  // newest issue first
     if (!storage::EntryCoversRegion(e, box)) continue;
-    if (ws > 0 && e.valid_end_unix_s <= ws + 3600) continue;
-    if (we > 0 && e.valid_start_unix_s > we) continue;
+    if (!e.steady() && ws > 0 && e.valid_end_unix_s <= ws + 3600) continue;
+    if (!e.steady() && we > 0 && e.valid_start_unix_s > we) continue;
     return &e;
   }
   return nullptr;
@@ -48,6 +48,8 @@ Mission ComposeMission(Mission m, const MissionValue* v, const std::string* err,
     *p->mutable_forecast_issue_time() = FromUnixSeconds(v->forecast_issue_unix_s);
     p->set_value_version(v->version);
     *p->mutable_computed_time() = FromUnixSeconds(v->computed_unix_s);
+    p->set_planning_grid(v->vf.meta().planning_grid);
+    p->set_steady_currents(v->vf.meta().steady_currents);
   } else {
     m.set_value_state(Mission::PENDING);
     // FAILED only when the newest solve job failed; a queued retry shows PENDING.

@@ -72,7 +72,7 @@ struct ServingSnapshot {
 };
 
 // The newest catalogued forecast that covers the mission's target disk and start window
-// (nullptr when none).
+// (a steady one, with one time step, covers any window; nullptr when none).
 const storage::ForecastEntry* CoveringForecast(const storage::CatalogSnapshot& cat,
                                                const hitchhike::v1::Mission& m);
 

@@ -170,8 +170,9 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   if (!flow.ok()) return flow.status();
   const FlowField& f = **flow;
   double t0 = f.times_unix_s().front();
-  const double t_end = f.times_unix_s().back();
   if (IsSet(m.start_window_start())) t0 = std::max(t0, ToUnixSeconds(m.start_window_start()));
+  // A steady forecast (one time step) covers any time: hold it over the steady horizon.
+  const double t_end = f.steady() ? t0 + options_.steady_horizon_s : f.times_unix_s().back();
   if (t0 >= t_end) {
     return absl::FailedPreconditionError(
         absl::StrFormat("forecast %s ends before the mission's start window", forecast_id));

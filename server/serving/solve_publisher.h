@@ -45,6 +45,7 @@ struct SolvePublisherOptions {
   std::string data_dir;
   SolverOptions solver;
   double obstacles_min_depth_m = -1;
+  double steady_horizon_s = 120 * 3600.0;  // see BackendOptions
   int keep_value_versions = 3;
   std::function<absl::Status()> after_blob_written;  // see BackendOptions
   std::function<double()> now;

@@ -198,6 +198,7 @@ absl::StatusOr<v1::WhatIfResult> RunWhatIf(const WhatIfPlan& plan, const std::at
   out.set_controller(plan.controller);
   out.set_u_max_mps(plan.u_max_mps);
   out.set_truth_forecast_id(plan.truth_id);
+  out.set_truth_steady(plan.truth->steady());
   sim::ControllerConfig cc;
   cc.solver = plan.solver;
   cc.solver.threads = 1;

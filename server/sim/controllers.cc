@@ -29,8 +29,9 @@ bool InTarget(double lon, double lat, const TargetDisk& t) {
 }
 
 // The multi-time reachability solve shared by the HJ controllers: to the target on the cycle's
-// forecast, from max(issue, the forecast's start, now) to the forecast's end. nullptr (and OK)
-// when less than an hour is left to plan on. Looked up in / added to `cache` when given.
+// forecast, from max(issue, the forecast's start, now) to the forecast's end (a steady forecast,
+// one time step: to the mission's end). nullptr (and OK) when less than an hour is left to plan
+// on. Looked up in / added to `cache` when given.
 absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveMultiTime(const ForecastCycle& cycle,
                                                                     const Mission& m,
                                                                     double now_unix_s,
@@ -40,7 +41,7 @@ absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveMultiTime(const Foreca
   // Plan from the arrival (the simulator delivers a cycle at the first step at or after its
   // issue time, which is also "now" for this solve).
   const double t0 = std::max({cycle.issue_unix_s, f.times_unix_s().front(), now_unix_s});
-  const double t1 = f.times_unix_s().back();
+  const double t1 = f.steady() ? m.start_unix_s + m.t_max_s : f.times_unix_s().back();
   if (t1 - t0 < 3600) return nullptr;
   const std::string key = SolveCache::Key(cycle.id, t0, m.target, m.u_max_mps);
   if (cache) {

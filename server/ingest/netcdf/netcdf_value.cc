@@ -156,6 +156,7 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   f.putAtt("end_time", FormatRfc3339(vf.t_end()));
   f.putAtt("forecast_id", m.forecast_id);
   if (!m.planning_grid.empty()) f.putAtt("planning_grid", m.planning_grid);
+  if (m.steady_currents) f.putAtt("steady_currents", "true");
   if (m.forecast_box) {
     const double box[4] = {m.forecast_box->lon_min_deg, m.forecast_box->lon_max_deg,
                            m.forecast_box->lat_min_deg, m.forecast_box->lat_max_deg};
@@ -308,6 +309,7 @@ absl::StatusOr<ValueFunction> ReadFile(const std::string& path) {
   meta.cfl = FirstNumAtt(ncid, NC_GLOBAL, "cfl").value_or(0);
   meta.forecast_id = TextAtt(ncid, NC_GLOBAL, "forecast_id").value_or("");
   meta.planning_grid = TextAtt(ncid, NC_GLOBAL, "planning_grid").value_or("");
+  meta.steady_currents = TextAtt(ncid, NC_GLOBAL, "steady_currents").value_or("") == "true";
   if (const std::vector<double> box = NumAtt(ncid, NC_GLOBAL, "forecast_box_deg");
       box.size() == 4) {
     meta.forecast_box = LonLatBox{box[0], box[1], box[2], box[3]};

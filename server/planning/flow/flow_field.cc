@@ -54,7 +54,7 @@ absl::StatusOr<FlowField> FlowField::Create(LonLatGrid grid, std::vector<double>
 }
 
 bool FlowField::CoversTime(double t) const {
-  return t >= times_.front() - 1e-6 && t <= times_.back() + 1e-6;
+  return steady() || (t >= times_.front() - 1e-6 && t <= times_.back() + 1e-6);
 }
 
 double FlowField::land_fraction() const {

@@ -6,8 +6,9 @@
 //   nodes are obstacles. Their stored velocity is set to 0 so that interpolation near the coast
 //   fades to zero, but nothing ever treats land as water: never zero-fill a land mask.
 // - Sampling is linear in time and bilinear in space. Times outside [first, last] are held at the
-//   nearest slice (a single-slice field is steady); callers that must not extrapolate check
-//   CoversTime() first.
+//   nearest slice; callers that must not extrapolate check CoversTime() first.
+// - A single-slice field (a daily or monthly mean) is steady: it covers every time, and callers
+//   that need a time span for it (a solve's horizon) choose one and say so in their answer.
 #ifndef HITCHHIKE_SERVER_PLANNING_FLOW_FLOW_FIELD_H_
 #define HITCHHIKE_SERVER_PLANNING_FLOW_FLOW_FIELD_H_
 
@@ -43,6 +44,8 @@ class FlowField {
   const std::vector<double>& times_unix_s() const { return times_; }
   int num_times() const { return static_cast<int>(times_.size()); }
   const std::string& source_id() const { return source_id_; }
+  bool steady() const { return times_.size() == 1; }
+  // True when steady, or t is within [first, last] time (to 1e-6 s).
   bool CoversTime(double t_unix_s) const;
 
   // Node accessors. k is a time index.

@@ -120,6 +120,7 @@ absl::StatusOr<ValueFunction> SolveReach(const FlowField& forecast, const Target
   if (!full.ok()) return full.status();
   ValueMeta meta = full->meta();
   meta.forecast_box = forecast.grid().Box();
+  meta.steady_currents = forecast.steady();
   if (caps.empty()) {
     meta.planning_grid = plan->note;
     return full->WithMeta(std::move(meta));

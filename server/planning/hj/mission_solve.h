@@ -7,7 +7,8 @@
 // across jumps"). solver.progress sees one progress from 0 to 1 over all of them; *stats sums them.
 //
 // Contract: the value function lives on the planning grid (not the forecast's) and its
-// meta().planning_grid says which box and spacing were chosen and why. Errors are those of
+// meta().planning_grid says which box and spacing were chosen and why; meta().steady_currents
+// says a one-step forecast was held steady over [t_start, t_start + horizon_s]. Errors are those of
 // ChoosePlanningGrid, MakeReachProblem and SolveBackward.
 #ifndef HITCHHIKE_SERVER_PLANNING_HJ_MISSION_SOLVE_H_
 #define HITCHHIKE_SERVER_PLANNING_HJ_MISSION_SOLVE_H_

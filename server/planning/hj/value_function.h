@@ -45,6 +45,8 @@ struct ValueMeta {
   // The forecast's node hull when the grid is a planning box cut from it: a point inside it but
   // outside the box cannot reach the target within the horizon (or leaves the operating area).
   std::optional<LonLatBox> forecast_box;
+  // The forecast had one time step (a daily mean) and was held steady over the horizon.
+  bool steady_currents = false;
 };
 
 struct MetricGradient {

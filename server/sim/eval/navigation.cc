@@ -467,6 +467,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   res.set_missions(static_cast<int>(records->size()));
   res.set_skipped_infeasible(res.skipped_missions_size());
   res.set_threads(run.threads);
+  res.set_truth_steady(run.truth->steady());
   res.set_wall_s(elapsed());
   const int ran = static_cast<int>(todo.size());
   res.set_missions_per_minute(ran > 0 && res.wall_s() > 0 ? ran / (res.wall_s() / 60.0) : 0.0);

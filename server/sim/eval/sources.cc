@@ -250,6 +250,8 @@ absl::StatusOr<FlowField> CatalogHindcast(const SourceSpec& spec, double t0, dou
   };
   std::vector<Pick> picks;
   const size_t n = cycles->size();
+  // One cycle of one time step (a daily or monthly mean): a steady truth, valid at every time.
+  if (n == 1 && (*cycles)[0].steady()) return LoadBlobFlow((*cycles)[0]);
   std::vector<std::unique_ptr<FlowField>> flows(n);
   // Cycles that may contribute: from the newest issued at or before t0 to the one after the
   // newest issued at or before t1 (its first slice may be the first one at or after t1).

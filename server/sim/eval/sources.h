@@ -10,7 +10,8 @@
 //   with FailedPrecondition while a server runs on DIR) to resolve the source.
 //
 // Contract:
-// - LoadTruth returns a field covering at least [t0, t1] (OutOfRange if the source does not).
+// - LoadTruth returns a field covering at least [t0, t1] (OutOfRange if the source does not); a
+//   catalogue source of one cycle with one time step (a daily mean) is a steady truth.
 //   kSynthDir: the manifest's truth files merged in time order (only the days needed).
 //   kCatalog: a hindcast assembled from the source's catalogued cycles (sorted by issue; for an
 //   issue time catalogued twice, the one ingested last): cycle i gives its slices in

@@ -94,10 +94,11 @@ std::string TimeText(const google::protobuf::Timestamp& t) {
 int PrintResult(const v1::WhatIfResult& r, bool json) {
   if (json) return PrintJson(r);
   std::printf(
-      "what-if %s: %d runs, %d succeeded (%.0f%%), controller %s, u_max %.3g m/s, truth %s\n",
+      "what-if %s: %d runs, %d succeeded (%.0f%%), controller %s, u_max %.3g m/s, truth %s%s\n",
       r.mission().empty() ? "(local)" : r.mission().c_str(), r.summary().runs(),
       r.summary().successes(), 100 * r.summary().success_fraction(), r.controller().c_str(),
-      r.u_max_mps(), r.truth_forecast_id().c_str());
+      r.u_max_mps(), r.truth_forecast_id().c_str(),
+      r.truth_steady() ? " (one time step, held steady)" : "");
   std::printf("%-6s %-7s %-14s %-21s %9s %14s\n", "start", "member", "status", "arrival", "hours",
               "min_dist_m");
   for (const v1::WhatIfRun& run : r.runs()) {

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 60); });
   app.add_option("--obstacles-min-depth-m", o.backend.obstacles_min_depth_m,
                  "obstacles where shallower (needs an imported bathymetry; <0: imported setting)");
+  app.add_option("--steady-horizon-hours", o.backend.steady_horizon_s,
+                 "horizon of solves on a forecast with one time step, held steady (default 120)")
+      ->check(CLI::PositiveNumber)
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
   app.add_option("--keep-value-versions", o.backend.keep_value_versions,
                  "value-function versions kept per mission");
   app.add_option("--retention-cycles", o.backend.retention.max_cycles_per_source,
