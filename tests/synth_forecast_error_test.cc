@@ -143,8 +143,7 @@ TEST(ForecastErrorTest, NoOverlapFails) {
                   fc = Field({kT0 + 86400, kT0 + 90000}, 0, 0);
   EXPECT_FALSE(ForecastErrorByLead(truth, fc).ok());
   // A single-slice truth (a daily mean) is steady: it covers every lead (flow_field.h).
-  const absl::StatusOr<std::vector<LeadStats>> steady =
-      ForecastErrorByLead(Field({kT0}, 0, 0), fc);
+  const absl::StatusOr<std::vector<LeadStats>> steady = ForecastErrorByLead(Field({kT0}, 0, 0), fc);
   ASSERT_TRUE(steady.ok()) << steady.status();
   EXPECT_EQ(steady->size(), 2u);
 }
