@@ -68,7 +68,8 @@ class CatalogSnapshot {
   int64_t total_blob_bytes() const { return total_bytes_; }
   const ForecastEntry* Get(const std::string& id) const;
   // The newest-issued forecast whose grid contains `region` and whose valid times contain
-  // t_unix_s (a steady one contains every time); nullptr if none. Optionally restricted to one source ("" = any).
+  // t_unix_s (a steady one contains every time); nullptr if none. Optionally restricted to one
+  // source ("" = any).
   const ForecastEntry* LatestCovering(const Region& region, double t_unix_s,
                                       const std::string& source = "") const;
   // Forecasts of `source` ("" = any) issued within [t0, t1], newest first.
