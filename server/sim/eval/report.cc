@@ -52,9 +52,10 @@ std::string MarkdownTable(const evalpb::Results& r) {
       "Truth `%s`%s, forecast `%s`; %d missions, seed %d, starts %s to %s in lon %.2f..%.2f lat "
       "%.2f..%.2f; u_max %.2f m/s, target radius %.2f deg, T_max %.0f h, targets at %.0f-%.0f h "
       "lead.\n\n",
-      o.truth(), r.truth_steady() ? " (one time step, held steady)" : "", o.forecast(), r.missions(), o.seed(), o.window_start(), o.window_end(),
-      o.lon0_deg(), o.lon1_deg(), o.lat0_deg(), o.lat1_deg(), o.u_max_mps(), o.target_radius_deg(),
-      o.t_max_hours(), o.lead_min_hours(), o.lead_max_hours());
+      o.truth(), r.truth_steady() ? " (one time step, held steady)" : "", o.forecast(),
+      r.missions(), o.seed(), o.window_start(), o.window_end(), o.lon0_deg(), o.lon1_deg(),
+      o.lat0_deg(), o.lat1_deg(), o.u_max_mps(), o.target_radius_deg(), o.t_max_hours(),
+      o.lead_min_hours(), o.lead_max_hours());
   if (r.skipped_infeasible() > 0) {
     std::string which;
     for (int i : r.skipped_missions()) absl::StrAppend(&which, which.empty() ? "" : ", ", i);
