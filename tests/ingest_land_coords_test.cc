@@ -225,6 +225,14 @@ TEST_F(IngestLayoutsCliTest, IngestRecordsZeroLandAndTakesZeroIsWater) {
     ++blobs;
   }
   EXPECT_EQ(blobs, 1);
+  // `forecasts show` prints the readers' decisions kept with the forecast.
+  const std::string id = r.out.substr(0, r.out.find(' '));
+  test::RunResult show = RunOk({"forecasts", "show", id, "--data-dir", Path("d1")});
+  EXPECT_NE(show.out.find("ingest.zero_land_nodes = 6"), std::string::npos) << show.out;
+  test::RunResult js = RunOk({"forecasts", "show", id, "--data-dir", Path("d1"), "--json"});
+  EXPECT_NE(js.out.find("\"ingest\": {\"ingest."), std::string::npos) << js.out;
+  EXPECT_NE(js.out.find("\"ingest.zero_land_nodes\": \"6\""), std::string::npos) << js.out;
+  EXPECT_NE(js.out.find("\"steady\": false"), std::string::npos) << js.out;
   test::RunResult w = RunOk({"ingest", file, "--data-dir", Path("d2"), "--zero-is-water"});
   EXPECT_EQ(w.err.find("zero_land"), std::string::npos) << w.err;
 

@@ -9,6 +9,7 @@
 #include "gtest/gtest.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
+#include "tests/cli_util.h"
 #include "tests/ingest_layout_files.h"
 #include "tests/temp_dir.h"
 
@@ -155,6 +156,62 @@ TEST(IngestLayoutsTest, NamesAndUnitAttributesInAnyCase) {
   }
 }
 
+TEST(IngestLayoutsTest, TimeUnitsAndOriginOverrides) {
+  constexpr double kMar1 = 1709251200;  // 2024-03-01T00:00:00Z
+  // Units "unknown": refused naming the override; --time-units decodes the steps (0, 3 h).
+  File f = RegularFile(
+      2, 3, 4, [](int, int, int) { return 0.5; }, [](int, int, int) { return 0.0; });
+  f.vars[0].text = {{"units", "unknown"}};
+  const std::string unknown = Write("time_unknown", f);
+  absl::StatusOr<Forecast> bad = ReadForecast({unknown}, {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(IngestReasonName(bad.status()), "BAD_TIME");
+  EXPECT_NE(bad.status().message().find("--time-units"), std::string::npos) << bad.status();
+  absl::StatusOr<Forecast> r = ReadForecast({unknown}, {.time_units = "hours since 2024-03-01"});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->flow.times_unix_s(), (std::vector<double>{kMar1, kMar1 + 3 * 3600.0}));
+  // A wrong origin ("days since 0001-01-01", values 0 and 1): --time-origin keeps the days.
+  f.vars[0].text = {{"units", "days since 0001-01-01"}};
+  f.vars[0].values = {0, 1};
+  const std::string wrong = Write("time_origin", f);
+  absl::StatusOr<Forecast> o = ReadForecast({wrong}, {.time_origin_unix_s = kMar1});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->flow.times_unix_s(), (std::vector<double>{kMar1, kMar1 + 86400.0}));
+  // A unit word alone ("hours") with an origin.
+  f.vars[0].text = {{"units", "hours"}};
+  absl::StatusOr<Forecast> w = ReadForecast({Write("time_word", f)}, {.time_origin_unix_s = kMar1});
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_EQ(w->flow.times_unix_s(), (std::vector<double>{kMar1, kMar1 + 3600.0}));
+}
+
+TEST(IngestLayoutsTest, NoTimeAxisTakesTheValidTimeAndIsSteady) {
+  // A mean field u(lat, lon), v(lat, lon) with no time variable at all.
+  File f;
+  f.dims = {{"lat", 3}, {"lon", 4}};
+  Var lat = MakeVar("lat", {"lat"}, {{"units", "degrees_north"}});
+  Var lon = MakeVar("lon", {"lon"}, {{"units", "degrees_east"}});
+  for (int j = 0; j < 3; ++j) lat.values.push_back(40 + 0.1 * j);
+  for (int i = 0; i < 4; ++i) lon.values.push_back(10 + 0.1 * i);
+  Var u = MakeVar("u", {"lat", "lon"},
+                  {{"units", "m/s"}, {"standard_name", "eastward_sea_water_velocity"}});
+  Var v = MakeVar("v", {"lat", "lon"},
+                  {{"units", "m/s"}, {"standard_name", "northward_sea_water_velocity"}});
+  u.values.assign(12, 0.4);
+  v.values.assign(12, -0.1);
+  f.vars = {lat, lon, u, v};
+  const std::string path = Write("no_time", f);
+  absl::StatusOr<Forecast> bad = ReadForecast({path}, {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(IngestReasonName(bad.status()), "BAD_TIME");
+  EXPECT_NE(bad.status().message().find("--valid-time"), std::string::npos) << bad.status();
+  absl::StatusOr<Forecast> r = ReadForecast({path}, {.valid_time_unix_s = 1709251200});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->flow.steady());
+  EXPECT_EQ(r->flow.times_unix_s(), std::vector<double>{1709251200});
+  EXPECT_NEAR(U(*r, 0, 2, 1), 0.4, 1e-6);
+  EXPECT_NEAR(V(*r, 0, 2, 1), -0.1, 1e-6);
+}
+
 TEST(IngestLayoutsTest, RegularSpacingToleranceIsRelativeToTheSpacing) {
   // 1/12 deg latitudes from float32 arithmetic, stored as float64: node 5 is 1.1e-5 deg off (the
   // issue's 48.083344 for 48.083333); accepted. 1 % of a cell off is not a regular grid.
@@ -198,6 +255,38 @@ TEST(IngestLayoutsTest, UnstructuredMeshIsRefusedAsSuch) {
   EXPECT_NE(r.status().message().find("unsupported: unstructured mesh (FESOM, ADCIRC"),
             std::string::npos)
       << r.status();
+}
+
+class IngestTimeCliTest : public test::CliFixture {};
+
+TEST_F(IngestTimeCliTest, ValidTimeAndTimeUnitsFlags) {
+  File f;
+  f.dims = {{"lat", 3}, {"lon", 4}};
+  Var lat = MakeVar("lat", {"lat"}, {{"units", "degrees_north"}});
+  Var lon = MakeVar("lon", {"lon"}, {{"units", "degrees_east"}});
+  for (int j = 0; j < 3; ++j) lat.values.push_back(40 + 0.1 * j);
+  for (int i = 0; i < 4; ++i) lon.values.push_back(10 + 0.1 * i);
+  Var u = MakeVar("uo", {"lat", "lon"}, {{"units", "m/s"}});
+  Var v = MakeVar("vo", {"lat", "lon"}, {{"units", "m/s"}});
+  u.values.assign(12, 0.4);
+  v.values.assign(12, -0.1);
+  f.vars = {lat, lon, u, v};
+  const std::string file = Path("mean.nc");
+  WriteFile(file, f);
+  test::RunResult no = Run({"ingest", file, "--data-dir", Path("d")});
+  EXPECT_TRUE(no.exited && no.exit_code == 2) << no.err;
+  EXPECT_NE(no.err.find("--valid-time"), std::string::npos) << no.err;
+  test::RunResult bad_flag =
+      Run({"ingest", file, "--data-dir", Path("d"), "--time-units", "fortnights since x"});
+  EXPECT_TRUE(bad_flag.exited && bad_flag.exit_code == 2) << bad_flag.err;
+  EXPECT_NE(bad_flag.err.find("--time-units"), std::string::npos) << bad_flag.err;
+  test::RunResult ok =
+      RunOk({"ingest", file, "--data-dir", Path("d"), "--valid-time", "2024-03-01T00:00:00Z"});
+  const std::string id = ok.out.substr(0, ok.out.find(' '));
+  test::RunResult show = RunOk({"forecasts", "show", id, "--data-dir", Path("d")});
+  EXPECT_NE(show.out.find("valid 2024-03-01T00:00:00Z .. 2024-03-01T00:00:00Z"), std::string::npos)
+      << show.out;
+  EXPECT_NE(show.out.find("held steady"), std::string::npos) << show.out;
 }
 
 }  // namespace

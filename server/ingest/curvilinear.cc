@@ -323,7 +323,8 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     }
     frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
   }
-  absl::StatusOr<std::vector<double>> times = ReadValidTimes(ncid, dims, pos_time, path, uname);
+  absl::StatusOr<std::vector<double>> times =
+      ReadValidTimes(ncid, dims, pos_time, path, uname, options);
   if (!times.ok()) return times.status();
 
   // All steps of both components on the source grid first: land stored as exact zeros is found

@@ -331,7 +331,8 @@ absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const
 
 absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<int>& dims,
                                                    int pos_time, const std::string& path,
-                                                   const std::string& uname) {
+                                                   const std::string& uname,
+                                                   const ReadOptions& options) {
   int tvar = -1;
   if (pos_time >= 0) {
     tvar = CoordVar(ncid, dims[pos_time]);
@@ -339,10 +340,13 @@ absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<i
     tvar = -1;
   }
   if (tvar < 0) {
+    if (options.valid_time_unix_s) return std::vector<double>{*options.valid_time_unix_s};
     return IngestError(IngestReason::kBadTime,
-                       absl::StrCat(path, ": no time coordinate for '", uname, "'"));
+                       absl::StrCat(path, ": no time coordinate for '", uname,
+                                    "' (a mean field: give its time with --valid-time)"));
   }
-  absl::StatusOr<std::vector<double>> times = ReadTimes(ncid, tvar, path);
+  absl::StatusOr<std::vector<double>> times =
+      ReadTimes(ncid, tvar, path, options.time_units, options.time_origin_unix_s);
   if (!times.ok()) return times.status();
   if (absl::Status s = CheckTimeOrder(*times, path); !s.ok()) return s;
   return times;
@@ -448,7 +452,8 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                                     uname, "' is empty"));
   }
 
-  absl::StatusOr<std::vector<double>> times = ReadValidTimes(ncid, dims, pos_time, path, uname);
+  absl::StatusOr<std::vector<double>> times =
+      ReadValidTimes(ncid, dims, pos_time, path, uname, options);
   if (!times.ok()) return times.status();
 
   bool lat_float = false, lon_float = false;

@@ -134,11 +134,13 @@ absl::StatusOr<Forecast> FinishForecast(int ncid, const std::string& path, const
                                         const ReadOptions& options);
 
 // The valid times of variable `uname` whose dimensions are `dims`: the coordinate of
-// dims[pos_time], or a scalar `time` variable when pos_time < 0; BAD_TIME if neither exists,
-// NON_MONOTONIC_TIME / DUPLICATE_TIME if they are not strictly increasing.
+// dims[pos_time], or a scalar `time` variable when pos_time < 0, decoded with the options' time
+// overrides; without either, options.valid_time_unix_s (--valid-time) as the one time, else
+// BAD_TIME naming it. NON_MONOTONIC_TIME / DUPLICATE_TIME if they are not strictly increasing.
 absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<int>& dims,
                                                    int pos_time, const std::string& path,
-                                                   const std::string& uname);
+                                                   const std::string& uname,
+                                                   const ReadOptions& options);
 
 // A family's Read(): finds u and v with the lookups (explicit names in options win), then
 // ReadGridded.

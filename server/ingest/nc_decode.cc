@@ -179,17 +179,33 @@ absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, b
   return a;
 }
 
-absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path) {
-  const std::optional<std::string> units = UnitsAtt(ncid, varid);
+absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path,
+                                              const std::string& units_override,
+                                              std::optional<double> origin_unix_s) {
+  const std::optional<std::string> units =
+      units_override.empty() ? UnitsAtt(ncid, varid) : std::optional<std::string>(units_override);
   if (!units) {
-    return IngestError(IngestReason::kBadTime,
-                       absl::StrCat(path, ": time variable '", VarName(ncid, varid),
-                                    "' has no units attribute (add one, e.g. ncatted -a "
-                                    "units,time,o,c,'hours since 2024-01-01 00:00:00')"));
+    return IngestError(
+        IngestReason::kBadTime,
+        absl::StrCat(path, ": time variable '", VarName(ncid, varid),
+                     "' has no units attribute (pass --time-units 'hours since 2024-01-01', or "
+                     "add one: ncatted -a units,time,o,c,'hours since 2024-01-01 00:00:00')"));
   }
-  absl::StatusOr<CfTimeUnits> tu = ParseCfTimeUnits(*units);
+  absl::StatusOr<CfTimeUnits> tu = CfTimeUnits{};
+  if (origin_unix_s) {
+    // Only the unit word counts ("days" or "days since ..."): the origin is the user's.
+    const absl::string_view all(*units);
+    const std::string word(absl::StripAsciiWhitespace(all.substr(0, all.find(" since"))));
+    tu = ParseCfTimeUnits(absl::StrCat(word, " since 1970-01-01"));
+    if (tu.ok()) tu->reference_unix_s = *origin_unix_s;
+  } else {
+    tu = ParseCfTimeUnits(*units);
+  }
   if (!tu.ok()) {
-    return IngestError(IngestReason::kBadTime, absl::StrCat(path, ": ", tu.status().message()));
+    return IngestError(IngestReason::kBadTime,
+                       absl::StrCat(path, ": ", tu.status().message(),
+                                    " (override with --time-units 'UNIT since DATE' or "
+                                    "--time-origin DATE)"));
   }
   const std::string calendar = Normalized(TextAtt(ncid, varid, "calendar").value_or(""));
   if (!calendar.empty() && calendar != "standard" && calendar != "gregorian" &&

@@ -59,9 +59,12 @@ absl::StatusOr<RegularAxis> FitRegularAxis(std::vector<double> x, bool is_lon, b
                                            const std::string& path, const char* what);
 
 // Decoded times (unix s) of a time coordinate variable, unsorted and unchecked for order.
-// The unit attribute is found by UnitsAtt. BAD_TIME if units or calendar cannot be decoded or a
-// value is not finite.
-absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path);
+// The unit attribute is found by UnitsAtt, or replaced by units_override (--time-units);
+// origin_unix_s (--time-origin) replaces the date of the units, keeping their unit. BAD_TIME if
+// units or calendar cannot be decoded or a value is not finite; the message names the flags.
+absl::StatusOr<std::vector<double>> ReadTimes(int ncid, int varid, const std::string& path,
+                                              const std::string& units_override = "",
+                                              std::optional<double> origin_unix_s = std::nullopt);
 
 // Checks that times are strictly increasing: DUPLICATE_TIME or NON_MONOTONIC_TIME otherwise.
 absl::Status CheckTimeOrder(const std::vector<double>& t, const std::string& what);

@@ -45,14 +45,21 @@
 namespace hh {
 
 struct ReadOptions {
-  std::string source = "auto";  // hycom|cmems|cf|auto
-  std::string u_var, v_var;     // explicit variable names (optional)
+  std::string source = "auto";         // hycom|cmems|cf|auto
+  std::string u_var = "", v_var = "";  // explicit variable names (optional)
   std::optional<double> issued_unix_s = std::nullopt;
   double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = mean native spacing
   bool zero_is_water = false;  // true: u = v = 0 at every time is calm water, not land
   // The components' frame: auto (from their standard_name), east-north, or grid (along the
   // grid's i and j axes, rotated to east/north).
   std::string vector_frame = "auto";
+  // The time axis, for files whose own is missing or wrong: `time_units` replaces the time
+  // variable's units attribute (CF "UNIT since DATE"); `time_origin_unix_s` replaces the date of
+  // its units, keeping the unit ("days", or "days since ..."); `valid_time_unix_s` is the one
+  // valid time of a file without a time coordinate (a mean field: then steady).
+  std::string time_units = "";
+  std::optional<double> time_origin_unix_s = std::nullopt;
+  std::optional<double> valid_time_unix_s = std::nullopt;
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,

@@ -46,13 +46,7 @@ int main(int argc, char** argv) {
   p->add_option("--threads", plan.threads, "solver threads (default 1)");
   p->add_option("--output-interval-minutes", plan.output_interval_minutes,
                 "spacing of stored value slices (default 60)");
-  p->add_option("--u-var", plan.u_var, "name of the eastward current variable");
-  p->add_option("--v-var", plan.v_var, "name of the northward current variable");
-  p->add_option("--vector-frame", plan.vector_frame,
-                "--currents: u/v frame auto (standard_name), east-north or grid (rotated)");
-  p->add_flag(
-      "--zero-is-water", plan.zero_is_water,
-      "--currents: u = v = 0 at every time is calm water (default: land, as NEMO writes it)");
+  hh::cli::AddReaderFlags(p, &plan.reader, "--currents: ");
   p->add_option("--out", plan.out, "output value-function NetCDF")->required();
 
   QueryArgs query;
@@ -90,12 +84,7 @@ int main(int argc, char** argv) {
   in->add_option("--data-dir", ingest.data_dir, "data directory")->required();
   in->add_option("--source", ingest.source, "hycom|cmems|cf (default: detect)");
   in->add_option("--issued", ingest.issued, "issue time, RFC 3339, if the files lack one");
-  in->add_option("--u-var", ingest.u_var, "name of the eastward current variable");
-  in->add_option("--v-var", ingest.v_var, "name of the northward current variable");
-  in->add_option("--vector-frame", ingest.vector_frame,
-                 "u/v frame: auto (from standard_name), east-north, or grid (rotated to east)");
-  in->add_flag("--zero-is-water", ingest.zero_is_water,
-               "u = v = 0 at every time is calm water (default: land, as NEMO writes it)");
+  hh::cli::AddReaderFlags(in, &ingest.reader);
   in->add_flag("--json", ingest.json, "print JSON");
 
   hh::cli::ForecastsArgs fca;

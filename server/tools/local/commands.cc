@@ -97,12 +97,9 @@ int RunPlan(const PlanArgs& a) {
     return FailMsg("--currents and --data-dir are alternatives; give one");
   }
   if (!a.currents.empty()) {
-    ReadOptions ro;
-    ro.u_var = a.u_var;
-    ro.v_var = a.v_var;
-    ro.zero_is_water = a.zero_is_water;
-    ro.vector_frame = a.vector_frame;
-    auto fc = ReadForecast(a.currents, ro);
+    absl::StatusOr<ReadOptions> ro = ToReadOptions(a.reader);
+    if (!ro.ok()) return Fail(ro.status());
+    auto fc = ReadForecast(a.currents, *ro);
     if (!fc.ok()) return Fail(fc.status());
     for (const auto& [k, val] : fc->ingest_meta) {
       std::fprintf(stderr, "note: %s = %s\n", k.c_str(), val.c_str());

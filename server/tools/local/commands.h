@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "server/tools/local/reader_flags.h"
+
 namespace hh::cli {
 
 struct PlanArgs {
@@ -24,9 +26,7 @@ struct PlanArgs {
   double cfl = 0.75;
   int threads = 1;
   double output_interval_minutes = 60;
-  std::string u_var, v_var;
-  std::string vector_frame = "auto";  // auto|east-north|grid
-  bool zero_is_water = false;         // --currents: u = v = 0 at every time is calm water, not land
+  ReaderFlags reader;  // --currents
   std::string out;
   // Alternatively, a catalogued forecast: --data-dir DIR --forecast ID|latest.
   std::string data_dir;

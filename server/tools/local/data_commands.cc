@@ -17,6 +17,7 @@
 #include "server/ingest/reader.h"
 #include "server/planning/common/time_util.h"
 #include "server/tools/common/cli_errors.h"
+#include "storage/blob.h"
 #include "storage/catalog.h"
 #include "storage/hash.h"
 
@@ -71,12 +72,10 @@ absl::StatusOr<std::unique_ptr<storage::Catalog>> OpenCatalog(const std::string&
 }  // namespace
 
 int RunIngest(const IngestArgs& a) {
-  ReadOptions opt;
+  absl::StatusOr<ReadOptions> ro = ToReadOptions(a.reader);
+  if (!ro.ok()) return Fail(ro.status());
+  ReadOptions opt = *std::move(ro);
   opt.source = a.source;
-  opt.u_var = a.u_var;
-  opt.v_var = a.v_var;
-  opt.zero_is_water = a.zero_is_water;
-  opt.vector_frame = a.vector_frame;
   if (!a.issued.empty()) {
     auto t = ParseRfc3339(a.issued);
     if (!t.ok()) return Fail(t.status());
@@ -124,13 +123,27 @@ int RunForecasts(const ForecastsArgs& a) {
   const storage::ForecastEntry* e = snap->Get(a.id);
   if (e == nullptr) return Fail(absl::NotFoundError("no forecast with id '" + a.id + "'"));
   if (a.action == "show") {
+    // The readers' decisions (land from zeros, rotation, destaggering, ...), kept in the blob.
+    auto blob = storage::MappedBlob::Open(e->blob_path);
+    if (!blob.ok()) return Fail(blob.status());
+    std::vector<std::pair<std::string, std::string>> ingest;
+    for (const auto& [k, val] : (*blob)->meta()) {
+      if (k.starts_with("ingest.")) ingest.emplace_back(k, val);
+    }
     if (a.json) {
-      std::printf("%s\n", EntryJson(*e).c_str());
+      std::vector<std::string> kv;
+      for (const auto& [k, val] : ingest) kv.push_back(JsonString(k) + ": " + JsonString(val));
+      std::string entry = EntryJson(*e);
+      entry.pop_back();  // the closing brace
+      std::printf("%s, \"steady\": %s, \"ingest\": {%s}}\n", entry.c_str(),
+                  e->steady() ? "true" : "false", absl::StrJoin(kv, ", ").c_str());
     } else {
       PrintEntryLine(*e);
       std::printf("product %s, grid [%g, %g] x [%g, %g], hash %s\nfiles: %s\n", e->product.c_str(),
                   e->lon_min_deg, e->lon_max_deg, e->lat_min_deg, e->lat_max_deg,
                   e->content_hash.c_str(), absl::StrJoin(e->files, ", ").c_str());
+      if (e->steady()) std::printf("one time step: held steady wherever it is used\n");
+      for (const auto& [k, val] : ingest) std::printf("%s = %s\n", k.c_str(), val.c_str());
     }
     return 0;
   }

@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "server/planning/flow/forecast.h"
 #include "server/tools/common/forecasts_args.h"
+#include "server/tools/local/reader_flags.h"
 
 namespace hh::cli {
 
@@ -18,9 +19,7 @@ struct IngestArgs {
   std::string data_dir;
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string issued;           // RFC 3339, optional
-  std::string u_var, v_var;
-  std::string vector_frame = "auto";  // auto|east-north|grid
-  bool zero_is_water = false;         // u = v = 0 at every time is calm water, not land
+  ReaderFlags reader;
   bool json = false;
 };
 int RunIngest(const IngestArgs& a);
