@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 
 #include "absl/strings/numbers.h"
@@ -12,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "server/serving/api_internal.h"
+#include "server/serving/errors.h"
 #include "server/serving/names.h"
 
 namespace hh::serving {
@@ -36,7 +38,12 @@ absl::StatusOr<size_t> PageStart(const std::string& token, size_t total) {
   if (token.empty()) return 0;
   size_t off = 0;
   absl::string_view t = token;
-  if (!absl::ConsumePrefix(&t, "o") || !absl::SimpleAtoi(t, &off) || off > total) {
+  // Only the exact form Paginate issues: "o" and a decimal offset >= 1 without sign, spaces or
+  // leading zeros ("o0", "o+0", "o 1", "o01" are refused).
+  const bool canonical =
+      absl::ConsumePrefix(&t, "o") && !t.empty() && t.size() <= 19 && t[0] != '0' &&
+      std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  if (!canonical || !absl::SimpleAtoi(t, &off) || off > total) {
     return absl::InvalidArgumentError("page_token is not one this server issued");
   }
   return off;
@@ -57,7 +64,7 @@ std::string StagingPath(const std::string& data_dir, const std::string& name) {
 
 absl::Status PermissionDenied(const std::string& name) {
   return absl::PermissionDeniedError(
-      absl::StrCat("permission denied on ", name, " (or it does not exist)"));
+      absl::StrCat("permission denied on ", EchoValue(name), " (or it does not exist)"));
 }
 
 }  // namespace api_internal

@@ -22,7 +22,8 @@ inline bool Finite(double x) { return std::isfinite(x); }
 // INVALID_ARGUMENT unless lon_deg is in [-180, 360) and lat_deg in [-90, 90].
 absl::Status CheckPosition(const char* field, const hitchhike::v1::LonLat& p);
 
-// Page tokens are offsets into a deterministic order: "o<offset>".
+// Page tokens are offsets into a deterministic order: "o<offset>", offset >= 1 in canonical
+// decimal; anything else (other spellings of a number included) is INVALID_ARGUMENT.
 absl::StatusOr<size_t> PageStart(const std::string& token, size_t total);
 // 0 means the default page (100, at most max).
 absl::StatusOr<size_t> PageSize(int requested, int max);

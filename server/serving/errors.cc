@@ -10,6 +10,38 @@
 
 namespace hh {
 
+std::string EchoValue(std::string_view value, size_t max_bytes) {
+  if (value.size() <= max_bytes) return std::string(value);
+  size_t cut = max_bytes;
+  // Back up over UTF-8 continuation bytes (10xxxxxx) so no sequence is split.
+  while (cut > 0 && (static_cast<unsigned char>(value[cut]) & 0xC0) == 0x80) --cut;
+  return std::string(value.substr(0, cut)) + "... (" + std::to_string(value.size()) + " bytes)";
+}
+
+absl::Status BoundForClients(absl::Status s) {
+  if (s.ok()) return s;
+  std::optional<google::rpc::ErrorInfo> info = GetErrorInfo(s);
+  const bool long_message = s.message().size() > kMaxErrorMessageBytes;
+  bool long_metadata = false;
+  if (info) {
+    for (const auto& kv : info->metadata()) long_metadata |= kv.second.size() > kMaxEchoBytes;
+  }
+  if (!long_message && !long_metadata) return s;
+  absl::Status out(
+      s.code(), long_message ? EchoValue(std::string_view(s.message().data(), s.message().size()),
+                                         kMaxErrorMessageBytes)
+                             : std::string(s.message()));
+  s.ForEachPayload(
+      [&](absl::string_view url, const absl::Cord& value) { out.SetPayload(url, value); });
+  if (long_metadata) {
+    for (auto& kv : *info->mutable_metadata()) {
+      if (kv.second.size() > kMaxEchoBytes) kv.second = EchoValue(kv.second);
+    }
+    out.SetPayload(kErrorInfoTypeUrl, absl::Cord(info->SerializeAsString()));
+  }
+  return out;
+}
+
 absl::Status WithErrorInfo(absl::Status s, std::string reason,
                            std::map<std::string, std::string> metadata) {
   if (s.ok()) return s;

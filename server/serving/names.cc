@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "server/serving/auth/key_store.h"
+#include "server/serving/errors.h"
 
 namespace hh::serving {
 
@@ -18,7 +19,7 @@ absl::StatusOr<std::string> ParseOperatorName(const std::string& field, const st
   std::vector<std::string> parts = absl::StrSplit(name, '/');
   if (parts.size() != 2 || parts[0] != "operators" || !IsValidId(parts[1])) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field, " must look like operators/{operator}, got \"", name, "\""));
+        absl::StrCat(field, " must look like operators/{operator}, got \"", EchoValue(name), "\""));
   }
   return parts[1];
 }
@@ -29,7 +30,8 @@ absl::StatusOr<ChildName> ParseChildName(const std::string& field, const std::st
   if (parts.size() != 4 || parts[0] != "operators" || !IsValidId(parts[1]) ||
       parts[2] != collection || !IsValidId(parts[3])) {
     return absl::InvalidArgumentError(absl::StrCat(field, " must look like operators/{operator}/",
-                                                   collection, "/{id}, got \"", name, "\""));
+                                                   collection, "/{id}, got \"", EchoValue(name),
+                                                   "\""));
   }
   return ChildName{parts[1], parts[3]};
 }
