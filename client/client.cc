@@ -262,6 +262,24 @@ absl::StatusOr<v1::Vessel> Client::GetVessel(const std::string& name) {
       [&](grpc::ClientContext* c, v1::Vessel* r) { return vessels_->GetVessel(c, req, r); });
 }
 
+absl::Status Client::DeleteVessel(const std::string& name) {
+  v1::DeleteVesselRequest req;
+  req.set_name(name);
+  return Call<google::protobuf::Empty>([&](grpc::ClientContext* c, google::protobuf::Empty* r) {
+           return vessels_->DeleteVessel(c, req, r);
+         })
+      .status();
+}
+
+absl::StatusOr<v1::Vessel> Client::RetractFix(const std::string& name,
+                                              const google::protobuf::Timestamp& time) {
+  v1::RetractFixRequest req;
+  req.set_name(name);
+  *req.mutable_time() = time;
+  return Call<v1::Vessel>(
+      [&](grpc::ClientContext* c, v1::Vessel* r) { return vessels_->RetractFix(c, req, r); });
+}
+
 absl::StatusOr<v1::ListForecastsResponse> Client::ListForecasts(
     const v1::ListForecastsRequest& req) {
   return AllPages<v1::ListForecastsResponse>(

@@ -95,6 +95,10 @@ class Client {
   absl::StatusOr<hitchhike::v1::ListVesselsResponse> ListVessels(
       const hitchhike::v1::ListVesselsRequest& request);
   absl::StatusOr<hitchhike::v1::Vessel> GetVessel(const std::string& name);
+  absl::Status DeleteVessel(const std::string& name);
+  // Removes the vessel's kept fix at exactly `time`; returns the vessel after it.
+  absl::StatusOr<hitchhike::v1::Vessel> RetractFix(const std::string& name,
+                                                   const google::protobuf::Timestamp& time);
 
   // ForecastService. ListForecasts returns all pages.
   absl::StatusOr<hitchhike::v1::ListForecastsResponse> ListForecasts(

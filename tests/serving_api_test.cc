@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "google/protobuf/empty.pb.h"
 #include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
@@ -257,6 +258,198 @@ TEST_F(ApiTest, MissionStateExplainsPendingAndCarriesTheAnswerProvenance) {
   EXPECT_EQ(far.value_state(), v1::Mission::PENDING);
   EXPECT_NE(far.value_error().find("no catalogued forecast covers"), std::string::npos)
       << far.value_error();
+}
+
+v1::ReportPositionRequest Fix(const std::string& vessel, double lon, double t_unix_s) {
+  v1::ReportPositionRequest rep;
+  rep.set_name(vessel);
+  rep.mutable_position()->set_lon_deg(lon);
+  rep.mutable_position()->set_lat_deg(25.0);
+  *rep.mutable_time() = FromUnixSeconds(t_unix_s);
+  return rep;
+}
+
+// "now" is kT0 + 3600 (the fixture's clock); the margin is the default 600 s.
+TEST_F(ApiTest, FutureAndUnsetFixTimesAreRefusedAndNeverPinTheVessel) {
+  v1::Vessel vessel;
+  ASSERT_NO_FATAL_FAILURE(RegisterV1(&vessel));
+  const std::string v = vessel.name();
+  v1::ReportPositionResponse r;
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -88.5, kT0 + 1800), &r).ok());
+  EXPECT_EQ(r.fixes_accepted(), 1);
+  // Within the margin: accepted; just past it, or years ahead: refused, nothing changes.
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -88.4, kT0 + 3600 + 600), &r).ok());
+  EXPECT_EQ(r.fixes_accepted(), 1);
+  for (double t : {kT0 + 3600 + 601, 1893456000.0 /* 2030 */, 253402300799.0 /* 9999 */}) {
+    const absl::Status s = api_->ReportPosition(acme_, Fix(v, -80, t), &r);
+    EXPECT_TRUE(absl::IsInvalidArgument(s)) << t << ": " << s;
+    EXPECT_NE(s.message().find("ahead of the server's clock"), std::string::npos) << s;
+  }
+  // Unix 0 is not "now".
+  const absl::Status zero = api_->ReportPosition(acme_, Fix(v, -80, 0), &r);
+  EXPECT_TRUE(absl::IsInvalidArgument(zero)) << zero;
+  v1::GetVesselRequest g;
+  g.set_name(v);
+  v1::Vessel got;
+  ASSERT_TRUE(api_->GetVessel(acme_, g, &got).ok());
+  EXPECT_EQ(ToUnixSeconds(got.last_position_time()), kT0 + 4200);
+  EXPECT_EQ(got.recent_fixes_size(), 2);
+  // A real fix after the refused ones is the newest... and a late older one is kept but not last.
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -88.3, kT0 + 1900), &r).ok());
+  EXPECT_EQ(r.fixes_accepted(), 1);
+  EXPECT_EQ(ToUnixSeconds(r.vessel().last_position_time()), kT0 + 4200);
+  // The same time again is a duplicate: dropped, not counted.
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -70, kT0 + 1900), &r).ok());
+  EXPECT_EQ(r.fixes_accepted(), 0);
+  EXPECT_EQ(r.vessel().recent_fixes_size(), 3);
+}
+
+TEST_F(ApiTest, ReportPositionAnswersWithThePlanGetVesselShows) {
+  v1::Vessel vessel;
+  ASSERT_NO_FATAL_FAILURE(RegisterV1(&vessel));
+  v1::ReportPositionResponse r;
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(vessel.name(), -87.3, kT0 + 1800), &r).ok());
+  v1::GetVesselRequest g;
+  g.set_name(vessel.name());
+  v1::Vessel got;
+  ASSERT_TRUE(api_->GetVessel(acme_, g, &got).ok());
+  EXPECT_TRUE(got.reachable()) << got.ShortDebugString();
+  EXPECT_GT(got.heading_deg(), 0);  // north-east of the start, with a northward current
+  EXPECT_EQ(r.vessel().SerializeAsString(), got.SerializeAsString())
+      << r.vessel().ShortDebugString() << "\nvs\n"
+      << got.ShortDebugString();
+}
+
+TEST_F(ApiTest, SbdFixesFollowTheSameTimeRules) {
+  v1::Vessel vessel;
+  ASSERT_NO_FATAL_FAILURE(RegisterV1(&vessel));
+  wire::PositionReportMsg mo;
+  mo.sequence = 9;
+  mo.vessel_handle = vessel.sbd_handle();
+  mo.fixes = {{static_cast<int64_t>(kT0 + 1200), -88.0, 25.0, std::nullopt},
+              {static_cast<int64_t>(kT0 + 3600 + 7200), -80.0, 20.0, std::nullopt},  // future
+              {0, -81.0, 21.0, std::nullopt},                                        // unset
+              {static_cast<int64_t>(kT0 + 600), -88.1, 25.0, std::nullopt}};         // late
+  auto bytes = wire::EncodePositionReport(mo);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  v1::ReportPositionRequest rep;
+  rep.set_parent("operators/acme");
+  rep.set_sbd_message(*bytes);
+  v1::ReportPositionResponse r;
+  ASSERT_TRUE(api_->ReportPosition(acme_, rep, &r).ok());
+  EXPECT_EQ(r.fixes_accepted(), 2);
+  EXPECT_EQ(r.fixes_refused(), 2);
+  EXPECT_EQ(ToUnixSeconds(r.vessel().last_position_time()), kT0 + 1200);
+  ASSERT_EQ(r.vessel().recent_fixes_size(), 2);
+  EXPECT_EQ(ToUnixSeconds(r.vessel().recent_fixes(1).time()), kT0 + 600);
+  // A retry is a duplicate.
+  ASSERT_TRUE(api_->ReportPosition(acme_, rep, &r).ok());
+  EXPECT_TRUE(r.duplicate());
+  EXPECT_EQ(r.fixes_accepted(), 0);
+  // Only refused fixes: INVALID_ARGUMENT.
+  mo.sequence = 10;
+  mo.fixes = {{static_cast<int64_t>(kT0 + 3600 + 7200), -80.0, 20.0, std::nullopt}};
+  rep.set_sbd_message(*wire::EncodePositionReport(mo));
+  EXPECT_TRUE(absl::IsInvalidArgument(api_->ReportPosition(acme_, rep, &r)));
+}
+
+TEST_F(ApiTest, RetractFixFallsBackAndDeleteVesselRemovesIt) {
+  v1::Vessel vessel;
+  ASSERT_NO_FATAL_FAILURE(RegisterV1(&vessel));
+  const std::string v = vessel.name();
+  v1::ReportPositionResponse r;
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -87.3, kT0 + 1200), &r).ok());
+  ASSERT_TRUE(api_->ReportPosition(acme_, Fix(v, -87.2, kT0 + 1800), &r).ok());
+  v1::RetractFixRequest rf;
+  rf.set_name(v);
+  *rf.mutable_time() = FromUnixSeconds(kT0 + 1800);
+  v1::Vessel after;
+  ASSERT_TRUE(api_->RetractFix(acme_, rf, &after).ok());
+  EXPECT_EQ(ToUnixSeconds(after.last_position_time()), kT0 + 1200);
+  EXPECT_NEAR(after.last_position().lon_deg(), -87.3, 1e-9);
+  EXPECT_TRUE(after.reachable()) << after.ShortDebugString();  // answered with the plan at the fallback fix
+  EXPECT_TRUE(absl::IsNotFound(api_->RetractFix(acme_, rf, &after)));
+  rf.clear_time();
+  EXPECT_TRUE(absl::IsInvalidArgument(api_->RetractFix(acme_, rf, &after)));
+
+  v1::DeleteVesselRequest del;
+  del.set_name(v);
+  google::protobuf::Empty empty;
+  ASSERT_TRUE(api_->DeleteVessel(acme_, del, &empty).ok());
+  v1::GetVesselRequest g;
+  g.set_name(v);
+  EXPECT_TRUE(absl::IsNotFound(api_->GetVessel(acme_, g, &after)));
+  EXPECT_TRUE(absl::IsNotFound(api_->DeleteVessel(acme_, del, &empty)));
+  // Its SBD handle no longer names a vessel.
+  wire::PositionReportMsg mo;
+  mo.sequence = 1;
+  mo.vessel_handle = vessel.sbd_handle();
+  mo.fixes = {{static_cast<int64_t>(kT0 + 2000), -88.0, 25.0, std::nullopt}};
+  v1::ReportPositionRequest rep;
+  rep.set_parent("operators/acme");
+  rep.set_sbd_message(*wire::EncodePositionReport(mo));
+  EXPECT_TRUE(absl::IsPermissionDenied(api_->ReportPosition(acme_, rep, &r)));
+}
+
+TEST_F(ApiTest, AnExplicitEpochTimeIsNotNow) {
+  v1::ComputeHeadingRequest h;
+  h.set_mission("operators/acme/missions/m1");
+  h.mutable_position()->set_lon_deg(-88);
+  h.mutable_position()->set_lat_deg(25);
+  v1::HeadingAnswer a;
+  ASSERT_TRUE(api_->ComputeHeading(acme_, h, &a).ok());  // absent: now
+  h.mutable_time();                                      // present, 1970-01-01T00:00:00Z
+  EXPECT_TRUE(absl::IsOutOfRange(api_->ComputeHeading(acme_, h, &a)));
+}
+
+TEST_F(ApiTest, OnlyTheCanonicalPageTokenIsAccepted) {
+  for (int i = 2; i <= 3; ++i) {
+    v1::CreateMissionRequest r;
+    r.set_parent("operators/acme");
+    r.set_mission_id(absl::StrCat("m", i));
+    r.mutable_target()->set_lon_deg(-87.0);
+    r.mutable_target()->set_lat_deg(25.0);
+    r.set_target_radius_m(5000);
+    r.set_u_max_mps(0.5);
+    v1::Mission m;
+    ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
+  }
+  v1::ListMissionsRequest list;
+  list.set_parent("operators/acme");
+  list.set_page_size(1);
+  v1::ListMissionsResponse resp;
+  ASSERT_TRUE(api_->ListMissions(acme_, list, &resp).ok());
+  EXPECT_EQ(resp.next_page_token(), "o1");
+  list.set_page_token("o1");
+  EXPECT_TRUE(api_->ListMissions(acme_, list, &resp).ok());
+  for (const char* forged : {"o0", "o+0", "o+1", "o01", "o 1", "o1 ", "o-1", "o", "o4", "O1",
+                             "o18446744073709551617", "o0x1"}) {
+    list.set_page_token(forged);
+    EXPECT_TRUE(absl::IsInvalidArgument(api_->ListMissions(acme_, list, &resp))) << forged;
+  }
+}
+
+TEST_F(ApiTest, EchoedInputIsTruncated) {
+  v1::CreateMissionRequest r;
+  r.set_parent("operators/acme");
+  r.set_mission_id(std::string(1 << 20, 'x'));
+  v1::Mission m;
+  absl::Status s = api_->CreateMission(acme_, r, &m);
+  EXPECT_TRUE(absl::IsInvalidArgument(s));
+  EXPECT_LT(s.message().size(), 600u) << s.message().size();
+  EXPECT_NE(s.message().find("... (1048576 bytes)"), std::string::npos);
+  v1::GetVesselRequest g;
+  g.set_name("operators/acme/vessels/" + std::string(10000, 'y'));
+  v1::Vessel v;
+  s = api_->GetVessel(acme_, g, &v);
+  EXPECT_TRUE(absl::IsInvalidArgument(s));
+  EXPECT_LT(s.message().size(), 600u);
+  v1::GetOperationRequest op;
+  op.set_name(std::string(10000, 'z'));
+  v1::Operation o;
+  s = api_->GetOperation(acme_, op, &o);
+  EXPECT_TRUE(absl::IsPermissionDenied(s));
+  EXPECT_LT(s.message().size(), 600u);
 }
 
 }  // namespace

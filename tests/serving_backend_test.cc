@@ -250,7 +250,7 @@ TEST(Backend, AFixPublishesASnapshotThatSharesTheComposedMissionsAndValues) {
   ASSERT_TRUE((*b)->RegisterVessel("acme", v).ok());
   const auto ready = (*b)->snapshot();
   ASSERT_EQ(ready->GetMission(m1, 0)->value_version(), 1);
-  ASSERT_TRUE(*(*b)->ReportFix(v.name(), -89.5, 25, kT0, 0.3, std::nullopt));
+  ASSERT_EQ(*(*b)->ReportFix(v.name(), -89.5, 25, kT0, 0.3, std::nullopt), FixOutcome::kStored);
   const auto fixed = (*b)->snapshot();
   EXPECT_GT(fixed->epoch, ready->epoch);
   // Nothing a mission is composed from changed: the new snapshot shares them and the values.
@@ -265,7 +265,8 @@ TEST(Backend, AFixPublishesASnapshotThatSharesTheComposedMissionsAndValues) {
   const auto resolved = (*b)->snapshot();
   EXPECT_FALSE(resolved->fleet->missions.SameAs(fixed->fleet->missions));
   EXPECT_EQ(resolved->GetMission(m1, 0)->value_version(), 2);
-  ASSERT_TRUE(*(*b)->ReportFix(v.name(), -89.4, 25, kT0 + 60, 0.3, std::nullopt));
+  ASSERT_EQ(*(*b)->ReportFix(v.name(), -89.4, 25, kT0 + 60, 0.3, std::nullopt),
+            FixOutcome::kStored);
   const auto later = (*b)->snapshot();
   EXPECT_TRUE(later->fleet->missions.SameAs(resolved->fleet->missions));
   EXPECT_EQ(later->GetMission(m1, 0)->value_version(), 2);

@@ -78,12 +78,17 @@ TEST(FleetStore, MissionsAndVesselsPersistAndEveryWritePublishesANewView) {
     EXPECT_EQ(store->view()->vessel_by_handle.at(2), "operators/acme/vessels/b");
 
     // Newest fix wins; a repeated sequence is reported and changes nothing.
-    EXPECT_TRUE(*store->ReportFix(a->name(), -89, 25, 2000, 1.5, 7));
-    EXPECT_FALSE(*store->ReportFix(a->name(), -80, 20, 3000, 1.5, 7));
-    EXPECT_TRUE(*store->ReportFix(a->name(), -70, 20, 1500, 1.5, std::nullopt));  // older: kept
+    EXPECT_EQ(*store->ReportFix(a->name(), -89, 25, 2000, 1.5, 7), FixOutcome::kStored);
+    EXPECT_EQ(*store->ReportFix(a->name(), -80, 20, 3000, 1.5, 7), FixOutcome::kDuplicateSequence);
+    // Older: kept in the history, not the last position.
+    EXPECT_EQ(*store->ReportFix(a->name(), -70, 20, 1500, 1.5, std::nullopt), FixOutcome::kStored);
+    EXPECT_EQ(*store->ReportFix(a->name(), -60, 20, 1500, 1.5, std::nullopt),
+              FixOutcome::kDropped);  // same time as a kept fix
     const Vessel got = store->view()->vessels.at(a->name());
     EXPECT_EQ(got.last_position().lon_deg(), -89);
     EXPECT_EQ(ToUnixSeconds(got.last_position_time()), 2000);
+    ASSERT_EQ(got.recent_fixes_size(), 2);
+    EXPECT_EQ(got.recent_fixes(1).position().lon_deg(), -70);
     EXPECT_TRUE(absl::IsNotFound(
         store->ReportFix("operators/acme/vessels/zz", 0, 0, 1, 0, std::nullopt).status()));
 
@@ -110,9 +115,96 @@ TEST(FleetStore, MissionsAndVesselsPersistAndEveryWritePublishesANewView) {
   EXPECT_EQ(v->mission_operator.at("operators/acme/missions/m1"), "acme");
   ASSERT_EQ(v->vessels.size(), 2u);
   EXPECT_EQ(v->vessels.at("operators/acme/vessels/a").last_position().lon_deg(), -89);
+  EXPECT_EQ(v->vessels.at("operators/acme/vessels/a").recent_fixes_size(), 2);
   auto c = (*store)->RegisterVessel("acme", TestVessel("operators/acme/vessels/c"), 1000);
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->sbd_handle(), 3u);
+}
+
+TEST(FleetStore, KeepsTheNewestFixesInTimeOrderAndRetractsOne) {
+  const std::string dir = test::FreshTestDir("fixes");
+  {
+    auto reg = Registry::Open(dir);
+    ASSERT_TRUE(reg.ok()) << reg.status();
+    auto store_or = FleetStore::Open(reg->get());
+    ASSERT_TRUE(store_or.ok()) << store_or.status();
+    FleetStore& store = **store_or;
+    const std::string a = "operators/acme/vessels/a";
+    ASSERT_TRUE(store.RegisterVessel("acme", TestVessel(a), 1000).ok());
+    // Out of order, kMaxKeptFixes + 4 distinct times 1001..1020 (lon = t - 1000).
+    for (int i = 0; i < kMaxKeptFixes + 4; ++i) {
+      const int t = 1001 + (i * 7) % (kMaxKeptFixes + 4);
+      auto r = store.ReportFix(a, t - 1000, 0, t, 1, std::nullopt);
+      ASSERT_TRUE(r.ok()) << r.status();
+    }
+    Vessel got = store.view()->vessels.at(a);
+    ASSERT_EQ(got.recent_fixes_size(), kMaxKeptFixes);
+    for (int i = 0; i < kMaxKeptFixes; ++i) {
+      EXPECT_EQ(got.recent_fixes(i).time().seconds(), 1020 - i) << i;  // newest first
+    }
+    EXPECT_EQ(got.last_position_time().seconds(), 1020);
+    // Older than every kept fix of a full list: dropped.
+    EXPECT_EQ(*store.ReportFix(a, 0, 0, 1002, 1, std::nullopt), FixOutcome::kDropped);
+
+    // Retracting the newest falls back to the next one; an unknown time is NOT_FOUND.
+    auto r = store.RetractFix(a, FromUnixSeconds(1020));
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->last_position_time().seconds(), 1019);
+    EXPECT_EQ(r->last_position().lon_deg(), 19);
+    EXPECT_EQ(store.view()->vessels.at(a).recent_fixes_size(), kMaxKeptFixes - 1);
+    EXPECT_TRUE(absl::IsNotFound(store.RetractFix(a, FromUnixSeconds(1020)).status()));
+    EXPECT_TRUE(absl::IsNotFound(store.RetractFix(a + "x", FromUnixSeconds(1019)).status()));
+    // Retracting a middle one keeps the last position.
+    ASSERT_TRUE(store.RetractFix(a, FromUnixSeconds(1010)).ok());
+    EXPECT_EQ(store.view()->vessels.at(a).last_position_time().seconds(), 1019);
+  }
+  {
+    auto reg = Registry::Open(dir);
+    ASSERT_TRUE(reg.ok()) << reg.status();
+    auto store = FleetStore::Open(reg->get());
+    ASSERT_TRUE(store.ok()) << store.status();
+    const std::string a = "operators/acme/vessels/a";
+    const Vessel got = (*store)->view()->vessels.at(a);
+    EXPECT_EQ(got.recent_fixes_size(), kMaxKeptFixes - 2);  // retractions are durable
+    EXPECT_EQ(got.last_position_time().seconds(), 1019);
+    // Retract everything: no position left.
+    for (const auto& f : got.recent_fixes()) ASSERT_TRUE((*store)->RetractFix(a, f.time()).ok());
+    const Vessel none = (*store)->view()->vessels.at(a);
+    EXPECT_FALSE(none.has_last_position());
+    EXPECT_FALSE(none.has_last_position_time());
+    EXPECT_EQ(none.last_sog_mps(), -1);
+  }
+}
+
+TEST(FleetStore, DeleteVesselForgetsItsHandleAndSequencesDurably) {
+  const std::string dir = test::FreshTestDir("delvessel");
+  const std::string a = "operators/acme/vessels/a";
+  uint32_t old_handle = 0;
+  {
+    auto reg = Registry::Open(dir);
+    ASSERT_TRUE(reg.ok()) << reg.status();
+    auto store = FleetStore::Open(reg->get());
+    ASSERT_TRUE(store.ok()) << store.status();
+    auto v = (*store)->RegisterVessel("acme", TestVessel(a), 1000);
+    ASSERT_TRUE(v.ok());
+    old_handle = v->sbd_handle();
+    ASSERT_EQ(*(*store)->ReportFix(a, 1, 2, 1500, 1, 9), FixOutcome::kStored);
+    ASSERT_TRUE((*store)->DeleteVessel(a).ok());
+    EXPECT_EQ((*store)->view()->vessels.count(a), 0u);
+    EXPECT_EQ((*store)->view()->vessel_by_handle.count(old_handle), 0u);
+    EXPECT_TRUE(absl::IsNotFound((*store)->DeleteVessel(a)));
+    EXPECT_TRUE(absl::IsNotFound((*store)->ReportFix(a, 1, 2, 1600, 1, std::nullopt).status()));
+  }
+  auto reg = Registry::Open(dir);
+  ASSERT_TRUE(reg.ok()) << reg.status();
+  auto store = FleetStore::Open(reg->get());
+  ASSERT_TRUE(store.ok()) << store.status();
+  EXPECT_EQ((*store)->view()->vessels.count(a), 0u);
+  // Registered again: a fresh vessel (new handle, no fixes) whose sequence 9 is new.
+  auto v = (*store)->RegisterVessel("acme", TestVessel(a), 2000);
+  ASSERT_TRUE(v.ok());
+  EXPECT_FALSE(v->has_last_position());
+  EXPECT_EQ(*(*store)->ReportFix(a, 1, 2, 2500, 1, 9), FixOutcome::kStored);
 }
 
 TEST(FleetStore, ReadersNeverWaitForAWriterThatHoldsTheLock) {
@@ -178,7 +270,7 @@ TEST(FleetStore, BackendSnapshotsShowTheFleetOfTheirMoment) {
   EXPECT_FALSE(after->GetVessel(v->name()).has_value());
   ASSERT_TRUE(registered->VesselByHandle(v->sbd_handle()).has_value());
   EXPECT_EQ(registered->VesselByHandle(v->sbd_handle())->name(), v->name());
-  ASSERT_TRUE(*(*b)->ReportFix(v->name(), -89, 25, 1.7e9, 1, std::nullopt));
+  ASSERT_EQ(*(*b)->ReportFix(v->name(), -89, 25, 1.7e9, 1, std::nullopt), FixOutcome::kStored);
   EXPECT_FALSE(registered->GetVessel(v->name())->has_last_position());
   EXPECT_EQ((*b)->snapshot()->GetVessel(v->name())->last_position().lon_deg(), -89);
   EXPECT_EQ((*b)->ListVessels("acme").size(), 1u);

@@ -97,6 +97,10 @@ Api::Api(Backend* backend, ApiLimits limits) : backend_(backend), limits_(limits
   methods_[vs + "ReportPosition"] = Bind(this, &Api::ReportPosition);
   methods_[vs + "GetVessel"] = Bind(this, &Api::GetVessel);
   methods_[vs + "ListVessels"] = Bind(this, &Api::ListVessels);
+  methods_[vs + "DeleteVessel"] = [this](const Caller& c, const Message& req, Message* resp) {
+    return DeleteVessel(c, static_cast<const v1::DeleteVesselRequest&>(req), resp);
+  };
+  methods_[vs + "RetractFix"] = Bind(this, &Api::RetractFix);
   const std::string ps = "/hitchhike.v1.PlanningService/";
   methods_[ps + "ComputeHeading"] = Bind(this, &Api::ComputeHeading);
   methods_[ps + "GetTimeToReach"] = Bind(this, &Api::GetTimeToReach);

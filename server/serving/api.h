@@ -52,6 +52,8 @@ struct ApiLimits {
   double request_deadline_s = 10;
   int max_schedule_steps = 119;  // what one SBD MT message holds (wire::kMaxScheduleSteps)
   int64_t max_import_bytes = 512ll << 20;
+  // Position fixes more than this far ahead of the server's clock are refused.
+  double max_fix_future_s = 600;
 };
 
 class Api {
@@ -89,6 +91,11 @@ class Api {
                          hitchhike::v1::Vessel* out);
   absl::Status ListVessels(const Caller& c, const hitchhike::v1::ListVesselsRequest& r,
                            hitchhike::v1::ListVesselsResponse* out);
+  absl::Status DeleteVessel(const Caller& c, const hitchhike::v1::DeleteVesselRequest& r,
+                            google::protobuf::Message* out);
+  // Removes one kept fix of a vessel (NOT_FOUND when it keeps none at that exact time).
+  absl::Status RetractFix(const Caller& c, const hitchhike::v1::RetractFixRequest& r,
+                          hitchhike::v1::Vessel* out);
 
   absl::Status ComputeHeading(const Caller& c, const hitchhike::v1::ComputeHeadingRequest& r,
                               hitchhike::v1::HeadingAnswer* out);
@@ -136,10 +143,14 @@ class Api {
     std::string vessel;
     double lon_deg = 0, lat_deg = 0, t_unix_s = 0;
   };
+  // `time` is null when the request has none (then: the fix time, or now).
   absl::StatusOr<Start> ResolveStart(const Caller& c, const ServingSnapshot& snap,
                                      const std::string& vessel, const std::string& mission,
                                      const hitchhike::v1::LonLat* position, bool has_position,
-                                     const google::protobuf::Timestamp& time) const;
+                                     const google::protobuf::Timestamp* time) const;
+  // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
+  // limits_.max_fix_future_s ahead of now.
+  absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;
 
   // DEADLINE_EXCEEDED once the caller's deadline has passed.
   absl::Status CheckDeadline(const Caller& c) const;

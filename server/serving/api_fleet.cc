@@ -3,10 +3,12 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "google/protobuf/empty.pb.h"
 #include "server/planning/common/time_util.h"
 #include "server/serving/api.h"
 #include "server/serving/api_internal.h"
+#include "server/serving/errors.h"
 #include "server/serving/names.h"
 #include "server/serving/wire/sbd.h"
 
@@ -25,8 +27,9 @@ absl::Status Api::CreateMission(const Caller& c, const v1::CreateMissionRequest&
                                 v1::Mission* out) {
   if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
   if (!IsValidId(r.mission_id())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "mission_id must match [a-z]([a-z0-9-]{0,61}[a-z0-9])?, got \"", r.mission_id(), "\""));
+    return absl::InvalidArgumentError(
+        absl::StrCat("mission_id must match [a-z]([a-z0-9-]{0,61}[a-z0-9])?, got \"",
+                     EchoValue(r.mission_id()), "\""));
   }
   if (!r.has_target()) return absl::InvalidArgumentError("target is required");
   if (absl::Status s = CheckPosition("target", r.target()); !s.ok()) return s;
@@ -101,8 +104,9 @@ absl::Status Api::RegisterVessel(const Caller& c, const v1::RegisterVesselReques
                                  v1::Vessel* out) {
   if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
   if (!IsValidId(r.vessel_id())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "vessel_id must match [a-z]([a-z0-9-]{0,61}[a-z0-9])?, got \"", r.vessel_id(), "\""));
+    return absl::InvalidArgumentError(
+        absl::StrCat("vessel_id must match [a-z]([a-z0-9-]{0,61}[a-z0-9])?, got \"",
+                     EchoValue(r.vessel_id()), "\""));
   }
   if (absl::Status s = CheckOwner(c, "mission", r.mission(), "missions"); !s.ok()) return s;
   auto m = backend_->snapshot()->GetMission(r.mission(), backend_->Now());
@@ -120,8 +124,24 @@ absl::Status Api::RegisterVessel(const Caller& c, const v1::RegisterVesselReques
   return absl::OkStatus();
 }
 
+absl::Status Api::CheckFixTime(const std::string& what, double t_unix_s) const {
+  if (!(t_unix_s > 0)) {
+    return absl::InvalidArgumentError(
+        what + " must be after 1970-01-01T00:00:00Z (unix 0 is not \"now\": give the fix time)");
+  }
+  const double now = backend_->Now();
+  if (t_unix_s > now + limits_.max_fix_future_s) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s %s is more than %g s ahead of the server's clock (%s); fixes from the future are "
+        "refused",
+        what, FormatRfc3339(t_unix_s), limits_.max_fix_future_s, FormatRfc3339(now)));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Api::ReportPosition(const Caller& c, const v1::ReportPositionRequest& r,
                                  v1::ReportPositionResponse* out) {
+  std::string vessel;
   if (!r.sbd_message().empty()) {
     if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
     auto msg = wire::DecodePositionReport(r.sbd_message());
@@ -130,40 +150,76 @@ absl::Status Api::ReportPosition(const Caller& c, const v1::ReportPositionReques
     if (!v || !absl::StartsWith(v->name(), r.parent() + "/")) {
       return PermissionDenied(absl::StrCat("sbd vessel handle ", msg->vessel_handle));
     }
-    // Every fix is stored; the sequence number guards the whole message against retries.
+    vessel = v->name();
+    // The JSON rules per fix: one with an unset or future time is refused (counted in
+    // fixes_refused) and the others are stored; the sequence guards the message against
+    // retries and is recorded with the first fix that is not refused.
+    std::vector<const wire::PositionFix*> good;
+    for (const wire::PositionFix& f : msg->fixes) {
+      if (CheckFixTime("fix time", static_cast<double>(f.time_unix_s)).ok()) {
+        good.push_back(&f);
+      } else {
+        out->set_fixes_refused(out->fixes_refused() + 1);
+      }
+    }
+    if (good.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("every fix of the message is unset (unix 0) or more than ",
+                       limits_.max_fix_future_s, " s ahead of the server's clock"));
+    }
     bool first = true;
     int accepted = 0;
-    for (const wire::PositionFix& f : msg->fixes) {
-      auto fresh = backend_->ReportFix(
-          v->name(), f.lon_deg, f.lat_deg, static_cast<double>(f.time_unix_s),
-          f.sog_mps.value_or(-1), first ? std::optional<uint32_t>(msg->sequence) : std::nullopt);
-      if (!fresh.ok()) return fresh.status();
-      if (first && !*fresh) {
+    for (const wire::PositionFix* f : good) {
+      auto outcome = backend_->ReportFix(
+          vessel, f->lon_deg, f->lat_deg, static_cast<double>(f->time_unix_s),
+          f->sog_mps.value_or(-1), first ? std::optional<uint32_t>(msg->sequence) : std::nullopt);
+      if (!outcome.ok()) return outcome.status();
+      if (*outcome == FixOutcome::kDuplicateSequence) {
         out->set_duplicate(true);
+        out->set_fixes_refused(0);
         break;
       }
       first = false;
-      ++accepted;
+      if (*outcome == FixOutcome::kStored) ++accepted;
     }
     out->set_fixes_accepted(accepted);
-    // The vessel as the snapshot published by the write shows it.
-    *out->mutable_vessel() = *backend_->snapshot()->GetVessel(v->name());
-    return absl::OkStatus();
+  } else {
+    if (absl::Status s = CheckOwner(c, "name", r.name(), "vessels"); !s.ok()) return s;
+    if (!r.has_position()) return absl::InvalidArgumentError("position is required");
+    if (absl::Status s = CheckPosition("position", r.position()); !s.ok()) return s;
+    if (!r.has_time()) return absl::InvalidArgumentError("time is required");
+    if (absl::Status s = CheckFixTime("time", ToUnixSeconds(r.time())); !s.ok()) return s;
+    if (r.has_sog_mps() && (!Finite(r.sog_mps()) || r.sog_mps() > 50)) {
+      return absl::InvalidArgumentError("sog_mps must be a finite speed below 50 m/s");
+    }
+    auto outcome = backend_->ReportFix(r.name(), r.position().lon_deg(), r.position().lat_deg(),
+                                       ToUnixSeconds(r.time()), r.has_sog_mps() ? r.sog_mps() : -1,
+                                       std::nullopt);
+    if (!outcome.ok()) return outcome.status();
+    out->set_fixes_accepted(*outcome == FixOutcome::kStored ? 1 : 0);
+    vessel = r.name();
   }
+  // The vessel as GetVessel shows it (plan included), from the snapshot the write published.
+  v1::GetVesselRequest g;
+  g.set_name(vessel);
+  return GetVesselIn(c, *backend_->snapshot(), g, out->mutable_vessel());
+}
+
+absl::Status Api::DeleteVessel(const Caller& c, const v1::DeleteVesselRequest& r, Message*) {
   if (absl::Status s = CheckOwner(c, "name", r.name(), "vessels"); !s.ok()) return s;
-  if (!r.has_position()) return absl::InvalidArgumentError("position is required");
-  if (absl::Status s = CheckPosition("position", r.position()); !s.ok()) return s;
-  if (!r.has_time()) return absl::InvalidArgumentError("time is required");
-  if (r.has_sog_mps() && (!Finite(r.sog_mps()) || r.sog_mps() > 50)) {
-    return absl::InvalidArgumentError("sog_mps must be a finite speed below 50 m/s");
+  return backend_->DeleteVessel(r.name());
+}
+
+absl::Status Api::RetractFix(const Caller& c, const v1::RetractFixRequest& r, v1::Vessel* out) {
+  if (absl::Status s = CheckOwner(c, "name", r.name(), "vessels"); !s.ok()) return s;
+  if (!r.has_time()) {
+    return absl::InvalidArgumentError("time is required: the time of the fix to retract");
   }
-  auto ok = backend_->ReportFix(r.name(), r.position().lon_deg(), r.position().lat_deg(),
-                                ToUnixSeconds(r.time()), r.has_sog_mps() ? r.sog_mps() : -1,
-                                std::nullopt);
-  if (!ok.ok()) return ok.status();
-  out->set_fixes_accepted(1);
-  *out->mutable_vessel() = *backend_->snapshot()->GetVessel(r.name());
-  return absl::OkStatus();
+  auto retracted = backend_->RetractFix(r.name(), r.time());
+  if (!retracted.ok()) return retracted.status();
+  v1::GetVesselRequest g;
+  g.set_name(r.name());
+  return GetVesselIn(c, *backend_->snapshot(), g, out);
 }
 
 absl::Status Api::GetVessel(const Caller& c, const v1::GetVesselRequest& r, v1::Vessel* out) {

@@ -83,7 +83,7 @@ absl::Status Api::Answer(const MissionValue& mv, const ServingSnapshot& snap, do
 absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const ServingSnapshot& snap,
                                              const std::string& vessel, const std::string& mission,
                                              const v1::LonLat* pos, bool has_position,
-                                             const google::protobuf::Timestamp& time) const {
+                                             const google::protobuf::Timestamp* time) const {
   Start s;
   if (!vessel.empty()) {
     if (absl::Status st = CheckOwner(c, "vessel", vessel, "vessels"); !st.ok()) return st;
@@ -96,7 +96,7 @@ absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const ServingSnaps
     s.mission = v->mission();
     s.lon_deg = v->last_position().lon_deg();
     s.lat_deg = v->last_position().lat_deg();
-    s.t_unix_s = IsSet(time) ? ToUnixSeconds(time) : ToUnixSeconds(v->last_position_time());
+    s.t_unix_s = time ? ToUnixSeconds(*time) : ToUnixSeconds(v->last_position_time());
     return s;
   }
   if (mission.empty()) return absl::InvalidArgumentError("give a vessel, or a mission");
@@ -105,7 +105,7 @@ absl::StatusOr<Api::Start> Api::ResolveStart(const Caller& c, const ServingSnaps
   s.mission = mission;
   s.lon_deg = pos->lon_deg();
   s.lat_deg = pos->lat_deg();
-  s.t_unix_s = IsSet(time) ? ToUnixSeconds(time) : backend_->Now();
+  s.t_unix_s = time ? ToUnixSeconds(*time) : backend_->Now();
   return s;
 }
 
@@ -117,8 +117,8 @@ absl::Status Api::ComputeHeading(const Caller& c, const v1::ComputeHeadingReques
 absl::Status Api::ComputeHeadingIn(const Caller& c, const ServingSnapshot& snap,
                                    const v1::ComputeHeadingRequest& r,
                                    v1::HeadingAnswer* out) const {
-  auto start =
-      ResolveStart(c, snap, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
+  auto start = ResolveStart(c, snap, r.vessel(), r.mission(), &r.position(), r.has_position(),
+                            r.has_time() ? &r.time() : nullptr);
   if (!start.ok()) return start.status();
   auto mv = ValueOf(c, snap, start->mission);
   if (!mv.ok()) return mv.status();
@@ -128,7 +128,8 @@ absl::Status Api::ComputeHeadingIn(const Caller& c, const ServingSnapshot& snap,
 absl::Status Api::GetTimeToReach(const Caller& c, const v1::TimeToReachRequest& r,
                                  v1::TimeToReachResponse* out) {
   auto snap = backend_->snapshot();
-  auto start = ResolveStart(c, *snap, "", r.mission(), &r.position(), r.has_position(), r.time());
+  auto start = ResolveStart(c, *snap, "", r.mission(), &r.position(), r.has_position(),
+                            r.has_time() ? &r.time() : nullptr);
   if (!start.ok()) return start.status();
   auto mv = ValueOf(c, *snap, start->mission);
   if (!mv.ok()) return mv.status();
@@ -140,8 +141,8 @@ absl::Status Api::GetTimeToReach(const Caller& c, const v1::TimeToReachRequest& 
   }
   const double step = r.window_step_s() == 0 ? 3600 : r.window_step_s();
   if (!(step > 0) || !Finite(step)) return absl::InvalidArgumentError("window_step_s must be > 0");
-  const double w0 = IsSet(r.window_start()) ? ToUnixSeconds(r.window_start()) : vf.t_start();
-  const double w1 = IsSet(r.window_end()) ? ToUnixSeconds(r.window_end()) : vf.t_end();
+  const double w0 = r.has_window_start() ? ToUnixSeconds(r.window_start()) : vf.t_start();
+  const double w1 = r.has_window_end() ? ToUnixSeconds(r.window_end()) : vf.t_end();
   if (w1 < w0) return absl::InvalidArgumentError("window_end is before window_start");
   if (w0 < vf.t_start() - 1e-6 || w1 > vf.t_end() + 1e-6) {
     return absl::OutOfRangeError(
@@ -180,7 +181,7 @@ absl::Status Api::ExportValue(const Caller& c, const v1::ExportValueRequest& r,
   if (!mv.ok()) return mv.status();
   const ValueFunction& vf = (*mv)->vf;
   if (r.format() == v1::ExportValueRequest::GEOJSON) {
-    const double t = IsSet(r.time()) ? ToUnixSeconds(r.time()) : vf.t_start();
+    const double t = r.has_time() ? ToUnixSeconds(r.time()) : vf.t_start();
     const double step = r.isochrone_interval_s() == 0 ? 6 * 3600.0 : r.isochrone_interval_s();
     if (!(step >= 60) || !Finite(step)) {
       return absl::InvalidArgumentError("isochrone_interval_s must be >= 60");
@@ -212,8 +213,8 @@ absl::Status Api::ExportValue(const Caller& c, const v1::ExportValueRequest& r,
 absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleRequest& r,
                                      v1::HeadingSchedule* out) {
   auto snap = backend_->snapshot();
-  auto start =
-      ResolveStart(c, *snap, r.vessel(), r.mission(), &r.position(), r.has_position(), r.time());
+  auto start = ResolveStart(c, *snap, r.vessel(), r.mission(), &r.position(), r.has_position(),
+                            r.has_time() ? &r.time() : nullptr);
   if (!start.ok()) return start.status();
   const double horizon = r.horizon_s() == 0 ? 24 * 3600.0 : r.horizon_s();
   const double step = r.step_s() == 0 ? 1800.0 : r.step_s();

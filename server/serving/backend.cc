@@ -206,10 +206,18 @@ std::vector<Vessel> Backend::ListVessels(const std::string& operator_id) const {
   return snapshot()->ListVessels(operator_id);
 }
 
-absl::StatusOr<bool> Backend::ReportFix(const std::string& vessel, double lon, double lat, double t,
-                                        double sog_mps, std::optional<uint32_t> sequence) {
+absl::StatusOr<FixOutcome> Backend::ReportFix(const std::string& vessel, double lon, double lat,
+                                              double t, double sog_mps,
+                                              std::optional<uint32_t> sequence) {
   return fleet_->ReportFix(vessel, lon, lat, t, sog_mps, sequence);
 }
+
+absl::StatusOr<Vessel> Backend::RetractFix(const std::string& vessel,
+                                           const google::protobuf::Timestamp& time) {
+  return fleet_->RetractFix(vessel, time);
+}
+
+absl::Status Backend::DeleteVessel(const std::string& name) { return fleet_->DeleteVessel(name); }
 
 uint32_t Backend::NextScheduleSequence(const std::string& vessel) {
   return fleet_->NextScheduleSequence(vessel);

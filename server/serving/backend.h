@@ -116,9 +116,13 @@ class Backend {
   std::optional<hitchhike::v1::Vessel> GetVessel(const std::string& name) const;
   std::optional<hitchhike::v1::Vessel> VesselByHandle(uint32_t handle) const;
   std::vector<hitchhike::v1::Vessel> ListVessels(const std::string& operator_id) const;
-  // Stores a fix (newest time wins). With a sequence: false when (vessel, sequence) was seen.
-  absl::StatusOr<bool> ReportFix(const std::string& vessel, double lon_deg, double lat_deg,
-                                 double t_unix_s, double sog_mps, std::optional<uint32_t> sequence);
+  // Fixes and vessel removal: FleetStore's (fleet_store.h).
+  absl::StatusOr<FixOutcome> ReportFix(const std::string& vessel, double lon_deg, double lat_deg,
+                                       double t_unix_s, double sog_mps,
+                                       std::optional<uint32_t> sequence);
+  absl::StatusOr<hitchhike::v1::Vessel> RetractFix(const std::string& vessel,
+                                                   const google::protobuf::Timestamp& time);
+  absl::Status DeleteVessel(const std::string& name);
   // Next schedule sequence number of a vessel (1, 2, ...).
   uint32_t NextScheduleSequence(const std::string& vessel);
 

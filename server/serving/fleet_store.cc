@@ -7,7 +7,34 @@
 namespace hh::serving {
 
 using hitchhike::v1::Mission;
+using hitchhike::v1::PositionFix;
 using hitchhike::v1::Vessel;
+
+namespace {
+
+bool SameTime(const google::protobuf::Timestamp& a, const google::protobuf::Timestamp& b) {
+  return a.seconds() == b.seconds() && a.nanos() == b.nanos();
+}
+
+bool Before(const google::protobuf::Timestamp& a, const google::protobuf::Timestamp& b) {
+  return a.seconds() < b.seconds() || (a.seconds() == b.seconds() && a.nanos() < b.nanos());
+}
+
+// last_* from recent_fixes[0], or cleared.
+void SyncLast(Vessel& v) {
+  if (v.recent_fixes().empty()) {
+    v.clear_last_position();
+    v.clear_last_position_time();
+    v.set_last_sog_mps(-1);
+    return;
+  }
+  const PositionFix& f = v.recent_fixes(0);
+  *v.mutable_last_position() = f.position();
+  *v.mutable_last_position_time() = f.time();
+  v.set_last_sog_mps(f.sog_mps());
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(Registry* registry,
                                                              FleetStoreOptions options) {
@@ -24,6 +51,12 @@ absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(Registry* registry,
     f->state_.missions = f->state_.missions.With(std::make_shared<const Mission>(std::move(m)));
   }
   for (Vessel& v : *vessels) {
+    if (v.recent_fixes().empty() && v.has_last_position()) {  // stored before fixes were kept
+      PositionFix* fix = v.add_recent_fixes();
+      *fix->mutable_position() = v.last_position();
+      *fix->mutable_time() = v.last_position_time();
+      fix->set_sog_mps(v.last_sog_mps());
+    }
     f->next_handle_ = std::max(f->next_handle_, v.sbd_handle() + 1);
     f->state_.vessel_by_handle.Set(v.sbd_handle(), v.name());
     f->state_.vessels = f->state_.vessels.With(std::make_shared<const Vessel>(std::move(v)));
@@ -106,27 +139,38 @@ absl::StatusOr<Vessel> FleetStore::RegisterVessel(const std::string& operator_id
   return v;
 }
 
-absl::StatusOr<bool> FleetStore::ReportFix(const std::string& vessel, double lon, double lat,
-                                           double t, double sog_mps,
-                                           std::optional<uint32_t> sequence) {
+absl::StatusOr<FixOutcome> FleetStore::ReportFix(const std::string& vessel, double lon, double lat,
+                                                 double t, double sog_mps,
+                                                 std::optional<uint32_t> sequence) {
   if (sequence) {
     auto fresh = registry_->MarkSequence(vessel, *sequence);
     if (!fresh.ok()) return fresh.status();
-    if (!*fresh) return false;
+    if (!*fresh) return FixOutcome::kDuplicateSequence;
   }
   {
     std::lock_guard<std::mutex> l(mu_);
     if (options_.while_writing) options_.while_writing();
     const std::shared_ptr<const Vessel> stored = state_.vessels.Get(vessel);
     if (!stored) return absl::NotFoundError("vessel " + vessel + " not found");
-    if (stored->has_last_position_time() && ToUnixSeconds(stored->last_position_time()) > t) {
-      return true;  // an older fix arriving late: recorded as seen, position kept
+    PositionFix fix;
+    fix.mutable_position()->set_lon_deg(lon);
+    fix.mutable_position()->set_lat_deg(lat);
+    *fix.mutable_time() = FromUnixSeconds(t);
+    fix.set_sog_mps(sog_mps);
+    // recent_fixes is newest first: insert before the first older one.
+    int at = 0;
+    for (; at < stored->recent_fixes_size(); ++at) {
+      const auto& kept = stored->recent_fixes(at).time();
+      if (SameTime(kept, fix.time())) return FixOutcome::kDropped;
+      if (Before(kept, fix.time())) break;
     }
+    if (at >= kMaxKeptFixes) return FixOutcome::kDropped;
     auto v = std::make_shared<Vessel>(*stored);
-    v->mutable_last_position()->set_lon_deg(lon);
-    v->mutable_last_position()->set_lat_deg(lat);
-    *v->mutable_last_position_time() = FromUnixSeconds(t);
-    v->set_last_sog_mps(sog_mps);
+    auto* fixes = v->mutable_recent_fixes();
+    *fixes->Add() = std::move(fix);
+    for (int i = fixes->size() - 1; i > at; --i) fixes->SwapElements(i, i - 1);
+    while (fixes->size() > kMaxKeptFixes) fixes->RemoveLast();
+    SyncLast(*v);
     const std::string op = ParseChildName("name", vessel, "vessels")->operator_id;
     if (absl::Status s = registry_->PutVessel(*v, op); !s.ok()) return s;
     // Only the vessel map changes: the new view shares every mission and every other vessel.
@@ -134,7 +178,50 @@ absl::StatusOr<bool> FleetStore::ReportFix(const std::string& vessel, double lon
     PublishLocked();
   }
   Changed();
-  return true;
+  return FixOutcome::kStored;
+}
+
+absl::StatusOr<Vessel> FleetStore::RetractFix(const std::string& vessel,
+                                              const google::protobuf::Timestamp& time) {
+  std::shared_ptr<Vessel> v;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    const std::shared_ptr<const Vessel> stored = state_.vessels.Get(vessel);
+    if (!stored) return absl::NotFoundError("vessel " + vessel + " not found");
+    int at = 0;
+    while (at < stored->recent_fixes_size() && !SameTime(stored->recent_fixes(at).time(), time)) {
+      ++at;
+    }
+    if (at == stored->recent_fixes_size()) {
+      return absl::NotFoundError("vessel " + vessel + " keeps no fix at that time");
+    }
+    v = std::make_shared<Vessel>(*stored);
+    v->mutable_recent_fixes()->DeleteSubrange(at, 1);
+    SyncLast(*v);
+    const std::string op = ParseChildName("name", vessel, "vessels")->operator_id;
+    if (absl::Status s = registry_->PutVessel(*v, op); !s.ok()) return s;
+    state_.vessels = state_.vessels.With(v);
+    PublishLocked();
+  }
+  Changed();
+  return *v;
+}
+
+absl::Status FleetStore::DeleteVessel(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    const std::shared_ptr<const Vessel> stored = state_.vessels.Get(name);
+    if (!stored) return absl::NotFoundError("vessel " + name + " not found");
+    if (absl::Status s = registry_->DeleteVessel(name); !s.ok()) return s;
+    state_.vessels = state_.vessels.Without(name);
+    state_.vessel_by_handle.Erase(stored->sbd_handle());
+    schedule_seq_.erase(name);
+    PublishLocked();
+  }
+  Changed();
+  return absl::OkStatus();
 }
 
 uint32_t FleetStore::NextScheduleSequence(const std::string& vessel) {

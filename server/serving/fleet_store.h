@@ -4,7 +4,13 @@
 // Contract:
 // - Open() loads missions and vessels from the registry (DataLoss on a stored mission whose name
 //   does not parse); new vessels get SBD handles above every stored one.
-// - Writers (Create/Delete/Register/ReportFix/SetLatestOperation) take the store's lock, write
+// - Fixes: each vessel keeps its newest kMaxKeptFixes fixes (Vessel.recent_fixes, newest first,
+//   distinct times); last_position/last_position_time/last_sog_mps are always recent_fixes[0]
+//   (cleared when none is left). A fix arriving late is inserted in time order; one with the
+//   time of a kept fix, or older than every kept fix when the list is full, is dropped. The
+//   store does not judge times (the API refuses future and unset ones).
+// - Writers (Create/Delete/Register/ReportFix/RetractFix/DeleteVessel/SetLatestOperation) take
+//   the store's lock, write
 //   the registry first (when the change is durable) and then publish a new immutable view; the
 //   lock is held across the registry write, so writes are serialized and a failed registry write
 //   changes nothing in memory. Schedule sequence numbers and latest_operation live in memory
@@ -36,6 +42,15 @@
 #include "server/serving/snapshot.h"
 
 namespace hh::serving {
+
+// What ReportFix did with a fix.
+enum class FixOutcome {
+  kStored,             // kept (it is the new last position when it is the newest)
+  kDropped,            // same time as a kept fix, or older than all of a full list
+  kDuplicateSequence,  // (vessel, sequence) was seen before: nothing done
+};
+
+inline constexpr int kMaxKeptFixes = 16;
 
 struct FleetStoreOptions {
   // Called after every published change, outside the store's lock.
@@ -70,9 +85,19 @@ class FleetStore {
   absl::StatusOr<hitchhike::v1::Vessel> RegisterVessel(const std::string& operator_id,
                                                        hitchhike::v1::Vessel vessel,
                                                        double now_unix_s);
-  // Stores a fix (newest time wins). With a sequence: false when (vessel, sequence) was seen.
-  absl::StatusOr<bool> ReportFix(const std::string& vessel, double lon_deg, double lat_deg,
-                                 double t_unix_s, double sog_mps, std::optional<uint32_t> sequence);
+  // Stores a fix (see the contract). With a sequence, (vessel, sequence) is recorded first and
+  // kDuplicateSequence returned when it was seen. NotFound for an unknown vessel.
+  absl::StatusOr<FixOutcome> ReportFix(const std::string& vessel, double lon_deg, double lat_deg,
+                                       double t_unix_s, double sog_mps,
+                                       std::optional<uint32_t> sequence);
+  // Removes the kept fix whose time is exactly `time` (NotFound when the vessel is unknown or
+  // keeps no such fix); returns the vessel as stored after the change.
+  absl::StatusOr<hitchhike::v1::Vessel> RetractFix(const std::string& vessel,
+                                                   const google::protobuf::Timestamp& time);
+  // Removes a vessel, its SBD handle and its seen sequences (NotFound when unknown). Its handle is
+  // not given to another vessel while this store runs (after a restart, new handles start above
+  // the stored ones).
+  absl::Status DeleteVessel(const std::string& name);
   // Next schedule sequence number of a vessel (1, 2, ...).
   uint32_t NextScheduleSequence(const std::string& vessel);
 

@@ -57,6 +57,8 @@ class Registry {
   virtual absl::Status PutVessel(const hitchhike::v1::Vessel& v,
                                  const std::string& operator_id) = 0;
   virtual absl::StatusOr<std::vector<hitchhike::v1::Vessel>> LoadVessels() = 0;
+  // Deletes the vessel row and its seen sequences, in one transaction; OK when there is none.
+  virtual absl::Status DeleteVessel(const std::string& name) = 0;
   // Records (vessel, sequence); false if it was recorded before.
   virtual absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) = 0;
 

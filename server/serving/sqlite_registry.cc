@@ -105,6 +105,25 @@ absl::StatusOr<std::vector<hitchhike::v1::Vessel>> SqliteRegistry::LoadVessels()
   return LoadProtos<hitchhike::v1::Vessel>(db_, "SELECT proto FROM vessels ORDER BY name");
 }
 
+absl::Status SqliteRegistry::DeleteVessel(const std::string& name) {
+  std::lock_guard<std::mutex> l(mu_);
+  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  for (const char* sql :
+       {"DELETE FROM vessels WHERE name = ?", "DELETE FROM vessel_sequences WHERE vessel = ?"}) {
+    Stmt st(db_, sql);
+    absl::Status err = st.status();
+    if (err.ok()) {
+      st.Bind(1, name);
+      if (st.Step() != SQLITE_DONE) err = st.Error();
+    }
+    if (!err.ok()) {
+      (void)Exec("ROLLBACK");
+      return err;
+    }
+  }
+  return Exec("COMMIT");
+}
+
 absl::StatusOr<bool> SqliteRegistry::MarkSequence(const std::string& vessel, uint32_t sequence) {
   std::lock_guard<std::mutex> l(mu_);
   Stmt st(db_, "INSERT OR IGNORE INTO vessel_sequences(vessel, sequence) VALUES(?,?)");

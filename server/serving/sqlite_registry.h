@@ -32,6 +32,7 @@ class SqliteRegistry final : public Registry {
 
   absl::Status PutVessel(const hitchhike::v1::Vessel& v, const std::string& operator_id) override;
   absl::StatusOr<std::vector<hitchhike::v1::Vessel>> LoadVessels() override;
+  absl::Status DeleteVessel(const std::string& name) override;
   absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) override;
 
   absl::Status AddValue(const ValueRecord& r) override;

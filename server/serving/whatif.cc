@@ -167,7 +167,7 @@ absl::StatusOr<WhatIfPlan> PrepareWhatIf(const v1::CreateWhatIfRequest& r,
   for (int i = 0; i < r.starts_size(); ++i) {
     const v1::WhatIfStart& s = r.starts(i);
     WhatIfPlan::Start st{s.lon_deg(), s.lat_deg(),
-                         IsSet(s.start_time()) ? ToUnixSeconds(s.start_time()) : now};
+                         s.has_start_time() ? ToUnixSeconds(s.start_time()) : now};
     const std::string field = absl::StrCat("starts[", i, "]");
     if (!std::isfinite(st.lon_deg) || !std::isfinite(st.lat_deg) ||
         !f.grid().Contains(st.lon_deg, st.lat_deg)) {

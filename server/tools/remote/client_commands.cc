@@ -131,6 +131,15 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
   st.vessels_get = vessels->add_subcommand("get", "show one vessel and its current plan");
   st.vessels_get->add_option("name", st.name, "operators/OP/vessels/V")->required();
   json(st.vessels_get);
+  st.vessels_delete = vessels->add_subcommand("delete", "delete a vessel and its fixes");
+  st.vessels_delete->add_option("name", st.name, "operators/OP/vessels/V")->required();
+  json(st.vessels_delete);
+  st.vessels_retract =
+      vessels->add_subcommand("retract-fix", "remove one bad fix (the vessel falls back)");
+  st.vessels_retract->add_option("name", st.name, "operators/OP/vessels/V")->required();
+  st.vessels_retract->add_option("--time", st.retract_time, "the fix's time, RFC 3339 UTC")
+      ->required();
+  json(st.vessels_retract);
 
   st.export_value = app.add_subcommand("export", "export a mission's value function");
   st.export_value->add_option("--mission", st.export_mission, "operators/OP/missions/M")
@@ -169,6 +178,8 @@ std::optional<int> RunClientCommands(const ClientCommands& commands,
   if (st.vessels_report->parsed()) return RunVesselsReport(st);
   if (st.vessels_list->parsed()) return RunVesselsList(st);
   if (st.vessels_get->parsed()) return RunVesselsGet(st);
+  if (st.vessels_delete->parsed()) return RunVesselsDelete(st);
+  if (st.vessels_retract->parsed()) return RunVesselsRetract(st);
   if (st.export_value->parsed()) return RunExport(st);
   if (st.forecasts != nullptr && st.forecasts->parsed()) {
     if (forecasts.action == "import") return RunForecastsImport(st, forecasts);

@@ -78,6 +78,9 @@ struct ClientCommandsState {
   double report_lon_deg = kNaN, report_lat_deg = kNaN, sog_mps = kNaN;
   CLI::App* vessels_list = nullptr;
   CLI::App* vessels_get = nullptr;
+  CLI::App* vessels_delete = nullptr;
+  CLI::App* vessels_retract = nullptr;
+  std::string retract_time;
 
   CLI::App* export_value = nullptr;
   std::string export_mission, export_format, export_out, export_time;
@@ -127,6 +130,8 @@ int RunVesselsRegister(const ClientCommandsState& st);
 int RunVesselsReport(const ClientCommandsState& st);
 int RunVesselsList(const ClientCommandsState& st);
 int RunVesselsGet(const ClientCommandsState& st);
+int RunVesselsDelete(const ClientCommandsState& st);
+int RunVesselsRetract(const ClientCommandsState& st);
 int RunRemoteForecastsList(const ClientCommandsState& st, bool json);
 int RunForecastsImport(const ClientCommandsState& st, const ForecastsArgs& fca);
 

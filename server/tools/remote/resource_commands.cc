@@ -193,6 +193,27 @@ int RunVesselsGet(const ClientCommandsState& st) {
   });
 }
 
+int RunVesselsDelete(const ClientCommandsState& st) {
+  return WithClient(st, [&](client::Client& c) {
+    if (absl::Status s = c.DeleteVessel(st.name); !s.ok()) return FailRpc(s);
+    if (st.json) return PrintJson(google::protobuf::Empty());
+    std::printf("deleted %s\n", st.name.c_str());
+    return 0;
+  });
+}
+
+int RunVesselsRetract(const ClientCommandsState& st) {
+  google::protobuf::Timestamp t;
+  if (absl::Status s = ParseTime("--time", st.retract_time, &t); !s.ok()) return Fail(s);
+  return WithClient(st, [&](client::Client& c) {
+    absl::StatusOr<v1::Vessel> v = c.RetractFix(st.name, t);
+    if (!v.ok()) return FailRpc(v.status());
+    if (st.json) return PrintJson(*v);
+    PrintVesselLine(*v);
+    return 0;
+  });
+}
+
 int RunRemoteForecastsList(const ClientCommandsState& st, bool json) {
   return WithClient(st, [&](client::Client& c) {
     absl::StatusOr<v1::ListForecastsResponse> r = c.ListForecasts(v1::ListForecastsRequest());

@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--rate-vessel-burst", o.rates.vessel_poll.burst, "vessel-poll burst per key");
   app.add_option("--rate-admin-per-s", o.rates.admin.rate_per_s, "admin rate per key");
   app.add_option("--rate-admin-burst", o.rates.admin.burst, "admin burst per key");
+  app.add_option("--max-fix-future-s", o.limits.max_fix_future_s,
+                 "refuse position fixes more than this many seconds ahead of the server's clock");
   app.add_option("--tls-cert", o.tls_cert, "PEM certificate (with --tls-key: TLS on both ports)");
   app.add_option("--tls-key", o.tls_key, "PEM private key");
   app.add_option("--whatif-workers", o.backend.whatif.workers, "what-if operations run at once");
