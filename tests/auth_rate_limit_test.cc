@@ -172,6 +172,70 @@ TEST(RateLimiterTest, ConcurrentAcquireCountsEveryToken) {
   EXPECT_EQ(allowed.load(), 1000);
 }
 
+TEST(RateLimiterTest, ConcurrencyBudgetIsPerKeyAndFreedOnLeave) {
+  RateLimiterConfig c = Config({0, 1});
+  c.max_in_flight = 2;
+  RateLimiter rl(c);
+  EXPECT_TRUE(rl.TryEnter("a"));
+  EXPECT_TRUE(rl.TryEnter("a"));
+  EXPECT_FALSE(rl.TryEnter("a"));  // a third at once: over the budget, nothing taken
+  EXPECT_EQ(rl.InFlight("a"), 2);
+  EXPECT_TRUE(rl.TryEnter("b"));  // other keys are independent
+  EXPECT_TRUE(rl.TryEnter("a2"));
+  rl.Leave("a");
+  EXPECT_EQ(rl.InFlight("a"), 1);
+  EXPECT_TRUE(rl.TryEnter("a"));
+  {
+    InFlightSlot slot(&rl, "a");
+    EXPECT_FALSE(slot.ok());  // full: a failed slot gives nothing back on destruction
+  }
+  EXPECT_EQ(rl.InFlight("a"), 2);
+  rl.Leave("a");
+  {
+    InFlightSlot slot(&rl, "a");
+    EXPECT_TRUE(slot.ok());
+    EXPECT_EQ(rl.InFlight("a"), 2);
+  }
+  EXPECT_EQ(rl.InFlight("a"), 1);
+  rl.Leave("a");
+  rl.Leave("a");  // an extra Leave is harmless
+  EXPECT_EQ(rl.InFlight("a"), 0);
+  // The bucket sweep does not touch slots.
+  EXPECT_TRUE(rl.TryEnter("c"));
+  EXPECT_EQ(rl.InFlight("c"), 1);
+}
+
+TEST(RateLimiterTest, ConcurrencyBudgetZeroIsUnlimited) {
+  RateLimiter rl(Config({0, 1}));
+  for (int i = 0; i < 1000; ++i) EXPECT_TRUE(rl.TryEnter("a"));
+  EXPECT_EQ(rl.InFlight("a"), 0);  // nothing stored
+}
+
+TEST(RateLimiterTest, ConcurrentSlotsNeverExceedTheBudget) {
+  RateLimiterConfig c = Config({0, 1});
+  c.max_in_flight = 3;
+  RateLimiter rl(c);
+  std::atomic<int> inside{0}, peak{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&] {
+      for (int i = 0; i < 2000; ++i) {
+        InFlightSlot slot(&rl, "k");
+        if (!slot.ok()) continue;
+        const int now = inside.fetch_add(1) + 1;
+        int p = peak.load();
+        while (now > p && !peak.compare_exchange_weak(p, now)) {
+        }
+        inside.fetch_sub(1);
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_LE(peak.load(), 3);
+  EXPECT_GE(peak.load(), 1);
+  EXPECT_EQ(rl.InFlight("k"), 0);
+}
+
 TEST(RateLimiterTest, RetryAfterHeaderSeconds) {
   EXPECT_EQ(RetryAfterHeaderSeconds(0), 0);
   EXPECT_EQ(RetryAfterHeaderSeconds(-1), 0);

@@ -92,6 +92,19 @@ absl::Status Pipeline::Call(Transport transport, const std::string& full_method,
     if (method == nullptr) return absl::UnimplementedError("unknown method " + full_method);
     auto caller = Authenticate(authorization);
     if (!caller.ok()) return caller.status();
+    // The key's concurrency budget first: a denial there costs no rate token.
+    const auth::InFlightSlot slot(limiter_, caller->key_id);
+    if (!slot.ok()) {
+      const double retry_s = limiter_->in_flight_retry_after_s();
+      return WithRetryAfter(
+          WithErrorInfo(absl::ResourceExhaustedError(
+                            absl::StrCat("this key already has ", limiter_->max_in_flight(),
+                                         " calls in flight (its concurrency budget); retry after ",
+                                         auth::RetryAfterHeaderSeconds(retry_s), " s")),
+                        "TOO_MANY_CALLS_IN_FLIGHT",
+                        {{"max_in_flight", absl::StrCat(limiter_->max_in_flight())}}),
+          retry_s);
+    }
     const auth::Decision d = limiter_->Acquire(caller->key_id, series.rate_class, now_());
     if (!d.allowed) {
       return WithRetryAfter(
@@ -104,6 +117,7 @@ absl::Status Pipeline::Call(Transport transport, const std::string& full_method,
     caller->deadline_unix_s = now_() + request_deadline_s_;
     return (*method)(*caller, request, response);
   }();
+  status = BoundForClients(std::move(status));
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (requests_) CountFor(series, transport, status.code()).Inc();
   if (metrics::Histogram* h = series.latency[static_cast<int>(transport)]) h->Observe(dt);

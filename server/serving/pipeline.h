@@ -1,5 +1,6 @@
 // Pipeline: what every request goes through, whichever transport carried it:
-// authenticate the bearer key -> rate-limit the key -> run the Api method -> count it.
+// authenticate the bearer key -> take one of the key's in-flight slots -> rate-limit the key ->
+// run the Api method -> count it.
 //
 // Contract:
 // - `authorization` is the raw header/metadata value; it must be "Bearer <key>". A missing,
@@ -7,6 +8,12 @@
 // - Rate classes: ReportPosition and GetHeadingSchedule are vessel polls (their own quota),
 //   ImportForecast is admin, everything else is a query. A denial is RESOURCE_EXHAUSTED with
 //   RetryInfo (rest/errors.h), which REST turns into 429 + Retry-After.
+// - Concurrency budget (RateLimiterConfig::max_in_flight): a key with that many calls in
+//   flight gets RESOURCE_EXHAUSTED with RetryInfo (in_flight_retry_after_s) and ErrorInfo
+//   reason TOO_MANY_CALLS_IN_FLIGHT, before any rate token or work is spent; other keys are
+//   unaffected. The slot is held until the method returns.
+// - Errors leave bounded (errors.h BoundForClients): no message or ErrorInfo value grows with
+//   the request.
 // - Metrics (no vessel or key ids in labels): hh_requests_total{transport,method,code},
 //   hh_request_duration_seconds{transport,method}. Resolved series are cached lock-free.
 #ifndef HITCHHIKE_SERVER_SERVING_PIPELINE_H_

@@ -48,7 +48,10 @@ int64_t RetryAfterHeaderSeconds(double retry_after_s) {
   return std::max<int64_t>(1, static_cast<int64_t>(s));
 }
 
-RateLimiter::RateLimiter(const RateLimiterConfig& config) {
+RateLimiter::RateLimiter(const RateLimiterConfig& config)
+    : max_in_flight_(std::max(0, config.max_in_flight)),
+      in_flight_retry_after_s_(config.in_flight_retry_after_s > 0 ? config.in_flight_retry_after_s
+                                                                  : 1) {
   for (int i = 0; i < kNumRateClasses; ++i) {
     limits_[i] = Normalise(config.For(static_cast<RateClass>(i)));
   }
@@ -77,8 +80,7 @@ Decision RateLimiter::Acquire(std::string_view key_id, RateClass c, double now_s
   const RateLimit& limit = limits_[ci];
   if (limit.rate_per_s <= 0) return Decision{true, 0};
 
-  const size_t h = Hash()(key_id);
-  Shard& shard = shards_[(h >> 7) % kNumShards];  // not the low bits the map's buckets use
+  Shard& shard = ShardOf(key_id);
   std::lock_guard<std::mutex> lock(shard.mu);
   if (!shard.swept_once) {
     shard.swept_once = true;
@@ -103,6 +105,42 @@ Decision RateLimiter::Acquire(std::string_view key_id, RateClass c, double now_s
     return Decision{true, 0};
   }
   return Decision{false, (1 - b.tokens) / limit.rate_per_s};
+}
+
+RateLimiter::Shard& RateLimiter::ShardOf(std::string_view key_id) {
+  const size_t h = Hash()(key_id);
+  return shards_[(h >> 7) % kNumShards];  // not the low bits the map's buckets use
+}
+
+bool RateLimiter::TryEnter(std::string_view key_id) {
+  if (max_in_flight_ <= 0) return true;
+  Shard& shard = ShardOf(key_id);
+  std::lock_guard<std::mutex> lock(shard.mu);
+  auto it = shard.in_flight.find(key_id);
+  if (it == shard.in_flight.end()) {
+    shard.in_flight.emplace(std::string(key_id), 1);
+    return true;
+  }
+  if (it->second >= max_in_flight_) return false;
+  ++it->second;
+  return true;
+}
+
+void RateLimiter::Leave(std::string_view key_id) {
+  if (max_in_flight_ <= 0) return;
+  Shard& shard = ShardOf(key_id);
+  std::lock_guard<std::mutex> lock(shard.mu);
+  auto it = shard.in_flight.find(key_id);
+  if (it == shard.in_flight.end()) return;
+  if (--it->second <= 0) shard.in_flight.erase(it);
+}
+
+int RateLimiter::InFlight(std::string_view key_id) const {
+  const size_t h = Hash()(key_id);
+  const Shard& shard = shards_[(h >> 7) % kNumShards];
+  std::lock_guard<std::mutex> lock(shard.mu);
+  auto it = shard.in_flight.find(key_id);
+  return it == shard.in_flight.end() ? 0 : it->second;
 }
 
 size_t RateLimiter::size() const {

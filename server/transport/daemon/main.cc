@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   app.add_option("--rate-vessel-burst", o.rates.vessel_poll.burst, "vessel-poll burst per key");
   app.add_option("--rate-admin-per-s", o.rates.admin.rate_per_s, "admin rate per key");
   app.add_option("--rate-admin-burst", o.rates.admin.burst, "admin burst per key");
+  app.add_option("--max-in-flight-per-key", o.rates.max_in_flight,
+                 "calls of one API key in flight at once, REST and gRPC together (0 = no limit; "
+                 "more: RESOURCE_EXHAUSTED / 429)");
   app.add_option("--max-fix-future-s", o.limits.max_fix_future_s,
                  "refuse position fixes more than this many seconds ahead of the server's clock");
   app.add_option("--tls-cert", o.tls_cert, "PEM certificate (with --tls-key: TLS on both ports)");
@@ -86,6 +89,7 @@ int main(int argc, char** argv) {
   o.rates.query = {200, 400};
   o.rates.vessel_poll = {1, 20};
   o.rates.admin = {2, 10};
+  o.rates.max_in_flight = 16;
   o.backend.whatif.nice = 15;  // below solves: a what-if never delays heading queries
   try {
     app.parse(argc, argv);
