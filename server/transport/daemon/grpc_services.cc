@@ -1,15 +1,26 @@
 #include "server/transport/daemon/grpc_services.h"
 
-#include "hitchhike/v1/forecast.grpc.pb.h"
-#include "hitchhike/v1/mission.grpc.pb.h"
-#include "hitchhike/v1/operations.grpc.pb.h"
-#include "hitchhike/v1/planning.grpc.pb.h"
-#include "hitchhike/v1/vessel.grpc.pb.h"
+#include <deque>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/message.h"
+#include "grpcpp/impl/codegen/server_callback_handlers.h"
+#include "grpcpp/impl/rpc_method.h"
+#include "grpcpp/impl/service_type.h"
+#include "grpcpp/support/proto_buffer_reader.h"
+#include "grpcpp/support/server_callback.h"
+#include "hitchhike/v1/forecast.pb.h"
+#include "hitchhike/v1/mission.pb.h"
+#include "hitchhike/v1/operations.pb.h"
+#include "hitchhike/v1/planning.pb.h"
+#include "hitchhike/v1/vessel.pb.h"
 #include "server/serving/errors.h"
 
 namespace hh::daemon {
 
-namespace v1 = hitchhike::v1;
+namespace pb = google::protobuf;
 
 grpc::Status ToGrpcStatus(const absl::Status& s) {
   if (s.ok()) return grpc::Status::OK;
@@ -21,102 +32,101 @@ namespace {
 
 using Ptr = const std::atomic<serving::Pipeline*>*;
 
-grpc::ServerUnaryReactor* Run(Ptr p, grpc::CallbackServerContext* ctx, const char* method,
-                              const google::protobuf::Message* req,
-                              google::protobuf::Message* resp) {
-  auto* reactor = ctx->DefaultReactor();
-  serving::Pipeline* pipeline = p->load(std::memory_order_acquire);
-  if (pipeline == nullptr) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                 "the server is loading its snapshots; retry shortly"));
-    return reactor;
-  }
+// The one `authorization` value of a call: "" when absent, UNAUTHENTICATED when sent twice
+// (which one would win is not something a client should have to guess).
+absl::StatusOr<std::string_view> Authorization(const grpc::CallbackServerContext& ctx) {
+  const auto range = ctx.client_metadata().equal_range("authorization");
   std::string_view auth;
-  const auto& md = ctx->client_metadata();
-  if (auto it = md.find("authorization"); it != md.end()) {
+  int n = 0;
+  for (auto it = range.first; it != range.second; ++it, ++n) {
     auth = std::string_view(it->second.data(), it->second.size());
   }
-  reactor->Finish(
-      ToGrpcStatus(pipeline->Call(serving::Transport::kGrpc, method, auth, *req, resp)));
-  return reactor;
+  if (n > 1) {
+    return WithErrorInfo(
+        absl::UnauthenticatedError(absl::StrCat(
+            "the call carries ", n, " authorization metadata entries; send exactly one")),
+        "DUPLICATE_AUTHORIZATION");
+  }
+  return auth;
 }
 
-#define HH_METHOD(SERVICE, METHOD, REQ, RESP)                                                    \
-  grpc::ServerUnaryReactor* METHOD(grpc::CallbackServerContext* ctx, const REQ* req, RESP* resp) \
-      override {                                                                                 \
-    return Run(p_, ctx, "/hitchhike.v1." #SERVICE "/" #METHOD, req, resp);                       \
+absl::Status RunMethod(Ptr p, grpc::CallbackServerContext* ctx, const std::string& method,
+                       const pb::Descriptor* in, const pb::Descriptor* out,
+                       const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
+  serving::Pipeline* pipeline = p->load(std::memory_order_acquire);
+  if (pipeline == nullptr) {
+    return absl::UnavailableError("the server is loading its snapshots; retry shortly");
+  }
+  auto auth = Authorization(*ctx);
+  if (!auth.ok()) return auth.status();
+  pb::MessageFactory* factory = pb::MessageFactory::generated_factory();
+  const pb::Message* in_proto = factory->GetPrototype(in);
+  const pb::Message* out_proto = factory->GetPrototype(out);
+  if (in_proto == nullptr || out_proto == nullptr) {
+    return absl::InternalError("no generated message for " + method);
+  }
+  std::unique_ptr<pb::Message> req(in_proto->New());
+  std::unique_ptr<pb::Message> resp(out_proto->New());
+  grpc::ByteBuffer copy(*request);  // shares the slices
+  grpc::ProtoBufferReader reader(&copy);
+  if (!req->ParseFromZeroCopyStream(&reader)) {
+    return WithErrorInfo(
+        absl::InvalidArgumentError(absl::StrCat("request is not a valid ", in->full_name())),
+        "INVALID_REQUEST_MESSAGE", {{"type", in->full_name()}});
+  }
+  absl::Status s = pipeline->Call(serving::Transport::kGrpc, method, *auth, *req, resp.get());
+  if (!s.ok()) return s;
+  std::string bytes;
+  if (!resp->SerializeToString(&bytes)) return absl::InternalError("response did not serialize");
+  grpc::Slice slice(std::move(bytes));
+  *response = grpc::ByteBuffer(&slice, 1);
+  return absl::OkStatus();
+}
+
+// Every unary method of one hitchhike.v1 service, registered as a raw callback method (the
+// service name and methods stay visible to reflection). Raw, so that a request that does not
+// parse is answered INVALID_ARGUMENT by us rather than UNIMPLEMENTED by gRPC's typed handler.
+class RawService final : public grpc::Service {
+ public:
+  RawService(Ptr p, const pb::ServiceDescriptor* service) {
+    for (int i = 0; i < service->method_count(); ++i) {
+      const pb::MethodDescriptor* m = service->method(i);
+      names_.push_back(absl::StrCat("/", service->full_name(), "/", m->name()));
+      const std::string* name = &names_.back();
+      const pb::Descriptor* in = m->input_type();
+      const pb::Descriptor* out = m->output_type();
+      AddMethod(new grpc::internal::RpcServiceMethod(
+          name->c_str(), grpc::internal::RpcMethod::NORMAL_RPC, nullptr));
+      MarkMethodRawCallback(
+          i,
+          new grpc::internal::CallbackUnaryHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
+              [p, name, in, out](grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* request,
+                                 grpc::ByteBuffer* response) {
+                auto* reactor = ctx->DefaultReactor();
+                reactor->Finish(ToGrpcStatus(RunMethod(p, ctx, *name, in, out, request, response)));
+                return reactor;
+              }));
+    }
   }
 
-class Forecasts final : public v1::ForecastService::CallbackService {
- public:
-  explicit Forecasts(Ptr p) : p_(p) {}
-  HH_METHOD(ForecastService, ListForecasts, v1::ListForecastsRequest, v1::ListForecastsResponse)
-  HH_METHOD(ForecastService, GetForecast, v1::GetForecastRequest, v1::Forecast)
-  HH_METHOD(ForecastService, ImportForecast, v1::ImportForecastRequest, v1::Operation)
-
  private:
-  Ptr p_;
+  std::deque<std::string> names_;  // RpcServiceMethod keeps a const char* into each
 };
-
-class Missions final : public v1::MissionService::CallbackService {
- public:
-  explicit Missions(Ptr p) : p_(p) {}
-  HH_METHOD(MissionService, CreateMission, v1::CreateMissionRequest, v1::Mission)
-  HH_METHOD(MissionService, GetMission, v1::GetMissionRequest, v1::Mission)
-  HH_METHOD(MissionService, ListMissions, v1::ListMissionsRequest, v1::ListMissionsResponse)
-  HH_METHOD(MissionService, DeleteMission, v1::DeleteMissionRequest, google::protobuf::Empty)
-
- private:
-  Ptr p_;
-};
-
-class Vessels final : public v1::VesselService::CallbackService {
- public:
-  explicit Vessels(Ptr p) : p_(p) {}
-  HH_METHOD(VesselService, RegisterVessel, v1::RegisterVesselRequest, v1::Vessel)
-  HH_METHOD(VesselService, ReportPosition, v1::ReportPositionRequest, v1::ReportPositionResponse)
-  HH_METHOD(VesselService, GetVessel, v1::GetVesselRequest, v1::Vessel)
-  HH_METHOD(VesselService, ListVessels, v1::ListVesselsRequest, v1::ListVesselsResponse)
-
- private:
-  Ptr p_;
-};
-
-class Planning final : public v1::PlanningService::CallbackService {
- public:
-  explicit Planning(Ptr p) : p_(p) {}
-  HH_METHOD(PlanningService, ComputeHeading, v1::ComputeHeadingRequest, v1::HeadingAnswer)
-  HH_METHOD(PlanningService, GetTimeToReach, v1::TimeToReachRequest, v1::TimeToReachResponse)
-  HH_METHOD(PlanningService, ExportValue, v1::ExportValueRequest, v1::ExportValueResponse)
-  HH_METHOD(PlanningService, GetHeadingSchedule, v1::HeadingScheduleRequest, v1::HeadingSchedule)
-  HH_METHOD(PlanningService, CreateWhatIf, v1::CreateWhatIfRequest, v1::Operation)
-
- private:
-  Ptr p_;
-};
-
-class Operations final : public v1::OperationsService::CallbackService {
- public:
-  explicit Operations(Ptr p) : p_(p) {}
-  HH_METHOD(OperationsService, GetOperation, v1::GetOperationRequest, v1::Operation)
-  HH_METHOD(OperationsService, ListOperations, v1::ListOperationsRequest,
-            v1::ListOperationsResponse)
-  HH_METHOD(OperationsService, CancelOperation, v1::CancelOperationRequest, v1::Operation)
-
- private:
-  Ptr p_;
-};
-
-#undef HH_METHOD
 
 }  // namespace
 
 GrpcServices::GrpcServices(Ptr p) {
-  services_.push_back(std::make_unique<Forecasts>(p));
-  services_.push_back(std::make_unique<Missions>(p));
-  services_.push_back(std::make_unique<Vessels>(p));
-  services_.push_back(std::make_unique<Planning>(p));
-  services_.push_back(std::make_unique<Operations>(p));
+  namespace v1 = hitchhike::v1;
+  // Each service of every hitchhike.v1 file, found through a message of that file (which also
+  // makes sure the file's descriptor is linked in).
+  for (const pb::FileDescriptor* f :
+       {v1::Forecast::descriptor()->file(), v1::Mission::descriptor()->file(),
+        v1::Vessel::descriptor()->file(), v1::HeadingAnswer::descriptor()->file(),
+        v1::Operation::descriptor()->file()}) {
+    for (int i = 0; i < f->service_count(); ++i) {
+      services_.push_back(std::make_unique<RawService>(p, f->service(i)));
+    }
+  }
 }
 
 GrpcServices::~GrpcServices() = default;
