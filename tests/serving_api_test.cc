@@ -367,7 +367,8 @@ TEST_F(ApiTest, RetractFixFallsBackAndDeleteVesselRemovesIt) {
   ASSERT_TRUE(api_->RetractFix(acme_, rf, &after).ok());
   EXPECT_EQ(ToUnixSeconds(after.last_position_time()), kT0 + 1200);
   EXPECT_NEAR(after.last_position().lon_deg(), -87.3, 1e-9);
-  EXPECT_TRUE(after.reachable()) << after.ShortDebugString();  // answered with the plan at the fallback fix
+  // Answered with the plan at the fallback fix.
+  EXPECT_TRUE(after.reachable()) << after.ShortDebugString();
   EXPECT_TRUE(absl::IsNotFound(api_->RetractFix(acme_, rf, &after)));
   rf.clear_time();
   EXPECT_TRUE(absl::IsInvalidArgument(api_->RetractFix(acme_, rf, &after)));
