@@ -7,12 +7,21 @@
 #      8 starts x 8 ensemble members near m1), p99 next to the baseline; each what-if is cancelled
 #      after its load run
 #   2. REST computeHeading via wrk -t2 at 16/64 connections
+#   2b. flooder plus victim (issue 13): operator acme floods (wrk -t2 -c200 REST and load_gen
+#      c64 gRPC, together) while operator "victim" runs ComputeHeading on its own mission at
+#      concurrency 1, over gRPC (load_gen) and then REST (wrk -t1 -c1); the victim's p99 is
+#      printed next to the victim alone. Run once with --max-in-flight-per-key 0 (no budget, as
+#      before issue 13), then the server is restarted on the same data dir with the default
+#      budget (16) and it runs again, then with a budget of 2 (which binds), and once more with
+#      the default budget and hitchhiked's default query rate (200/s, burst 400: the flooder is
+#      mostly answered 429, and so is a victim above 200/s); the sections
+#      after it run on a server with the default budget and --rate-query-per-s 0.
 #   3. hot swap: import the second cycle during gRPC load at concurrency 16, wait for the
 #      mission's value_version 2 (the query time is valid in both cycles: expect 0 errors)
 #   4. VmRSS of the server with 50 READY GoM missions (a water lattice) and the size of values/
 # Mission m1: target (-86.5, 25.5), radius 25 km, u_max 0.3 m/s (the demo mission); queries at
 # (-87.3, 25.9) +- 0.01 deg jitter, 2024-01-02T06:00Z. The server runs --rate-query-per-s 0
-# --solve-threads 2 and the default --http-threads (64). Everything lives in a temp dir that is
+# --solve-threads 2 and the default --http-threads (64), with --max-in-flight-per-key 0 until 2b. Everything lives in a temp dir that is
 # removed (and the server stopped) on exit. Load generators share the machine's cores with the
 # server. Takes about 2-3 minutes.
 #
@@ -56,17 +65,24 @@ mkdir -p "$D"
 CYCLE1=$(ls "$S"/forecasts/20240101/*.nc) CYCLE2=$(ls "$S"/forecasts/20240102/*.nc)
 "$H" ingest --data-dir "$D" "$CYCLE1" >/dev/null
 KEY=$("$H" admin create-key --data-dir "$D" --operator acme --admin)
+VKEY=$("$H" admin create-key --data-dir "$D" --operator victim)
 
-"$D_BIN" --data-dir "$D" --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
-  --ports-file "$D/ports" --rate-query-per-s 0 --solve-threads 2 2>"$TMP/server.log" &
-SERVER_PID=$!
-for _ in $(seq 300); do
-  [[ -s $D/ports ]] && break
-  kill -0 "$SERVER_PID" 2>/dev/null || { cat "$TMP/server.log" >&2; exit 1; }
-  sleep 0.1
-done
-read -r G P <"$D/ports"
-echo "server pid $SERVER_PID grpc :$G http :$P; $(nproc) cores shared by server and load generators"
+start_server() {  # extra hitchhiked flags
+  rm -f "$D/ports"
+  "$D_BIN" --data-dir "$D" --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
+    --ports-file "$D/ports" --rate-query-per-s "${RATE_QUERY:-0}" --solve-threads 2 "$@" \
+    2>>"$TMP/server.log" &
+  SERVER_PID=$!
+  for _ in $(seq 300); do
+    [[ -s $D/ports ]] && break
+    kill -0 "$SERVER_PID" 2>/dev/null || { cat "$TMP/server.log" >&2; exit 1; }
+    sleep 0.1
+  done
+  read -r G P <"$D/ports"
+  echo "server pid $SERVER_PID grpc :$G http :$P (--rate-query-per-s ${RATE_QUERY:-0} $*);" \
+    "$(nproc) cores shared by server and load generators"
+}
+start_server --max-in-flight-per-key 0
 
 rss() { awk '/VmRSS/ {print $2 " " $3}' "/proc/$SERVER_PID/status"; }
 hh() { "$H" --server "127.0.0.1:$G" --api-key "$KEY" "$@"; }
@@ -95,6 +111,18 @@ create_mission m1 -86.5 25.5
 [[ $(wait_settled m1) == READY ]] || { echo "mission m1 did not become READY" >&2; exit 1; }
 echo "mission m1 READY after $(since "$t0") s; RSS $(rss)"
 M=operators/acme/missions/m1
+# The victim's own mission (same target) for 2b.
+curl -sS -H "authorization: Bearer $VKEY" -XPOST "localhost:$P/v1/operators/victim/missions" \
+  -d '{"mission_id":"m1","target":{"lon_deg":-86.5,"lat_deg":25.5},"target_radius_m":25000,
+  "u_max_mps":0.3,"objective":"NAVIGATION"}' >/dev/null
+for _ in $(seq 480); do
+  s=$(curl -sS -H "authorization: Bearer $VKEY" "localhost:$P/v1/operators/victim/missions/m1" |
+    field value_state)
+  [[ $s == READY || $s == FAILED ]] && break
+  sleep 0.25
+done
+[[ $s == READY ]] || { echo "mission victim/m1 did not become READY ($s)" >&2; exit 1; }
+VM=operators/victim/missions/m1
 
 load() {  # $1 = concurrency, $2 = warm-up s
   "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" --lon $LON --lat $LAT \
@@ -162,6 +190,59 @@ done
 echo "-- one REST answer:"
 api -XPOST "$URL" -d "{\"position\":{\"lon_deg\":$LON,\"lat_deg\":$LAT},\"time\":\"$TIME\"}" |
   head -c 400; echo
+
+echo "== flooder plus victim: acme floods (wrk -t2 -c200 REST + load_gen c64 gRPC), victim at c1"
+cat >"$TMP/victim.lua" <<LUA
+wrk.method = "POST"
+wrk.headers["Content-Type"] = "application/json"
+wrk.headers["authorization"] = "Bearer $VKEY"
+wrk.body = '{"position":{"lon_deg":$LON,"lat_deg":$LAT},"time":"$TIME"}'
+LUA
+victim_grpc() {
+  "$LG" --server "127.0.0.1:$G" --api-key "$VKEY" --mission "$VM" --lon $LON --lat $LAT \
+    --time $TIME --jitter-deg $JITTER --concurrency 1 --channels 1 --duration-s "$DURATION_S" \
+    --warmup-s "$WARMUP_S"
+}
+victim_rest() {
+  wrk -t1 -c1 -d"$((WARMUP_S + DURATION_S))s" --latency --timeout 10s -s "$TMP/victim.lua" \
+    "http://127.0.0.1:$P/v1/$VM:computeHeading" | grep -E " 99%|Requests/sec|Non-2xx|Socket errors" | tr -s ' \n' ' '
+  echo
+}
+flood_victim() {  # $1 = label
+  local vg vr fl_pids flood_s=$((2 * (WARMUP_S + DURATION_S) + 6))
+  vg=$(victim_grpc); vr=$(victim_rest)
+  echo "-- $1, victim alone:    gRPC $vg"
+  echo "-- $1, victim alone:    REST $vr"
+  wrk -t2 -c200 -d"${flood_s}s" --timeout 10s -s "$TMP/heading.lua" "$URL" >"$TMP/flood_rest.txt" &
+  fl_pids=$!
+  "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" --lon $LON --lat $LAT \
+    --time $TIME --jitter-deg $JITTER --concurrency 64 --channels "$CHANNELS" \
+    --duration-s "$((flood_s - 2))" --warmup-s 1 >"$TMP/flood_grpc.txt" 2>/dev/null &
+  fl_pids="$fl_pids $!"
+  sleep 2
+  vg=$(victim_grpc); vr=$(victim_rest)
+  echo "-- $1, victim + flooder: gRPC $vg"
+  echo "-- $1, victim + flooder: REST $vr"
+  # shellcheck disable=SC2086
+  wait $fl_pids
+  echo "-- $1, flooder gRPC: $(cat "$TMP/flood_grpc.txt")"
+  echo "-- $1, flooder REST: $(grep -E "Requests/sec|Non-2xx|Socket errors" "$TMP/flood_rest.txt" | tr -s ' \n' ' ')"
+  echo "-- $1, ComputeHeading answers by code: $(curl -s "localhost:$P/metrics" |
+    grep '^hh_requests_total.*ComputeHeading' | sed 's/hh_requests_total//' | tr '\n' ' ')"
+}
+restart_server() {  # hitchhiked flags
+  kill "$SERVER_PID"; wait "$SERVER_PID" 2>/dev/null || true; SERVER_PID=
+  start_server "$@"
+  URL="http://127.0.0.1:$P/v1/$M:computeHeading"
+}
+flood_victim "no budget (--max-in-flight-per-key 0)"
+restart_server
+flood_victim "default budget (16 per key)"
+restart_server --max-in-flight-per-key 2
+flood_victim "tight budget (2 per key)"
+RATE_QUERY=200 restart_server --rate-query-burst 400
+flood_victim "default budget and query rate 200/s"
+restart_server
 
 echo "== hot swap: import cycle 2024-01-02 during gRPC load at concurrency 16"
 load 16 1 >"$TMP/swap.txt" &
