@@ -326,5 +326,47 @@ TEST_F(TenancyE2eTest, RestRejectsForgedPageTokensAndHugeEchoes) {
   EXPECT_LT(r.body.size(), 2000u) << r.body.substr(0, 300);
 }
 
+// The new vessel RPCs end to end: REST reports, the CLI (gRPC client) retracts and deletes.
+TEST_F(TenancyE2eTest, RetractAndDeleteAVesselThroughTheCliAndRest) {
+  ASSERT_NO_FATAL_FAILURE(StartServer());
+  RestResult r = Rest("POST", "/v1/operators/acme/missions", acme_, kMissionBody);
+  ASSERT_EQ(r.status, 200) << r.body;
+  r = Rest("POST", "/v1/operators/acme/vessels", acme_,
+           R"({"vessel_id":"v1","mission":"operators/acme/missions/m1"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const double t = std::floor(static_cast<double>(std::time(nullptr)) - 3600);
+  for (double dt : {0.0, 60.0}) {
+    r = Rest("POST", "/v1/operators/acme/vessels/v1:reportPosition", acme_,
+             absl::StrCat(R"({"position":{"lon_deg":-125.5,"lat_deg":)", 47.5 + dt / 600,
+                          R"(},"time":")", FormatRfc3339(t + dt), R"("})"));
+    ASSERT_EQ(r.status, 200) << r.body;
+  }
+  // A fix an hour ahead is refused over REST.
+  r = Rest("POST", "/v1/operators/acme/vessels/v1:reportPosition", acme_,
+           absl::StrCat(R"({"position":{"lon_deg":-125.5,"lat_deg":47.5},"time":")",
+                        FormatRfc3339(t + 2 * 3600.0), R"("})"));
+  ExpectRestError(r, 400, "INVALID_ARGUMENT");
+  const std::vector<std::string> cli = {"--server", server_->grpc_target(), "--api-key", acme_};
+  auto with = [&](std::vector<std::string> args) {
+    std::vector<std::string> all = cli;
+    all.insert(all.end(), args.begin(), args.end());
+    return all;
+  };
+  RunResult rr = RunOk(with({"vessels", "retract-fix", "operators/acme/vessels/v1", "--time",
+                             FormatRfc3339(t + 60), "--json"}));
+  v1::Vessel v;
+  ASSERT_TRUE(ParseJson(rr.out, &v)) << rr.out;
+  EXPECT_EQ(v.last_position_time().seconds(), static_cast<int64_t>(t));
+  EXPECT_EQ(v.recent_fixes_size(), 1);
+  // Retracting it again: NOT_FOUND (exit 2).
+  EXPECT_EQ(Run(with({"vessels", "retract-fix", "operators/acme/vessels/v1", "--time",
+                      FormatRfc3339(t + 60)}))
+                .exit_code,
+            2);
+  RunOk(with({"vessels", "delete", "operators/acme/vessels/v1"}));
+  ExpectRestError(Rest("GET", "/v1/operators/acme/vessels/v1", acme_), 404, "NOT_FOUND");
+  ExpectRestError(Rest("DELETE", "/v1/operators/acme/vessels/v1", acme_), 404, "NOT_FOUND");
+}
+
 }  // namespace
 }  // namespace hh::test
