@@ -131,6 +131,27 @@ TYPED_TEST(RegistryContract, ASequenceIsFreshOncePerVesselAcrossAReopen) {
   EXPECT_EQ(*r->MarkSequence("v", 3), true);
 }
 
+TYPED_TEST(RegistryContract, DeleteVesselRemovesItsRowAndSequencesDurably) {
+  {
+    auto r = this->Open();
+    ASSERT_NE(r, nullptr);
+    ASSERT_TRUE(r->PutVessel(MakeVessel("operators/a/vessels/v1", 1), "a").ok());
+    ASSERT_TRUE(r->PutVessel(MakeVessel("operators/a/vessels/v2", 2), "a").ok());
+    EXPECT_EQ(*r->MarkSequence("operators/a/vessels/v1", 7), true);
+    EXPECT_EQ(*r->MarkSequence("operators/a/vessels/v2", 7), true);
+    ASSERT_TRUE(r->DeleteVessel("operators/a/vessels/v1").ok());
+    EXPECT_TRUE(r->DeleteVessel("operators/a/vessels/none").ok());  // OK when there is none
+  }
+  auto r = this->Open();
+  ASSERT_NE(r, nullptr);
+  auto vs = r->LoadVessels();
+  ASSERT_TRUE(vs.ok()) << vs.status();
+  ASSERT_EQ(vs->size(), 1u);
+  EXPECT_EQ((*vs)[0].name(), "operators/a/vessels/v2");
+  EXPECT_EQ(*r->MarkSequence("operators/a/vessels/v1", 7), true);   // forgotten with the vessel
+  EXPECT_EQ(*r->MarkSequence("operators/a/vessels/v2", 7), false);  // the other vessel's kept
+}
+
 TYPED_TEST(RegistryContract, LatestValuesOldValuesForRetentionAndDelete) {
   auto r = this->Open();
   ASSERT_NE(r, nullptr);
