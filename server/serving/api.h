@@ -11,6 +11,11 @@
 //   OUT_OF_RANGE (positions outside the grid, times outside the value function), NOT_FOUND
 //   (unknown resources of the caller's own operator), FAILED_PRECONDITION (no value function
 //   yet). Every planning answer carries Provenance.
+// - Position fixes need a time after the unix epoch and at most ApiLimits::max_fix_future_s
+//   ahead of the backend's clock (INVALID_ARGUMENT; per fix for SBD reports, counted in
+//   fixes_refused); request times default (to now, or a vessel's fix time) only when absent,
+//   never because they equal 1970-01-01T00:00:00Z. ReportPosition and RetractFix answer with the
+//   vessel as GetVessel shows it (plan included).
 // - Reads (planning answers, missions, vessels, forecasts) read one ServingSnapshot from start
 //   to end and take no lock (a swap mid-request is invisible); a write answers from the
 //   snapshot its change published.
