@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 
 #include "absl/strings/numbers.h"
@@ -12,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "server/serving/api_internal.h"
+#include "server/serving/errors.h"
 #include "server/serving/names.h"
 
 namespace hh::serving {
@@ -36,7 +38,12 @@ absl::StatusOr<size_t> PageStart(const std::string& token, size_t total) {
   if (token.empty()) return 0;
   size_t off = 0;
   absl::string_view t = token;
-  if (!absl::ConsumePrefix(&t, "o") || !absl::SimpleAtoi(t, &off) || off > total) {
+  // Only the exact form Paginate issues: "o" and a decimal offset >= 1 without sign, spaces or
+  // leading zeros ("o0", "o+0", "o 1", "o01" are refused).
+  const bool canonical =
+      absl::ConsumePrefix(&t, "o") && !t.empty() && t.size() <= 19 && t[0] != '0' &&
+      std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  if (!canonical || !absl::SimpleAtoi(t, &off) || off > total) {
     return absl::InvalidArgumentError("page_token is not one this server issued");
   }
   return off;
@@ -57,7 +64,7 @@ std::string StagingPath(const std::string& data_dir, const std::string& name) {
 
 absl::Status PermissionDenied(const std::string& name) {
   return absl::PermissionDeniedError(
-      absl::StrCat("permission denied on ", name, " (or it does not exist)"));
+      absl::StrCat("permission denied on ", EchoValue(name), " (or it does not exist)"));
 }
 
 }  // namespace api_internal
@@ -90,6 +97,10 @@ Api::Api(Backend* backend, ApiLimits limits) : backend_(backend), limits_(limits
   methods_[vs + "ReportPosition"] = Bind(this, &Api::ReportPosition);
   methods_[vs + "GetVessel"] = Bind(this, &Api::GetVessel);
   methods_[vs + "ListVessels"] = Bind(this, &Api::ListVessels);
+  methods_[vs + "DeleteVessel"] = [this](const Caller& c, const Message& req, Message* resp) {
+    return DeleteVessel(c, static_cast<const v1::DeleteVesselRequest&>(req), resp);
+  };
+  methods_[vs + "RetractFix"] = Bind(this, &Api::RetractFix);
   const std::string ps = "/hitchhike.v1.PlanningService/";
   methods_[ps + "ComputeHeading"] = Bind(this, &Api::ComputeHeading);
   methods_[ps + "GetTimeToReach"] = Bind(this, &Api::GetTimeToReach);

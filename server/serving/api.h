@@ -11,6 +11,11 @@
 //   OUT_OF_RANGE (positions outside the grid, times outside the value function), NOT_FOUND
 //   (unknown resources of the caller's own operator), FAILED_PRECONDITION (no value function
 //   yet). Every planning answer carries Provenance.
+// - Position fixes need a time after the unix epoch and at most ApiLimits::max_fix_future_s
+//   ahead of the backend's clock (INVALID_ARGUMENT; per fix for SBD reports, counted in
+//   fixes_refused); request times default (to now, or a vessel's fix time) only when absent,
+//   never because they equal 1970-01-01T00:00:00Z. ReportPosition and RetractFix answer with the
+//   vessel as GetVessel shows it (plan included).
 // - Reads (planning answers, missions, vessels, forecasts) read one ServingSnapshot from start
 //   to end and take no lock (a swap mid-request is invisible); a write answers from the
 //   snapshot its change published.
@@ -52,6 +57,8 @@ struct ApiLimits {
   double request_deadline_s = 10;
   int max_schedule_steps = 119;  // what one SBD MT message holds (wire::kMaxScheduleSteps)
   int64_t max_import_bytes = 512ll << 20;
+  // Position fixes more than this far ahead of the server's clock are refused.
+  double max_fix_future_s = 600;
 };
 
 class Api {
@@ -89,6 +96,11 @@ class Api {
                          hitchhike::v1::Vessel* out);
   absl::Status ListVessels(const Caller& c, const hitchhike::v1::ListVesselsRequest& r,
                            hitchhike::v1::ListVesselsResponse* out);
+  absl::Status DeleteVessel(const Caller& c, const hitchhike::v1::DeleteVesselRequest& r,
+                            google::protobuf::Message* out);
+  // Removes one kept fix of a vessel (NOT_FOUND when it keeps none at that exact time).
+  absl::Status RetractFix(const Caller& c, const hitchhike::v1::RetractFixRequest& r,
+                          hitchhike::v1::Vessel* out);
 
   absl::Status ComputeHeading(const Caller& c, const hitchhike::v1::ComputeHeadingRequest& r,
                               hitchhike::v1::HeadingAnswer* out);
@@ -136,10 +148,14 @@ class Api {
     std::string vessel;
     double lon_deg = 0, lat_deg = 0, t_unix_s = 0;
   };
+  // `time` is null when the request has none (then: the fix time, or now).
   absl::StatusOr<Start> ResolveStart(const Caller& c, const ServingSnapshot& snap,
                                      const std::string& vessel, const std::string& mission,
                                      const hitchhike::v1::LonLat* position, bool has_position,
-                                     const google::protobuf::Timestamp& time) const;
+                                     const google::protobuf::Timestamp* time) const;
+  // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
+  // limits_.max_fix_future_s ahead of now.
+  absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;
 
   // DEADLINE_EXCEEDED once the caller's deadline has passed.
   absl::Status CheckDeadline(const Caller& c) const;
