@@ -39,6 +39,7 @@ class NullRegistry final : public Registry {
   absl::StatusOr<std::vector<hitchhike::v1::Vessel>> LoadVessels() override {
     return std::vector<hitchhike::v1::Vessel>{};
   }
+  absl::Status DeleteVessel(const std::string&) override { return absl::OkStatus(); }
   absl::StatusOr<bool> MarkSequence(const std::string&, uint32_t) override { return true; }
   absl::Status AddValue(const ValueRecord&) override { return absl::OkStatus(); }
   absl::StatusOr<std::vector<ValueRecord>> LatestValues() override {
