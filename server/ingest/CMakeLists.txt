@@ -17,5 +17,6 @@ add_library(hh_ingest
   curvilinear.cc
   nc_dims.cc
   inbox.cc
+  limits.cc
 )
 target_link_libraries(hh_ingest PUBLIC hh_planning hh_netcdf_io hh_storage hh_netcdf)

@@ -15,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/limits.h"
 #include "server/ingest/nc_decode.h"
 #include "server/ingest/nc_dims.h"
 #include "server/ingest/netcdf/netcdf_util.h"
@@ -336,6 +337,7 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
                        c == 0 ? uscale : vscale, path);
     src[c].resize(nt * ns);
     for (size_t k = 0; k < nt; ++k) {
+      if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
       if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;
       for (size_t q = 0; q < ns; ++q) {  // nodes with invalid coordinates are land, unchecked
         if (valid[q] && std::abs(slice[q]) > kMaxCurrentMps) return reader.SpeedError(slice[q], k);

@@ -37,13 +37,18 @@ const char* IngestReasonString(IngestReason reason) {
       return "STAGGERED_GRID";
     case IngestReason::kUnsupported:
       return "UNSUPPORTED";
+    case IngestReason::kTooLarge:
+      return "TOO_LARGE";
+    case IngestReason::kDeadlineExceeded:
+      return "DEADLINE_EXCEEDED";
   }
   return "UNSUPPORTED";
 }
 
 absl::Status IngestError(IngestReason reason, std::string message) {
-  absl::Status s = reason == IngestReason::kNotFound
-                       ? absl::NotFoundError(std::move(message))
+  absl::Status s = reason == IngestReason::kNotFound ? absl::NotFoundError(std::move(message))
+                   : reason == IngestReason::kDeadlineExceeded
+                       ? absl::DeadlineExceededError(std::move(message))
                        : absl::InvalidArgumentError(std::move(message));
   s.SetPayload(kIngestReasonTypeUrl, absl::Cord(IngestReasonString(reason)));
   return s;

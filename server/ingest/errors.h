@@ -3,7 +3,8 @@
 // Contract: every error returned by the readers in server/ingest carries exactly one
 // IngestReason as an absl::Status payload under kIngestReasonTypeUrl (the payload is the reason's
 // name, e.g. "TRUNCATED"). The message is left as given (nothing is prefixed). The status code is
-// NotFound for kNotFound and InvalidArgument for every other reason. IngestReasonName returns the
+// NotFound for kNotFound, DeadlineExceeded for kDeadlineExceeded and InvalidArgument for every
+// other reason. IngestReasonName returns the
 // name of the attached reason, or "" for a status without one (including OK).
 #ifndef HITCHHIKE_SERVER_INGEST_ERRORS_H_
 #define HITCHHIKE_SERVER_INGEST_ERRORS_H_
@@ -32,6 +33,8 @@ enum class IngestReason {
   kGridMismatch,
   kStaggeredGrid,
   kUnsupported,
+  kTooLarge,          // declared sizes over the decode budget (limits.h), refused before reading
+  kDeadlineExceeded,  // the ingest ran past ReadOptions::deadline
 };
 
 // "NOT_NETCDF", "TRUNCATED", ... (upper snake case of the enumerator).

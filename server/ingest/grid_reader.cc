@@ -15,6 +15,7 @@
 #include "absl/strings/str_split.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
+#include "server/ingest/limits.h"
 #include "server/ingest/nc_decode.h"
 #include "server/ingest/nc_dims.h"
 #include "server/ingest/netcdf/netcdf_util.h"
@@ -348,6 +349,48 @@ absl::StatusOr<std::vector<double>> ReadValidTimes(int ncid, const std::vector<i
   return times;
 }
 
+namespace {
+
+// The declared shape of u (time steps, then the two spatial dimensions: lat and lon when
+// classified, else the last two others; a depth-like extra dimension is read at one level)
+// against options.max_decoded_bytes, before anything is allocated or read.
+absl::Status CheckDeclaredSize(int ncid, const std::string& path, const std::string& uname,
+                               const std::vector<int>& dims, const ReadOptions& options) {
+  if (options.max_decoded_bytes <= 0 || dims.size() < 2) return absl::OkStatus();
+  uint64_t nt = 1;
+  std::vector<uint64_t> lat, lon, other;
+  for (int d : dims) {
+    const uint64_t len = DimLen(ncid, d);
+    switch (ClassifyDim(ncid, d)) {
+      case AxisKind::kTime:
+        nt *= std::max<uint64_t>(len, 1);
+        break;
+      case AxisKind::kLat:
+        lat.push_back(len);
+        break;
+      case AxisKind::kLon:
+        lon.push_back(len);
+        break;
+      case AxisKind::kOther:
+        other.push_back(len);
+        break;
+    }
+  }
+  std::vector<uint64_t> spatial;
+  if (lat.size() == 1 && lon.size() == 1) {
+    spatial = {lat[0], lon[0]};
+  } else {
+    for (uint64_t len : lat) spatial.push_back(len);
+    for (uint64_t len : lon) spatial.push_back(len);
+    for (uint64_t len : other) spatial.push_back(len);
+    if (spatial.size() > 2) spatial.erase(spatial.begin(), spatial.end() - 2);
+  }
+  if (spatial.size() < 2) return absl::OkStatus();  // refused later as bad dimensions
+  return CheckDecodedSize(path, uname, nt, spatial[0], spatial[1], options.max_decoded_bytes);
+}
+
+}  // namespace
+
 absl::StatusOr<Forecast> ReadWithLookups(int ncid, const std::string& path, const VelocityLookup& u,
                                          const VelocityLookup& v, const std::string& source,
                                          const ReadOptions& options) {
@@ -372,6 +415,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                      "first, or name collocated variables with --u-var/--v-var (e.g. ROMS "
                      "u_eastward/v_northward)"));
   }
+  if (absl::Status s = CheckDeclaredSize(ncid, path, uname, dims, options); !s.ok()) return s;
   if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;
   std::optional<CGrid> cgrid;  // u and v on their own points, with T points to average onto
   absl::Status collocated = CheckCollocated(ncid, path, uid, vid);
@@ -482,6 +526,7 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                        pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);
     uv[c].resize(nt * n);
     for (size_t k = 0; k < nt; ++k) {
+      if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
       if (absl::Status s = reader.Read(k, &file_slice); !s.ok()) return s;
       float* slice = uv[c].data() + k * n;
       for (int j = 0; j < ax_lat->n; ++j) {

@@ -15,6 +15,7 @@
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/limits.h"
 #include "server/ingest/netcdf/netcdf_util.h"
 #include "server/planning/common/time_util.h"
 
@@ -181,6 +182,7 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   std::vector<Forecast> parts;
   bool all_fill_land = true;
   for (const std::string& path : paths) {
+    if (absl::Status s = ingest::CheckDeadline(options.deadline, path); !s.ok()) return s;
     bool fill_land = false;
     absl::StatusOr<Forecast> f = ReadOne(path, options, &fill_land);
     if (!f.ok()) return f.status();
@@ -201,8 +203,10 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
                                       const ReadOptions& options) {
   const std::string what = absl::StrJoin(paths, ", ");
+  ReadOptions o = options;
+  if (o.max_decoded_bytes == 0) o.max_decoded_bytes = ingest::DefaultDecodeBudgetBytes();
   try {
-    return ReadForecastImpl(paths, options);
+    return ReadForecastImpl(paths, o);
   } catch (const std::bad_alloc&) {
     return IngestError(IngestReason::kUnsupported, absl::StrCat(what, ": out of memory"));
   } catch (const std::exception& e) {

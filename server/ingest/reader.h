@@ -31,6 +31,9 @@
 //   (central differences, second-order one-sided at edges; a left-handed grid flips v).
 //   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
 //   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
+// - Limits (limits.h): before reading a file's velocity data, its declared sizes are checked
+//   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read); between files and
+//   time steps the clock is checked against options.deadline (DEADLINE_EXCEEDED).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
@@ -40,6 +43,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "server/planning/flow/forecast.h"
 
 namespace hh {
@@ -53,6 +57,11 @@ struct ReadOptions {
   // The components' frame: auto (from their standard_name), east-north, or grid (along the
   // grid's i and j axes, rotated to east/north).
   std::string vector_frame = "auto";
+  // Most bytes one file's velocity pair may take once decoded (limits.h DecodedBytes); 0 = half
+  // the memory limit (limits.h DefaultDecodeBudgetBytes), < 0 = no limit.
+  int64_t max_decoded_bytes = 0;
+  // The ingest fails with DEADLINE_EXCEEDED past this time.
+  absl::Time deadline = absl::InfiniteFuture();
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
