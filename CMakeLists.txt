@@ -50,6 +50,15 @@ find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
 add_library(hh_netcdf INTERFACE)
 target_link_libraries(hh_netcdf INTERFACE ${NETCDF_CXX_LIB} ${NETCDF_C_LIB})
 target_include_directories(hh_netcdf SYSTEM INTERFACE ${NETCDF_CXX_INCLUDE})
+# The HDF5 under NetCDF-4 prints its error stack (HDF5-DIAG) to stderr on every thread unless told
+# not to; netcdf_util silences it per thread when the library is linkable (Debian: libhdf5-dev).
+find_path(HDF5_C_INCLUDE hdf5.h PATH_SUFFIXES hdf5/serial)
+find_library(HDF5_C_LIB NAMES hdf5_serial hdf5)
+if(HDF5_C_INCLUDE AND HDF5_C_LIB)
+  target_link_libraries(hh_netcdf INTERFACE ${HDF5_C_LIB})
+  target_include_directories(hh_netcdf SYSTEM INTERFACE ${HDF5_C_INCLUDE})
+  target_compile_definitions(hh_netcdf INTERFACE HH_HAVE_HDF5=1)
+endif()
 
 enable_testing()
 add_subdirectory(proto)

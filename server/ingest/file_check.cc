@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/ingest/errors.h"
+#include "server/ingest/netcdf/netcdf_util.h"
 
 namespace hh::ingest {
 namespace {
@@ -119,6 +120,7 @@ absl::StatusOr<int> OpenChecked(const std::string& path) {
     }
   }
   int ncid = -1;
+  netcdf_util::SilenceHdf5Diagnostics();
   const int rc = nc_open(path.c_str(), NC_NOWRITE, &ncid);
   if (rc != NC_NOERR) {
     // Without a signature at offset 0 (e.g. an HDF5 user block) the library still decides.

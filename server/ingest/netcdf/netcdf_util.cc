@@ -13,11 +13,24 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 
+#ifdef HH_HAVE_HDF5
+#include <hdf5.h>
+#endif
+
 namespace hh::netcdf_util {
 
 NcCloser::~NcCloser() { nc_close(ncid_); }
 
+void SilenceHdf5Diagnostics() {
+#ifdef HH_HAVE_HDF5
+  thread_local bool silenced = false;
+  if (silenced) return;
+  silenced = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
+#endif
+}
+
 absl::StatusOr<int> OpenForRead(const std::string& path) {
+  SilenceHdf5Diagnostics();
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);
   if (st.type() == std::filesystem::file_type::not_found) {
@@ -134,6 +147,7 @@ void PutCoordVars(netCDF::NcFile& f, const netCDF::NcDim& td, const netCDF::NcDi
 absl::Status WriteViaTempFile(const std::string& path,
                               const std::function<void(const std::string& tmp)>& write) {
   if (absl::Status s = CheckWritable(path); !s.ok()) return s;
+  SilenceHdf5Diagnostics();
   // Written to a temporary name and renamed, so a failed write never leaves a partial file.
   const std::string tmp = path + ".tmp";
   try {

@@ -33,6 +33,13 @@ class NcCloser {
   int ncid_;
 };
 
+// Turns off HDF5's automatic error-stack printing ("HDF5-DIAG: Error detected ...", several lines
+// on stderr, which would break a JSON-lines log) for the calling thread: the library is
+// thread-safe, so the setting is per thread. Errors still come back as NetCDF status codes.
+// OpenForRead, WriteViaTempFile and ingest::OpenChecked call it before every open; cheap after
+// the first call on a thread. A no-op when built without HDF5 headers.
+void SilenceHdf5Diagnostics();
+
 // Opens `path` read-only, mapping the usual failures to one-line statuses: NotFound (no such
 // file), InvalidArgument (a directory, not NetCDF, other open errors), PermissionDenied.
 absl::StatusOr<int> OpenForRead(const std::string& path);
