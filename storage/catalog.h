@@ -12,7 +12,9 @@
 //   ApplyRetention) are serialised among themselves. A change is in every snapshot taken after
 //   its call returned.
 // - A pinned forecast is never deleted: Delete() refuses it and ApplyRetention() skips it.
-//   Pinning is a flag (not a count), persisted in the catalog.
+//   Pinning is a flag (not a count), persisted in the catalog. ApplyRetention() also skips the
+//   ids in its `keep` set (forecasts the caller uses now, e.g. a served value's), which are not
+//   persisted.
 // - Thread-safe.
 #ifndef HITCHHIKE_STORAGE_CATALOG_H_
 #define HITCHHIKE_STORAGE_CATALOG_H_
@@ -20,6 +22,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -139,15 +142,20 @@ class Catalog {
   // NotFound for unknown ids.
   virtual absl::Status Pin(const std::string& id) = 0;
   virtual absl::Status Unpin(const std::string& id) = 0;
-  // Returns the ids it deleted. Pinned forecasts are kept even if the budget stays exceeded.
-  virtual absl::StatusOr<std::vector<std::string>> ApplyRetention(
-      const RetentionPolicy& policy) = 0;
+  // Returns the ids it deleted. Pinned forecasts and the ids in `keep` are kept even if the
+  // budget stays exceeded.
+  absl::StatusOr<std::vector<std::string>> ApplyRetention(const RetentionPolicy& policy,
+                                                          const std::set<std::string>& keep = {}) {
+    return DoApplyRetention(policy, keep);
+  }
 
  protected:
   // Ingest without a default argument (virtual functions take none).
   virtual absl::StatusOr<IngestResult> DoIngest(const Forecast& forecast,
                                                 const std::string& content_hash,
                                                 const IngestHooks& hooks) = 0;
+  virtual absl::StatusOr<std::vector<std::string>> DoApplyRetention(
+      const RetentionPolicy& policy, const std::set<std::string>& keep) = 0;
 };
 
 // "fc-<source>-<yyyymmddThhmmZ>-<8 hex>". InvalidArgument unless source is [a-z0-9_]+ (at most

@@ -316,8 +316,8 @@ absl::Status SqliteCatalog::SetPinned(const std::string& id, bool pinned) {
 absl::Status SqliteCatalog::Pin(const std::string& id) { return SetPinned(id, true); }
 absl::Status SqliteCatalog::Unpin(const std::string& id) { return SetPinned(id, false); }
 
-absl::StatusOr<std::vector<std::string>> SqliteCatalog::ApplyRetention(
-    const RetentionPolicy& policy) {
+absl::StatusOr<std::vector<std::string>> SqliteCatalog::DoApplyRetention(
+    const RetentionPolicy& policy, const std::set<std::string>& keep) {
   std::lock_guard<std::mutex> lock(write_mu_);
   const auto snap = snapshot();
   std::vector<std::string> doomed;
@@ -325,7 +325,7 @@ absl::StatusOr<std::vector<std::string>> SqliteCatalog::ApplyRetention(
   if (policy.max_cycles_per_source > 0) {
     std::unordered_map<std::string, int> seen;  // entries are newest first
     for (const ForecastEntry& e : snap->entries()) {
-      if (++seen[e.source] > policy.max_cycles_per_source && !e.pinned) {
+      if (++seen[e.source] > policy.max_cycles_per_source && !e.pinned && !keep.contains(e.id)) {
         doomed.push_back(e.id);
         doomed_set.insert(e.id);
       }
@@ -338,7 +338,7 @@ absl::StatusOr<std::vector<std::string>> SqliteCatalog::ApplyRetention(
     }
     const auto& all = snap->entries();
     for (auto it = all.rbegin(); it != all.rend() && bytes > policy.max_total_bytes; ++it) {
-      if (it->pinned || doomed_set.contains(it->id)) continue;
+      if (it->pinned || keep.contains(it->id) || doomed_set.contains(it->id)) continue;
       doomed.push_back(it->id);
       doomed_set.insert(it->id);
       bytes -= it->blob_bytes;

@@ -47,10 +47,11 @@ class SqliteCatalog final : public Catalog {
   absl::Status Delete(const std::string& id) override;
   absl::Status Pin(const std::string& id) override;
   absl::Status Unpin(const std::string& id) override;
-  absl::StatusOr<std::vector<std::string>> ApplyRetention(const RetentionPolicy& policy) override;
 
  private:
   SqliteCatalog() = default;
+  absl::StatusOr<std::vector<std::string>> DoApplyRetention(
+      const RetentionPolicy& policy, const std::set<std::string>& keep) override;
   absl::StatusOr<IngestResult> DoIngest(const Forecast& forecast, const std::string& content_hash,
                                         const IngestHooks& hooks) override;
   absl::Status Recover();

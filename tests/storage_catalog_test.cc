@@ -231,6 +231,29 @@ TEST(StorageCatalogTest, PinnedForecastsSurviveDeleteAndRetention) {
   EXPECT_TRUE(BlobFiles(dir).empty());
 }
 
+// The ids a caller keeps (forecasts in use: a served value's, a running solve's) survive both
+// rules like pinned ones, without being pinned or persisted.
+TEST(StorageCatalogTest, RetentionSkipsTheIdsToKeep) {
+  const std::string dir = FreshDir("keep");
+  auto cat = *Catalog::Open(dir);
+  std::vector<std::string> ids;
+  for (int k = 0; k < 3; ++k) {
+    ids.push_back(cat->Ingest(MakeForecast("hycom", kT0 + k * 86400), Hash(k))->id);
+  }
+  auto deleted = cat->ApplyRetention({.max_cycles_per_source = 1}, {ids[0]});
+  ASSERT_TRUE(deleted.ok()) << deleted.status();
+  EXPECT_THAT(*deleted, ::testing::ElementsAre(ids[1]));
+  EXPECT_NE(cat->snapshot()->Get(ids[0]), nullptr);
+  EXPECT_FALSE(cat->snapshot()->Get(ids[0])->pinned);
+  deleted = cat->ApplyRetention({.max_total_bytes = 1}, {ids[0]});
+  ASSERT_TRUE(deleted.ok());
+  EXPECT_THAT(*deleted, ::testing::ElementsAre(ids[2]));
+  EXPECT_EQ(cat->snapshot()->entries().size(), 1u);
+  deleted = cat->ApplyRetention({.max_total_bytes = 1});  // no longer kept: it goes
+  ASSERT_TRUE(deleted.ok());
+  EXPECT_THAT(*deleted, ::testing::ElementsAre(ids[0]));
+}
+
 TEST(StorageCatalogTest, DiskFullLeavesCatalogUnchangedAndNoTempFile) {
   const std::string dir = FreshDir("enospc");
   auto cat = *Catalog::Open(dir);
