@@ -134,19 +134,74 @@ bool IsCatalogFailure(const absl::Status& s) {
 
 }  // namespace
 
+absl::StatusOr<std::string> MoveToFailed(const std::string& data_dir, const std::string& from,
+                                         const std::string& name, const absl::Status& why) {
+  const std::string failed = data_dir + "/failed";
+  if (absl::Status s = MakeDir(failed); !s.ok()) return s;
+  const std::string to = FreeName(failed, name);
+  if (absl::Status s = WriteReason(to + ".reason", why); !s.ok()) return s;
+  if (absl::Status s = MoveTo(from, to); !s.ok()) return s;
+  return to;
+}
+
+std::string Quoted(const std::string& s, size_t max_bytes) {
+  std::string out = "\"";
+  for (size_t i = 0; i < s.size() && i < max_bytes; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    out += c < 0x20 || c == 0x7f ? '?' : s[i];
+  }
+  if (s.size() > max_bytes) out += "...";
+  return out + "\"";
+}
+
+absl::Status CheckUploadFileName(const std::string& name) {
+  const auto bad = [&name](const char* why) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "filename ", Quoted(name), " (", name.size(), " bytes) ", why, ": a file name is 1 to ",
+        kMaxFileNameBytes, " bytes of A-Z a-z 0-9 . _ - + and does not start with '.'"));
+  };
+  if (name.empty()) return bad("is empty");
+  if (name.size() > kMaxFileNameBytes) return bad("is too long");
+  if (name[0] == '.') return bad("starts with '.'");
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-' || c == '+';
+    if (!ok) return bad("has a character that is not allowed");
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const std::string& name) {
   if (name.empty()) return absl::InvalidArgumentError("empty inbox file name");
   if (name.find('\0') != std::string::npos) {
     return absl::InvalidArgumentError("inbox file name contains a NUL byte");
   }
+  for (char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "inbox file name ", Quoted(name), " contains a control character (newline, tab, ...)"));
+    }
+  }
+  if (name.size() > kMaxInboxPathBytes) {
+    return absl::InvalidArgumentError(absl::StrCat("inbox file name ", Quoted(name), " has ",
+                                                   name.size(), " bytes, more than ",
+                                                   kMaxInboxPathBytes));
+  }
+  for (const fs::path& part : fs::path(name)) {
+    if (part.native().size() > kMaxFileNameBytes) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "inbox file name ", Quoted(name), " has a component over ", kMaxFileNameBytes, " bytes"));
+    }
+  }
   const fs::path rel(name);
   if (rel.is_absolute() || rel.has_root_name() || rel.has_root_directory()) {
-    return absl::InvalidArgumentError(absl::StrCat("inbox file name \"", name, "\" is absolute"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("inbox file name ", Quoted(name), " is absolute"));
   }
   for (const fs::path& part : rel) {
     if (part == "..") {
       return absl::InvalidArgumentError(
-          absl::StrCat("inbox file name \"", name, "\" leaves the inbox"));
+          absl::StrCat("inbox file name ", Quoted(name), " leaves the inbox"));
     }
   }
   absl::StatusOr<std::string> abs_dir = AbsolutePath(data_dir);
@@ -161,7 +216,7 @@ absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const 
   const auto [a, b] = std::mismatch(real_inbox.begin(), real_inbox.end(), real.begin(), real.end());
   if (a != real_inbox.end() || real == real_inbox) {
     return absl::InvalidArgumentError(
-        absl::StrCat("inbox file name \"", name, "\" resolves outside the inbox"));
+        absl::StrCat("inbox file name ", Quoted(name), " resolves outside the inbox"));
   }
   return full.string();
 }

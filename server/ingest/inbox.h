@@ -66,10 +66,26 @@ absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
                                                     const ForecastReader& reader,
                                                     const InboxOptions& options = {});
 
+// Moves `from` to DATA/failed/<name> (a free name as above) with its .reason file written and
+// synced first, as a rejected inbox entry; returns the new path. For other ingest paths (staged
+// uploads) that must end in failed/ too.
+absl::StatusOr<std::string> MoveToFailed(const std::string& data_dir, const std::string& from,
+                                         const std::string& name, const absl::Status& why);
+
 // The absolute path of `name` inside DATA/inbox/. InvalidArgument for an empty or absolute
-// name, any ".." component, a NUL byte, or a path that resolves (through symlinks) outside the
-// inbox.
+// name, any ".." component, a control character (NUL, newline, ... 0x00-0x1f and 0x7f), a
+// component over kMaxFileNameBytes, more than kMaxInboxPathBytes in all, or a path that resolves
+// (through symlinks) outside the inbox. Messages quote at most 64 bytes of the name.
+inline constexpr size_t kMaxFileNameBytes = 255;
+inline constexpr size_t kMaxInboxPathBytes = 1024;
 absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const std::string& name);
+
+// An uploaded file's name (ImportForecast filename): OK for 1 to kMaxFileNameBytes bytes of
+// A-Z a-z 0-9 . _ - + not starting with '.'; InvalidArgument naming the rule otherwise.
+absl::Status CheckUploadFileName(const std::string& name);
+
+// `s` for an error message: at most `max_bytes` bytes, control bytes as '?', "..." when cut.
+std::string Quoted(const std::string& s, size_t max_bytes = 64);
 
 }  // namespace hh::ingest
 
