@@ -16,6 +16,7 @@ add_library(hh_serving
   snapshot.cc
   fleet_store.cc
   operation_log.cc
+  import_journal.cc
   solve_publisher.cc
   backend.cc
   isochrones.cc

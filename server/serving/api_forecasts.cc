@@ -1,7 +1,6 @@
 // Api (api.h): the forecast RPCs (list, get, import) and the operation RPCs.
-#include <unistd.h>
-
-#include <fstream>
+#include <set>
+#include <string>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -18,29 +17,12 @@ namespace hh::serving {
 namespace v1 = hitchhike::v1;
 using api_internal::Paginate;
 using api_internal::PermissionDenied;
-using api_internal::StagingPath;
 
 namespace {
 
-void FillForecast(const storage::ForecastEntry& e, v1::Forecast* f) {
-  f->set_name("forecasts/" + e.id);
-  f->set_forecast_id(e.id);
-  f->set_source(e.source);
-  f->set_product(e.product);
-  *f->mutable_issue_time() = FromUnixSeconds(e.issue_unix_s);
-  *f->mutable_start_time() = FromUnixSeconds(e.valid_start_unix_s);
-  *f->mutable_end_time() = FromUnixSeconds(e.valid_end_unix_s);
-  f->set_lon_min_deg(e.lon_min_deg);
-  f->set_lon_max_deg(e.lon_max_deg);
-  f->set_lat_min_deg(e.lat_min_deg);
-  f->set_lat_max_deg(e.lat_max_deg);
-  f->set_nlon(e.nlon);
-  f->set_nlat(e.nlat);
-  f->set_num_times(e.num_times);
-  f->set_blob_bytes(e.blob_bytes);
-  f->set_pinned(e.pinned);
-  *f->mutable_ingest_time() = FromUnixSeconds(e.ingested_unix_s);
-  for (const std::string& file : e.files) f->add_files(file);
+void FillForecast(const storage::ForecastEntry& e, const std::set<std::string>& in_use,
+                  v1::Forecast* f) {
+  FillForecastProto(e, in_use.contains(e.id), f);
 }
 
 }  // namespace
@@ -50,13 +32,14 @@ void FillForecast(const storage::ForecastEntry& e, v1::Forecast* f) {
 absl::Status Api::ListForecasts(const Caller&, const v1::ListForecastsRequest& r,
                                 v1::ListForecastsResponse* out) {
   auto snap = backend_->snapshot();
+  const std::set<std::string> in_use = backend_->ForecastsInUse();
   std::vector<const storage::ForecastEntry*> entries;
   for (const storage::ForecastEntry& e : snap->catalog->entries()) {
     if (r.source().empty() || e.source == r.source()) entries.push_back(&e);
   }
-  return Paginate(entries, r.page_size(), r.page_token(), limits_.max_page_size,
-                  out->mutable_next_page_token(),
-                  [&](const storage::ForecastEntry* e) { FillForecast(*e, out->add_forecasts()); });
+  return Paginate(
+      entries, r.page_size(), r.page_token(), limits_.max_page_size, out->mutable_next_page_token(),
+      [&](const storage::ForecastEntry* e) { FillForecast(*e, in_use, out->add_forecasts()); });
 }
 
 absl::Status Api::GetForecast(const Caller&, const v1::GetForecastRequest& r, v1::Forecast* out) {
@@ -66,7 +49,7 @@ absl::Status Api::GetForecast(const Caller&, const v1::GetForecastRequest& r, v1
   }
   const storage::ForecastEntry* e = backend_->snapshot()->catalog->Get(std::string(id));
   if (e == nullptr) return absl::NotFoundError(absl::StrCat("forecast ", id, " not found"));
-  FillForecast(*e, out);
+  FillForecast(*e, backend_->ForecastsInUse(), out);
   return absl::OkStatus();
 }
 
@@ -74,9 +57,10 @@ absl::Status Api::ImportForecast(const Caller& c, const v1::ImportForecastReques
                                  v1::Operation* out) {
   if (!c.admin) return absl::PermissionDeniedError("importing forecasts needs an admin key");
   const std::string data_dir = backend_->options().data_dir;
-  std::string path;
-  std::string filename;
-  bool remove_after = false;
+  ImportRequest req;
+  req.source = r.source();
+  req.u_var = r.u_var();
+  req.v_var = r.v_var();
   if (r.input_case() == v1::ImportForecastRequest::kContent) {
     if (r.content().empty()) return absl::InvalidArgumentError("content is empty");
     if (static_cast<int64_t>(r.content().size()) > limits_.max_import_bytes) {
@@ -84,39 +68,18 @@ absl::Status Api::ImportForecast(const Caller& c, const v1::ImportForecastReques
           absl::StrFormat("content has %d bytes, more than --max-import-bytes %d",
                           r.content().size(), limits_.max_import_bytes));
     }
-    filename = r.filename().empty() ? "upload.nc" : r.filename();
-    if (filename.find('/') != std::string::npos || filename.front() == '.') {
-      return absl::InvalidArgumentError("filename must be a plain file name");
-    }
-    // Uploads are staged outside the inbox so the inbox watcher never sees a partial file.
-    path = StagingPath(data_dir, filename);
-    std::ofstream f(path, std::ios::binary);
-    f.write(r.content().data(), static_cast<std::streamsize>(r.content().size()));
-    if (!f.good()) return absl::InternalError("cannot stage the upload as " + path);
-    remove_after = true;
+    req.filename = r.filename().empty() ? "upload.nc" : r.filename();
+    if (absl::Status s = ingest::CheckUploadFileName(req.filename); !s.ok()) return s;
+    req.content = &r.content();
   } else if (r.input_case() == v1::ImportForecastRequest::kInboxFile) {
     auto p = ingest::ResolveInboxPath(data_dir, r.inbox_file());
     if (!p.ok()) return p.status();
-    path = *p;
-    filename = r.inbox_file();
+    req.inbox_path = *p;
+    req.filename = r.inbox_file();
   } else {
     return absl::InvalidArgumentError("give content or inbox_file");
   }
-  Backend* b = backend_;
-  const std::string source = r.source(), u = r.u_var(), v = r.v_var();
-  auto id = backend_->SubmitImport(
-      filename,
-      [b, path, source, u, v, remove_after]() -> absl::StatusOr<v1::ImportForecastResponse> {
-        auto res = b->IngestFiles({path}, source, u, v);
-        if (remove_after) ::unlink(path.c_str());
-        if (!res.ok()) return res.status();
-        v1::ImportForecastResponse resp;
-        resp.set_already_present(res->already_present);
-        if (const storage::ForecastEntry* e = b->snapshot()->catalog->Get(res->id)) {
-          FillForecast(*e, resp.mutable_forecast());
-        }
-        return resp;
-      });
+  auto id = backend_->Import(std::move(req));
   if (!id.ok()) return id.status();
   auto op = backend_->GetOperation(*id);
   if (!op.ok()) return op.status();

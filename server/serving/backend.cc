@@ -1,12 +1,17 @@
 #include "server/serving/backend.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "server/ingest/inbox.h"
+#include "server/ingest/limits.h"
 #include "server/ingest/reader.h"
 #include "server/serving/names.h"
 #include "server/serving/scheduler.h"
@@ -14,6 +19,7 @@
 
 namespace hh::serving {
 
+using hitchhike::v1::ImportForecastMetadata;
 using hitchhike::v1::ImportForecastResponse;
 using hitchhike::v1::Mission;
 using hitchhike::v1::Operation;
@@ -28,7 +34,49 @@ std::string SolveKey(const std::string& mission, const std::string& forecast_id)
   return mission + "@" + forecast_id;
 }
 
+// The final Operation of an import: its response, or `why` as the error.
+Operation ImportOperation(const PendingImport& p, double end_unix_s,
+                          const absl::StatusOr<ImportForecastResponse>& r) {
+  Operation op;
+  op.set_name(p.id);
+  ImportForecastMetadata md;
+  md.set_filename(p.filename);
+  *md.mutable_create_time() = FromUnixSeconds(p.create_unix_s);
+  *md.mutable_end_time() = FromUnixSeconds(end_unix_s);
+  md.set_progress_percent(100);
+  op.mutable_metadata()->PackFrom(md);
+  op.set_done(true);
+  if (r.ok()) {
+    op.mutable_response()->PackFrom(*r);
+  } else {
+    op.mutable_error()->set_code(static_cast<int>(r.status().code()));
+    op.mutable_error()->set_message(std::string(r.status().message()));
+  }
+  return op;
+}
+
 }  // namespace
+
+void FillForecastProto(const storage::ForecastEntry& e, bool in_use, hitchhike::v1::Forecast* f) {
+  f->set_name("forecasts/" + e.id);
+  f->set_forecast_id(e.id);
+  f->set_source(e.source);
+  f->set_product(e.product);
+  *f->mutable_issue_time() = FromUnixSeconds(e.issue_unix_s);
+  *f->mutable_start_time() = FromUnixSeconds(e.valid_start_unix_s);
+  *f->mutable_end_time() = FromUnixSeconds(e.valid_end_unix_s);
+  f->set_lon_min_deg(e.lon_min_deg);
+  f->set_lon_max_deg(e.lon_max_deg);
+  f->set_lat_min_deg(e.lat_min_deg);
+  f->set_lat_max_deg(e.lat_max_deg);
+  f->set_nlon(e.nlon);
+  f->set_nlat(e.nlat);
+  f->set_num_times(e.num_times);
+  f->set_blob_bytes(e.blob_bytes);
+  f->set_pinned(e.pinned || in_use);
+  *f->mutable_ingest_time() = FromUnixSeconds(e.ingested_unix_s);
+  for (const std::string& file : e.files) f->add_files(file);
+}
 
 Backend::Backend(BackendOptions options) : options_(std::move(options)), log_(options_.operations) {
   if (!options_.now) {
@@ -58,6 +106,9 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
                                      : storage::Catalog::Open(b->options_.data_dir);
   if (!catalog.ok()) return catalog.status();
   b->catalog_ = *std::move(catalog);
+  auto journal = ImportJournal::Open(b->options_.data_dir);
+  if (!journal.ok()) return journal.status();
+  b->journal_ = *std::move(journal);
   auto registry = stores.open_registry ? stores.open_registry(b->options_.data_dir)
                                        : Registry::Open(b->options_.data_dir);
   if (!registry.ok()) return registry.status();
@@ -106,6 +157,7 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
         j.id);
     if (!id.ok()) return id.status();
   }
+  if (absl::Status s = b->RecoverImports(); !s.ok()) return s;
   b->ScheduleAll("startup", /*force=*/false);
   return b;
 }
@@ -139,6 +191,22 @@ void Backend::OnJobChange(const JobInfo& info) {
   if (options_.on_job) options_.on_job(info, import ? "import" : "solve");
   if (import) {
     log_.RecordImport(info);
+    // Cancelled before it ran (a running import finishes on its own): final, unless by a
+    // shutdown, whose queued imports run again at the next start.
+    if (info.state == JobState::kCancelled && !shutting_down_.load()) {
+      std::optional<PendingImport> p;
+      {
+        std::lock_guard<std::mutex> l(imports_mu_);
+        if (auto it = pending_imports_.find(info.id); it != pending_imports_.end()) {
+          p = it->second;
+          pending_imports_.erase(it);
+        }
+      }
+      if (p) {
+        const absl::Status why = absl::CancelledError("cancelled by CancelOperation");
+        FinishImport(*p, ImportOperation(*p, Now(), why), why);
+      }
+    }
     return;
   }
   const std::string mission = info.key.substr(0, info.key.find('@'));
@@ -149,6 +217,8 @@ void Backend::OnJobChange(const JobInfo& info) {
   if (!fleet_->SetLatestOperation(rec.meta.mission(), info.id) && IsFinished(rec.meta.state())) {
     publisher_->Publish();
   }
+  // A succeeded solve may have released the forecast its mission used before.
+  if (rec.meta.state() == SolveMetadata::SUCCEEDED) ApplyRetention("");
   if (shutting_down_.load() && rec.meta.state() == SolveMetadata::CANCELLED) return;
   // Best effort: a lost job row only costs visibility (and a rerun after restart is then
   // triggered by the startup schedule instead).
@@ -217,11 +287,20 @@ uint32_t Backend::NextScheduleSequence(const std::string& vessel) {
 
 // ---- Forecasts ----
 
+ReadOptions Backend::IngestReadOptions() const {
+  ReadOptions ro;
+  ro.max_decoded_bytes = options_.max_decoded_bytes;
+  if (options_.ingest_deadline_s > 0) {
+    ro.deadline = absl::Now() + absl::Seconds(options_.ingest_deadline_s);
+  }
+  return ro;
+}
+
 absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std::string>& paths,
                                                            const std::string& source,
                                                            const std::string& u_var,
                                                            const std::string& v_var) {
-  ReadOptions ro;
+  ReadOptions ro = IngestReadOptions();
   if (!source.empty()) ro.source = source;
   ro.u_var = u_var;
   ro.v_var = v_var;
@@ -230,7 +309,7 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
   absl::StatusOr<storage::IngestResult> r;
   {
     std::lock_guard<std::mutex> l(ingest_mu_);
-    r = catalog_->Ingest(read->first, read->second);
+    r = catalog_->Ingest(read->first, read->second, options_.ingest_hooks);
   }
   if (!r.ok()) return r;
   AfterIngest(r->id);
@@ -238,7 +317,10 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
 }
 
 absl::Status Backend::PollInbox(double min_age_s) {
-  const ingest::ForecastReader reader = ingest::MakeForecastReader();
+  // A fresh deadline for every entry.
+  const ingest::ForecastReader reader = [this](const std::vector<std::string>& paths) {
+    return ingest::MakeForecastReader(IngestReadOptions())(paths);
+  };
   absl::StatusOr<std::vector<ingest::InboxItem>> items;
   {
     std::lock_guard<std::mutex> l(ingest_mu_);
@@ -251,11 +333,29 @@ absl::Status Backend::PollInbox(double min_age_s) {
   return absl::OkStatus();
 }
 
-void Backend::AfterIngest(const std::string& forecast_id) {
-  if (options_.retention.max_cycles_per_source > 0 || options_.retention.max_total_bytes > 0) {
-    std::lock_guard<std::mutex> l(ingest_mu_);
-    (void)catalog_->ApplyRetention(options_.retention);
+std::set<std::string> Backend::ForecastsInUse() const {
+  std::set<std::string> ids = log_.UnfinishedSolveForecasts();
+  for (const auto& v : snapshot()->values) ids.insert(v->forecast_id);
+  return ids;
+}
+
+void Backend::ApplyRetention(const std::string& also_keep) {
+  if (options_.retention.max_cycles_per_source <= 0 && options_.retention.max_total_bytes <= 0) {
+    return;
   }
+  std::set<std::string> keep = ForecastsInUse();
+  if (!also_keep.empty()) keep.insert(also_keep);
+  std::vector<std::string> deleted;
+  {
+    std::lock_guard<std::mutex> l(ingest_mu_);
+    auto r = catalog_->ApplyRetention(options_.retention, keep);
+    if (r.ok()) deleted = *std::move(r);
+  }
+  if (!deleted.empty()) publisher_->Publish();
+}
+
+void Backend::AfterIngest(const std::string& forecast_id) {
+  ApplyRetention(forecast_id);  // the new forecast is about to be solved on
   publisher_->Publish();
   std::vector<Mission> todo;
   auto cat = catalog_->snapshot();
@@ -268,21 +368,138 @@ void Backend::AfterIngest(const std::string& forecast_id) {
 
 // ---- Operations ----
 
-absl::StatusOr<std::string> Backend::SubmitImport(
-    const std::string& filename, std::function<absl::StatusOr<ImportForecastResponse>()> fn) {
+void Backend::ImportStepHook(ImportStep step) const {
+  if (options_.import_step) options_.import_step(step);
+}
+
+absl::StatusOr<std::string> Backend::Import(ImportRequest r) {
   static std::atomic<uint64_t> counter{0};
-  const std::string id =
-      absl::StrFormat("operations/import-%d-%d", static_cast<int64_t>(Now()), counter.fetch_add(1));
-  log_.AddImport(id, filename, Now());
-  return importer_->Submit(
-      std::string(kImportPrefix) + id,
-      [this, id, fn = std::move(fn)](const JobContext&) -> absl::Status {
-        auto r = fn();
-        if (!r.ok()) return r.status();
-        log_.SetImportResponse(id, *std::move(r));
-        return absl::OkStatus();
-      },
-      id);
+  PendingImport p;
+  p.id = absl::StrFormat("operations/import-%d-%d-%d", static_cast<int64_t>(Now()), ::getpid(),
+                         counter.fetch_add(1));
+  p.filename = r.filename;
+  p.source = r.source;
+  p.u_var = r.u_var;
+  p.v_var = r.v_var;
+  p.create_unix_s = Now();
+  if (r.inbox_path.empty()) {
+    if (r.content == nullptr) return absl::InvalidArgumentError("give content or inbox_file");
+    p.path = journal_->UploadPath(p.id, p.filename);
+    p.staged = true;
+    if (absl::Status s = journal_->StageUpload(p.path, *r.content); !s.ok()) {
+      ::unlink(p.path.c_str());
+      return absl::UnavailableError(absl::StrCat("cannot stage the upload: ", s.message()));
+    }
+    ImportStepHook(ImportStep::kStaged);
+  } else {
+    p.path = r.inbox_path;
+  }
+  if (absl::Status s = journal_->PutPending(p); !s.ok()) {
+    if (p.staged) ::unlink(p.path.c_str());
+    return absl::UnavailableError(absl::StrCat("cannot record the import: ", s.message()));
+  }
+  ImportStepHook(ImportStep::kAccepted);
+  log_.AddImport(p.id, p.filename, p.create_unix_s);
+  if (absl::Status s = SubmitImportJob(p); !s.ok()) return s;
+  return p.id;
+}
+
+absl::Status Backend::SubmitImportJob(const PendingImport& p) {
+  {
+    std::lock_guard<std::mutex> l(imports_mu_);
+    pending_imports_[p.id] = p;
+  }
+  auto id = importer_->Submit(
+      std::string(kImportPrefix) + p.id,
+      [this, p](const JobContext&) -> absl::Status { return RunImport(p); }, p.id);
+  if (!id.ok()) {
+    // Not queued: the import stays pending and runs at the next start.
+    std::lock_guard<std::mutex> l(imports_mu_);
+    pending_imports_.erase(p.id);
+    return id.status();
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Backend::RunImport(PendingImport p) {
+  {
+    std::lock_guard<std::mutex> l(imports_mu_);
+    pending_imports_.erase(p.id);
+  }
+  ++p.attempts;
+  (void)journal_->PutPending(p);  // best effort: a lost count only allows one more attempt
+  ImportStepHook(ImportStep::kStarted);
+  absl::StatusOr<storage::IngestResult> res = IngestFiles({p.path}, p.source, p.u_var, p.v_var);
+  ImportStepHook(ImportStep::kIngested);
+  absl::StatusOr<ImportForecastResponse> resp = ImportForecastResponse();
+  if (res.ok()) {
+    resp->set_already_present(res->already_present);
+    if (const storage::ForecastEntry* e = snapshot()->catalog->Get(res->id)) {
+      FillForecastProto(*e, ForecastsInUse().contains(e->id), resp->mutable_forecast());
+    }
+    log_.SetImportResponse(p.id, *resp);
+  } else {
+    resp = res.status();
+  }
+  FinishImport(p, ImportOperation(p, Now(), resp), res.status());
+  return res.status();
+}
+
+void Backend::FinishImport(const PendingImport& p, const Operation& op, const absl::Status& why) {
+  // If the record cannot be written the import stays pending and runs again at the next start.
+  const absl::Status recorded = journal_->Finish(p.id, op);
+  ImportStepHook(ImportStep::kFinished);
+  if (recorded.ok()) DisposeUpload(p, why);
+  log_.FinishImport(op);
+  journal_->Prune(options_.operations.keep_finished);
+}
+
+void Backend::DisposeUpload(const PendingImport& p, const absl::Status& why) const {
+  if (!p.staged) return;
+  if (why.ok()) {
+    ::unlink(p.path.c_str());
+    return;
+  }
+  struct stat st;
+  if (::lstat(p.path.c_str(), &st) != 0) return;  // disposed of already
+  (void)ingest::MoveToFailed(options_.data_dir, p.path, p.filename.empty() ? "upload" : p.filename,
+                             why);
+}
+
+absl::Status Backend::RecoverImports() {
+  auto finished = journal_->LoadFinished();
+  if (!finished.ok()) return finished.status();
+  for (const Operation& op : *finished) log_.LoadImport(op);
+  auto rec = journal_->Recover();
+  if (!rec.ok()) return rec.status();
+  for (const auto& entry : rec->finished_unclean) {
+    const PendingImport& p = entry.first;
+    const Operation& op = entry.second;
+    const absl::Status why =
+        op.has_error()
+            ? absl::Status(static_cast<absl::StatusCode>(op.error().code()), op.error().message())
+            : absl::OkStatus();
+    FinishImport(p, op, why);
+  }
+  for (const std::string& path : rec->orphan_uploads) {
+    (void)ingest::MoveToFailed(
+        options_.data_dir, path, std::filesystem::path(path).filename().string(),
+        absl::AbortedError("ORPHANED: an upload whose ImportForecast was not accepted before the "
+                           "server stopped (the client got no operation); import it again"));
+  }
+  for (PendingImport& p : rec->pending) {
+    if (p.attempts >= options_.import_max_attempts) {
+      const absl::Status why = absl::AbortedError(absl::StrFormat(
+          "the import was interrupted %d times by the server stopping (a crash, a kill or an "
+          "out-of-memory kill while reading it?); it is not retried again",
+          p.attempts));
+      FinishImport(p, ImportOperation(p, Now(), why), why);
+      continue;
+    }
+    log_.AddImport(p.id, p.filename, p.create_unix_s);
+    if (absl::Status s = SubmitImportJob(p); !s.ok()) return s;
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<Operation> Backend::CreateWhatIf(const std::string& operator_id,

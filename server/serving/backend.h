@@ -23,6 +23,21 @@
 //   GetVessel, VesselByHandle, ListVessels here) read one snapshot and take no lock.
 // - Operation metadata is bounded (BackendOptions::operations.keep_finished finished entries
 //   per kind; unfinished ones are kept).
+// - Imports (Import) survive a crash: the upload and a pending record are durable in
+//   DATA/imports/ (import_journal.h) before the operation is returned. Open() finishes what a
+//   previous process left: an accepted import runs again under its operation id (the catalog's
+//   ingest is idempotent), unless it already started import_max_attempts times (then FAILED, as
+//   a file that kills the server would otherwise do so at every start); a finished import whose
+//   upload was not yet disposed of is disposed of; an upload the client never got an operation
+//   for goes to DATA/failed/ with a reason. A failed (or cancelled) upload always ends in
+//   DATA/failed/<filename> with <filename>.reason; a succeeded one is deleted. Finished import
+//   operations are kept (bounded as above) and answered after a restart.
+// - Every ingest (Import, IngestFiles, PollInbox) reads with ReadOptions::max_decoded_bytes (the
+//   declared sizes are checked before any read, TOO_LARGE) and a deadline of ingest_deadline_s
+//   (DEADLINE_EXCEEDED); a failed ingest leaves the catalog as it was.
+// - Retention never deletes a forecast in use: one that a published value was solved on or that
+//   an unfinished solve job is for (ForecastsInUse); those show pinned: true. It runs after every
+//   ingest and after every succeeded solve (which may release the mission's previous forecast).
 // - Resource methods do no tenant checks: the API layer (api.h) does them.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_BACKEND_H_
@@ -34,6 +49,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -43,8 +59,10 @@
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "server/ingest/reader.h"
 #include "server/planning/hj/solver_presets.h"
 #include "server/serving/fleet_store.h"
+#include "server/serving/import_journal.h"
 #include "server/serving/job_queue.h"
 #include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
@@ -64,6 +82,23 @@ struct BackendStores {
   std::function<absl::StatusOr<std::unique_ptr<Registry>>(const std::string& data_dir)>
       open_registry;
   JobQueueFactory make_job_queue;
+};
+
+// Where a test may stop an import (BackendOptions::import_step, e.g. with raise(SIGKILL)).
+enum class ImportStep {
+  kStaged,    // the upload is durable in DATA/imports/, no pending record yet
+  kAccepted,  // the pending record is durable (the client gets the operation)
+  kStarted,   // the job started (its attempt count is durable)
+  kIngested,  // the ingest returned (catalogued or failed), nothing recorded yet
+  kFinished,  // the final Operation is durable, the upload not yet disposed of
+};
+
+// One ImportForecast: the bytes of an upload, or a file already in DATA/inbox/.
+struct ImportRequest {
+  std::string filename;  // shown in the operation (a checked plain name for uploads)
+  const std::string* content = nullptr;  // the uploaded bytes (not owned); or inbox_path
+  std::string inbox_path;                // absolute path of a file in DATA/inbox/
+  std::string source, u_var, v_var;
 };
 
 struct BackendOptions {
@@ -92,7 +127,21 @@ struct BackendOptions {
   WhatIfLimits whatif_limits;
   // Bound of the solve and import metadata kept for GetOperation/ListOperations.
   OperationLogOptions operations;
+  // Most bytes one file's velocity pair may take decoded (ingest/limits.h); 0 = half the memory
+  // limit (ingest::DefaultDecodeBudgetBytes), < 0 = no limit.
+  int64_t max_decoded_bytes = 0;
+  // Wall-clock budget of one ingest (one import or one inbox entry); 0 = none.
+  double ingest_deadline_s = 0;
+  // An import interrupted by this many process deaths (started, never finished) fails at the next
+  // start instead of running again.
+  int import_max_attempts = 3;
+  // Test hooks: import_step runs at each ImportStep; ingest_hooks go to every catalog ingest.
+  std::function<void(ImportStep)> import_step;
+  storage::IngestHooks ingest_hooks;
 };
+
+// The API view of a catalogue entry; `in_use` (Backend::ForecastsInUse) shows as pinned too.
+void FillForecastProto(const storage::ForecastEntry& e, bool in_use, hitchhike::v1::Forecast* f);
 
 class Backend {
  public:
@@ -138,10 +187,10 @@ class Backend {
   absl::Status CancelOperation(const std::string& name);
   // The mission an operation belongs to ("" for imports).
   std::string OperationMission(const std::string& name) const;
-  // Runs fn as an import job, visible as an Operation; the job's response is set by fn.
-  absl::StatusOr<std::string> SubmitImport(
-      const std::string& filename,
-      std::function<absl::StatusOr<hitchhike::v1::ImportForecastResponse>()> fn);
+  // Stages the import durably and queues it; returns the operation id (see the contract).
+  absl::StatusOr<std::string> Import(ImportRequest request);
+  // Ids of the forecasts that published values were solved on or unfinished solves are for.
+  std::set<std::string> ForecastsInUse() const;
 
   // What-ifs (whatif.h): validates the request against the mission (NOT_FOUND when unknown,
   // FAILED_PRECONDITION while its value function is not READY) and the catalogue, and queues
@@ -165,10 +214,24 @@ class Backend {
                      const std::string& trigger, bool force);
   void OnJobChange(const JobInfo& info);
   void AfterIngest(const std::string& forecast_id);
+  // Applies options_.retention, keeping ForecastsInUse() and `also_keep`; publishes if it
+  // deleted anything. Runs after every ingest and every succeeded solve.
+  void ApplyRetention(const std::string& also_keep);
+  ReadOptions IngestReadOptions() const;
+  void ImportStepHook(ImportStep step) const;
+  absl::Status SubmitImportJob(const PendingImport& p);
+  absl::Status RunImport(PendingImport p);
+  // Records the final Operation durably, disposes of a staged upload (deleted on success, moved
+  // to DATA/failed/ otherwise) and shows the Operation; `why` is the failure (OK on success).
+  void FinishImport(const PendingImport& p, const hitchhike::v1::Operation& op,
+                    const absl::Status& why);
+  void DisposeUpload(const PendingImport& p, const absl::Status& why) const;
+  absl::Status RecoverImports();
 
   BackendOptions options_;
   std::unique_ptr<storage::Catalog> catalog_;
   std::unique_ptr<Registry> registry_;
+  std::unique_ptr<ImportJournal> journal_;
   std::unique_ptr<FleetStore> fleet_;
   OperationLog log_;
   std::unique_ptr<SolvePublisher> publisher_;
@@ -179,6 +242,8 @@ class Backend {
   // start runs them again.
   std::atomic<bool> shutting_down_{false};
   std::mutex ingest_mu_;  // one ingest at a time
+  std::mutex imports_mu_;
+  std::map<std::string, PendingImport> pending_imports_;  // queued imports, by id (imports_mu_)
 };
 
 }  // namespace hh::serving

@@ -109,6 +109,17 @@ std::vector<std::string> OperationLog::UnfinishedSolves(const std::string& missi
   return out;
 }
 
+std::set<std::string> OperationLog::UnfinishedSolveForecasts() const {
+  std::lock_guard<std::mutex> l(mu_);
+  std::set<std::string> out;
+  for (const auto& [id, s] : solves_) {
+    if (!IsFinished(s.meta.state()) && !s.meta.forecast_id().empty()) {
+      out.insert(s.meta.forecast_id());
+    }
+  }
+  return out;
+}
+
 std::string OperationLog::SolveMission(const std::string& id) const {
   std::lock_guard<std::mutex> l(mu_);
   auto it = solves_.find(id);
@@ -138,6 +149,15 @@ void OperationLog::SetImportResponse(const std::string& id, ImportForecastRespon
   std::lock_guard<std::mutex> l(mu_);
   Import& j = imports_[id];
   j.response = std::move(response);
+}
+
+void OperationLog::FinishImport(const Operation& op) {
+  std::lock_guard<std::mutex> l(mu_);
+  Import& j = imports_[op.name()];
+  (void)op.metadata().UnpackTo(&j.meta);
+  j.final_op = op;
+  if (j.finished_seq == 0) j.finished_seq = next_seq_++;
+  PruneLocked(&imports_, [](const Import& j) { return j.finished_seq > 0; });
 }
 
 void OperationLog::SetError(const std::string& mission, const std::string& error) {
@@ -180,6 +200,7 @@ absl::StatusOr<Operation> OperationLog::Get(const std::string& name,
   op.set_name(name);
   std::lock_guard<std::mutex> l(mu_);
   if (auto it = imports_.find(name); it != imports_.end()) {
+    if (it->second.final_op) return *it->second.final_op;
     hitchhike::v1::ImportForecastMetadata md = it->second.meta;
     if (!live.ok()) return absl::NotFoundError("operation " + name + " not found");
     md.set_progress_percent(100 * live->progress);

@@ -11,8 +11,12 @@
 //   never pruned. A forgotten operation is NotFound.
 // - A trigger is consumed when its solve job finishes. LatestSolveFailed(mission) tells whether
 //   the newest solve job change of the mission was a failure (what value_state FAILED shows).
+// - An import given its final Operation (FinishImport, or LoadImport at startup from the import
+//   journal, import_journal.h) is shown as that Operation from then on, whether or not the job
+//   queue still knows the job.
 // - Plain in-memory state, nothing persisted here (the Backend writes solve rows to the
-//   registry). Thread-safe: one internal lock, never held while calling out.
+//   registry and imports to the import journal). Thread-safe: one internal lock, never held while
+//   calling out.
 #ifndef HITCHHIKE_SERVER_SERVING_OPERATION_LOG_H_
 #define HITCHHIKE_SERVER_SERVING_OPERATION_LOG_H_
 
@@ -20,6 +24,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,6 +55,8 @@ class OperationLog {
   void SetTrigger(const std::string& key, const std::string& trigger);
   // Ids of unfinished solve jobs of a mission.
   std::vector<std::string> UnfinishedSolves(const std::string& mission) const;
+  // The forecast ids of unfinished solve jobs.
+  std::set<std::string> UnfinishedSolveForecasts() const;
   // The mission of a solve operation ("" when unknown).
   std::string SolveMission(const std::string& id) const;
 
@@ -57,6 +64,9 @@ class OperationLog {
   void AddImport(const std::string& id, const std::string& filename, double create_unix_s);
   void RecordImport(const JobInfo& info);
   void SetImportResponse(const std::string& id, hitchhike::v1::ImportForecastResponse response);
+  // The final Operation of a finished import (its name is the id); LoadImport at startup.
+  void FinishImport(const hitchhike::v1::Operation& op);
+  void LoadImport(const hitchhike::v1::Operation& op) { FinishImport(op); }
 
   // Last solve errors by mission.
   void SetError(const std::string& mission, const std::string& error);
@@ -91,6 +101,7 @@ class OperationLog {
     uint64_t finished_seq = 0;
     hitchhike::v1::ImportForecastMetadata meta;
     std::optional<hitchhike::v1::ImportForecastResponse> response;
+    std::optional<hitchhike::v1::Operation> final_op;
   };
   template <typename Map, typename Finished>
   void PruneLocked(Map* m, Finished finished);  // requires mu_

@@ -1,0 +1,228 @@
+#include "server/serving/import_journal.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "hitchhike/v1/forecast.pb.h"
+#include "storage/fs_util.h"
+
+namespace hh::serving {
+
+using hitchhike::v1::Operation;
+
+namespace {
+
+constexpr char kPending[] = ".pending";
+constexpr char kDone[] = ".done";
+constexpr char kUpload[] = ".upload";
+
+absl::StatusOr<std::string> ReadAll(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return storage::ErrnoError("cannot read " + path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string ToJson(const PendingImport& p) {
+  google::protobuf::Struct s;
+  auto& f = *s.mutable_fields();
+  f["id"].set_string_value(p.id);
+  f["filename"].set_string_value(p.filename);
+  f["path"].set_string_value(p.path);
+  f["staged"].set_bool_value(p.staged);
+  f["source"].set_string_value(p.source);
+  f["u_var"].set_string_value(p.u_var);
+  f["v_var"].set_string_value(p.v_var);
+  f["create_unix_s"].set_number_value(p.create_unix_s);
+  f["attempts"].set_number_value(p.attempts);
+  std::string out;
+  (void)google::protobuf::util::MessageToJsonString(s, &out);
+  return out;
+}
+
+absl::StatusOr<PendingImport> FromJson(const std::string& json, const std::string& path) {
+  google::protobuf::Struct s;
+  if (!google::protobuf::util::JsonStringToMessage(json, &s).ok()) {
+    return absl::DataLossError("cannot parse " + path);
+  }
+  const auto& f = s.fields();
+  const auto str = [&f](const char* k) {
+    auto it = f.find(k);
+    return it == f.end() ? std::string() : it->second.string_value();
+  };
+  const auto num = [&f](const char* k) {
+    auto it = f.find(k);
+    return it == f.end() ? 0.0 : it->second.number_value();
+  };
+  PendingImport p;
+  p.id = str("id");
+  p.filename = str("filename");
+  p.path = str("path");
+  auto staged = f.find("staged");
+  p.staged = staged != f.end() && staged->second.bool_value();
+  p.source = str("source");
+  p.u_var = str("u_var");
+  p.v_var = str("v_var");
+  p.create_unix_s = num("create_unix_s");
+  p.attempts = static_cast<int>(num("attempts"));
+  if (!absl::StartsWith(p.id, "operations/import-") || p.path.empty()) {
+    return absl::DataLossError("incomplete import record " + path);
+  }
+  return p;
+}
+
+double CreateTime(const Operation& op) {
+  hitchhike::v1::ImportForecastMetadata md;
+  if (!op.metadata().UnpackTo(&md)) return 0;
+  return static_cast<double>(md.create_time().seconds()) + 1e-9 * md.create_time().nanos();
+}
+
+}  // namespace
+
+std::string ImportStem(const std::string& id) {
+  absl::string_view s = id;
+  absl::ConsumePrefix(&s, "operations/");
+  return std::string(s);
+}
+
+absl::StatusOr<std::unique_ptr<ImportJournal>> ImportJournal::Open(const std::string& data_dir) {
+  const std::string dir = data_dir + "/imports";
+  if (absl::Status s = storage::MakeDir(dir); !s.ok()) return s;
+  return std::unique_ptr<ImportJournal>(new ImportJournal(dir));
+}
+
+std::string ImportJournal::PathOf(const std::string& id, const char* ext) const {
+  return absl::StrCat(dir_, "/", ImportStem(id), ext);
+}
+
+std::string ImportJournal::UploadPath(const std::string& id, const std::string& filename) const {
+  // The stem (about 30 bytes) and at most 200 bytes of the name stay within NAME_MAX (255).
+  return absl::StrCat(PathOf(id, kUpload), ".", filename.substr(0, 200));
+}
+
+absl::Status ImportJournal::WriteDurably(const std::string& path, const std::string& bytes) const {
+  if (absl::Status s = storage::WriteFileAtomically(path, bytes); !s.ok()) return s;
+  return storage::FsyncPath(dir_, /*directory=*/true);
+}
+
+absl::Status ImportJournal::StageUpload(const std::string& path, const std::string& content) {
+  return WriteDurably(path, content);
+}
+
+absl::Status ImportJournal::PutPending(const PendingImport& p) {
+  return WriteDurably(PathOf(p.id, kPending), ToJson(p));
+}
+
+absl::Status ImportJournal::Finish(const std::string& id, const Operation& op) {
+  if (absl::Status s = WriteDurably(PathOf(id, kDone), op.SerializeAsString()); !s.ok()) return s;
+  const std::string pending = PathOf(id, kPending);
+  if (::unlink(pending.c_str()) != 0 && errno != ENOENT) {
+    return storage::ErrnoError("cannot remove " + pending);
+  }
+  return storage::FsyncPath(dir_, /*directory=*/true);
+}
+
+absl::StatusOr<Recovery> ImportJournal::Recover() const {
+  auto names = storage::ListDirectory(dir_);
+  if (!names.ok()) return names.status();
+  std::set<std::string> pending, done;
+  std::map<std::string, std::string> uploads;  // stem -> file name in dir_
+  for (const std::string& n : *names) {
+    const std::string path = absl::StrCat(dir_, "/", n);
+    // Stems hold no '.': "<stem>.pending", "<stem>.done", "<stem>.upload.<filename>".
+    const size_t dot = n.find('.');
+    const std::string stem = n.substr(0, dot);
+    const absl::string_view kind = dot == std::string::npos ? "" : absl::string_view(n).substr(dot);
+    if (absl::EndsWith(n, ".tmp")) {
+      ::unlink(path.c_str());  // a write that never completed (never acknowledged)
+    } else if (kind == kPending) {
+      pending.insert(stem);
+    } else if (kind == kDone) {
+      done.insert(stem);
+    } else if (absl::StartsWith(kind, absl::StrCat(kUpload, "."))) {
+      uploads[stem] = n;
+    }
+  }
+  Recovery r;
+  for (const std::string& stem : pending) {
+    const std::string path = absl::StrCat(dir_, "/", stem, kPending);
+    auto json = ReadAll(path);
+    if (!json.ok()) return json.status();
+    auto p = FromJson(*json, path);
+    if (!p.ok()) return p.status();
+    if (done.count(stem)) {
+      auto bytes = ReadAll(absl::StrCat(dir_, "/", stem, kDone));
+      if (!bytes.ok()) return bytes.status();
+      Operation op;
+      if (!op.ParseFromString(*bytes)) return absl::DataLossError("cannot parse " + stem + kDone);
+      r.finished_unclean.emplace_back(*std::move(p), std::move(op));
+    } else {
+      r.pending.push_back(*std::move(p));
+    }
+  }
+  for (const auto& [stem, name] : uploads) {
+    if (pending.count(stem)) continue;
+    const std::string path = absl::StrCat(dir_, "/", name);
+    if (done.count(stem)) {
+      // Finished and the pending record removed: only the disposal of the upload was left.
+      auto bytes = ReadAll(absl::StrCat(dir_, "/", stem, kDone));
+      Operation op;
+      if (bytes.ok() && op.ParseFromString(*bytes)) {
+        PendingImport p;
+        p.id = "operations/" + stem;
+        p.path = path;
+        p.staged = true;
+        hitchhike::v1::ImportForecastMetadata md;
+        if (op.metadata().UnpackTo(&md)) p.filename = md.filename();
+        r.finished_unclean.emplace_back(std::move(p), std::move(op));
+        continue;
+      }
+    }
+    r.orphan_uploads.push_back(path);
+  }
+  return r;
+}
+
+absl::StatusOr<std::vector<Operation>> ImportJournal::LoadFinished() const {
+  auto names = storage::ListDirectory(dir_);
+  if (!names.ok()) return names.status();
+  std::vector<Operation> out;
+  for (const std::string& n : *names) {
+    if (!absl::EndsWith(n, kDone)) continue;
+    auto bytes = ReadAll(absl::StrCat(dir_, "/", n));
+    if (!bytes.ok()) return bytes.status();
+    Operation op;
+    if (!op.ParseFromString(*bytes)) continue;  // unreadable: skipped, the others still load
+    out.push_back(std::move(op));
+  }
+  std::sort(out.begin(), out.end(), [](const Operation& a, const Operation& b) {
+    const double ta = CreateTime(a), tb = CreateTime(b);
+    return ta != tb ? ta < tb : a.name() < b.name();
+  });
+  return out;
+}
+
+void ImportJournal::Prune(int keep) {
+  auto ops = LoadFinished();
+  if (!ops.ok()) return;
+  const size_t k = static_cast<size_t>(std::max(0, keep));
+  for (size_t i = 0; i + k < ops->size(); ++i) {
+    const std::string path = PathOf((*ops)[i].name(), kDone);
+    ::unlink(path.c_str());
+  }
+}
+
+}  // namespace hh::serving
