@@ -41,7 +41,13 @@ int main(int argc, char** argv) {
   app.add_option("--daily-at", o.daily_at, "daily recompute time HH:MM UTC (empty = none)");
   app.add_option("--inbox-poll-s", o.inbox_poll_s, "seconds between DATA/inbox/ scans");
   app.add_option("--inbox-min-age-s", o.inbox_min_age_s,
-                 "inbox entries younger than this are left for the next scan");
+                 "inbox entries modified less than this long ago are left for the next scan "
+                 "(default 10)");
+  app.add_option("--max-decoded-bytes", o.backend.max_decoded_bytes,
+                 "most bytes one forecast file may decode to, checked on its declared sizes "
+                 "before reading (0 = half the memory limit, <0 = none)");
+  app.add_option("--ingest-deadline-s", o.backend.ingest_deadline_s,
+                 "wall-clock limit of one ingest (import or inbox entry); 0 = none (default 600)");
   app.add_option("--stale-after-hours", o.limits.stale_after_s, "flag answers stale after this")
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
   app.add_option("--request-deadline-s", o.limits.request_deadline_s,
@@ -84,6 +90,7 @@ int main(int argc, char** argv) {
   o.rates.query = {200, 400};
   o.rates.vessel_poll = {1, 20};
   o.rates.admin = {2, 10};
+  o.backend.ingest_deadline_s = 600;
   o.backend.whatif.nice = 15;  // below solves: a what-if never delays heading queries
   try {
     app.parse(argc, argv);

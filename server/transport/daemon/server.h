@@ -46,7 +46,10 @@ struct DaemonOptions {
   // "HH:MM" UTC for the daily recompute; empty = none.
   std::string daily_at;
   double inbox_poll_s = 2;
-  double inbox_min_age_s = 2;
+  // An inbox file must be quiet (unmodified) this long before it is read: scp writes in place
+  // under the final name and a slow link can stall it for seconds (rsync's dot-temp names and
+  // ".part" names are deferred whatever their age). docs/data.md gives the same 10 s.
+  double inbox_min_age_s = 10;
   double drain_timeout_s = 25;
 };
 

@@ -1,0 +1,30 @@
+// The inbox quiet time is one number everywhere (issue 13): the daemon's default, the CLI's
+// and the library's default are 10 s, and docs/data.md says so.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "server/ingest/inbox.h"
+#include "server/transport/daemon/server.h"
+
+namespace hh {
+namespace {
+
+TEST(DaemonInboxOptions, QuietTimeDefaultsAgreeWithTheDocs) {
+  EXPECT_EQ(daemon::DaemonOptions().inbox_min_age_s, 10);
+  EXPECT_EQ(ingest::InboxOptions().min_age_s, daemon::DaemonOptions().inbox_min_age_s);
+  // This file is compiled by its absolute path: docs/ is beside tests/.
+  const std::filesystem::path docs_path =
+      std::filesystem::path(__FILE__).parent_path().parent_path() / "docs" / "data.md";
+  std::ifstream docs(docs_path);
+  ASSERT_TRUE(docs.good()) << docs_path;
+  std::stringstream ss;
+  ss << docs.rdbuf();
+  EXPECT_NE(ss.str().find("`--inbox-min-age-s` (default 10 s"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hh
