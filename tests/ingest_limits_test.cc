@@ -29,7 +29,8 @@ void PutText(int ncid, int varid, const char* name, const std::string& value) {
 // A NetCDF-4 file with (time, lat, lon) float u/v, deflated and chunked. With write_data false
 // nothing but the time axis is written: HDF5 allocates no chunk, so the file stays a few KB
 // whatever the declared sizes.
-void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool write_data) {
+void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool write_data,
+               double t0_s = 0) {
   int ncid = -1, td = -1, yd = -1, xd = -1, tv = -1, yv = -1, xv = -1, uv = -1, vv = -1;
   NC_OK(nc_create(path.c_str(), NC_CLOBBER | NC_NETCDF4, &ncid));
   NC_OK(nc_def_dim(ncid, "time", nt, &td));
@@ -57,7 +58,7 @@ void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool wr
   }
   NC_OK(nc_enddef(ncid));
   std::vector<double> t(nt);
-  for (size_t k = 0; k < nt; ++k) t[k] = 3600.0 * k;
+  for (size_t k = 0; k < nt; ++k) t[k] = t0_s + 3600.0 * k;
   NC_OK(nc_put_var_double(ncid, tv, t.data()));
   if (write_data) {
     std::vector<double> lat(ny), lon(nx);
@@ -153,6 +154,26 @@ TEST(IngestLimitsTest, LimitIsExactOnASmallFile) {
   o.max_decoded_bytes -= 1;
   const absl::StatusOr<Forecast> refused = ReadForecast({path}, o);
   EXPECT_EQ(IngestReasonName(refused.status()), "TOO_LARGE") << refused.status();
+}
+
+// A cycle of several files is also checked as a whole (the merge holds every step once more):
+// two files that each fit are refused together.
+TEST(IngestLimitsTest, AMergedCycleIsCheckedAsAWhole) {
+  const std::string a = test::TestTempDir() + "/a.nc", b = test::TestTempDir() + "/b.nc";
+  WriteFile(a, 3, 5, 7, /*write_data=*/true, 0);
+  WriteFile(b, 3, 5, 7, /*write_data=*/true, 3 * 3600.0);
+  ReadOptions o;
+  o.source = "cf";
+  o.max_decoded_bytes = ingest::DecodedBytes(3, 5, 7);
+  ASSERT_TRUE(ReadForecast({a}, o).ok());
+  ASSERT_TRUE(ReadForecast({b}, o).ok());
+  const absl::StatusOr<Forecast> both = ReadForecast({a, b}, o);
+  EXPECT_EQ(IngestReasonName(both.status()), "TOO_LARGE") << both.status();
+  EXPECT_NE(both.status().message().find("merged cycle"), std::string::npos) << both.status();
+  o.max_decoded_bytes = ingest::DecodedBytes(6, 5, 7);
+  const absl::StatusOr<Forecast> fits = ReadForecast({a, b}, o);
+  ASSERT_TRUE(fits.ok()) << fits.status();
+  EXPECT_EQ(fits->flow.num_times(), 6);
 }
 
 TEST(IngestLimitsTest, PastTheDeadlineTheReadFailsWithDeadlineExceeded) {

@@ -181,12 +181,23 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
   std::vector<Forecast> parts;
   bool all_fill_land = true;
+  uint64_t total_steps = 0;  // of the cycle so far: the merge holds them all once more
   for (const std::string& path : paths) {
     if (absl::Status s = ingest::CheckDeadline(options.deadline, path); !s.ok()) return s;
     bool fill_land = false;
     absl::StatusOr<Forecast> f = ReadOne(path, options, &fill_land);
     if (!f.ok()) return f.status();
     all_fill_land = all_fill_land && fill_land;
+    const LonLatGrid& g = f->flow.grid();
+    total_steps += f->flow.num_times();
+    if (paths.size() > 1) {
+      if (absl::Status s =
+              ingest::CheckDecodedSize(absl::StrJoin(paths, ", "), "the merged cycle", total_steps,
+                                       g.nlat, g.nlon, options.max_decoded_bytes);
+          !s.ok()) {
+        return s;
+      }
+    }
     parts.push_back(std::move(*f));
   }
   absl::StatusOr<Forecast> f =

@@ -32,7 +32,8 @@
 //   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
 //   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
 // - Limits (limits.h): before reading a file's velocity data, its declared sizes are checked
-//   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read); between files and
+//   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read), and so is the
+//   merged cycle after each file of several (at most one file over); between files and
 //   time steps the clock is checked against options.deadline (DEADLINE_EXCEEDED).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
