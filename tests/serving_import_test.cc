@@ -16,6 +16,7 @@
 #include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
 #include "server/serving/backend.h"
+#include "server/serving/import_journal.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 #include "tests/wait_util.h"
@@ -252,6 +253,27 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
   ASSERT_TRUE(Import("c.nc", ForecastBytes(dir_, kT0 + 2 * 86400, -60), &op).ok());
   ASSERT_TRUE(Done(op.name()).has_response());
   EXPECT_EQ(backend_->snapshot()->catalog->Get(a.forecast().forecast_id()), nullptr);
+}
+
+// Ids are never reused, even by a restarted process with the same pid and a reset counter:
+// Backend::Import skips every id the journal has a record of.
+TEST(ImportJournalTest, RecordedIdsAreUsed) {
+  auto j = ImportJournal::Open(test::TestTempDir());
+  ASSERT_TRUE(j.ok()) << j.status();
+  PendingImport p;
+  p.id = "operations/import-1-2-3";
+  p.path = "/x";
+  EXPECT_FALSE((*j)->Used(p.id));
+  ASSERT_TRUE((*j)->PutPending(p).ok());
+  EXPECT_TRUE((*j)->Used(p.id));
+  v1::Operation op;
+  op.set_name(p.id);
+  ASSERT_TRUE((*j)->Finish(p.id, op).ok());
+  EXPECT_TRUE((*j)->Used(p.id));  // finished: still used
+  EXPECT_FALSE((*j)->Used("operations/import-1-2-4"));
+  auto rec = (*j)->Recover();
+  ASSERT_TRUE(rec.ok());
+  EXPECT_TRUE(rec->pending.empty());
 }
 
 }  // namespace

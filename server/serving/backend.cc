@@ -375,8 +375,12 @@ void Backend::ImportStepHook(ImportStep step) const {
 absl::StatusOr<std::string> Backend::Import(ImportRequest r) {
   static std::atomic<uint64_t> counter{0};
   PendingImport p;
-  p.id = absl::StrFormat("operations/import-%d-%d-%d", static_cast<int64_t>(Now()), ::getpid(),
-                         counter.fetch_add(1));
+  // The pid and a counter make ids unique within a second; a restarted process may have the
+  // same pid (PID 1 in a container) and restart its counter, so a used id is skipped.
+  do {
+    p.id = absl::StrFormat("operations/import-%d-%d-%d", static_cast<int64_t>(Now()), ::getpid(),
+                           counter.fetch_add(1));
+  } while (journal_->Used(p.id));
   p.filename = r.filename;
   p.source = r.source;
   p.u_var = r.u_var;

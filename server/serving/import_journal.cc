@@ -1,5 +1,6 @@
 #include "server/serving/import_journal.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -120,6 +121,12 @@ absl::Status ImportJournal::WriteDurably(const std::string& path, const std::str
 
 absl::Status ImportJournal::StageUpload(const std::string& path, const std::string& content) {
   return WriteDurably(path, content);
+}
+
+bool ImportJournal::Used(const std::string& id) const {
+  struct stat st;
+  return ::stat(PathOf(id, kPending).c_str(), &st) == 0 ||
+         ::stat(PathOf(id, kDone).c_str(), &st) == 0;
 }
 
 absl::Status ImportJournal::PutPending(const PendingImport& p) {

@@ -61,6 +61,8 @@ class ImportJournal {
   std::string UploadPath(const std::string& id, const std::string& filename) const;
   // Writes the upload durably at `path` (an UploadPath).
   absl::Status StageUpload(const std::string& path, const std::string& content);
+  // True if a pending or finished record of `id` exists (ids must not be reused).
+  bool Used(const std::string& id) const;
   // Writes (or replaces) the pending record.
   absl::Status PutPending(const PendingImport& p);
   // Writes the finished Operation, then removes the pending record.
