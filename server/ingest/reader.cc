@@ -15,6 +15,7 @@
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/limits.h"
 #include "server/ingest/netcdf/netcdf_util.h"
 #include "server/planning/common/time_util.h"
 
@@ -180,11 +181,23 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
   std::vector<Forecast> parts;
   bool all_fill_land = true;
+  uint64_t total_steps = 0;  // of the cycle so far: the merge holds them all once more
   for (const std::string& path : paths) {
+    if (absl::Status s = ingest::CheckDeadline(options.deadline, path); !s.ok()) return s;
     bool fill_land = false;
     absl::StatusOr<Forecast> f = ReadOne(path, options, &fill_land);
     if (!f.ok()) return f.status();
     all_fill_land = all_fill_land && fill_land;
+    const LonLatGrid& g = f->flow.grid();
+    total_steps += f->flow.num_times();
+    if (paths.size() > 1) {
+      if (absl::Status s =
+              ingest::CheckDecodedSize(absl::StrJoin(paths, ", "), "the merged cycle", total_steps,
+                                       g.nlat, g.nlon, options.max_decoded_bytes);
+          !s.ok()) {
+        return s;
+      }
+    }
     parts.push_back(std::move(*f));
   }
   absl::StatusOr<Forecast> f =
@@ -201,8 +214,10 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
                                       const ReadOptions& options) {
   const std::string what = absl::StrJoin(paths, ", ");
+  ReadOptions o = options;
+  if (o.max_decoded_bytes == 0) o.max_decoded_bytes = ingest::DefaultDecodeBudgetBytes();
   try {
-    return ReadForecastImpl(paths, options);
+    return ReadForecastImpl(paths, o);
   } catch (const std::bad_alloc&) {
     return IngestError(IngestReason::kUnsupported, absl::StrCat(what, ": out of memory"));
   } catch (const std::exception& e) {

@@ -31,6 +31,10 @@
 //   (central differences, second-order one-sided at edges; a left-handed grid flips v).
 //   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
 //   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
+// - Limits (limits.h): before reading a file's velocity data, its declared sizes are checked
+//   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read), and so is the
+//   merged cycle after each file of several (at most one file over); between files and
+//   time steps the clock is checked against options.deadline (DEADLINE_EXCEEDED).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
@@ -40,6 +44,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "server/planning/flow/forecast.h"
 
 namespace hh {
@@ -60,6 +65,11 @@ struct ReadOptions {
   std::string time_units = "";
   std::optional<double> time_origin_unix_s = std::nullopt;
   std::optional<double> valid_time_unix_s = std::nullopt;
+  // Most bytes one file's velocity pair may take once decoded (limits.h DecodedBytes); 0 = half
+  // the memory limit (limits.h DefaultDecodeBudgetBytes), < 0 = no limit.
+  int64_t max_decoded_bytes = 0;
+  // The ingest fails with DEADLINE_EXCEEDED past this time.
+  absl::Time deadline = absl::InfiniteFuture();
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
