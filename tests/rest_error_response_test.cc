@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/rpc/error_details.pb.h"
 #include "hitchhike/v1/common.pb.h"
@@ -87,6 +88,25 @@ TEST(ErrorsTest, PayloadsRoundTrip) {
             "1");
   EXPECT_EQ(Header(ErrorResponse(WithRetryAfter(absl::AbortedError("x"), 3)), "Retry-After"),
             "<none>");
+}
+
+TEST(ErrorsTest, HugeInputIsNeverEchoedBackWhole) {
+  // A 1 MB value in the message (e.g. a mission_id) and in ErrorInfo metadata: both are cut.
+  const std::string huge(1 << 20, 'm');
+  absl::Status s = WithErrorInfo(absl::InvalidArgumentError("bad mission_id \"" + huge + "\""),
+                                 "INVALID_MISSION_ID", {{"mission_id", huge}});
+  RestResponse r = ErrorResponse(s);
+  EXPECT_EQ(r.status, 400);
+  EXPECT_LT(r.body.size(), 2048u);
+  hitchhike::v1::ErrorBody body = ParseErrorBody(r);
+  EXPECT_LE(body.error().message().size(), 1024u + 3);
+  EXPECT_TRUE(absl::EndsWith(body.error().message(), "..."));
+  google::rpc::ErrorInfo info = ErrorInfoOf(body);
+  EXPECT_EQ(info.reason(), "INVALID_MISSION_ID");
+  EXPECT_LE(info.metadata().at("mission_id").size(), 256u + 3);
+  // Short values are kept whole.
+  RestResponse small = ErrorResponse(absl::NotFoundError("mission m1 not found"));
+  EXPECT_EQ(ParseErrorBody(small).error().message(), "mission m1 not found");
 }
 
 }  // namespace

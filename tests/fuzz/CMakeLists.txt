@@ -25,6 +25,7 @@ target_link_libraries(sbd_fuzz PRIVATE hh_planning)  # include dirs and absl, as
 add_executable(rest_fuzz rest_fuzz.cc ${PROJECT_SOURCE_DIR}/server/transport/rest/router.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/path_template.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/field_binding.cc
+                         ${PROJECT_SOURCE_DIR}/server/transport/rest/json_strict.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/error_response.cc
                          ${PROJECT_SOURCE_DIR}/server/serving/errors.cc)
 target_compile_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)

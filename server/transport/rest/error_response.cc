@@ -20,7 +20,10 @@
 namespace hh::rest {
 namespace {
 
-constexpr size_t kMaxErrorMessageBytes = 4096;
+// Error bodies must not echo huge input back (a 1 MB mission_id in a 400): messages are cut at
+// 1 KiB, ErrorInfo reason/domain/metadata strings at 256 bytes.
+constexpr size_t kMaxErrorMessageBytes = 1024;
+constexpr size_t kMaxErrorFieldBytes = 256;
 
 // Length of the valid UTF-8 sequence starting at s[i], or 0 when it is not valid (overlong
 // forms, surrogates and code points above U+10FFFF are invalid).
@@ -100,10 +103,11 @@ RestResponse ErrorResponse(const absl::Status& status, int http_status) {
   e->set_status(CodeName(s.code()));
   google::rpc::ErrorInfo info;
   if (std::optional<google::rpc::ErrorInfo> given = GetErrorInfo(s)) {
-    info.set_reason(SanitizeUtf8(given->reason()));
-    info.set_domain(SanitizeUtf8(given->domain()));
+    info.set_reason(SanitizeUtf8(given->reason(), kMaxErrorFieldBytes));
+    info.set_domain(SanitizeUtf8(given->domain(), kMaxErrorFieldBytes));
     for (const auto& [k, v] : given->metadata()) {
-      (*info.mutable_metadata())[SanitizeUtf8(k)] = SanitizeUtf8(v);
+      (*info.mutable_metadata())[SanitizeUtf8(k, kMaxErrorFieldBytes)] =
+          SanitizeUtf8(v, kMaxErrorFieldBytes);
     }
   } else {
     info.set_reason(CodeName(s.code()));

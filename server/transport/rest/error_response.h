@@ -4,7 +4,8 @@
 // - ErrorResponse turns any status into an HTTP response whose body parses back as
 //   hitchhike.v1.ErrorBody; an OK status is reported as INTERNAL. Every string taken from the
 //   status (message, ErrorInfo reason/domain/metadata) is made valid UTF-8 (invalid bytes become
-//   U+FFFD) and the message is cut at about 4 KiB, so the body is always printable JSON.
+//   U+FFFD) and cut so that huge input is never echoed back: the message at about 1 KiB, each
+//   ErrorInfo string at about 256 bytes (then "..."), so the body is always small printable JSON.
 // - BadRequest is the InvalidArgument every 400 of the transcoder is built from.
 // - Every function here is pure: no state, safe to call from many threads at once.
 #ifndef HITCHHIKE_SERVER_TRANSPORT_REST_ERROR_RESPONSE_H_

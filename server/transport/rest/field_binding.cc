@@ -16,6 +16,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
 #include "server/transport/rest/error_response.h"
+#include "server/transport/rest/json_strict.h"
 
 namespace hh::rest {
 namespace {
@@ -202,6 +203,8 @@ bool CoversOrInside(absl::string_view bound, absl::string_view field) {
 }  // namespace
 
 absl::Status ParseJsonInto(absl::string_view json, pb::Message* m) {
+  // protobuf's parser takes trailing commas and keeps the last of duplicate keys: refuse both.
+  if (absl::Status strict = CheckStrictJson(json); !strict.ok()) return strict;
   pb::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;
   options.case_insensitive_enum_parsing = false;

@@ -28,7 +28,8 @@
 
 namespace hh::rest {
 
-// Merges the JSON object `json` into *m (strict, see above). INVALID_BODY on failure.
+// Merges the JSON object `json` into *m (strict, see above; the text must also pass
+// CheckStrictJson of json_strict.h: no trailing comma, no duplicate key). INVALID_BODY on failure.
 absl::Status ParseJsonInto(absl::string_view json, google::protobuf::Message* m);
 
 // Sets the scalar or enum field at the end of `chain` from a decoded path variable. chain[0] is
