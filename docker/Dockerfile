@@ -33,7 +33,6 @@ FROM debian:12
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libabsl20220623 \
-      libcpp-httplib0.11 \
       libgrpc++1.51 \
       libgrpc29 \
       libnetcdf-c++4-1 \

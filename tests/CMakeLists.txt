@@ -1,5 +1,10 @@
 include(GoogleTest)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(hh_test_httplib INTERFACE)
+target_link_libraries(hh_test_httplib INTERFACE PkgConfig::HTTPLIB)
+
 # Test-only protos (hh_test_protos), e.g. for the REST transcoder.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
   add_subdirectory(proto)
@@ -32,8 +37,9 @@ set(HH_INCLUDE_TARGETS
   "hitchhike/eval/" hh_eval_proto
   "hitchhike/" hh_api
   "hhtest/" hh_test_protos
-  # cpp-httplib: the Debian build's CPPHTTPLIB_*_SUPPORT defines and library come with hh_rest.
-  "httplib.h" hh_rest)
+  # cpp-httplib: only the tests' HTTP client since the server moved to Boost.Beast (issue 13);
+  # the Debian build's CPPHTTPLIB_*_SUPPORT defines and library come with hh_test_httplib.
+  "httplib.h" hh_test_httplib)
 
 function(hh_included_targets out src)
   file(STRINGS ${src} lines REGEX "^#include [\"<]")

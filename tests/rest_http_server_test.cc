@@ -19,6 +19,7 @@
 #include "server/serving/errors.h"
 #include "server/transport/rest/http_server.h"
 #include "server/transport/rest/router.h"
+#include "tests/raw_http.h"
 
 namespace hh::rest {
 namespace {
@@ -257,6 +258,225 @@ TEST_F(HttpServerTest, StartErrors) {
   HttpServer quick(HttpServerOptions{}, &router_);
   ASSERT_TRUE(quick.Start().ok());
   quick.Shutdown();
+}
+
+// ---- Issue 13: the event-driven front end's HTTP-level rules, on a real socket ----
+
+TEST_F(HttpServerTest, PostWithoutBodyOrContentLengthIsAnEmptyBody) {
+  StartServer();
+  test::RawResponse r = test::RawRoundTrip(
+      server_->port(), "POST /v1/shelves HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(r.status, 200) << r.head << r.body;
+  EXPECT_EQ(r.body, R"({"name":"","theme":"","capacity":0,"public":false})");
+}
+
+TEST_F(HttpServerTest, BodyOver8KiBWithoutContentTypeIsAccepted) {
+  StartServer();
+  const std::string body = R"({"shelf":{"theme":")" + std::string(20000, 't') + R"("}})";
+  test::RawResponse r = test::RawRoundTrip(
+      server_->port(), "POST /v1/shelves HTTP/1.1\r\nHost: t\r\nConnection: close\r\n" +
+                           std::string("Content-Length: ") + std::to_string(body.size()) +
+                           "\r\n\r\n" + body);
+  EXPECT_EQ(r.status, 200) << r.head;
+  EXPECT_NE(r.body.find(std::string(20000, 't')), std::string::npos);
+}
+
+TEST_F(HttpServerTest, HugeContentLengthIs413AtOnce) {
+  StartServer();  // read_timeout_s 60: waiting for the body would take a minute.
+  const auto t0 = std::chrono::steady_clock::now();
+  test::RawResponse r = test::RawRoundTrip(
+      server_->port(),
+      "POST /v1/shelves HTTP/1.1\r\nHost: t\r\nContent-Length: 1000000000000\r\n\r\n", 30);
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 413) << r.head;
+  EXPECT_EQ(ParseErrorBody(r.body).error().status(), "RESOURCE_EXHAUSTED");
+  EXPECT_LT(dt, 5.0);  // The old server answered after its 10 s read timeout.
+}
+
+TEST_F(HttpServerTest, TwoAuthorizationHeadersAreRefused) {
+  StartServer();
+  test::RawResponse r = test::RawRoundTrip(
+      server_->port(),
+      "GET /v1/shelves/s/books/b HTTP/1.1\r\nHost: t\r\nAuthorization: Bearer a\r\n"
+      "authorization: Bearer b\r\n\r\n");
+  EXPECT_EQ(r.status, 400) << r.head;
+  hitchhike::v1::ErrorBody body = ParseErrorBody(r.body);
+  EXPECT_EQ(body.error().status(), "INVALID_ARGUMENT");
+  EXPECT_THAT(r.body, HasSubstr("DUPLICATE_AUTHORIZATION"));
+  server_->Shutdown();
+  EXPECT_THAT(Observed(), ::testing::ElementsAre("unmatched 400"));  // No handler ran.
+}
+
+TEST_F(HttpServerTest, TrailingCommasAndDuplicateKeysAre400) {
+  StartServer();
+  httplib::Client client("127.0.0.1", server_->port());
+  for (const char* body :
+       {R"({"shelf":{"theme":"sea",}})", R"({"shelf":{"theme":"a","theme":"b"}})",
+        R"({"shelf":{"theme":"a"},"shelf":{"theme":"b"}})", R"([1,])"}) {
+    auto res = client.Post("/v1/shelves", body, "application/json");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 400) << body;
+    EXPECT_THAT(res->body, HasSubstr("INVALID_BODY")) << body;
+  }
+  auto res = client.Post("/v1/shelves", R"({"shelf":{"theme":"a"}})", "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
+TEST_F(HttpServerTest, ErrorBodiesDoNotEchoHugeInput) {
+  StartServer();
+  httplib::Client client("127.0.0.1", server_->port());
+  // The unknown query parameter's name is echoed in the message: cut, not sent back whole.
+  auto res = client.Get("/v1/shelves/s/books/b?" + std::string(12000, 'q') + "=1");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_LT(res->body.size(), 2000u) << res->body.size();
+  EXPECT_EQ(ParseErrorBody(res->body).error().code(), 400);
+}
+
+TEST_F(HttpServerTest, HeadKeepsContentLengthWithoutBody) {
+  StartServer();
+  test::RawResponse r = test::RawRoundTrip(
+      server_->port(), "HEAD /metrics HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n", 5);
+  EXPECT_EQ(r.status, 200);
+  EXPECT_THAT(r.head, HasSubstr("Content-Length: 8"));
+  EXPECT_EQ(r.body, "");
+}
+
+TEST_F(HttpServerTest, ExpectContinueGetsA100First) {
+  StartServer();
+  const int fd = test::RawConnect(server_->port());
+  ASSERT_GE(fd, 0);
+  const std::string body = R"({"shelf":{"theme":"sea"}})";
+  ASSERT_TRUE(test::RawSend(fd,
+                            "POST /v1/shelves HTTP/1.1\r\nHost: t\r\nExpect: 100-continue\r\n"
+                            "Content-Length: " +
+                                std::to_string(body.size()) + "\r\n\r\n"));
+  test::RawResponse cont = test::RawRead(fd, 5);
+  EXPECT_EQ(cont.status, 100);
+  ASSERT_TRUE(test::RawSend(fd, body));
+  test::RawResponse r = test::RawRead(fd, 5);
+  EXPECT_EQ(r.status, 200) << r.head;
+  ::close(fd);
+}
+
+TEST_F(HttpServerTest, KeepAliveMaxRequestsClosesTheConnection) {
+  HttpServerOptions options;
+  options.keep_alive_max_count = 2;
+  StartServer(options);
+  const int fd = test::RawConnect(server_->port());
+  ASSERT_GE(fd, 0);
+  const std::string get = "GET /metrics HTTP/1.1\r\nHost: t\r\n\r\n";
+  ASSERT_TRUE(test::RawSend(fd, get));
+  test::RawResponse first = test::RawRead(fd, 5);
+  EXPECT_EQ(first.status, 200);
+  EXPECT_THAT(first.head, ::testing::Not(HasSubstr("close")));
+  ASSERT_TRUE(test::RawSend(fd, get));
+  test::RawResponse second = test::RawRead(fd, 5);
+  EXPECT_EQ(second.status, 200);
+  EXPECT_THAT(second.head, HasSubstr("Connection: close"));
+  EXPECT_TRUE(test::RawRead(fd, 5).closed);
+  ::close(fd);
+}
+
+// A worker raw handler that blocks until released, for saturating the worker pool.
+class SaturationTest : public HttpServerTest {
+ protected:
+  void StartBlocking(HttpServerOptions options) {
+    options.keep_alive_timeout_s = 1;
+    server_ = std::make_unique<HttpServer>(options, &router_);
+    server_->AddRawHandler("GET", "/v1/block", [this](const RestRequest&) {
+      ++blocked_;
+      released_.wait();
+      RestResponse r;
+      r.body = "{}";
+      return r;
+    });
+    server_->AddRawHandler(
+        "GET", "/v1/health",
+        [](const RestRequest&) {
+          RestResponse r;
+          r.body = R"({"status":"SERVING"})";
+          return r;
+        },
+        RawHandlerMode::kOnLoop);
+    server_->AddRawHandler("GET", "/metrics", [](const RestRequest&) { return RestResponse{}; });
+    ASSERT_TRUE(server_->Start().ok());
+  }
+  // Sends a request without waiting; the socket is kept for reading later.
+  int Send(const std::string& path, const std::string& key = "") {
+    const int fd = test::RawConnect(server_->port());
+    EXPECT_GE(fd, 0);
+    std::string req = "GET " + path + " HTTP/1.1\r\nHost: t\r\n";
+    if (!key.empty()) req += "Authorization: " + key + "\r\n";
+    EXPECT_TRUE(test::RawSend(fd, req + "\r\n"));
+    fds_.push_back(fd);
+    return fd;
+  }
+  void WaitBlocked(int n) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (blocked_.load() < n && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_EQ(blocked_.load(), n);
+  }
+  void TearDown() override {
+    release_.set_value();
+    if (server_) server_->Shutdown();
+    for (int fd : fds_) ::close(fd);
+  }
+
+  std::promise<void> release_;
+  std::shared_future<void> released_ = release_.get_future().share();
+  std::atomic<int> blocked_{0};
+  std::vector<int> fds_;
+};
+
+TEST_F(SaturationTest, HealthIsServedWhenEveryWorkerIsBusyAndTheQueueIsFull) {
+  HttpServerOptions options;
+  options.worker_threads = 1;
+  options.max_queued_requests = 1;
+  ASSERT_NO_FATAL_FAILURE(StartBlocking(options));
+  const int running = Send("/v1/block");
+  ASSERT_NO_FATAL_FAILURE(WaitBlocked(1));
+  const int queued = Send("/v1/block");
+  // The queue holds one: wait until the server has read the second request.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  test::RawResponse busy = test::RawRead(Send("/v1/block"), 5);
+  EXPECT_EQ(busy.status, 503) << busy.head;
+  EXPECT_THAT(busy.body, HasSubstr("SERVER_BUSY"));
+  EXPECT_THAT(busy.head, HasSubstr("Retry-After: 1"));
+  test::RawResponse health = test::RawRead(Send("/v1/health"), 5);
+  EXPECT_EQ(health.status, 200);
+  EXPECT_EQ(health.body, R"({"status":"SERVING"})");
+  release_.set_value();
+  EXPECT_EQ(test::RawRead(running, 5).status, 200);
+  EXPECT_EQ(test::RawRead(queued, 5).status, 200);
+  server_->Shutdown();
+  release_ = std::promise<void>();  // TearDown releases again.
+}
+
+TEST_F(SaturationTest, PerKeyLimitsRefuseOnlyThatKey) {
+  HttpServerOptions options;
+  options.worker_threads = 2;
+  options.max_in_flight_per_key = 1;
+  options.max_connections_per_key = 2;
+  ASSERT_NO_FATAL_FAILURE(StartBlocking(options));
+  const int a1 = Send("/v1/block", "Bearer a");
+  ASSERT_NO_FATAL_FAILURE(WaitBlocked(1));
+  test::RawResponse in_flight = test::RawRead(Send("/v1/block", "Bearer a"), 5);
+  EXPECT_EQ(in_flight.status, 429) << in_flight.head;
+  EXPECT_THAT(in_flight.body, HasSubstr("TOO_MANY_REQUESTS_IN_FLIGHT"));
+  // Another key is served meanwhile.
+  EXPECT_EQ(test::RawRead(Send("/metrics", "Bearer b"), 5).status, 200);
+  // Key a's second connection (the 429 one) is still open: a third is one too many.
+  test::RawResponse conns = test::RawRead(Send("/metrics", "Bearer a"), 5);
+  EXPECT_EQ(conns.status, 429) << conns.head;
+  EXPECT_THAT(conns.body, HasSubstr("TOO_MANY_CONNECTIONS"));
+  release_.set_value();
+  EXPECT_EQ(test::RawRead(a1, 5).status, 200);
+  server_->Shutdown();
+  release_ = std::promise<void>();
 }
 
 }  // namespace

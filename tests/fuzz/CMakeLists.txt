@@ -20,14 +20,26 @@ target_link_options(sbd_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(sbd_fuzz PRIVATE hh_planning)  # include dirs and absl, as hh_wire gets them
 
 # REST transcoder (server/transport/rest/router.h): no crash/UB on any method/path/query/body;
-# every error body parses back as hitchhike.v1.ErrorBody. The rest folder's sources but
-# http_server.cc, and errors.cc (no httplib needed).
-add_executable(rest_fuzz rest_fuzz.cc ${PROJECT_SOURCE_DIR}/server/transport/rest/router.cc
+# every error body parses back as hitchhike.v1.ErrorBody. The transcoder's sources of the rest
+# folder (not the socket server), and errors.cc.
+set(HH_REST_FUZZ_SOURCES ${PROJECT_SOURCE_DIR}/server/transport/rest/router.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/path_template.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/field_binding.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/json_strict.cc
                          ${PROJECT_SOURCE_DIR}/server/transport/rest/error_response.cc
                          ${PROJECT_SOURCE_DIR}/server/serving/errors.cc)
+add_executable(rest_fuzz rest_fuzz.cc ${HH_REST_FUZZ_SOURCES})
 target_compile_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(rest_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(rest_fuzz PRIVATE hh_planning hh_proto_json hh_api hh_googleapis hh_test_protos)
+
+# HTTP request reading (server/transport/rest/http_request_reader.h, issue 13): Boost.Beast's
+# parser with our limits and checks on raw bytes, then the router on every complete request; no
+# crash/UB, every refusal is 400/413/431 with an AIP-193 body.
+find_package(Boost 1.74 REQUIRED)
+add_executable(http_fuzz http_fuzz.cc ${HH_REST_FUZZ_SOURCES}
+                         ${PROJECT_SOURCE_DIR}/server/transport/rest/http_request_reader.cc)
+target_compile_options(http_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(http_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(http_fuzz PRIVATE hh_planning hh_proto_json hh_api hh_googleapis hh_test_protos
+                      Boost::headers)

@@ -2,6 +2,7 @@
 // hot-swapped snapshots). Flags are a contract (docs/api.md, docs/operations.md); every flag
 // can also come from --config FILE (TOML/INI, keys = long flag names).
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -20,7 +21,28 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--grpc-listen", o.grpc_listen, "gRPC address HOST:PORT (port 0 = any)");
   app.add_option("--http-listen", o.http_listen, "REST address HOST:PORT (port 0 = any)");
-  app.add_option("--http-threads", o.http_threads, "REST worker threads");
+  app.add_option("--http-threads", o.http_threads,
+                 "REST handler worker threads (connections need none)");
+  app.add_option("--http-io-threads", o.http_io_threads, "REST event-loop threads");
+  app.add_option("--http-max-queued", o.http_max_queued,
+                 "REST requests waiting for a worker before 503");
+  app.add_option("--http-header-timeout-s", o.http_header_timeout_s,
+                 "deadline for a whole request header");
+  app.add_option("--http-body-timeout-s", o.http_body_timeout_s,
+                 "deadline for a whole request body");
+  app.add_option("--http-write-timeout-s", o.http_write_timeout_s, "deadline for a whole response");
+  app.add_option("--http-keep-alive-timeout-s", o.http_keep_alive_timeout_s,
+                 "idle time before a kept-alive connection is closed");
+  app.add_option("--http-keep-alive-max-requests", o.http_keep_alive_max_requests,
+                 "requests per REST connection (1 = no keep-alive)");
+  app.add_option("--http-max-connections", o.http_max_connections,
+                 "open REST connections in total (0 = no limit)");
+  app.add_option("--http-max-connections-per-ip", o.http_max_connections_per_ip,
+                 "open REST connections per client address (0 = no limit)");
+  app.add_option("--http-max-connections-per-key", o.http_max_connections_per_key,
+                 "open REST connections per Authorization value (0 = no limit)");
+  app.add_option("--http-max-in-flight-per-key", o.http_max_in_flight_per_key,
+                 "REST requests in flight per Authorization value (0 = no limit)");
   app.add_option("--solve-workers", o.backend.solve_workers, "solves run at once");
   app.add_option("--solve-threads", o.backend.solver.threads, "threads per solve");
   app.add_option("--solve-nice", o.backend.solve_nice, "CPU nice value of solve threads");
@@ -104,6 +126,12 @@ int main(int argc, char** argv) {
   if (o.tls_cert.empty() != o.tls_key.empty()) {
     std::fprintf(stderr, "error: --tls-cert and --tls-key go together\n");
     return 2;
+  }
+  // Every REST connection is a file descriptor and costs no thread: allow as many as the hard
+  // limit permits (the soft limit is often 1024).
+  if (rlimit rl{}; getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
+    rl.rlim_cur = rl.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &rl);
   }
   // Signals are taken by a waiting thread (sigwait), never in a handler.
   sigset_t set;

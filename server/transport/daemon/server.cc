@@ -113,11 +113,25 @@ absl::Status Daemon::Start() {
   ho.host = http_addr->first;
   ho.port = http_addr->second;
   ho.worker_threads = options_.http_threads;
+  ho.io_threads = options_.http_io_threads;
+  ho.max_queued_requests = options_.http_max_queued;
+  ho.header_timeout_s = options_.http_header_timeout_s;
+  ho.read_timeout_s = options_.http_body_timeout_s;
+  ho.write_timeout_s = options_.http_write_timeout_s;
+  ho.keep_alive_timeout_s = options_.http_keep_alive_timeout_s;
+  ho.keep_alive_max_count = options_.http_keep_alive_max_requests;
+  ho.max_connections = options_.http_max_connections;
+  ho.max_connections_per_ip = options_.http_max_connections_per_ip;
+  ho.max_connections_per_key = options_.http_max_connections_per_key;
+  ho.max_in_flight_per_key = options_.http_max_in_flight_per_key;
   ho.max_request_body_bytes = options_.max_request_bytes;
   ho.tls_cert_path = options_.tls_cert;
   ho.tls_key_path = options_.tls_key;
   http_ = std::make_unique<rest::HttpServer>(ho, &router_);
-  http_->AddRawHandler("GET", "/v1/health", [this](const rest::RestRequest&) { return Health(); });
+  // Health reads two atomics: answered on the event loop, so it never waits for a worker.
+  http_->AddRawHandler(
+      "GET", "/v1/health", [this](const rest::RestRequest&) { return Health(); },
+      rest::RawHandlerMode::kOnLoop);
   http_->AddRawHandler("GET", "/metrics", [this](const rest::RestRequest&) {
     rest::RestResponse r;
     r.content_type = std::string(metrics::kContentType);

@@ -40,7 +40,20 @@ struct DaemonOptions {
   auth::RateLimiterConfig rates;
   std::string grpc_listen = "127.0.0.1:50051";
   std::string http_listen = "127.0.0.1:8080";
-  int http_threads = 64;  // cpp-httplib holds a thread per kept-alive connection
+  // REST front end (rest::HttpServerOptions): handler workers, event-loop threads, deadlines and
+  // admission limits. Connections cost no thread, so http_threads only bounds blocking handlers.
+  int http_threads = 16;
+  int http_io_threads = 1;
+  int http_max_queued = 1024;
+  double http_header_timeout_s = 10;
+  double http_body_timeout_s = 60;
+  double http_write_timeout_s = 10;
+  double http_keep_alive_timeout_s = 5;
+  int http_keep_alive_max_requests = 100;
+  int http_max_connections = 16384;
+  int http_max_connections_per_ip = 1024;
+  int http_max_connections_per_key = 512;
+  int http_max_in_flight_per_key = 64;
   size_t max_request_bytes = 64u << 20;
   std::string tls_cert, tls_key;
   // "HH:MM" UTC for the daily recompute; empty = none.

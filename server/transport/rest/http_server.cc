@@ -1,25 +1,42 @@
 #include "server/transport/rest/http_server.h"
 
-#include <httplib.h>
-
+#include <algorithm>
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/ssl.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <chrono>
-#include <cmath>
+#include <condition_variable>
 #include <exception>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <type_traits>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "server/serving/errors.h"
+#include "server/transport/rest/connection_limits.h"
+#include "server/transport/rest/http_beast.h"
+#include "server/transport/rest/http_request_reader.h"
+#include "server/transport/rest/worker_pool.h"
 
 namespace hh::rest {
 namespace {
 
-void SplitSeconds(double s, time_t* sec, time_t* usec) {
-  if (!(s > 0)) s = 0;
-  double whole = std::floor(s);
-  *sec = static_cast<time_t>(whole);
-  *usec = static_cast<time_t>((s - whole) * 1e6);
-}
+namespace beast = boost::beast;
+namespace http = boost::beast::http;
+namespace net = boost::asio;
+namespace ssl = boost::asio::ssl;
+using tcp = boost::asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
 
 absl::Status StatusForHttp(int http) {
   switch (http) {
@@ -53,37 +70,436 @@ RestResponse Internal(absl::string_view what) {
   return ErrorResponse(WithErrorInfo(absl::InternalError(what), "INTERNAL"));
 }
 
-// Exposes httplib's listening socket so that Start can raise its accept backlog: the library was
-// built with CPPHTTPLIB_LISTEN_BACKLOG 5, and a burst of more connections than that loses SYNs,
-// which clients only retry after a second.
-template <class Base>
-class ExposedServer : public Base {
- public:
-  using Base::Base;
-  socket_t listening_socket() const { return this->svr_sock_; }
-};
+std::chrono::steady_clock::duration Seconds(double s) {
+  if (!(s > 0)) s = 0.001;
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::min(s, 1e7)));
+}
 
-void WriteResponse(const RestResponse& out, httplib::Response& res) {
-  res.status = out.status;
-  for (const auto& [name, value] : out.headers) res.set_header(name, value);
-  res.set_content(out.body, out.content_type);
+// The whole canned response for a connection refused at accept (plain HTTP only).
+std::string CannedRefusal(int status, absl::string_view reason, absl::string_view message) {
+  RestResponse r = Refusal(status, reason, message);
+  std::string out = absl::StrCat("HTTP/1.1 ", status,
+                                 status == 429 ? " Too Many Requests" : " Service Unavailable",
+                                 "\r\nContent-Type: ", r.content_type,
+                                 "\r\nContent-Length: ", r.body.size(), "\r\nConnection: close");
+  for (const auto& [name, value] : r.headers) absl::StrAppend(&out, "\r\n", name, ": ", value);
+  absl::StrAppend(&out, "\r\n\r\n", r.body);
+  return out;
 }
 
 }  // namespace
+
+// A connection (or a refusal being written) the server may have to close at Shutdown.
+class SessionBase {
+ public:
+  virtual ~SessionBase() = default;
+  // Thread-safe: closes the connection unless a request on it is being handled.
+  virtual void Stop() = 0;
+};
+
+struct HttpServer::Impl {
+  Impl(HttpServer* owner, const HttpServerOptions& o)
+      : owner(owner),
+        options(o),
+        limits{o.max_header_bytes, o.max_request_body_bytes},
+        ioc(std::max(1, o.io_threads)),
+        acceptor(net::make_strand(ioc)),
+        accept_retry(acceptor.get_executor()),
+        conns(ConnectionLimitOptions{o.max_connections, o.max_connections_per_ip,
+                                     o.max_connections_per_key, o.max_in_flight_per_key}) {}
+
+  RestResponse Serve(const RestRequest& r, std::string* route) const {
+    return owner->Serve(r, route);
+  }
+  bool OnLoop(const RestRequest& r) const { return owner->OnLoop(r); }
+  void Observe(const std::string& route, int status, Clock::time_point t0) const {
+    owner->Observe(route, status, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+
+  uint64_t Register(const std::shared_ptr<SessionBase>& s) {
+    std::lock_guard<std::mutex> lock(mu);
+    const uint64_t id = ++next_id;
+    sessions.emplace(id, s);
+    return id;
+  }
+  void Unregister(uint64_t id) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      sessions.erase(id);
+    }
+    cv.notify_all();
+  }
+
+  void DoAccept();
+  void OnAccept(tcp::socket socket);
+
+  HttpServer* const owner;
+  const HttpServerOptions options;
+  const HttpLimits limits;
+  net::io_context ioc;
+  std::optional<ssl::context> tls;
+  tcp::acceptor acceptor;
+  net::steady_timer accept_retry;
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
+  std::vector<std::thread> threads;
+  std::unique_ptr<WorkerPool> workers;
+  ConnectionLimits conns;
+  std::atomic<bool> stopping{false};
+  bool stopped = false;
+  std::mutex mu;
+  std::condition_variable cv;
+  uint64_t next_id = 0;
+  std::unordered_map<uint64_t, std::weak_ptr<SessionBase>> sessions;  // Guarded by mu.
+};
+
+namespace {
+
+using PlainStream = beast::tcp_stream;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+
+// Writes a canned refusal, half-closes, drains what the client still sends for up to a second
+// (so that the client reads the refusal instead of a reset), then closes.
+class Refuser : public SessionBase, public std::enable_shared_from_this<Refuser> {
+ public:
+  Refuser(HttpServer::Impl* impl, tcp::socket socket, std::string response)
+      : impl_(impl), stream_(std::move(socket)), response_(std::move(response)) {}
+  ~Refuser() override { impl_->Unregister(id_); }
+
+  void Start(uint64_t id) {
+    id_ = id;
+    stream_.expires_after(std::chrono::seconds(1));
+    net::async_write(stream_, net::buffer(response_),
+                     [self = shared_from_this()](beast::error_code ec, size_t) {
+                       if (ec) return self->Close();
+                       self->stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+                       self->Drain();
+                     });
+  }
+  void Stop() override {
+    net::post(stream_.get_executor(), [self = shared_from_this()] { self->Close(); });
+  }
+
+ private:
+  void Drain() {
+    stream_.async_read_some(net::buffer(sink_),
+                            [self = shared_from_this()](beast::error_code ec, size_t) {
+                              if (ec) return self->Close();
+                              self->Drain();
+                            });
+  }
+  void Close() {
+    beast::error_code ec;
+    stream_.socket().close(ec);
+  }
+
+  HttpServer::Impl* const impl_;
+  beast::tcp_stream stream_;
+  std::string response_;
+  char sink_[512];
+  uint64_t id_ = 0;
+};
+
+template <class Stream>
+class Session : public SessionBase, public std::enable_shared_from_this<Session<Stream>> {
+  static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
+
+ public:
+  Session(HttpServer::Impl* impl, Stream stream, std::string ip, std::string peer)
+      : impl_(impl), stream_(std::move(stream)), ip_(std::move(ip)), peer_(std::move(peer)) {}
+  ~Session() override {
+    impl_->conns.UnbindKey(key_);
+    impl_->conns.CloseConnection(ip_);
+    impl_->Unregister(id_);
+  }
+
+  void Start(uint64_t id) {
+    id_ = id;
+    if constexpr (kTls) {
+      Tcp().expires_after(Seconds(impl_->options.header_timeout_s));
+      stream_.async_handshake(ssl::stream_base::server,
+                              [self = this->shared_from_this()](beast::error_code ec) {
+                                if (ec) return self->CloseNow();
+                                self->ReadRequest();
+                              });
+    } else {
+      ReadRequest();
+    }
+  }
+
+  void Stop() override {
+    net::post(stream_.get_executor(), [self = this->shared_from_this()] {
+      if (!self->busy_) self->CloseNow();
+    });
+  }
+
+ private:
+  beast::tcp_stream& Tcp() { return beast::get_lowest_layer(stream_); }
+
+  void ReadRequest() {
+    busy_ = false;
+    if (impl_->stopping) return CloseNow();
+    parser_.emplace();
+    ConfigureParser(impl_->limits, &*parser_);
+    if (served_ == 0 || buffer_.size() > 0) return ReadHeader();
+    // Between two requests: idle until the next one's first bytes, then the header deadline.
+    Tcp().expires_after(Seconds(impl_->options.keep_alive_timeout_s));
+    stream_.async_read_some(buffer_.prepare(2048),
+                            [self = this->shared_from_this()](beast::error_code ec, size_t n) {
+                              if (ec) return self->CloseNow();
+                              self->buffer_.commit(n);
+                              self->ReadHeader();
+                            });
+  }
+
+  void ReadHeader() {
+    Tcp().expires_after(Seconds(impl_->options.header_timeout_s));
+    http::async_read_header(
+        stream_, buffer_, *parser_,
+        [self = this->shared_from_this()](beast::error_code ec, size_t) { self->OnHeader(ec); });
+  }
+
+  void OnReadError(beast::error_code ec) {
+    // The client went away, a deadline passed or the socket failed: nothing to answer.
+    if (ec == http::error::end_of_stream || ec == http::error::partial_message ||
+        &ec.category() != &http::make_error_code(http::error::need_more).category()) {
+      return CloseNow();
+    }
+    SendAndClose(ResponseForReadError(ec, impl_->limits));
+  }
+
+  void OnHeader(beast::error_code ec) {
+    if (ec) return OnReadError(ec);
+    version_ = parser_->get().version();
+    if (std::optional<RestResponse> bad = CheckHeader(*parser_, impl_->limits)) {
+      return SendAndClose(*std::move(bad));
+    }
+    std::string key = AuthorizationKey(parser_->get());
+    if (!impl_->conns.BindKey(key_, key)) {
+      return SendAndClose(
+          Refusal(429, "TOO_MANY_CONNECTIONS", "too many connections for this API key"));
+    }
+    key_ = std::move(key);
+    if (parser_->is_done()) return OnRequest();
+    if (WantsContinue(*parser_)) {
+      auto cont =
+          std::make_shared<http::response<http::empty_body>>(http::status::continue_, version_);
+      Tcp().expires_after(Seconds(impl_->options.write_timeout_s));
+      http::async_write(stream_, *cont,
+                        [self = this->shared_from_this(), cont](beast::error_code ec, size_t) {
+                          if (ec) return self->CloseNow();
+                          self->ReadBody();
+                        });
+      return;
+    }
+    ReadBody();
+  }
+
+  void ReadBody() {
+    Tcp().expires_after(Seconds(impl_->options.read_timeout_s));
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = this->shared_from_this()](beast::error_code ec, size_t) {
+                       if (ec) return self->OnReadError(ec);
+                       self->OnRequest();
+                     });
+  }
+
+  void OnRequest() {
+    busy_ = true;
+    ++served_;
+    Tcp().expires_never();
+    const Clock::time_point t0 = Clock::now();
+    BeastRequest& req = parser_->get();
+    const HttpServerOptions& o = impl_->options;
+    keep_ = req.keep_alive() && o.keep_alive &&
+            (o.keep_alive_max_count <= 0 || served_ < o.keep_alive_max_count);
+    head_ = req.method() == http::verb::head;
+    absl::StatusOr<RestRequest> r = ToRestRequest(req, peer_);
+    if (!r.ok()) {
+      return Finish(ErrorResponse(WithErrorInfo(r.status(), "INVALID_QUERY_PARAMETER")),
+                    "unmatched", t0);
+    }
+    if (impl_->OnLoop(*r)) {
+      std::string route;
+      RestResponse out = impl_->Serve(*r, &route);
+      return Finish(std::move(out), route, t0);
+    }
+    if (!impl_->conns.BeginRequest(key_)) {
+      return Finish(Refusal(429, "TOO_MANY_REQUESTS_IN_FLIGHT",
+                            "too many requests in flight for this API key"),
+                    "unmatched", t0);
+    }
+    auto self = this->shared_from_this();
+    const std::string key = key_;
+    auto task = [self, key, t0, request = *std::move(r)] {
+      std::string route;
+      RestResponse out = self->impl_->Serve(request, &route);
+      self->impl_->conns.EndRequest(key);
+      net::post(self->stream_.get_executor(),
+                [self, t0, route = std::move(route), out = std::move(out)]() mutable {
+                  self->Finish(std::move(out), route, t0);
+                });
+    };
+    if (!impl_->workers->TrySubmit(std::move(task))) {
+      impl_->conns.EndRequest(key_);
+      Finish(Refusal(503, "SERVER_BUSY", "every REST worker is busy; retry later"), "unmatched",
+             t0);
+    }
+  }
+
+  // Sends the response to a completed request; then the next request or a close.
+  void Finish(RestResponse out, const std::string& route, Clock::time_point t0) {
+    impl_->Observe(route, out.status, t0);
+    if (impl_->stopping) keep_ = false;
+    Write(std::move(out), /*linger=*/false);
+  }
+
+  // A refusal before the request was complete: answer, then close (draining what still comes).
+  void SendAndClose(RestResponse out) {
+    busy_ = true;
+    keep_ = false;
+    head_ = false;
+    impl_->Observe("unmatched", out.status, Clock::now());
+    Write(std::move(out), /*linger=*/true);
+  }
+
+  void Write(RestResponse out, bool linger) {
+    auto res = std::make_shared<http::response<http::string_body>>();
+    res->version(version_);
+    res->result(static_cast<unsigned>(out.status));
+    res->set(http::field::content_type, out.content_type);
+    for (const auto& [name, value] : out.headers) res->set(name, value);
+    res->keep_alive(keep_);
+    const size_t length = out.body.size();
+    if (!head_) res->body() = std::move(out.body);
+    res->content_length(length);
+    Tcp().expires_after(Seconds(impl_->options.write_timeout_s));
+    http::async_write(stream_, *res,
+                      [self = this->shared_from_this(), res, linger](beast::error_code ec, size_t) {
+                        if (ec) return self->CloseNow();
+                        if (linger) return self->Linger();
+                        if (!self->keep_) return self->CloseNow();
+                        self->ReadRequest();
+                      });
+  }
+
+  // Half-close and discard up to 1 MiB for up to 2 s, so that a client still sending its
+  // (refused) body reads the response instead of a connection reset.
+  void Linger() {
+    busy_ = false;  // Shutdown may cut the lingering short.
+    beast::error_code ec;
+    Tcp().socket().shutdown(tcp::socket::shutdown_send, ec);
+    Tcp().expires_after(std::chrono::seconds(2));
+    linger_left_ = 1 << 20;
+    sink_.resize(4096);
+    Drain();
+  }
+  void Drain() {
+    Tcp().async_read_some(net::buffer(sink_),
+                          [self = this->shared_from_this()](beast::error_code ec, size_t n) {
+                            if (ec || n >= self->linger_left_) return self->CloseNow();
+                            self->linger_left_ -= n;
+                            self->Drain();
+                          });
+  }
+
+  void CloseNow() {
+    beast::error_code ec;
+    Tcp().socket().shutdown(tcp::socket::shutdown_both, ec);
+    Tcp().socket().close(ec);
+  }
+
+  HttpServer::Impl* const impl_;
+  Stream stream_;
+  const std::string ip_, peer_;
+  beast::flat_buffer buffer_;
+  std::optional<BeastParser> parser_;
+  std::string key_;  // Authorization value this connection is counted under.
+  std::vector<char> sink_;
+  size_t linger_left_ = 0;
+  uint64_t id_ = 0;
+  int served_ = 0;
+  unsigned version_ = 11;
+  bool busy_ = false;  // A request is being handled or its response written.
+  bool keep_ = false;
+  bool head_ = false;
+};
+
+}  // namespace
+
+void HttpServer::Impl::DoAccept() {
+  acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+    if (stopping || !acceptor.is_open()) return;
+    if (ec) {
+      // Out of file descriptors (or another transient failure): retry shortly instead of
+      // spinning; connections already open keep being served.
+      accept_retry.expires_after(std::chrono::milliseconds(50));
+      accept_retry.async_wait([this](beast::error_code e) {
+        if (!e && !stopping) DoAccept();
+      });
+      return;
+    }
+    OnAccept(std::move(socket));
+    DoAccept();
+  });
+}
+
+void HttpServer::Impl::OnAccept(tcp::socket socket) {
+  beast::error_code ec;
+  const tcp::endpoint remote = socket.remote_endpoint(ec);
+  if (ec) return;
+  socket.set_option(tcp::no_delay(true), ec);
+  std::string ip = remote.address().to_string();
+  std::string peer = absl::StrCat(ip, ":", remote.port());
+  const ConnectionLimits::Refusal refusal = conns.OpenConnection(ip);
+  if (refusal != ConnectionLimits::Refusal::kNone) {
+    if (tls) return;  // Cannot answer in plain text; the socket closes here.
+    std::string response =
+        refusal == ConnectionLimits::Refusal::kIpFull
+            ? CannedRefusal(429, "TOO_MANY_CONNECTIONS", "too many connections from this address")
+            : CannedRefusal(503, "TOO_MANY_CONNECTIONS", "the server has too many connections");
+    auto r = std::make_shared<Refuser>(this, std::move(socket), std::move(response));
+    r->Start(Register(r));
+    return;
+  }
+  if (tls) {
+    auto s = std::make_shared<Session<TlsStream>>(this, TlsStream(std::move(socket), *tls),
+                                                  std::move(ip), std::move(peer));
+    s->Start(Register(s));
+  } else {
+    auto s = std::make_shared<Session<PlainStream>>(this, PlainStream(std::move(socket)),
+                                                    std::move(ip), std::move(peer));
+    s->Start(Register(s));
+  }
+}
 
 HttpServer::HttpServer(HttpServerOptions options, const Router* router)
     : options_(std::move(options)), router_(router) {}
 
 HttpServer::~HttpServer() { Shutdown(); }
 
-void HttpServer::AddRawHandler(std::string method, std::string exact_path, RawHandler handler) {
-  raw_handlers_[absl::StrCat(method, " ", exact_path)] = std::move(handler);
+void HttpServer::AddRawHandler(std::string method, std::string exact_path, RawHandler handler,
+                               RawHandlerMode mode) {
+  raw_handlers_[absl::StrCat(method, " ", exact_path)] = Raw{std::move(handler), mode};
 }
 
 void HttpServer::SetObserver(RequestObserver observer) { observer_ = std::move(observer); }
 
 RestResponse HttpServer::HandleForTest(const RestRequest& request, std::string* route) const {
   return Dispatch(request, route);
+}
+
+bool HttpServer::OnLoop(const RestRequest& request) const {
+  auto raw = raw_handlers_.find(absl::StrCat(request.method, " ", request.path));
+  return raw != raw_handlers_.end() && raw->second.mode == RawHandlerMode::kOnLoop;
+}
+
+void HttpServer::Observe(const std::string& route, int status, double duration_s) const {
+  if (!observer_) return;
+  try {
+    observer_(route, status, duration_s);
+  } catch (...) {
+  }
 }
 
 RestResponse HttpServer::Dispatch(const RestRequest& request, std::string* route) const {
@@ -99,7 +515,7 @@ RestResponse HttpServer::Dispatch(const RestRequest& request, std::string* route
     auto raw = raw_handlers_.find(absl::StrCat(request.method, " ", request.path));
     if (raw != raw_handlers_.end()) {
       *route = raw->first;
-      return raw->second(request);
+      return raw->second.handler(request);
     }
     if (router_ == nullptr) {
       return ErrorResponse(WithErrorInfo(absl::NotFoundError("no route matches the request path"),
@@ -113,158 +529,120 @@ RestResponse HttpServer::Dispatch(const RestRequest& request, std::string* route
   }
 }
 
+RestResponse HttpServer::Serve(const RestRequest& request, std::string* route) const {
+  RestResponse out;
+  try {
+    out = Dispatch(request, route);
+  } catch (...) {
+    out = Internal("internal error");
+  }
+  if (out.status >= 400 && out.body.empty()) {
+    // A raw handler's bare error: same AIP-193 shape as everything else.
+    RestResponse filled = ErrorResponse(
+        WithErrorInfo(StatusForHttp(out.status), ReasonForHttp(out.status)), out.status);
+    out.body = std::move(filled.body);
+    out.content_type = filled.content_type;
+  }
+  return out;
+}
+
 absl::Status HttpServer::Start() {
-  if (server_ != nullptr) return absl::FailedPreconditionError("HttpServer already started");
-  if (options_.worker_threads < 1) return absl::InvalidArgumentError("worker_threads < 1");
-  if (options_.port < 0 || options_.port > 65535) return absl::InvalidArgumentError("bad port");
-  if (options_.tls_cert_path.empty() != options_.tls_key_path.empty()) {
+  if (impl_ != nullptr) return absl::FailedPreconditionError("HttpServer already started");
+  const HttpServerOptions& o = options_;
+  if (o.worker_threads < 1) return absl::InvalidArgumentError("worker_threads < 1");
+  if (o.io_threads < 1) return absl::InvalidArgumentError("io_threads < 1");
+  if (o.port < 0 || o.port > 65535) return absl::InvalidArgumentError("bad port");
+  if (o.tls_cert_path.empty() != o.tls_key_path.empty()) {
     return absl::InvalidArgumentError("TLS needs both a certificate and a key");
   }
-  std::function<socket_t()> listening_socket;
-  if (!options_.tls_cert_path.empty()) {
-#ifdef CPPHTTPLIB_OPENSSL_SUPPORT
-    auto tls = std::make_unique<ExposedServer<httplib::SSLServer>>(options_.tls_cert_path.c_str(),
-                                                                   options_.tls_key_path.c_str());
-    listening_socket = [s = tls.get()] { return s->listening_socket(); };
-    server_ = std::move(tls);
-#else
-    return absl::InvalidArgumentError("httplib was built without TLS support");
-#endif
-  } else {
-    auto plain = std::make_unique<ExposedServer<httplib::Server>>();
-    listening_socket = [s = plain.get()] { return s->listening_socket(); };
-    server_ = std::move(plain);
-  }
-  if (!server_->is_valid()) {
-    server_.reset();
-    return absl::InvalidArgumentError("cannot load the TLS certificate or key");
-  }
-  httplib::Server& svr = *server_;
-  const int threads = options_.worker_threads;
-  svr.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-  svr.set_payload_max_length(options_.max_request_body_bytes);
-  time_t sec, usec;
-  SplitSeconds(options_.read_timeout_s, &sec, &usec);
-  svr.set_read_timeout(sec, usec);
-  SplitSeconds(options_.write_timeout_s, &sec, &usec);
-  svr.set_write_timeout(sec, usec);
-  svr.set_keep_alive_max_count(options_.keep_alive ? std::max(1, options_.keep_alive_max_count)
-                                                   : 1);
-  svr.set_keep_alive_timeout(std::max(0, options_.keep_alive_timeout_s));
-  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle plus delayed ACKs add
-  // ~40 ms to every response.
-  svr.set_tcp_nodelay(true);
-  // httplib's default also sets SO_REUSEPORT, which lets a second server bind the same port and
-  // silently share its traffic; we want "address in use" instead.
-  svr.set_socket_options([](socket_t sock) {
-    int yes = 1;
-    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
-  });
-
-  auto handle = [this](const httplib::Request& req, httplib::Response& res) {
-    const auto t0 = std::chrono::steady_clock::now();
-    std::string route = "unmatched";
-    RestResponse out;
-    try {
-      RestRequest r;
-      r.method = req.method == "HEAD" ? "GET" : req.method;
-      const std::string& target = req.target;
-      size_t q = target.find('?');
-      r.path = target.substr(0, q);
-      absl::StatusOr<std::vector<std::pair<std::string, std::string>>> query =
-          ParseQueryString(q == std::string::npos ? "" : absl::string_view(target).substr(q + 1));
-      r.body = req.body;
-      for (const auto& [name, value] : req.headers) {
-        r.headers.emplace_back(absl::AsciiStrToLower(name), value);
-      }
-      r.peer = absl::StrCat(req.remote_addr, ":", req.remote_port);
-      if (!query.ok()) {
-        out = ErrorResponse(WithErrorInfo(query.status(), "INVALID_QUERY_PARAMETER"));
-      } else {
-        r.query = *std::move(query);
-        out = Dispatch(r, &route);
-      }
-    } catch (const std::exception& e) {
-      out = Internal(absl::StrCat("internal error: ", e.what()));
-    } catch (...) {
-      out = Internal("internal error");
-    }
-    if (out.status >= 400 && out.body.empty()) {
-      // A raw handler's bare error: same AIP-193 shape as everything else.
-      RestResponse filled = ErrorResponse(
-          WithErrorInfo(StatusForHttp(out.status), ReasonForHttp(out.status)), out.status);
-      out.body = std::move(filled.body);
-      out.content_type = filled.content_type;
-    }
-    WriteResponse(out, res);
-    if (observer_) {
-      const double dt =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      try {
-        observer_(route, out.status, dt);
-      } catch (...) {
+  auto impl = std::make_unique<Impl>(this, o);
+  try {
+    beast::error_code ec;
+    if (!o.tls_cert_path.empty()) {
+      impl->tls.emplace(ssl::context::tls_server);
+      impl->tls->set_options(ssl::context::default_workarounds | ssl::context::no_sslv2 |
+                             ssl::context::no_sslv3 | ssl::context::no_tlsv1 |
+                             ssl::context::no_tlsv1_1);
+      impl->tls->use_certificate_chain_file(o.tls_cert_path, ec);
+      if (!ec) impl->tls->use_private_key_file(o.tls_key_path, ssl::context::pem, ec);
+      if (ec) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("cannot load the TLS certificate or key: ", ec.message()));
       }
     }
-  };
-  // [\s\S]* rather than .*: a decoded path may contain line breaks.
-  const std::string any = R"([\s\S]*)";
-  svr.Get(any, handle);
-  svr.Post(any, handle);
-  svr.Put(any, handle);
-  svr.Patch(any, handle);
-  svr.Delete(any, handle);
-  svr.Options(any, handle);
-  // Responses httplib makes itself (no body yet): give them an AIP-193 body too.
-  svr.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request&,
-                                                                    httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    WriteResponse(ErrorResponse(WithErrorInfo(StatusForHttp(res.status), ReasonForHttp(res.status)),
-                                res.status),
-                  res);
-    if (observer_) {
-      try {
-        observer_("unmatched", res.status, 0.0);
-      } catch (...) {
-      }
+    tcp::resolver resolver(impl->ioc);
+    auto found = resolver.resolve(o.host, std::to_string(o.port),
+                                  tcp::resolver::passive | tcp::resolver::numeric_service, ec);
+    if (ec || found.empty()) {
+      return absl::UnavailableError(absl::StrCat("cannot resolve ", o.host, ": ", ec.message()));
     }
-    return httplib::Server::HandlerResponse::Handled;
-  }));
-  svr.set_exception_handler(
-      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
-        WriteResponse(Internal("internal error"), res);
+    const tcp::endpoint endpoint = found.begin()->endpoint();
+    impl->acceptor.open(endpoint.protocol(), ec);
+    // SO_REUSEADDR only (no SO_REUSEPORT): a second server on the same port gets "in use".
+    if (!ec) impl->acceptor.set_option(net::socket_base::reuse_address(true), ec);
+    if (!ec) impl->acceptor.bind(endpoint, ec);
+    if (!ec) impl->acceptor.listen(o.listen_backlog > 0 ? o.listen_backlog : 128, ec);
+    if (ec) {
+      return absl::UnavailableError(
+          absl::StrCat("cannot bind ", o.host, ":", o.port, ": ", ec.message()));
+    }
+    port_ = impl->acceptor.local_endpoint(ec).port();
+    impl->workers = std::make_unique<WorkerPool>(
+        o.worker_threads, static_cast<size_t>(std::max(0, o.max_queued_requests)));
+    impl->work.emplace(impl->ioc.get_executor());
+    net::post(impl->acceptor.get_executor(), [i = impl.get()] { i->DoAccept(); });
+    for (int t = 0; t < o.io_threads; ++t) {
+      impl->threads.emplace_back([i = impl.get()] {
+        for (;;) {
+          try {
+            i->ioc.run();
+            return;
+          } catch (...) {
+            // A handler threw (e.g. bad_alloc): keep the loop alive.
+          }
+        }
       });
-
-  if (options_.port == 0) {
-    port_ = svr.bind_to_any_port(options_.host);
-  } else {
-    port_ = svr.bind_to_port(options_.host, options_.port) ? options_.port : -1;
+    }
+  } catch (const std::exception& e) {
+    return absl::UnavailableError(absl::StrCat("cannot start the HTTP server: ", e.what()));
   }
-  if (port_ < 0) {
-    server_.reset();
-    return absl::UnavailableError(absl::StrCat("cannot bind ", options_.host, ":", options_.port));
-  }
-  if (options_.listen_backlog > 0) ::listen(listening_socket(), options_.listen_backlog);
-  listen_returned_ = false;
-  thread_ = std::thread([this] {
-    server_->listen_after_bind();
-    listen_returned_ = true;
-  });
-  // stop() is a no-op until the accept loop runs, so wait for it: Shutdown right after Start must
-  // not hang.
-  while (!server_->is_running() && !listen_returned_) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  if (!server_->is_running()) {
-    thread_.join();
-    server_.reset();
-    return absl::UnavailableError("the HTTP accept loop did not start");
-  }
+  impl_ = std::move(impl);
   return absl::OkStatus();
 }
 
 void HttpServer::Shutdown() {
-  if (server_ != nullptr) server_->stop();
-  if (thread_.joinable()) thread_.join();
+  if (impl_ == nullptr || impl_->stopped) return;
+  Impl& i = *impl_;
+  i.stopping = true;
+  net::post(i.acceptor.get_executor(), [&i] {
+    beast::error_code ec;
+    i.acceptor.close(ec);
+    i.accept_retry.cancel();
+  });
+  std::unique_lock<std::mutex> lock(i.mu);
+  for (;;) {
+    std::vector<std::shared_ptr<SessionBase>> live;
+    for (const auto& entry : i.sessions) {
+      if (std::shared_ptr<SessionBase> s = entry.second.lock()) live.push_back(std::move(s));
+    }
+    lock.unlock();
+    for (const auto& s : live) s->Stop();
+    live.clear();
+    lock.lock();
+    if (i.cv.wait_for(lock, std::chrono::milliseconds(100), [&i] { return i.sessions.empty(); })) {
+      break;
+    }
+  }
+  lock.unlock();
+  i.work.reset();
+  i.ioc.stop();
+  for (std::thread& t : i.threads) {
+    if (t.joinable()) t.join();
+  }
+  beast::error_code ec;
+  i.acceptor.close(ec);
+  i.workers->Stop();
+  i.stopped = true;
 }
 
 }  // namespace hh::rest

@@ -1,46 +1,48 @@
-// HttpServer: the REST front end, an httplib server (HTTP, or HTTPS when a certificate and key
-// are given) that hands every request to a Router.
+// HttpServer: the REST front end, an event-driven HTTP/1.1 server on Boost.Beast/Asio (HTTP, or
+// HTTPS when a certificate and key are given) that hands every request to a Router.
 //
 // Contract:
+// - Connections live on io_threads event-loop threads (epoll): an idle or slow connection costs
+//   memory (a few KiB; more under TLS), never a thread. Handlers run on a bounded pool of
+//   worker_threads (they may block); at most max_queued_requests wait for a worker, beyond that
+//   a request gets 503 UNAVAILABLE with Retry-After. Raw handlers added with kOnLoop (cheap and
+//   non-blocking, e.g. GET /v1/health) are answered on the event loop itself, so they are served
+//   even when every worker is busy.
+// - Deadlines cover whole phases, not single reads: header_timeout_s from the start of a request
+//   to the end of its header (on a fresh connection, from the accept), read_timeout_s for the
+//   whole body, write_timeout_s for the whole response, keep_alive_timeout_s of idleness between
+//   two requests. A connection past a deadline is closed. A connection serves at most
+//   keep_alive_max_count requests (keep_alive false: one).
+// - Limits (0 = none): max_connections in total (503 then close) and max_connections_per_ip (429
+//   then close; on HTTPS the connection is just closed), checked at accept;
+//   max_connections_per_key connections and max_in_flight_per_key requests per Authorization
+//   value (429). Request reading rules and their refusals (413 as soon as a Content-Length is too
+//   big, 431, duplicate Authorization 400, bodiless POST = empty body): http_request_reader.h.
 // - Raw handlers (exact method + raw path, e.g. GET /metrics) are tried first, then the Router.
-//   HEAD is routed as GET (httplib drops the body). Every error response, including the ones
-//   httplib produces itself (malformed requests, 413 for bodies over max_request_body_bytes), has
-//   an AIP-193 JSON body; exceptions from handlers become 500 with an AIP-193 body and never
-//   escape into httplib.
-// - The observer, when set, is called once per request on the worker thread, after the response
-//   is built, with the route ("<METHOD> <template>", "<METHOD> <raw path>" for raw handlers, or
-//   "unmatched"), the HTTP status and the handling time in seconds. Requests httplib rejects
-//   before any handler runs (e.g. 413 by Content-Length) report "unmatched" with duration 0.
+//   HEAD is routed as GET (the body is dropped, Content-Length kept). Every error response has
+//   an AIP-193 JSON body; exceptions from handlers become 500 with an AIP-193 body.
+// - The observer, when set, is called once per answered request, after the response is built and
+//   before it is sent, with the route ("<METHOD> <template>", "<METHOD> <raw path>" for raw
+//   handlers, or "unmatched"), the HTTP status and the handling time in seconds. Requests refused
+//   by the reading rules or the limits report "unmatched"; connections refused at accept and
+//   requests never completed (deadline, disconnect) report nothing.
 // - Configure (AddRawHandler, SetObserver) before Start; Start binds (port 0 = ephemeral; port()
-//   then reports the bound one) and serves on a background thread with worker_threads workers.
-// - Shutdown (idempotent; also run by the destructor) closes the listening socket and returns
-//   once every worker has finished: httplib's stop() makes the accept loop exit, then its thread
-//   pool drains the queued connections and joins the workers, so a request in flight completes
-//   and its response is written. A worker idling on a keep-alive connection only notices the
-//   stop after keep_alive_timeout_s (it may still serve one more request on that connection in
-//   that window), so Shutdown can take up to that long; a slow client can hold it for up to
-//   read_timeout_s per request.
-// Limitations of httplib 0.11.4: only GET/HEAD/POST/PUT/PATCH/DELETE/OPTIONS reach handlers
-// (custom HTTP verbs get 400); request URIs are limited to 8192 bytes; bodies sent as
-// application/x-www-form-urlencoded are capped at 8192 bytes (413), so clients should send
-// Content-Type: application/json.
+//   then reports the bound one) and serves on background threads.
+// - Shutdown (idempotent; also run by the destructor) stops accepting, closes every connection
+//   that is not handling a request (idle or half-read ones at once), lets each request in flight
+//   finish and its response be written (Connection: close), then joins every thread. It takes as
+//   long as the slowest handler in flight plus at most write_timeout_s.
 #ifndef HITCHHIKE_SERVER_TRANSPORT_REST_HTTP_SERVER_H_
 #define HITCHHIKE_SERVER_TRANSPORT_REST_HTTP_SERVER_H_
 
-#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "absl/status/status.h"
 #include "server/transport/rest/router.h"
-
-namespace httplib {
-class Server;
-}  // namespace httplib
 
 namespace hh::rest {
 
@@ -48,13 +50,21 @@ struct HttpServerOptions {
   std::string host = "127.0.0.1";
   int port = 0;  // 0: an ephemeral port, see HttpServer::port().
   int worker_threads = 8;
-  int listen_backlog = 128;                 // Pending connections the kernel queues before accept.
+  int io_threads = 1;                       // Event-loop threads.
+  int max_queued_requests = 1024;           // Waiting for a worker; beyond: 503.
+  int listen_backlog = 1024;                // Pending connections the kernel queues before accept.
   size_t max_request_body_bytes = 1 << 20;  // Larger bodies get 413.
-  double read_timeout_s = 10;
-  double write_timeout_s = 10;
+  size_t max_header_bytes = 16 << 10;       // Request line + fields; larger: 431.
+  double header_timeout_s = 10;             // Whole header.
+  double read_timeout_s = 60;               // Whole body.
+  double write_timeout_s = 10;              // Whole response.
   bool keep_alive = true;
-  int keep_alive_max_count = 100;  // Requests per connection.
-  int keep_alive_timeout_s = 2;    // Idle time before a kept-alive connection is closed.
+  int keep_alive_max_count = 100;     // Requests per connection.
+  double keep_alive_timeout_s = 5;    // Idle time before a kept-alive connection is closed.
+  int max_connections = 16384;        // In total.
+  int max_connections_per_ip = 1024;  // Per client address.
+  int max_connections_per_key = 512;  // Per Authorization header value.
+  int max_in_flight_per_key = 64;     // Requests per Authorization value being handled or queued.
   // Both set: HTTPS with these PEM files; both empty: plain HTTP.
   std::string tls_cert_path;
   std::string tls_key_path;
@@ -64,6 +74,10 @@ using RawHandler = std::function<RestResponse(const RestRequest&)>;
 using RequestObserver =
     std::function<void(const std::string& route, int http_status, double duration_s)>;
 
+// Where a raw handler runs: on a worker (may block) or on the event loop (must be cheap and never
+// block; served even when every worker is busy, and exempt from the per-key in-flight limit).
+enum class RawHandlerMode { kWorker, kOnLoop };
+
 class HttpServer {
  public:
   // `router` must outlive the server and must not change after Start.
@@ -72,7 +86,8 @@ class HttpServer {
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;
 
-  void AddRawHandler(std::string method, std::string exact_path, RawHandler handler);
+  void AddRawHandler(std::string method, std::string exact_path, RawHandler handler,
+                     RawHandlerMode mode = RawHandlerMode::kWorker);
   void SetObserver(RequestObserver observer);
 
   // InvalidArgument for bad options or unreadable TLS files, Unavailable when the address cannot
@@ -84,16 +99,24 @@ class HttpServer {
   // The request as the Router sees it (exposed for tests and raw handlers).
   RestResponse HandleForTest(const RestRequest& request, std::string* route) const;
 
+  struct Impl;  // The event loop and its connections (http_server.cc).
+
  private:
+  struct Raw {
+    RawHandler handler;
+    RawHandlerMode mode;
+  };
   RestResponse Dispatch(const RestRequest& request, std::string* route) const;
+  // Dispatch, plus an AIP-193 body for a raw handler's bare error.
+  RestResponse Serve(const RestRequest& request, std::string* route) const;
+  bool OnLoop(const RestRequest& request) const;
+  void Observe(const std::string& route, int status, double duration_s) const;
 
   HttpServerOptions options_;
   const Router* router_;
-  std::map<std::string, RawHandler> raw_handlers_;  // Key: "<METHOD> <path>".
+  std::map<std::string, Raw> raw_handlers_;  // Key: "<METHOD> <path>".
   RequestObserver observer_;
-  std::unique_ptr<httplib::Server> server_;
-  std::thread thread_;
-  std::atomic<bool> listen_returned_{false};
+  std::unique_ptr<Impl> impl_;
   int port_ = -1;
 };
 
