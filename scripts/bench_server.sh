@@ -17,13 +17,15 @@
 # server. Takes about 2-3 minutes.
 #
 # Usage: scripts/bench_server.sh [BUILD_DIR]
-# Env: DURATION_S (10), WARMUP_S (2), CHANNELS (2), RSS_MISSIONS (50), KEEP_TMP (unset).
+# Env: DURATION_S (10), WARMUP_S (2), CHANNELS (2), RSS_MISSIONS (50), KEEP_TMP (unset);
+# ONLY_REST=1: just the REST section (for before/after runs of the REST front end, issue 13);
+# HITCHHIKED=PATH: that server binary instead of BUILD_DIR's (e.g. a copy built at main).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build}
 H=$B/bin/hitchhike
-D_BIN=$B/bin/hitchhiked
+D_BIN=${HITCHHIKED:-$B/bin/hitchhiked}
 LG=$B/bench/load_gen
 ETOPO=$ROOT/../shared/data/bathymetry/etopo5_gulf-of-mexico.nc
 DURATION_S=${DURATION_S:-10}
@@ -102,6 +104,7 @@ load() {  # $1 = concurrency, $2 = warm-up s
     --duration-s "$DURATION_S" --warmup-s "$2"
 }
 
+if [[ -z ${ONLY_REST:-} ]]; then
 echo "== gRPC ComputeHeading (load_gen, $CHANNELS channels, ${WARMUP_S}s warm-up, ${DURATION_S}s)"
 declare -A BASE_P99
 for c in 1 16 64; do
@@ -139,6 +142,7 @@ for c in 16 64; do
   api -XPOST "localhost:$P/v1/$WHATIF:cancel" -d '{}' >/dev/null
   echo "-- what-if cancelled: $(whatif_progress "$WHATIF")"
 done
+fi
 
 echo "== REST computeHeading (wrk -t2, ${WARMUP_S}s warm-up, ${DURATION_S}s)"
 cat >"$TMP/heading.lua" <<LUA
@@ -162,6 +166,8 @@ done
 echo "-- one REST answer:"
 api -XPOST "$URL" -d "{\"position\":{\"lon_deg\":$LON,\"lat_deg\":$LAT},\"time\":\"$TIME\"}" |
   head -c 400; echo
+
+[[ -z ${ONLY_REST:-} ]] || exit 0
 
 echo "== hot swap: import cycle 2024-01-02 during gRPC load at concurrency 16"
 load 16 1 >"$TMP/swap.txt" &
