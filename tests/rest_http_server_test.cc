@@ -191,6 +191,7 @@ TEST_F(HttpServerTest, RawHandlersComeFirstAndNeverLeakExceptions) {
 TEST_F(HttpServerTest, ConcurrentRequestsAllSucceed) {
   HttpServerOptions options;
   options.worker_threads = 4;
+  options.io_threads = 2;  // Two event-loop threads: connections on strands of one io_context.
   StartServer(options);
   constexpr int kThreads = 8;
   constexpr int kPerThread = 13;  // 104 requests.

@@ -44,6 +44,12 @@ class SlowClientsTest : public ServerFixture {
     return r.status == 200 ? dt : -1;
   }
 
+  static std::string Show(const std::vector<double>& v) {
+    std::string out = "latencies (s):";
+    for (double x : v) out += " " + std::to_string(x);
+    return out;
+  }
+
   static double Median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -83,8 +89,8 @@ TEST_F(SlowClientsTest, HealthAnswersWhileAThousandConnectionsTrickle) {
   done = true;
   trickle.join();
   for (double dt : latencies) ASSERT_GE(dt, 0) << "a health check failed; log:\n" << server_->Log();
-  EXPECT_LT(Median(latencies), 0.1);
-  EXPECT_LT(*std::max_element(latencies.begin(), latencies.end()), 2.0);
+  EXPECT_LT(Median(latencies), 0.1) << Show(latencies);
+  EXPECT_LT(*std::max_element(latencies.begin(), latencies.end()), 2.0) << Show(latencies);
   // The trickling connections are still open (nothing answered them, nothing closed them).
   RawResponse none = RawRead(fds_[0], 0.05);
   EXPECT_EQ(none.status, 0);
@@ -124,8 +130,8 @@ TEST_F(SlowClientsTest, IdleKeepAliveConnectionsDoNotDelayANewRequest) {
   std::vector<double> latencies;
   for (int i = 0; i < 10; ++i) latencies.push_back(TimedHealth());
   for (double dt : latencies) ASSERT_GE(dt, 0);
-  EXPECT_LT(Median(latencies), 0.1);
-  EXPECT_LT(*std::max_element(latencies.begin(), latencies.end()), 1.0);
+  EXPECT_LT(Median(latencies), 0.1) << Show(latencies);
+  EXPECT_LT(*std::max_element(latencies.begin(), latencies.end()), 1.0) << Show(latencies);
   // The idle ones still work.
   ASSERT_TRUE(RawSend(fds_[7], "GET /v1/health HTTP/1.1\r\nHost: t\r\n\r\n"));
   EXPECT_EQ(RawRead(fds_[7], 10).status, 200);
