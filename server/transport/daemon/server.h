@@ -43,7 +43,7 @@ struct DaemonOptions {
   // REST front end (rest::HttpServerOptions): handler workers, event-loop threads, deadlines and
   // admission limits. Connections cost no thread, so http_threads only bounds blocking handlers.
   int http_threads = 16;
-  int http_io_threads = 1;
+  int http_io_threads = 2;  // One per core of the 2-core target machine.
   int http_max_queued = 1024;
   double http_header_timeout_s = 10;
   double http_body_timeout_s = 60;
