@@ -1,5 +1,7 @@
 #include "server/transport/rest/http_server.h"
 
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
@@ -335,6 +337,20 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
       std::string route;
       RestResponse out = self->impl_->Serve(request, &route);
       self->impl_->conns.EndRequest(key);
+      if constexpr (!kTls) {
+        // Plain HTTP: send the response from this worker when the socket takes it whole (the
+        // usual case), sparing the client a wait for the loop thread; the loop then only reads
+        // the next request. Safe: while busy_, no operation of the loop touches the socket.
+        self->impl_->Observe(route, out.status, t0);
+        if (self->impl_->stopping) self->keep_ = false;
+        auto wire = std::make_shared<std::string>(self->Serialize(std::move(out)));
+        const ssize_t n = ::send(self->Tcp().socket().native_handle(), wire->data(), wire->size(),
+                                 MSG_NOSIGNAL | MSG_DONTWAIT);
+        const size_t sent = n > 0 ? static_cast<size_t>(n) : 0;
+        net::post(self->stream_.get_executor(),
+                  [self, wire, sent] { self->WriteRest(wire, sent); });
+        return;
+      }
       net::post(self->stream_.get_executor(),
                 [self, t0, route = std::move(route), out = std::move(out)]() mutable {
                   self->Finish(std::move(out), route, t0);
@@ -363,7 +379,7 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
     Write(std::move(out), /*linger=*/true);
   }
 
-  void Write(RestResponse out, bool linger) {
+  std::shared_ptr<http::response<http::string_body>> Build(RestResponse out) const {
     auto res = std::make_shared<http::response<http::string_body>>();
     res->version(version_);
     res->result(static_cast<unsigned>(out.status));
@@ -373,6 +389,43 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
     const size_t length = out.body.size();
     if (!head_) res->body() = std::move(out.body);
     res->content_length(length);
+    return res;
+  }
+
+  // The response as bytes on the wire.
+  std::string Serialize(RestResponse out) const {
+    std::shared_ptr<http::response<http::string_body>> res = Build(std::move(out));
+    std::string wire;
+    wire.reserve(res->body().size() + 256);
+    http::response_serializer<http::string_body> sr(*res);
+    beast::error_code ec;
+    do {
+      sr.next(ec, [&](beast::error_code&, const auto& buffers) {
+        for (auto it = net::buffer_sequence_begin(buffers); it != net::buffer_sequence_end(buffers);
+             ++it) {
+          const net::const_buffer b = *it;
+          wire.append(static_cast<const char*>(b.data()), b.size());
+          sr.consume(b.size());
+        }
+      });
+    } while (!ec && !sr.is_done());
+    return wire;
+  }
+
+  // On the loop, after a worker sent the first `sent` bytes of `wire`: the rest, then go on.
+  void WriteRest(std::shared_ptr<std::string> wire, size_t sent) {
+    auto next = [self = this->shared_from_this(), wire](beast::error_code ec, size_t) {
+      if (ec || !self->keep_) return self->CloseNow();
+      self->ReadRequest();
+    };
+    if (sent >= wire->size()) return next(beast::error_code{}, 0);
+    Tcp().expires_after(Seconds(impl_->options.write_timeout_s));
+    net::async_write(stream_, net::buffer(wire->data() + sent, wire->size() - sent),
+                     std::move(next));
+  }
+
+  void Write(RestResponse out, bool linger) {
+    std::shared_ptr<http::response<http::string_body>> res = Build(std::move(out));
     Tcp().expires_after(Seconds(impl_->options.write_timeout_s));
     http::async_write(stream_, *res,
                       [self = this->shared_from_this(), res, linger](beast::error_code ec, size_t) {
