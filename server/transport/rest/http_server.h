@@ -5,7 +5,9 @@
 // - Connections live on io_threads event-loop threads (epoll): an idle or slow connection costs
 //   memory (a few KiB; more under TLS), never a thread. Handlers run on a bounded pool of
 //   worker_threads (they may block); at most max_queued_requests wait for a worker, beyond that
-//   a request gets 503 UNAVAILABLE with Retry-After. Raw handlers added with kOnLoop (cheap and
+//   a request gets 503 UNAVAILABLE with Retry-After. On plain HTTP the worker also sends the
+//   response when the socket takes it whole (the loop writes what is left, and all of it under
+//   TLS), so a request wakes one other thread, not two. Raw handlers added with kOnLoop (cheap and
 //   non-blocking, e.g. GET /v1/health) are answered on the event loop itself, so they are served
 //   even when every worker is busy.
 // - Deadlines cover whole phases, not single reads: header_timeout_s from the start of a request
