@@ -36,7 +36,7 @@ void SyncLast(Vessel& v) {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(Registry* registry,
+absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(FleetRecords* registry,
                                                              FleetStoreOptions options) {
   auto missions = registry->LoadMissions();
   if (!missions.ok()) return missions.status();

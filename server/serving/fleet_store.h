@@ -63,7 +63,7 @@ struct FleetStoreOptions {
 class FleetStore {
  public:
   // `registry` must outlive the store.
-  static absl::StatusOr<std::unique_ptr<FleetStore>> Open(Registry* registry,
+  static absl::StatusOr<std::unique_ptr<FleetStore>> Open(FleetRecords* registry,
                                                           FleetStoreOptions options = {});
 
   // The newest published view; lock-free.
@@ -102,12 +102,12 @@ class FleetStore {
   uint32_t NextScheduleSequence(const std::string& vessel);
 
  private:
-  FleetStore(Registry* registry, FleetStoreOptions options)
+  FleetStore(FleetRecords* registry, FleetStoreOptions options)
       : registry_(registry), options_(std::move(options)) {}
   void PublishLocked();  // requires mu_
   void Changed();        // after a publish, without mu_
 
-  Registry* registry_;
+  FleetRecords* registry_;
   FleetStoreOptions options_;
   std::atomic<std::shared_ptr<const FleetSnapshot>> view_{std::make_shared<const FleetSnapshot>()};
 

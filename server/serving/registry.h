@@ -1,6 +1,8 @@
-// Registry: the server's durable record of API resources, as an interface. The embedded default
-// is SqliteRegistry (DATA/server.sqlite, sqlite_registry.h); another implementation (e.g. a
-// database shared by several nodes) plugs in behind the same interface.
+// Registry: the server's durable record of API resources, as three narrow interfaces, one per
+// caller (FleetRecords for the fleet store, ValueRecords for the solve publisher, JobRecords for
+// the backend's job history), and the store that implements all three. The embedded default is
+// SqliteRegistry (DATA/server.sqlite, sqlite_registry.h); another implementation (e.g. a
+// database shared by several nodes) plugs in behind the same interfaces.
 //
 // Contract (every implementation; tests/serving_registry_contract_test.cc checks it):
 // - Holds missions and vessels (by name, with their operator), seen (vessel, sequence) pairs of
@@ -42,12 +44,10 @@ struct JobRecord {
   hitchhike::v1::SolveMetadata meta;
 };
 
-class Registry {
+// Missions, vessels and the SBD sequences seen per vessel: what FleetStore keeps.
+class FleetRecords {
  public:
-  // The embedded default for `data_dir`: SqliteRegistry::Open.
-  static absl::StatusOr<std::unique_ptr<Registry>> Open(const std::string& data_dir);
-  virtual ~Registry() = default;
-
+  virtual ~FleetRecords() = default;
   virtual absl::Status PutMission(const hitchhike::v1::Mission& m,
                                   const std::string& operator_id) = 0;
   // OK when there is no such mission.
@@ -61,7 +61,12 @@ class Registry {
   virtual absl::Status DeleteVessel(const std::string& name) = 0;
   // Records (vessel, sequence); false if it was recorded before.
   virtual absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) = 0;
+};
 
+// Published value-function versions: what SolvePublisher records and prunes.
+class ValueRecords {
+ public:
+  virtual ~ValueRecords() = default;
   virtual absl::Status AddValue(const ValueRecord& r) = 0;
   // The newest version of every mission, by mission.
   virtual absl::StatusOr<std::vector<ValueRecord>> LatestValues() = 0;
@@ -69,9 +74,22 @@ class Registry {
   virtual absl::StatusOr<std::vector<ValueRecord>> OldValues(const std::string& mission,
                                                              int keep) = 0;
   virtual absl::Status DeleteValue(const std::string& mission, int64_t version) = 0;
+};
 
+// Solve jobs and their last metadata: what the Backend restores after a restart.
+class JobRecords {
+ public:
+  virtual ~JobRecords() = default;
   virtual absl::Status PutJob(const JobRecord& j) = 0;
   virtual absl::StatusOr<std::vector<JobRecord>> LoadJobs() = 0;
+};
+
+// The three, in one store (one database, one Open): what a deployment opens and hands out, each
+// part to the component that uses it.
+class Registry : public FleetRecords, public ValueRecords, public JobRecords {
+ public:
+  // The embedded default for `data_dir`: SqliteRegistry::Open.
+  static absl::StatusOr<std::unique_ptr<Registry>> Open(const std::string& data_dir);
 };
 
 }  // namespace hh::serving

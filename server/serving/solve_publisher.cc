@@ -19,7 +19,7 @@ namespace hh::serving {
 using hitchhike::v1::Mission;
 
 SolvePublisher::SolvePublisher(SolvePublisherOptions options, storage::Catalog* catalog,
-                               Registry* registry, FleetStore* fleet, OperationLog* log)
+                               ValueRecords* registry, FleetStore* fleet, OperationLog* log)
     : options_(std::move(options)),
       catalog_(catalog),
       registry_(registry),

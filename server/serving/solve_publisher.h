@@ -54,7 +54,7 @@ struct SolvePublisherOptions {
 class SolvePublisher {
  public:
   // Every pointer must outlive the publisher.
-  SolvePublisher(SolvePublisherOptions options, storage::Catalog* catalog, Registry* registry,
+  SolvePublisher(SolvePublisherOptions options, storage::Catalog* catalog, ValueRecords* registry,
                  FleetStore* fleet, OperationLog* log);
 
   absl::Status Load();
@@ -75,7 +75,7 @@ class SolvePublisher {
  private:
   const SolvePublisherOptions options_;
   storage::Catalog* const catalog_;
-  Registry* const registry_;
+  ValueRecords* const registry_;
   FleetStore* const fleet_;
   OperationLog* const log_;
   SnapshotHolder snapshot_;
