@@ -107,7 +107,7 @@ BENCHMARK(BM_LatestCovering1000)->Unit(benchmark::kMicrosecond);
 
 // The worst case: a region inside every forecast's latitudes but east of all their longitudes,
 // at times when about 20 of them are valid, so the whole key array is scanned without a hit
-// (the bound tests/storage_catalog_test.cc used to assert, measured here instead).
+// (the bound tests/storage_sqlite_catalog_test.cc used to assert, measured here instead).
 void BM_LatestCoveringMiss1000(benchmark::State& state) {
   storage::Catalog& c = ThousandForecastCatalog();
   const auto snap = c.snapshot();

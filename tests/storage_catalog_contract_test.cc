@@ -3,7 +3,8 @@
 // Delete and retention, everything durable across a reopen), written against the interface and
 // instantiated for each implementation: today SqliteCatalog. A new implementation (e.g. a
 // database shared by several nodes) adds an opener to Implementations below.
-// storage_catalog_test.cc has what only SqliteCatalog promises (files, crash recovery, lock).
+// storage_sqlite_catalog_test.cc has what only SqliteCatalog promises (files, crash recovery,
+// lock).
 #include <gtest/gtest.h>
 
 #include <filesystem>

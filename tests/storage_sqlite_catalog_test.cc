@@ -1,3 +1,6 @@
+// SqliteCatalog (storage/sqlite_catalog.h): what only the embedded catalogue promises beyond the
+// Catalog contract (storage_catalog_contract_test.cc): its files and lock, crash recovery, disk
+// full, corruption, lookups that do not wait for an ingest, and retention on its rows.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -51,7 +54,7 @@ std::set<std::string> BlobFiles(const std::string& dir) {
   return out;
 }
 
-TEST(StorageCatalogTest, IngestGetLoadAndReopen) {
+TEST(SqliteCatalogTest, IngestGetLoadAndReopen) {
   const std::string dir = FreshDir("basic");
   {
     auto cat = Catalog::Open(dir);
@@ -85,7 +88,7 @@ TEST(StorageCatalogTest, IngestGetLoadAndReopen) {
   EXPECT_EQ((*again)->snapshot()->entries()[0].files, std::vector<std::string>{"a.nc"});
 }
 
-TEST(StorageCatalogTest, OneOpenCatalogPerDataDirectory) {
+TEST(SqliteCatalogTest, OneOpenCatalogPerDataDirectory) {
   const std::string dir = FreshDir("lock");
   auto first = Catalog::Open(dir);
   ASSERT_TRUE(first.ok());
@@ -95,7 +98,7 @@ TEST(StorageCatalogTest, OneOpenCatalogPerDataDirectory) {
   EXPECT_TRUE(Catalog::Open(dir).ok());
 }
 
-TEST(StorageCatalogTest, SameContentHashIsANoOp) {
+TEST(SqliteCatalogTest, SameContentHashIsANoOp) {
   const std::string dir = FreshDir("idempotent");
   auto cat = *Catalog::Open(dir);
   auto a = cat->Ingest(MakeForecast("cf", kT0), Hash(1));
@@ -112,7 +115,7 @@ TEST(StorageCatalogTest, SameContentHashIsANoOp) {
   EXPECT_EQ(BlobFiles(dir), before);
 }
 
-TEST(StorageCatalogTest, RejectsBadIdsWithoutWriting) {
+TEST(SqliteCatalogTest, RejectsBadIdsWithoutWriting) {
   const std::string dir = FreshDir("badid");
   auto cat = *Catalog::Open(dir);
   EXPECT_EQ(cat->Ingest(MakeForecast("../evil", kT0), Hash(1)).status().code(),
@@ -125,7 +128,7 @@ TEST(StorageCatalogTest, RejectsBadIdsWithoutWriting) {
             "fc-cmems-20240101T1200Z-00ff00ff");
 }
 
-TEST(StorageCatalogTest, LatestCoveringPicksNewestIssueThatCoversRegionAndTime) {
+TEST(SqliteCatalogTest, LatestCoveringPicksNewestIssueThatCoversRegionAndTime) {
   const std::string dir = FreshDir("latest");
   auto cat = *Catalog::Open(dir);
   auto old_fc = cat->Ingest(MakeForecast("hycom", kT0), Hash(1));
@@ -152,7 +155,7 @@ TEST(StorageCatalogTest, LatestCoveringPicksNewestIssueThatCoversRegionAndTime) 
   EXPECT_EQ(snap->LatestCovering({-169, -165, 5, 6}, kT0), nullptr);
 }
 
-TEST(StorageCatalogTest, ListBySourceAndIssueTime) {
+TEST(SqliteCatalogTest, ListBySourceAndIssueTime) {
   const std::string dir = FreshDir("list");
   auto cat = *Catalog::Open(dir);
   for (int k = 0; k < 4; ++k)
@@ -167,7 +170,7 @@ TEST(StorageCatalogTest, ListBySourceAndIssueTime) {
   EXPECT_EQ(snap->List("cf", 0, 1e12).size(), 0u);
 }
 
-TEST(StorageCatalogTest, DeleteRemovesRowAndBlobAndSnapshotsStayImmutable) {
+TEST(SqliteCatalogTest, DeleteRemovesRowAndBlobAndSnapshotsStayImmutable) {
   const std::string dir = FreshDir("delete");
   auto cat = *Catalog::Open(dir);
   auto a = *cat->Ingest(MakeForecast("cf", kT0), Hash(1));
@@ -188,7 +191,7 @@ TEST(StorageCatalogTest, DeleteRemovesRowAndBlobAndSnapshotsStayImmutable) {
   EXPECT_EQ(again->snapshot()->entries().size(), 1u);
 }
 
-TEST(StorageCatalogTest, PinnedForecastsSurviveDeleteAndRetention) {
+TEST(SqliteCatalogTest, PinnedForecastsSurviveDeleteAndRetention) {
   const std::string dir = FreshDir("pin");
   auto cat = *Catalog::Open(dir);
   std::vector<std::string> ids;
@@ -233,7 +236,7 @@ TEST(StorageCatalogTest, PinnedForecastsSurviveDeleteAndRetention) {
 
 // The ids a caller keeps (forecasts in use: a served value's, a running solve's) survive both
 // rules like pinned ones, without being pinned or persisted.
-TEST(StorageCatalogTest, RetentionSkipsTheIdsToKeep) {
+TEST(SqliteCatalogTest, RetentionSkipsTheIdsToKeep) {
   const std::string dir = FreshDir("keep");
   auto cat = *Catalog::Open(dir);
   std::vector<std::string> ids;
@@ -254,7 +257,7 @@ TEST(StorageCatalogTest, RetentionSkipsTheIdsToKeep) {
   EXPECT_THAT(*deleted, ::testing::ElementsAre(ids[0]));
 }
 
-TEST(StorageCatalogTest, DiskFullLeavesCatalogUnchangedAndNoTempFile) {
+TEST(SqliteCatalogTest, DiskFullLeavesCatalogUnchangedAndNoTempFile) {
   const std::string dir = FreshDir("enospc");
   auto cat = *Catalog::Open(dir);
   ASSERT_TRUE(cat->Ingest(MakeForecast("cf", kT0), Hash(1)).ok());
@@ -282,7 +285,7 @@ TEST(StorageCatalogTest, DiskFullLeavesCatalogUnchangedAndNoTempFile) {
   EXPECT_EQ((*Catalog::Open(dir))->snapshot()->entries().size(), 1u);
 }
 
-TEST(StorageCatalogTest, OpenRemovesStrayTempsAndUnreferencedBlobs) {
+TEST(SqliteCatalogTest, OpenRemovesStrayTempsAndUnreferencedBlobs) {
   const std::string dir = FreshDir("recover");
   {
     auto cat = *Catalog::Open(dir);
@@ -297,7 +300,7 @@ TEST(StorageCatalogTest, OpenRemovesStrayTempsAndUnreferencedBlobs) {
   EXPECT_TRUE(cat->LoadForecast(cat->snapshot()->entries()[0].id).ok());
 }
 
-TEST(StorageCatalogTest, CorruptedBlobLoadsAsDataLoss) {
+TEST(SqliteCatalogTest, CorruptedBlobLoadsAsDataLoss) {
   const std::string dir = FreshDir("corrupt");
   auto cat = *Catalog::Open(dir);
   const std::string id = cat->Ingest(MakeForecast("cf", kT0), Hash(1))->id;
@@ -313,7 +316,7 @@ TEST(StorageCatalogTest, CorruptedBlobLoadsAsDataLoss) {
 
 // Readers are never blocked by a writer: while an ingest sits inside its transaction (holding
 // the writer lock), another thread takes a snapshot and looks up, and sees the old state.
-TEST(StorageCatalogTest, LookupsDoNotWaitForAnIngest) {
+TEST(SqliteCatalogTest, LookupsDoNotWaitForAnIngest) {
   const std::string dir = FreshDir("concurrent");
   auto cat = *Catalog::Open(dir);
   const std::string old_id = cat->Ingest(MakeForecast("cf", kT0), Hash(1))->id;
@@ -410,7 +413,7 @@ INSTANTIATE_TEST_SUITE_P(EveryStep, StorageCatalogCrashTest,
 // scans without a hit, with and without a source, agree with a brute-force reading of the
 // contract (the newest issue, ties by id, whose grid contains the region and whose valid times
 // contain t).
-TEST(StorageCatalogTest, LatestCoveringMatchesABruteForceScanOver1000Forecasts) {
+TEST(SqliteCatalogTest, LatestCoveringMatchesABruteForceScanOver1000Forecasts) {
   std::vector<ForecastEntry> entries;
   for (int k = 0; k < 1000; ++k) {
     ForecastEntry e;
