@@ -42,6 +42,7 @@ struct Seen {
   std::vector<std::string> authorization;
   std::vector<std::string> page_tokens;
   int get_operation_calls = 0;
+  std::vector<std::string> import_filenames;
   std::vector<double> deadline_left_s;  // what the slow call had left of its deadline on arrival
 };
 
@@ -173,6 +174,10 @@ class FakeForecasts final : public v1::ForecastService::Service {
     if (grpc::Status s = CheckAuth(ctx, seen_); !s.ok()) return s;
     if (req->content().empty() && req->inbox_file().empty()) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "no content");
+    }
+    {
+      std::lock_guard<std::mutex> l(seen_->mu);
+      seen_->import_filenames.push_back(req->filename());
     }
     op->set_name("operations/import-1");
     return grpc::Status::OK;
@@ -511,6 +516,14 @@ TEST_F(ClientCliTest, ForecastsImportWaits) {
   v1::ImportForecastResponse resp;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(r.out, &resp).ok()) << r.out;
   EXPECT_EQ(resp.forecast().forecast_id(), "fc-imported");
+  // A name the server would refuse (docs/api.md: [A-Za-z0-9._+-], no leading dot) is made to fit.
+  const std::string odd = Path(".my cycle (1).nc");
+  { std::ofstream(odd) << "CDF\x01 not really"; }
+  RunOk(Remote({"forecasts", "import", "--file", odd}));
+  std::lock_guard<std::mutex> l(fake_.seen.mu);
+  ASSERT_EQ(fake_.seen.import_filenames.size(), 2u);
+  EXPECT_EQ(fake_.seen.import_filenames[0], "cycle.nc");
+  EXPECT_EQ(fake_.seen.import_filenames[1], "my_cycle__1_.nc");
 }
 
 TEST_F(ClientCliTest, LocalForecastsListStillWorks) {

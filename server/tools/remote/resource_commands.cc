@@ -12,6 +12,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -235,7 +236,18 @@ int RunForecastsImport(const ClientCommandsState& st, const ForecastsArgs& fca) 
     absl::StatusOr<std::string> bytes = ReadFile(file);
     if (!bytes.ok()) return Fail(bytes.status());
     req.set_content(*std::move(bytes));
-    req.set_filename(std::filesystem::path(file).filename().string());
+    // The server keeps upload names to 1-255 bytes of [A-Za-z0-9._+-], not starting with '.'
+    // (docs/api.md): send the file's own name made to fit.
+    std::string name = std::filesystem::path(file).filename().string();
+    for (char& ch : name) {
+      if (!absl::ascii_isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '_' &&
+          ch != '-' && ch != '+') {
+        ch = '_';
+      }
+    }
+    while (!name.empty() && name.front() == '.') name.erase(0, 1);
+    if (name.size() > 255) name.erase(0, name.size() - 255);  // keep the extension
+    req.set_filename(name.empty() ? "upload.nc" : name);
   } else {
     req.set_inbox_file(st.import_inbox_file);
   }
