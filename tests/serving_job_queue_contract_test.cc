@@ -88,7 +88,10 @@ TYPED_TEST(JobQueueContract, NeverRunsMoreThanWorkersAtOnce) {
                    int p = peak.load();
                    while (now > p && !peak.compare_exchange_weak(p, now)) {
                    }
-                   std::this_thread::sleep_for(5ms);
+                   // Hold until two run at once (not a sleep that a loaded machine may
+                   // outlast): a queue that ran one at a time fails by the timeout below.
+                   test::WaitUntil([&] { return peak.load() >= 2; }, "a second job to run");
+                   std::this_thread::sleep_for(1ms);
                    --running;
                    return absl::OkStatus();
                  }).ok());
