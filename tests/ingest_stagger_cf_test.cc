@@ -156,6 +156,27 @@ TEST(IngestLayoutsTest, NamesAndUnitAttributesInAnyCase) {
   }
 }
 
+// A mean field: u(lat, lon) = 0.4, v(lat, lon) = -0.1 m/s on 3 x 4 nodes from (10 E, 40 N) by
+// 0.1 deg, with no time variable at all; optionally with east/north standard names.
+File MeanFieldFile(const std::string& u_name, const std::string& v_name, bool standard_names) {
+  File f;
+  f.dims = {{"lat", 3}, {"lon", 4}};
+  Var lat = MakeVar("lat", {"lat"}, {{"units", "degrees_north"}});
+  Var lon = MakeVar("lon", {"lon"}, {{"units", "degrees_east"}});
+  for (int j = 0; j < 3; ++j) lat.values.push_back(40 + 0.1 * j);
+  for (int i = 0; i < 4; ++i) lon.values.push_back(10 + 0.1 * i);
+  Var u = MakeVar(u_name, {"lat", "lon"}, {{"units", "m/s"}});
+  Var v = MakeVar(v_name, {"lat", "lon"}, {{"units", "m/s"}});
+  if (standard_names) {
+    u.text["standard_name"] = "eastward_sea_water_velocity";
+    v.text["standard_name"] = "northward_sea_water_velocity";
+  }
+  u.values.assign(12, 0.4);
+  v.values.assign(12, -0.1);
+  f.vars = {lat, lon, u, v};
+  return f;
+}
+
 TEST(IngestLayoutsTest, TimeUnitsAndOriginOverrides) {
   constexpr double kMar1 = 1709251200;  // 2024-03-01T00:00:00Z
   // Units "unknown": refused naming the override; --time-units decodes the steps (0, 3 h).
@@ -185,20 +206,7 @@ TEST(IngestLayoutsTest, TimeUnitsAndOriginOverrides) {
 }
 
 TEST(IngestLayoutsTest, NoTimeAxisTakesTheValidTimeAndIsSteady) {
-  // A mean field u(lat, lon), v(lat, lon) with no time variable at all.
-  File f;
-  f.dims = {{"lat", 3}, {"lon", 4}};
-  Var lat = MakeVar("lat", {"lat"}, {{"units", "degrees_north"}});
-  Var lon = MakeVar("lon", {"lon"}, {{"units", "degrees_east"}});
-  for (int j = 0; j < 3; ++j) lat.values.push_back(40 + 0.1 * j);
-  for (int i = 0; i < 4; ++i) lon.values.push_back(10 + 0.1 * i);
-  Var u = MakeVar("u", {"lat", "lon"},
-                  {{"units", "m/s"}, {"standard_name", "eastward_sea_water_velocity"}});
-  Var v = MakeVar("v", {"lat", "lon"},
-                  {{"units", "m/s"}, {"standard_name", "northward_sea_water_velocity"}});
-  u.values.assign(12, 0.4);
-  v.values.assign(12, -0.1);
-  f.vars = {lat, lon, u, v};
+  const File f = MeanFieldFile("u", "v", true);
   const std::string path = Write("no_time", f);
   absl::StatusOr<Forecast> bad = ReadForecast({path}, {});
   ASSERT_FALSE(bad.ok());
@@ -260,17 +268,7 @@ TEST(IngestLayoutsTest, UnstructuredMeshIsRefusedAsSuch) {
 class IngestTimeCliTest : public test::CliFixture {};
 
 TEST_F(IngestTimeCliTest, ValidTimeAndTimeUnitsFlags) {
-  File f;
-  f.dims = {{"lat", 3}, {"lon", 4}};
-  Var lat = MakeVar("lat", {"lat"}, {{"units", "degrees_north"}});
-  Var lon = MakeVar("lon", {"lon"}, {{"units", "degrees_east"}});
-  for (int j = 0; j < 3; ++j) lat.values.push_back(40 + 0.1 * j);
-  for (int i = 0; i < 4; ++i) lon.values.push_back(10 + 0.1 * i);
-  Var u = MakeVar("uo", {"lat", "lon"}, {{"units", "m/s"}});
-  Var v = MakeVar("vo", {"lat", "lon"}, {{"units", "m/s"}});
-  u.values.assign(12, 0.4);
-  v.values.assign(12, -0.1);
-  f.vars = {lat, lon, u, v};
+  const File f = MeanFieldFile("uo", "vo", false);
   const std::string file = Path("mean.nc");
   WriteFile(file, f);
   test::RunResult no = Run({"ingest", file, "--data-dir", Path("d")});
