@@ -11,6 +11,7 @@
 #include "server/serving/api.h"
 #include "server/serving/names.h"
 #include "server/serving/wire/sbd.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
@@ -25,20 +26,16 @@ class ApiTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = test::FreshTestDir("api");
-    BackendOptions o;
-    o.data_dir = dir_ + "/data";
-    o.now = [] { return kT0 + 3600; };
-    auto b = Backend::Open(o);
-    ASSERT_TRUE(b.ok()) << b.status();
-    backend_ = *std::move(b);
-    api_ = std::make_unique<Api>(backend_.get(), ApiLimits{});
     // A uniform 0.1 m/s northward current over 90..86 W, 24..27 N for 72 h.
     auto grid = LonLatGrid::FromBounds(-90, -86, 24, 27, 81, 61);
     ASSERT_TRUE(grid.ok());
     auto flow = SampleFlow(UniformFlow(0, 0.1), *grid, EvenTimes(kT0, 72 * 3600.0, 3 * 3600.0));
     ASSERT_TRUE(flow.ok());
-    ASSERT_TRUE(WriteCfCurrents(*flow, dir_ + "/f.nc").ok());
-    ASSERT_TRUE(backend_->IngestFiles({dir_ + "/f.nc"}, "", "", "").ok());
+    test_rig::Rig rig;
+    const absl::Status s = test_rig::Open(dir_, *flow, BackendOptions{}, &rig);
+    ASSERT_TRUE(s.ok()) << s;
+    backend_ = std::move(rig.backend);
+    api_ = std::move(rig.api);
     v1::CreateMissionRequest r;
     r.set_parent("operators/acme");
     r.set_mission_id("m1");

@@ -12,6 +12,7 @@
 #include "server/planning/geo/sphere.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
@@ -32,22 +33,19 @@ class SteadyForecastTest : public ::testing::Test {
   void SetUp() override {
     dir_ = test::FreshTestDir("steady");
     BackendOptions o;
-    o.data_dir = dir_ + "/data";
-    o.now = [] { return kT0 + 3600; };
     o.steady_horizon_s = kSteadyHorizonS;
     o.whatif.idle_class = false;  // see serving_whatif_test
-    auto b = Backend::Open(o);
-    ASSERT_TRUE(b.ok()) << b.status();
-    backend_ = *std::move(b);
-    api_ = std::make_unique<Api>(backend_.get(), ApiLimits{});
     // One time step: 0.1 m/s northward over 90..86 W, 23..27 N.
     auto grid = LonLatGrid::FromBounds(-90, -86, 23, 27, 81, 81);
     ASSERT_TRUE(grid.ok());
     auto f = SampleFlow(UniformFlow(0, kNorthMps), *grid, {kT0});
     ASSERT_TRUE(f.ok()) << f.status();
     ASSERT_EQ(f->num_times(), 1);
-    ASSERT_TRUE(WriteCfCurrents(*f, dir_ + "/daily_mean.nc").ok());
-    ASSERT_TRUE(backend_->IngestFiles({dir_ + "/daily_mean.nc"}, "", "", "").ok());
+    test_rig::Rig rig;
+    const absl::Status s = test_rig::Open(dir_, *f, o, &rig);
+    ASSERT_TRUE(s.ok()) << s;
+    backend_ = std::move(rig.backend);
+    api_ = std::move(rig.api);
     v1::CreateMissionRequest r;
     r.set_parent("operators/acme");
     r.set_mission_id("m1");

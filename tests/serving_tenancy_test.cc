@@ -10,6 +10,7 @@
 #include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/tenancy_cases.h"
 #include "tests/test_util.h"
@@ -25,19 +26,15 @@ class TenancyTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = test::FreshTestDir("tenancy");
-    BackendOptions o;
-    o.data_dir = dir_ + "/data";
-    o.now = [] { return kT0 + 3600; };
-    auto b = Backend::Open(o);
-    ASSERT_TRUE(b.ok()) << b.status();
-    backend_ = *std::move(b);
-    api_ = std::make_unique<Api>(backend_.get(), ApiLimits{});
     auto grid = LonLatGrid::FromBounds(-127, -123, 46, 49, 41, 31);  // as tenancy_cases.h
     ASSERT_TRUE(grid.ok());
     auto flow = SampleFlow(UniformFlow(0, 0.1), *grid, EvenTimes(kT0, 48 * 3600.0, 6 * 3600.0));
     ASSERT_TRUE(flow.ok());
-    ASSERT_TRUE(WriteCfCurrents(*flow, dir_ + "/f.nc").ok());
-    ASSERT_TRUE(backend_->IngestFiles({dir_ + "/f.nc"}, "", "", "").ok());
+    test_rig::Rig rig;
+    const absl::Status s = test_rig::Open(dir_, *flow, BackendOptions{}, &rig);
+    ASSERT_TRUE(s.ok()) << s;
+    backend_ = std::move(rig.backend);
+    api_ = std::move(rig.api);
     for (const Caller* c : {&acme_, &acme2_}) {
       const std::string parent = "operators/" + c->operator_id;
       v1::CreateMissionRequest r;
