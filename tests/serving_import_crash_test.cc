@@ -20,6 +20,7 @@
 #include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/planning/flow/analytic.h"
 #include "server/serving/backend.h"
+#include "tests/import_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 #include "tests/wait_util.h"
@@ -30,27 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace v1 = hitchhike::v1;
 using test::kT0;
-
-std::string GoodBytes(const std::string& dir) {
-  auto grid = LonLatGrid::FromBounds(-90, -88, 24, 26, 21, 21);
-  EXPECT_TRUE(grid.ok());
-  auto flow = SampleFlow(UniformFlow(0.2, 0), *grid, EvenTimes(kT0, 48 * 3600.0, 3 * 3600.0));
-  EXPECT_TRUE(flow.ok());
-  const std::string path = dir + "/src.nc";
-  EXPECT_TRUE(WriteCfCurrents(*flow, path).ok());
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> Names(const std::string& dir) {
-  std::vector<std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::Names;
 
 BackendOptions At(const std::string& data_dir) {
   BackendOptions o;
@@ -126,7 +107,8 @@ TEST_P(ImportCrashTest, AKilledImportEndsDoneOrFailedAfterTheRestart) {
   const KillPoint& k = GetParam();
   const std::string dir = test::TestTempDir();
   const std::string data = dir + "/data";
-  const std::string content = k.good_file ? GoodBytes(dir) : std::string("not NetCDF at all");
+  const std::string content =
+      k.good_file ? test::ForecastBytes(dir, kT0) : std::string("not NetCDF at all");
   KillAChild(data, k, content);
   if (HasFatalFailure()) return;
 
@@ -196,7 +178,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(ImportCrashLoopTest, AnImportInterruptedAgainAndAgainFailsAfterMaxAttempts) {
   const std::string dir = test::TestTempDir();
   const std::string data = dir + "/data";
-  const std::string content = GoodBytes(dir);
+  const std::string content = test::ForecastBytes(dir, kT0);
   const KillPoint k{"Started", ImportStep::kStarted, {}};
   KillAChild(data, k, content);  // attempt 1, killed
   if (HasFatalFailure()) return;

@@ -17,6 +17,7 @@
 #include "server/serving/api.h"
 #include "server/serving/backend.h"
 #include "server/serving/import_journal.h"
+#include "tests/import_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 #include "tests/wait_util.h"
@@ -27,35 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace v1 = hitchhike::v1;
 using test::kT0;
-
-// A uniform eastward current for 48 h from t0 over lon0..lon0+2, 24..26 N, as CF bytes.
-std::string ForecastBytes(const std::string& dir, double t0, double lon0 = -90) {
-  auto grid = LonLatGrid::FromBounds(lon0, lon0 + 2, 24, 26, 21, 21);
-  EXPECT_TRUE(grid.ok());
-  auto flow = SampleFlow(UniformFlow(0.2, 0), *grid, EvenTimes(t0, 48 * 3600.0, 3 * 3600.0));
-  EXPECT_TRUE(flow.ok());
-  const std::string path = dir + "/src.nc";
-  EXPECT_TRUE(WriteCfCurrents(*flow, path).ok());
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> Names(const std::string& dir) {
-  std::vector<std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::Names;
 
 class ImportTest : public ::testing::Test {
  protected:
@@ -125,7 +98,7 @@ TEST_F(ImportTest, FileNamesAreValidatedWithAClearMessage) {
 
 TEST_F(ImportTest, ASucceededImportIsDoneAndStillAnsweredAfterARestart) {
   v1::Operation op;
-  ASSERT_TRUE(Import("fc.nc", ForecastBytes(dir_, kT0), &op).ok());
+  ASSERT_TRUE(Import("fc.nc", test::ForecastBytes(dir_, kT0), &op).ok());
   const v1::Operation done = Done(op.name());
   ASSERT_TRUE(done.has_response()) << done.DebugString();
   v1::ImportForecastResponse resp;
@@ -149,7 +122,7 @@ TEST_F(ImportTest, AFailedUploadGoesToFailedWithItsReasonAndStaysFailedAfterARes
   ASSERT_TRUE(done.has_error()) << done.DebugString();
   EXPECT_EQ(done.error().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
   EXPECT_EQ(Names(data() + "/failed"), (std::vector<std::string>{"junk.nc", "junk.nc.reason"}));
-  EXPECT_TRUE(ReadText(data() + "/failed/junk.nc.reason").starts_with("NOT_NETCDF: "));
+  EXPECT_TRUE(test::ReadWhole(data() + "/failed/junk.nc.reason").starts_with("NOT_NETCDF: "));
   for (const std::string& n : Names(data() + "/imports")) EXPECT_TRUE(n.ends_with(".done")) << n;
   Open();
   EXPECT_EQ(Done(op.name()).SerializeAsString(), done.SerializeAsString());
@@ -162,7 +135,7 @@ TEST_F(ImportTest, ABombFailsTooLargeAndTheLastGoodForecastKeepsServing) {
   o.max_decoded_bytes = 64 << 20;
   Open(o);
   v1::Operation op;
-  ASSERT_TRUE(Import("good.nc", ForecastBytes(dir_, kT0), &op).ok());
+  ASSERT_TRUE(Import("good.nc", test::ForecastBytes(dir_, kT0), &op).ok());
   ASSERT_TRUE(Done(op.name()).has_response());
   const std::string bomb = dir_ + "/bomb.nc";
   int ncid = -1, d[3], t = -1, u = -1, v = -1;
@@ -188,23 +161,24 @@ TEST_F(ImportTest, ABombFailsTooLargeAndTheLastGoodForecastKeepsServing) {
   ASSERT_TRUE(done.has_error()) << done.DebugString();
   EXPECT_EQ(done.error().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
   EXPECT_NE(done.error().message().find("too large"), std::string::npos) << done.error().message();
-  EXPECT_TRUE(ReadText(data() + "/failed/bomb.nc.reason").starts_with("TOO_LARGE: "));
+  EXPECT_TRUE(test::ReadWhole(data() + "/failed/bomb.nc.reason").starts_with("TOO_LARGE: "));
   EXPECT_EQ(backend_->snapshot()->catalog->entries().size(), 1u);  // the good one still serves
 }
 
 TEST_F(ImportTest, AnIngestPastItsDeadlineFailsCleanly) {
   v1::Operation op;
-  ASSERT_TRUE(Import("good.nc", ForecastBytes(dir_, kT0), &op).ok());
+  ASSERT_TRUE(Import("good.nc", test::ForecastBytes(dir_, kT0), &op).ok());
   ASSERT_TRUE(Done(op.name()).has_response());
   BackendOptions o;
   o.ingest_deadline_s = 1e-9;  // over before the first file is opened
   Open(o);
-  ASSERT_TRUE(Import("late.nc", ForecastBytes(dir_, kT0 + 86400), &op).ok());
+  ASSERT_TRUE(Import("late.nc", test::ForecastBytes(dir_, kT0 + 86400), &op).ok());
   const v1::Operation done = Done(op.name());
   ASSERT_TRUE(done.has_error()) << done.DebugString();
   EXPECT_EQ(done.error().code(), static_cast<int>(absl::StatusCode::kDeadlineExceeded));
   EXPECT_NE(done.error().message().find("deadline"), std::string::npos);
-  EXPECT_TRUE(ReadText(data() + "/failed/late.nc.reason").starts_with("DEADLINE_EXCEEDED: "));
+  EXPECT_TRUE(
+      test::ReadWhole(data() + "/failed/late.nc.reason").starts_with("DEADLINE_EXCEEDED: "));
   EXPECT_EQ(backend_->snapshot()->catalog->entries().size(), 1u);
 }
 
@@ -214,7 +188,7 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
   o.retention.max_cycles_per_source = 1;
   Open(o);
   v1::Operation op;
-  ASSERT_TRUE(Import("a.nc", ForecastBytes(dir_, kT0), &op).ok());
+  ASSERT_TRUE(Import("a.nc", test::ForecastBytes(dir_, kT0), &op).ok());
   v1::ImportForecastResponse a;
   ASSERT_TRUE(Done(op.name()).response().UnpackTo(&a));
   hitchhike::v1::Mission m;
@@ -230,7 +204,7 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
             a.forecast().forecast_id());
   // A newer cycle of the same source that does not cover the mission: retention (1 cycle per
   // source) would drop the mission's forecast, but the served value needs it.
-  ASSERT_TRUE(Import("b.nc", ForecastBytes(dir_, kT0 + 86400, -60), &op).ok());
+  ASSERT_TRUE(Import("b.nc", test::ForecastBytes(dir_, kT0 + 86400, -60), &op).ok());
   v1::ImportForecastResponse b;
   ASSERT_TRUE(Done(op.name()).response().UnpackTo(&b));
   EXPECT_FALSE(b.forecast().pinned());
@@ -250,7 +224,7 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
   EXPECT_TRUE(got.pinned());
   // Once the mission is gone nothing needs it: the next ingest's retention removes it.
   ASSERT_TRUE(backend_->DeleteMission("operators/acme/missions/m1").ok());
-  ASSERT_TRUE(Import("c.nc", ForecastBytes(dir_, kT0 + 2 * 86400, -60), &op).ok());
+  ASSERT_TRUE(Import("c.nc", test::ForecastBytes(dir_, kT0 + 2 * 86400, -60), &op).ok());
   ASSERT_TRUE(Done(op.name()).has_response());
   EXPECT_EQ(backend_->snapshot()->catalog->Get(a.forecast().forecast_id()), nullptr);
 }
