@@ -16,6 +16,14 @@ option(HH_BENCH "Build the benchmarks in bench/" ON)
 # or thread counts on one machine.
 add_compile_options(-Wall -Wextra -Werror -fno-math-errno -fno-trapping-math -ffp-contract=fast)
 
+# lld (Debian's `lld`, installed by scripts/setup.sh) links a test binary about 4x faster than
+# GNU ld, and there are about a hundred of them per tree; GNU ld remains the fallback.
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-fuse-ld=lld" HH_HAVE_LLD)
+if(HH_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 # Target ISA. "native" (the default) tunes for the build machine, which is where the README
 # commands run the server; use e.g. -DHH_ARCH=x86-64-v3 for binaries that move between machines
 # (docker/ does), or -DHH_ARCH= for the compiler's baseline.

@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libnetcdf-c++4-dev libnetcdf-dev netcdf-bin libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libsqlite3-dev sqlite3 python3-xarray python3-netcdf4
-  libcpp-httplib-dev libboost-dev golang-github-gogo-googleapis-dev libssl-dev openssl wrk clang libclang-rt-14-dev curl
+  libcpp-httplib-dev libboost-dev golang-github-gogo-googleapis-dev libssl-dev openssl wrk clang libclang-rt-14-dev lld curl
 )
 
 missing=()

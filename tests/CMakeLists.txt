@@ -74,18 +74,50 @@ function(hh_included_targets out src)
   set(${out} ${targets} PARENT_SCOPE)
 endfunction()
 
-function(hh_test name)
-  add_executable(${name} ${ARGN})
-  hh_included_targets(libs ${ARGN})
-  target_link_libraries(${name} PRIVATE hh_planning ${libs} GTest::gtest_main GTest::gmock)
-  target_compile_definitions(${name} PRIVATE
-    HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-    HH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+# One precompiled header for every test: gtest/gmock, the standard library, Abseil, the API's
+# protos, gRPC and the httplib client, which every test TU otherwise parses again (about half of an
+# e2e test's compile time). The PCH's compiler flags and macros must equal each test's exactly
+# (clang refuses any difference; GCC's -Winvalid-pch with -Werror does too), so every test gets the
+# union of the macros and include folders its libraries would bring, whether it links them or not.
+set(HH_TEST_DEFINES
+  HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  HH_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  GTEST_HAS_PTHREAD=1 BOOST_ALL_NO_LIB
+  CPPHTTPLIB_OPENSSL_SUPPORT CPPHTTPLIB_ZLIB_SUPPORT CPPHTTPLIB_BROTLI_SUPPORT)
+if(HDF5_C_INCLUDE AND HDF5_C_LIB)
+  list(APPEND HH_TEST_DEFINES HH_HAVE_HDF5=1)
+endif()
+function(hh_test_flags name)
+  target_compile_definitions(${name} PRIVATE ${HH_TEST_DEFINES})
+  # The PCH needs the generated API headers' folder and -pthread's _REENTRANT in every test.
+  target_include_directories(${name} SYSTEM PRIVATE ${PROJECT_BINARY_DIR}/proto_gen)
+  target_compile_options(${name} PRIVATE -pthread)
   # The test bodies themselves need no -O3: the work they time or repeat runs in the libraries,
   # which keep the build type's flags. -O1 compiles gtest's macro-heavy bodies about 35% faster.
   if(CMAKE_BUILD_TYPE STREQUAL "Release")
     target_compile_options(${name} PRIVATE -O1)
   endif()
+endfunction()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch_anchor.cc "")
+add_library(hh_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_anchor.cc)
+target_link_libraries(hh_test_pch PRIVATE hh_api gRPC::grpc++ hh_test_httplib GTest::gtest
+                      GTest::gmock absl::status absl::statusor absl::strings absl::time)
+hh_test_flags(hh_test_pch)
+target_precompile_headers(hh_test_pch PRIVATE
+  <algorithm> <atomic> <chrono> <cmath> <filesystem> <fstream> <functional> <map> <memory>
+  <optional> <set> <sstream> <string> <thread> <utility> <vector>
+  <gtest/gtest.h> <gmock/gmock.h>
+  <absl/status/statusor.h> <absl/strings/str_cat.h> <absl/strings/str_format.h>
+  <absl/time/time.h>
+  <hitchhike/v1/mission.pb.h> <hitchhike/v1/planning.pb.h> <google/protobuf/util/json_util.h>
+  <grpcpp/grpcpp.h> <httplib.h>)
+
+function(hh_test name)
+  add_executable(${name} ${ARGN})
+  hh_included_targets(libs ${ARGN})
+  target_link_libraries(${name} PRIVATE hh_planning ${libs} GTest::gtest_main GTest::gmock)
+  hh_test_flags(${name})
+  target_precompile_headers(${name} REUSE_FROM hh_test_pch)
   # Scratch files go under this build tree, not a shared /tmp: two test runs at once (a CI clone
   # and a developer tree, or the Release and ASan builds) must never see each other's files.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60

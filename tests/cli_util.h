@@ -17,7 +17,9 @@
 
 namespace hh::test {
 
-inline std::string Binary() { return std::string(HH_BINARY_DIR) + "/bin/hitchhike"; }
+// One literal, not `std::string + const char*`: GCC 12's -Warray-bounds misfires on the inlined
+// operator+ (a known false positive) once the test PCH changes what gets inlined.
+inline std::string Binary() { return HH_BINARY_DIR "/bin/hitchhike"; }
 
 // ---- Running the binary ----
 
