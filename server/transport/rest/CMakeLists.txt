@@ -12,3 +12,9 @@ add_library(hh_rest router.cc path_template.cc field_binding.cc json_strict.cc e
 target_link_libraries(hh_rest PUBLIC hh_planning hh_proto_json hh_errors hh_api hh_googleapis
                       protobuf::libprotobuf absl::cord Boost::headers OpenSSL::SSL
                       OpenSSL::Crypto Threads::Threads)
+if(HH_SANITIZE)
+  # Beast's composed operations, instantiated for plain and TLS streams, take clang's inliner
+  # 150 s of CPU under ASan at -O1 (38 s at -O0), the longest compile in the CI by far. The
+  # sanitizer tree checks memory and UB, not speed: this one file goes unoptimised there.
+  set_source_files_properties(http_server.cc PROPERTIES COMPILE_OPTIONS -O0)
+endif()
