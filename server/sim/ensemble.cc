@@ -9,6 +9,64 @@
 
 namespace hh::sim {
 
+namespace {
+
+// The streamfunction modes' velocity at local coordinates (x, y) in m and time t in s after the
+// origin; `metric` = cos(phi0) / cos(phi) turns the x-derivative into the spherical one.
+void SumModes(const std::vector<PerturbationMode>& modes, double x, double y, double t,
+              double metric, double* u, double* v) {
+  for (const PerturbationMode& md : modes) {
+    const double s = md.amp * std::sin(md.kx * x + md.ky * y + md.phase + md.omega * t);
+    *u += s * md.ky / md.kn;
+    *v -= s * md.kx / md.kn * metric;
+  }
+}
+
+}  // namespace
+
+std::vector<PerturbationMode> DrawPerturbationModes(uint64_t seed, int member) {
+  synth::Rng rng(synth::MixSeed(seed, static_cast<uint64_t>(member)));
+  std::vector<PerturbationMode> modes;
+  for (int m = 0; m < kPerturbationModes; ++m) {
+    const double wavelength = rng.Uniform(kPerturbationMinWavelengthM, kPerturbationMaxWavelengthM);
+    const double dir = rng.Uniform(0, 2 * kPi);
+    const double k = 2 * kPi / wavelength;
+    PerturbationMode md;
+    md.kx = k * std::cos(dir);
+    md.ky = k * std::sin(dir);
+    md.kn = k;
+    md.amp = rng.Uniform(0.5, 1.0);
+    md.phase = rng.Uniform(0, 2 * kPi);
+    const double period = rng.Uniform(2 * 86400.0, 10 * 86400.0);
+    md.omega = (rng.Uniform() < 0.5 ? -1 : 1) * 2 * kPi / period;
+    modes.push_back(md);
+  }
+  return modes;
+}
+
+PointPerturbation::PointPerturbation(double rmse_mps, uint64_t seed, int member, double lon0_deg,
+                                     double lat0_deg, double t0_unix_s)
+    : lon0_deg_(lon0_deg), phi0_(lat0_deg * kDegToRad), t0_unix_s_(t0_unix_s) {
+  if (member < 1 || !(rmse_mps > 0)) return;
+  modes_ = DrawPerturbationModes(seed, member);
+  // Each mode's |velocity|^2 averages amp^2 / 2 over its phase (metric 1), and the phases are
+  // independent, so the expected mean square of the sum is sum(amp^2) / 2.
+  double ms = 0;
+  for (const PerturbationMode& md : modes_) ms += 0.5 * md.amp * md.amp;
+  scale_ = ms > 0 ? rmse_mps / std::sqrt(ms) : 0;
+}
+
+Velocity PointPerturbation::At(double lon_deg, double lat_deg, double t_unix_s) const {
+  if (modes_.empty()) return Velocity{};
+  const double cos0 = std::cos(phi0_);
+  const double phi = lat_deg * kDegToRad;
+  const double x = kEarthRadiusM * cos0 * (lon_deg - lon0_deg_) * kDegToRad;
+  const double y = kEarthRadiusM * (phi - phi0_);
+  double u = 0, v = 0;
+  SumModes(modes_, x, y, t_unix_s - t0_unix_s_, cos0 / std::cos(phi), &u, &v);
+  return Velocity{scale_ * u, scale_ * v};
+}
+
 absl::StatusOr<FlowField> PerturbFlow(const FlowField& base, double rmse_mps, uint64_t seed,
                                       int member) {
   if (member < 0) return absl::InvalidArgumentError("member must be >= 0");
@@ -21,25 +79,7 @@ absl::StatusOr<FlowField> PerturbFlow(const FlowField& base, double rmse_mps, ui
   const int nt = base.num_times();
   const std::vector<uint8_t>& land = base.land_mask();
 
-  struct Mode {
-    double kx, ky, kn, amp, phase, omega;
-  };
-  synth::Rng rng(synth::MixSeed(seed, static_cast<uint64_t>(member)));
-  std::vector<Mode> modes;
-  for (int m = 0; m < kPerturbationModes; ++m) {
-    const double wavelength = rng.Uniform(kPerturbationMinWavelengthM, kPerturbationMaxWavelengthM);
-    const double dir = rng.Uniform(0, 2 * kPi);
-    const double k = 2 * kPi / wavelength;
-    Mode md;
-    md.kx = k * std::cos(dir);
-    md.ky = k * std::sin(dir);
-    md.kn = k;
-    md.amp = rng.Uniform(0.5, 1.0);
-    md.phase = rng.Uniform(0, 2 * kPi);
-    const double period = rng.Uniform(2 * 86400.0, 10 * 86400.0);
-    md.omega = (rng.Uniform() < 0.5 ? -1 : 1) * 2 * kPi / period;
-    modes.push_back(md);
-  }
+  const std::vector<PerturbationMode> modes = DrawPerturbationModes(seed, member);
   // Local coordinates: x = R cos(phi0) (lambda - lambda0), y = R (phi - phi0) (radians), so that
   // psi(lambda, phi) is a smooth function on the sphere and the spherical formulas below give an
   // exactly divergence-free velocity.
@@ -60,11 +100,7 @@ absl::StatusOr<FlowField> PerturbFlow(const FlowField& base, double rmse_mps, ui
         if (land[q]) continue;
         const double x = kEarthRadiusM * cos0 * (g.lon_deg(i) - g.lon0_deg) * kDegToRad;
         double u = 0, v = 0;
-        for (const Mode& md : modes) {
-          const double s = md.amp * std::sin(md.kx * x + md.ky * y + md.phase + md.omega * t);
-          u += s * md.ky / md.kn;
-          v -= s * md.kx / md.kn * metric;
-        }
+        SumModes(modes, x, y, t, metric, &u, &v);
         du[k * n + q] = static_cast<float>(u);
         dv[k * n + q] = static_cast<float>(v);
         sum2 += u * u + v * v;

@@ -53,6 +53,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/sim/stats.h"
 
 namespace hh::eval {
 
@@ -95,13 +96,10 @@ struct ControllerSummary {
 absl::StatusOr<ControllerSummary> Summarize(const std::vector<MissionResult>& ctrl,
                                             const std::vector<MissionResult>& hindsight);
 
-struct Interval {
-  double lo = 0.0, hi = 0.0;
-};
-
-// The Wilson score interval of successes / n at normal quantile z (1.959964: 95 %). NaN ends
-// when n = 0; InvalidArgument when n < 0, successes < 0 or successes > n, or z <= 0.
-absl::StatusOr<Interval> WilsonInterval(int successes, int n, double z = 1.959964);
+// The Wilson interval and the type-7 quantile (server/sim/stats.h), used here under these names.
+using sim::Interval;
+using sim::Quantile;
+using sim::WilsonInterval;
 
 struct ZTest {
   double z = 0.0;
@@ -134,10 +132,6 @@ struct RmseBinning {
 // Success rate binned by forecast RMSE, and a count-weighted line through the bins.
 absl::StatusOr<RmseBinning> BinByForecastRmse(const std::vector<MissionResult>& results,
                                               int bins = 20);
-
-// Type-7 quantile of `values` (any order), q in [0, 1]; NaN when empty. +inf values are allowed
-// (an infinitely late follower): the quantile is +inf from the first of them on, never NaN.
-double Quantile(std::vector<double> values, double q);
 
 }  // namespace hh::eval
 
