@@ -13,8 +13,10 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/ingest/cgrid.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/land_mask.h"
 #include "server/ingest/limits.h"
 #include "server/ingest/nc_decode.h"
 #include "server/ingest/nc_dims.h"
@@ -22,7 +24,6 @@
 #include "server/ingest/regrid.h"
 
 namespace hh::ingest {
-namespace {
 
 // 1 where a node's coordinates can be used: finite, not the coordinate's _FillValue or
 // missing_value, |lat| <= 90, |lon| <= 720, and not (0, 0) unless a neighbour lies within 2 deg
@@ -66,6 +67,8 @@ std::vector<uint8_t> ValidCoordinates(int ncid, int lon_id, int lat_id,
   }
   return valid;
 }
+
+namespace {
 
 // A unit vector on the sphere.
 struct V3 {
@@ -138,25 +141,18 @@ struct Rotation {
   std::vector<double> cos, sin, hand;
 };
 
-absl::StatusOr<Rotation> GridRotation(int ncid, const std::string& path,
-                                      const std::vector<int>& cdims, const std::vector<double>& lon,
-                                      const std::vector<double>& lat,
-                                      const std::vector<uint8_t>& valid, int ny, int nx) {
+Rotation GridRotation(const std::vector<double>& angle_rad, const std::vector<double>& lon,
+                      const std::vector<double>& lat, const std::vector<uint8_t>& valid, int ny,
+                      int nx) {
   const size_t n = lon.size();
   Rotation r;
   r.cos.resize(n);
   r.sin.resize(n);
   r.hand.assign(n, 1.0);
-  if (const int aid = AngleVar(ncid, cdims); aid >= 0) {
-    std::vector<double> a(n);
-    if (nc_get_var_double(ncid, aid, a.data()) != NC_NOERR) {
-      return IngestError(IngestReason::kTruncated, absl::StrCat(path, ": cannot read 'angle'"));
-    }
-    const std::string units = Normalized(UnitsAtt(ncid, aid).value_or(""));
-    const double scale = units.starts_with("deg") ? kDegToRad : 1.0;
+  if (angle_rad.size() == n) {
     for (size_t q = 0; q < n; ++q) {
-      r.cos[q] = std::cos(a[q] * scale);
-      r.sin[q] = std::sin(a[q] * scale);
+      r.cos[q] = std::cos(angle_rad[q]);
+      r.sin[q] = std::sin(angle_rad[q]);
     }
     return r;
   }
@@ -175,12 +171,22 @@ absl::StatusOr<Rotation> GridRotation(int ncid, const std::string& path,
   return r;
 }
 
+std::string Meta(const std::vector<std::pair<std::string, std::string>>& meta,
+                 const std::string& key) {
+  for (const auto& kv : meta) {
+    if (kv.first == key) return kv.second;
+  }
+  return "";
+}
+
 bool Read2d(int ncid, int id, std::vector<double>* out) {
   size_t n = 1;
   for (int d : VarDims(ncid, id)) n *= DimLen(ncid, d);
   out->resize(n);
   return nc_get_var_double(ncid, id, out->data()) == NC_NOERR;
 }
+
+}  // namespace
 
 // +1 if point (j, i) of (plon, plat) lies halfway between T(j, i) and T(j + dj, i + di) for at
 // least 90 % of the nodes that have both, -1 if halfway between T(j - dj, i - di) and T(j, i),
@@ -212,8 +218,6 @@ int FaceSide(const std::vector<double>& plon, const std::vector<double>& plat,
   if (votes[1] >= 0.9 * checked) return -1;
   return 0;
 }
-
-}  // namespace
 
 std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat) {
   const std::vector<int> cdims = VarDims(ncid, u_lon);
@@ -289,29 +293,6 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     return IngestError(IngestReason::kTruncated,
                        absl::StrCat(path, ": cannot read 2-D coordinates"));
   }
-  // Invalid coordinates (NEMO's eliminated land processors: fill or (0, 0)) are dropped before
-  // the hull is built, and their values are land.
-  const std::vector<uint8_t> valid = ValidCoordinates(ncid, lon_id, lat_id, lon, lat, ny, nx);
-  size_t first = 0, invalid = 0;
-  for (size_t q = valid.size(); q-- > 0;) {
-    if (valid[q]) first = q;
-    invalid += !valid[q];
-  }
-  if (invalid == valid.size()) {
-    return IngestError(IngestReason::kGridMismatch,
-                       absl::StrCat(path, ": no node of '", uname,
-                                    "' has valid coordinates (all fill, out of range or (0, 0))"));
-  }
-  for (double& x : lon) {  // one continuous range around the first valid node
-    if (!std::isfinite(x)) continue;
-    while (x - lon[first] > 180) x -= 360;
-    while (x - lon[first] < -180) x += 360;
-  }
-  absl::StatusOr<RegridPlan> plan = PlanRegrid(lon, lat, ny, nx, options.regrid_deg, &valid);
-  if (!plan.ok()) {
-    return IngestError(IngestReason::kUnsupported,
-                       absl::StrCat(path, ": ", plan.status().message()));
-  }
   if (frame == VectorFrame::kUnknown) {
     if (AngleVar(ncid, cdims) < 0) {
       return IngestError(
@@ -324,13 +305,27 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     }
     frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
   }
+  SourceField field;
+  field.ny = ny;
+  field.nx = nx;
+  field.lon = std::move(lon);
+  field.lat = std::move(lat);
+  // Invalid coordinates (NEMO's eliminated land processors: fill or (0, 0)) are dropped before
+  // the hull is built, and their values are land.
+  field.valid = ValidCoordinates(ncid, lon_id, lat_id, field.lon, field.lat, ny, nx);
+  if (const int aid = AngleVar(ncid, cdims); aid >= 0 && frame == VectorFrame::kGrid) {
+    absl::StatusOr<std::vector<double>> a = ReadAngle(ncid, aid, path);
+    if (!a.ok()) return a.status();
+    field.angle_rad = std::move(*a);
+  }
   absl::StatusOr<std::vector<double>> times =
       ReadValidTimes(ncid, dims, pos_time, path, uname, options);
   if (!times.ok()) return times.status();
+  field.times = std::move(*times);
 
   // All steps of both components on the source grid first: land stored as exact zeros is found
   // there (a regridded coast mixes zeros into ocean values).
-  const size_t n = plan->grid.size(), nt = times->size(), ns = static_cast<size_t>(ny) * nx;
+  const size_t nt = field.times.size(), ns = static_cast<size_t>(ny) * nx;
   std::vector<double> src[2];
   std::vector<double> slice;
   for (int c = 0; c < 2; ++c) {
@@ -341,74 +336,127 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
       if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
       if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;
       for (size_t q = 0; q < ns; ++q) {  // nodes with invalid coordinates are land, unchecked
-        if (valid[q] && std::abs(slice[q]) > kMaxCurrentMps) return reader.SpeedError(slice[q], k);
+        if (field.valid[q] && std::abs(slice[q]) > kMaxCurrentMps) {
+          return reader.SpeedError(slice[q], k);
+        }
       }
       std::copy(slice.begin(), slice.end(), src[c].begin() + k * ns);
     }
   }
-  std::vector<std::pair<std::string, std::string>> meta;
   if (cgrid != nullptr) {  // faces -> T points: the mean of the two faces, land without both
-    const double nan = std::numeric_limits<double>::quiet_NaN();
     std::vector<double> face;
     for (int c = 0; c < 2; ++c) {
       const int dj = c == 0 ? 0 : cgrid->v_dj, di = c == 0 ? cgrid->u_di : 0;
       for (size_t k = 0; k < nt; ++k) {
         double* x = src[c].data() + k * ns;
         face.assign(x, x + ns);
-        for (int j = 0; j < ny; ++j) {
-          for (int i = 0; i < nx; ++i) {
-            // T(j, i) lies between the faces at (j, i) and (j - dj, i - di).
-            const int jj = j - dj, ii = i - di;
-            const size_t q = static_cast<size_t>(j) * nx + i;
-            x[q] = jj < 0 || jj >= ny || ii < 0 || ii >= nx
-                       ? nan
-                       : 0.5 * (face[q] + face[static_cast<size_t>(jj) * nx + ii]);
-          }
-        }
+        AverageFaces(face.data(), ny, nx, dj, di, ny, nx, x);
       }
     }
-    meta.emplace_back("ingest.destaggered",
-                      absl::StrCat("C-grid: u and v averaged from their faces onto the points of ",
-                                   VarName(ncid, lon_id), "/", VarName(ncid, lat_id)));
+    field.meta.emplace_back(
+        "ingest.destaggered",
+        absl::StrCat("C-grid: u and v averaged from their faces onto the points of ",
+                     VarName(ncid, lon_id), "/", VarName(ncid, lat_id)));
   }
+  field.u = std::move(src[0]);
+  field.v = std::move(src[1]);
+  return FinishCurvilinear(ncid, path, std::move(field), frame, source, options);
+}
+
+absl::StatusOr<std::vector<double>> ReadAngle(int ncid, int angle_id, const std::string& path) {
+  size_t n = 1;
+  for (int d : VarDims(ncid, angle_id)) n *= DimLen(ncid, d);
+  std::vector<double> a(n);
+  if (nc_get_var_double(ncid, angle_id, a.data()) != NC_NOERR) {
+    return IngestError(IngestReason::kTruncated,
+                       absl::StrCat(path, ": cannot read '", VarName(ncid, angle_id), "'"));
+  }
+  const std::string units = Normalized(UnitsAtt(ncid, angle_id).value_or(""));
+  if (units.starts_with("deg")) {
+    for (double& x : a) x *= kDegToRad;
+  }
+  return a;
+}
+
+absl::StatusOr<Forecast> FinishCurvilinear(int ncid, const std::string& path, SourceField field,
+                                           VectorFrame frame, const std::string& source,
+                                           const ReadOptions& options) {
+  const int ny = field.ny, nx = field.nx;
+  std::vector<double>& lon = field.lon;
+  const std::vector<double>& lat = field.lat;
+  const std::vector<uint8_t>& valid = field.valid;
+  std::vector<std::pair<std::string, std::string>> meta = std::move(field.meta);
+  size_t first = 0, invalid = 0;
+  for (size_t q = valid.size(); q-- > 0;) {
+    if (valid[q]) first = q;
+    invalid += !valid[q];
+  }
+  if (invalid == valid.size()) {
+    return IngestError(IngestReason::kGridMismatch,
+                       absl::StrCat(path,
+                                    ": no node of the grid has valid coordinates (all fill, out "
+                                    "of range or (0, 0))"));
+  }
+  for (double& x : lon) {  // one continuous range around the first valid node
+    if (!std::isfinite(x)) continue;
+    while (x - lon[first] > 180) x -= 360;
+    while (x - lon[first] < -180) x += 360;
+  }
+  absl::StatusOr<RegridPlan> plan = PlanRegrid(lon, lat, ny, nx, options.regrid_deg, &valid);
+  if (!plan.ok()) {
+    return IngestError(IngestReason::kUnsupported,
+                       absl::StrCat(path, ": ", plan.status().message()));
+  }
+  const size_t n = plan->grid.size(), nt = field.times.size(), ns = static_cast<size_t>(ny) * nx;
+  std::vector<double>* src[2] = {&field.u, &field.v};
   for (int c = 0; c < 2; ++c) {
     for (size_t k = 0; k < nt; ++k) {
       for (size_t q = 0; q < ns; ++q) {
-        if (!valid[q]) src[c][k * ns + q] = std::numeric_limits<double>::quiet_NaN();
+        if (!valid[q]) (*src[c])[k * ns + q] = std::numeric_limits<double>::quiet_NaN();
       }
     }
   }
   if (invalid > 0) meta.emplace_back("ingest.invalid_coordinate_nodes", absl::StrCat(invalid));
+  bool masked = false;
+  if (absl::Status s =
+          ApplySourceMask(ncid, path, options, ny, nx, &field.u, &field.v, &meta, &masked);
+      !s.ok()) {
+    return s;
+  }
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
-    NoteZeroLand(MarkZeroLand(&src[0], &src[1], ns), &meta);
+    NoteZeroLand(MarkZeroLand(&field.u, &field.v, ns), &meta);
   if (frame == VectorFrame::kGrid) {
-    absl::StatusOr<Rotation> rot = GridRotation(ncid, path, cdims, lon, lat, valid, ny, nx);
-    if (!rot.ok()) return rot.status();
+    const Rotation rot = GridRotation(field.angle_rad, lon, lat, valid, ny, nx);
     for (size_t k = 0; k < nt; ++k) {
-      double* u = src[0].data() + k * ns;
-      double* v = src[1].data() + k * ns;
+      double* u = field.u.data() + k * ns;
+      double* v = field.v.data() + k * ns;
       for (size_t q = 0; q < ns; ++q) {
-        const double c = rot->cos[q], sn = rot->sin[q], h = rot->hand[q];
+        const double c = rot.cos[q], sn = rot.sin[q], h = rot.hand[q];
         const double e = u[q] * c - h * v[q] * sn, nn = u[q] * sn + h * v[q] * c;
         u[q] = e;  // NaN where the direction is unknown: land
         v[q] = nn;
       }
     }
     meta.emplace_back("ingest.vector_rotation",
-                      AngleVar(ncid, cdims) >= 0 ? "grid-relative, rotated by 'angle'"
-                                                 : "grid-relative, rotated by the grid direction");
+                      !field.angle_rad.empty()
+                          ? absl::StrCat("grid-relative, rotated by '", field.angle_name, "'")
+                          : "grid-relative, rotated by the grid direction");
   }
   std::vector<float> uv[2];
   for (int c = 0; c < 2; ++c) {
     uv[c].resize(nt * n);
     for (size_t k = 0; k < nt; ++k) {
-      ApplyRegrid(*plan, src[c].data() + k * ns, uv[c].data() + k * n);
+      ApplyRegrid(*plan, src[c]->data() + k * ns, uv[c].data() + k * n);
     }
   }
-  absl::StatusOr<Forecast> f = FinishForecast(ncid, path, plan->grid, std::move(*times),
+  absl::StatusOr<Forecast> f = FinishForecast(ncid, path, plan->grid, std::move(field.times),
                                               std::move(uv[0]), std::move(uv[1]), source, options);
   if (f.ok()) {
     f->ingest_meta = std::move(meta);
+  } else if (masked && IngestReasonName(f.status()) == "ALL_LAND") {
+    return IngestError(IngestReason::kAllLand,
+                       absl::StrCat(path, ": the mask leaves no water (", Meta(meta, "ingest.mask"),
+                                    "); check its convention or name another with --mask"));
   } else if (!meta.empty() && IngestReasonName(f.status()) == "ALL_LAND") {
     return IngestError(IngestReason::kAllLand,
                        absl::StrCat(path,

@@ -15,8 +15,10 @@
 #ifndef HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 #define HITCHHIKE_SERVER_INGEST_CURVILINEAR_H_
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -37,6 +39,44 @@ struct CGrid {
 // the coordinates' values (each U point halfway between two T points along i, each V point along
 // j), or nullopt.
 std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat);
+
+// 1 where node q of ny x nx 2-D coordinates (variables lon_id, lat_id of ncid, for their fill
+// values) can be used (see above: finite, in range, not a lone (0, 0)).
+std::vector<uint8_t> ValidCoordinates(int ncid, int lon_id, int lat_id,
+                                      const std::vector<double>& lon,
+                                      const std::vector<double>& lat, int ny, int nx);
+
+// +1 if point (j, i) of (plon, plat) lies halfway between T(j, i) and T(j + dj, i + di) for at
+// least 90 % of the interior nodes, -1 if halfway between T(j - dj, i - di) and T(j, i), else 0.
+// All arrays are ny x nx.
+int FaceSide(const std::vector<double>& plon, const std::vector<double>& plat,
+             const std::vector<double>& tlon, const std::vector<double>& tlat, int ny, int nx,
+             int dj, int di);
+
+// An angle variable (ROMS `angle`: from east to the i axis) in radians, unless its units say
+// degrees.
+absl::StatusOr<std::vector<double>> ReadAngle(int ncid, int angle_id, const std::string& path);
+
+// Both components on the source nodes of a curvilinear grid (T or rho points, after any
+// destaggering), before masking, rotation and regridding.
+struct SourceField {
+  int ny = 0, nx = 0;
+  std::vector<double> lon, lat;   // ny * nx, row-major
+  std::vector<uint8_t> valid;     // ValidCoordinates
+  std::vector<double> angle_rad;  // per node, the i axis from east; empty: from the lon/lat
+  std::string angle_name = "angle";
+  std::vector<double> times;
+  std::vector<double> u, v;  // times.size() * ny * nx, m/s, NaN = land
+  std::vector<std::pair<std::string, std::string>> meta;
+};
+
+// The shared tail of every curvilinear read: invalid nodes and the options' mask on these nodes
+// (land_mask.h) become land, then land from exact zeros, rotation of grid-relative components
+// (frame kGrid: by angle_rad, else by the grid direction), the regrid and FinishForecast.
+// `ncid` is the forecast file (product name, issue time, land_encoding, a mask in the file).
+absl::StatusOr<Forecast> FinishCurvilinear(int ncid, const std::string& path, SourceField field,
+                                           VectorFrame frame, const std::string& source,
+                                           const ReadOptions& options);
 
 // With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
 // both faces is land) and the T coordinates are used.

@@ -13,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "server/ingest/cgrid.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/limits.h"
@@ -229,6 +230,7 @@ SliceReader::SliceReader(int ncid, int varid, const std::vector<int>& dims, int 
     : ncid_(ncid),
       varid_(varid),
       pos_time_(pos_time),
+      pos_other_(pos_other),
       ny_(ny),
       nx_(nx),
       start_(dims.size(), 0),
@@ -401,7 +403,13 @@ absl::StatusOr<Forecast> ReadWithLookups(int ncid, const std::string& path, cons
   absl::StatusOr<int> uid = FindVelocity(ncid, path, options.u_var, u);
   if (!uid.ok()) return uid.status();
   absl::StatusOr<int> vid = FindVelocity(ncid, path, options.v_var, v);
-  if (!vid.ok()) return vid.status();
+  if (!vid.ok()) {
+    if (IngestReasonName(vid.status()) != "MISSING_VARIABLE") return vid.status();
+    return IngestError(IngestReason::kMissingVariable,  // NEMO grid_U: v is in grid_V
+                       absl::StrCat(vid.status().message(), "; if '", VarName(ncid, *uid),
+                                    "' has its v in another file (NEMO grid_U and grid_V), pass "
+                                    "--v-file FILE and the mesh with --mesh FILE"));
+  }
   return ReadGridded(ncid, path, *uid, *vid, source, options);
 }
 
@@ -409,15 +417,19 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
                                      const std::string& source, const ReadOptions& options) {
   const std::string uname = VarName(ncid, uid), vname = VarName(ncid, vid);
   const std::vector<int> dims = VarDims(ncid, uid);
+  if (VarDims(ncid, vid) != dims && IsRomsCGrid(ncid, uid, vid)) {
+    return ReadRomsCGrid(ncid, path, uid, vid, source, options);
+  }
   if (VarDims(ncid, vid) != dims) {
     return IngestError(
         IngestReason::kStaggeredGrid,
         absl::StrCat(path, ": unsupported: staggered grid ('", uname, "' ", DimList(ncid, dims),
                      ", '", vname, "' ", DimList(ncid, VarDims(ncid, vid)),
-                     "): destaggering C-grids (ROMS/CROCO u/v points, NEMO U/V points) is not "
-                     "built yet; interpolate u and v onto one set of points (rho or T points) "
-                     "first, or name collocated variables with --u-var/--v-var (e.g. ROMS "
-                     "u_eastward/v_northward)"));
+                     "): a C-grid is destaggered when the file has 2-D lon_rho/lat_rho "
+                     "(ROMS/CROCO, u on Ny x (Nx-1) and v on (Ny-1) x Nx of them) or, for NEMO, "
+                     "with --mesh FILE (T points); otherwise interpolate u and v onto one set "
+                     "of points (rho or T points) first, or name collocated variables with "
+                     "--u-var/--v-var (e.g. ROMS u_eastward/v_northward)"));
   }
   if (absl::Status s = CheckDeclaredSize(ncid, path, uname, dims, options); !s.ok()) return s;
   if (absl::Status s = CheckNotUnstructured(ncid, path, uid); !s.ok()) return s;

@@ -77,9 +77,13 @@ class SliceReader {
               size_t nx, int pos_time, int pos_other, double unit_scale, std::string path);
   absl::Status Read(size_t k, std::vector<double>* out);
   absl::Status SpeedError(double value, size_t k) const;
+  // Reads the other dimension at `level` instead of its surface level (ROMS s_rho: the last).
+  void SetLevel(size_t level) {
+    if (pos_other_ >= 0) start_[pos_other_] = level;
+  }
 
  private:
-  int ncid_, varid_, pos_time_;
+  int ncid_, varid_, pos_time_, pos_other_;
   size_t ny_, nx_, stride_y_ = 1, stride_x_ = 1;
   std::vector<size_t> start_, count_;
   std::vector<double> buf_;

@@ -34,7 +34,11 @@ ForecastReader MakeForecastReader(ReadOptions options) {
              -> absl::StatusOr<std::pair<Forecast, std::string>> {
     auto fc = ReadForecast(paths, options);
     if (!fc.ok()) return fc.status();
-    auto hash = HashFiles(paths);
+    std::vector<std::string> hashed = paths;  // the V, mesh and mask files shape it too
+    for (const std::string* extra : {&options.v_file, &options.mesh_file, &options.mask_file}) {
+      if (!extra->empty()) hashed.push_back(*extra);
+    }
+    auto hash = HashFiles(hashed);
     if (!hash.ok()) return hash.status();
     return std::make_pair(*std::move(fc), *std::move(hash));
   };

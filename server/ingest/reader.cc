@@ -12,9 +12,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "server/ingest/cgrid.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/land_mask.h"
 #include "server/ingest/limits.h"
 #include "server/ingest/netcdf/netcdf_util.h"
 #include "server/planning/common/time_util.h"
@@ -179,6 +181,12 @@ absl::Status ApplyZeroLand(Forecast* f, const ReadOptions& options) {
 absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
                                           const ReadOptions& options) {
   if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
+  if (ingest::WantsNemoCGrid(options)) {  // U, V and mesh in their own files (cgrid.h)
+    absl::StatusOr<Forecast> f = ingest::ReadNemoCGrid(paths, options);
+    if (!f.ok()) return f.status();
+    if (absl::Status s = ingest::ApplyGridMask(&*f, paths[0], options); !s.ok()) return s;
+    return f;
+  }
   std::vector<Forecast> parts;
   bool all_fill_land = true;
   uint64_t total_steps = 0;  // of the cycle so far: the merge holds them all once more
@@ -203,6 +211,7 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   absl::StatusOr<Forecast> f =
       parts.size() == 1 ? absl::StatusOr<Forecast>(std::move(parts[0])) : Merge(std::move(parts));
   if (!f.ok()) return f.status();
+  if (absl::Status s = ingest::ApplyGridMask(&*f, paths[0], options); !s.ok()) return s;
   if (!all_fill_land) {
     if (absl::Status s = ApplyZeroLand(&*f, options); !s.ok()) return s;
   }

@@ -31,6 +31,9 @@
 //   (central differences, second-order one-sided at edges; a left-handed grid flips v).
 //   Components without a standard_name on a curvilinear grid are grid-relative if an `angle`
 //   variable exists, else refused (UNSUPPORTED naming the attribute and --vector-frame).
+// - C-grids (cgrid.h): ROMS/CROCO u/v points beside 2-D lon_rho/lat_rho are averaged onto the
+//   interior rho points; NEMO U and V in their own files (options.v_file) and/or with a mesh file
+//   (options.mesh_file) onto the T points. A mask (options.mask_*, land_mask.h) makes land.
 // - Limits (limits.h): before reading a file's velocity data, its declared sizes are checked
 //   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read), and so is the
 //   merged cycle after each file of several (at most one file over); between files and
@@ -65,6 +68,13 @@ struct ReadOptions {
   std::string time_units = "";
   std::optional<double> time_origin_unix_s = std::nullopt;
   std::optional<double> valid_time_unix_s = std::nullopt;
+  // C-grids in several files (cgrid.h): `v_file` holds v when the path holds only u (NEMO
+  // grid_V beside grid_U); `mesh_file` the T-point coordinates and masks (NEMO mesh_mask or
+  // coordinates file: glamt/gphit, tmask/umask/vmask). Either one selects the NEMO C-grid reader.
+  std::string v_file = "", mesh_file = "";
+  // A land/sea mask (land_mask.h): variable `mask_var` (empty: found by name) of `mask_file`
+  // (empty: the forecast file itself); off when both are empty.
+  std::string mask_file = "", mask_var = "";
   // Most bytes one file's velocity pair may take once decoded (limits.h DecodedBytes); 0 = half
   // the memory limit (limits.h DefaultDecodeBudgetBytes), < 0 = no limit.
   int64_t max_decoded_bytes = 0;

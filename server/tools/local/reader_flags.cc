@@ -1,6 +1,7 @@
 #include "server/tools/local/reader_flags.h"
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 
 #include "absl/strings/str_cat.h"
 #include "server/planning/common/time_util.h"
@@ -20,6 +21,14 @@ void AddReaderFlags(CLI::App* app, ReaderFlags* f, const std::string& scope) {
                   scope + "RFC 3339 date replacing the one in the file's time units");
   app->add_option("--valid-time", f->valid_time,
                   scope + "RFC 3339 time of a file without a time axis (a mean: held steady)");
+  app->add_option("--v-file", f->v_file,
+                  scope + "NEMO C-grid: the file holding v (grid_V) beside the U file given");
+  app->add_option("--mesh", f->mesh,
+                  scope + "NEMO C-grid: mesh_mask or coordinates file (glamt/gphit, tmask, ...)");
+  app->add_option("--mask", f->mask,
+                  scope + "land/sea mask FILE[:VAR] (1 = water), or VAR in the forecast file");
+  app->add_flag("--roms-barotropic", f->roms_barotropic,
+                scope + "ROMS/CROCO: read the depth means ubar/vbar instead of the surface u/v");
 }
 
 absl::StatusOr<ReadOptions> ToReadOptions(const ReaderFlags& f) {
@@ -28,6 +37,31 @@ absl::StatusOr<ReadOptions> ToReadOptions(const ReaderFlags& f) {
   o.v_var = f.v_var;
   o.zero_is_water = f.zero_is_water;
   o.vector_frame = f.vector_frame;
+  o.v_file = f.v_file;
+  o.mesh_file = f.mesh;
+  if (f.roms_barotropic) {
+    if (!f.u_var.empty() || !f.v_var.empty()) {
+      return absl::InvalidArgumentError(
+          "--roms-barotropic names ubar/vbar itself: leave out --u-var/--v-var");
+    }
+    o.u_var = "ubar";
+    o.v_var = "vbar";
+  }
+  if (!f.mask.empty()) {
+    // FILE:VAR, FILE, or VAR of the forecast file (a value that is no file and has no colon).
+    const size_t colon = f.mask.rfind(':');
+    std::string file = colon == std::string::npos ? f.mask : f.mask.substr(0, colon);
+    std::string var = colon == std::string::npos ? "" : f.mask.substr(colon + 1);
+    if (colon == std::string::npos && !std::filesystem::exists(file)) {
+      var = file;
+      file.clear();
+    }
+    if (colon != std::string::npos && var.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("--mask ", f.mask, ": no variable after ':'"));
+    }
+    o.mask_file = file;
+    o.mask_var = var;
+  }
   if (!f.time_units.empty()) {
     if (absl::Status s = ParseCfTimeUnits(f.time_units).status(); !s.ok()) {
       return absl::InvalidArgumentError(absl::StrCat("--time-units: ", s.message()));
