@@ -2,13 +2,14 @@
 // file's surface currents on a regular lon/lat grid into a single-file Forecast.
 //
 // Contract (see reader.h for the overall rules):
-// - u and v must have the same dimensions; otherwise STAGGERED_GRID ("unsupported: staggered
-//   grid"). They must also sit on the same points: when their `coordinates` attributes name
-//   different lon/lat variables whose values differ (by more than 1e-5 deg, or in size), they are
-//   a C-grid: when 2-D T-point coordinates (nav_lon/nav_lat, glamt/gphit, lon_rho/lat_rho, ...)
-//   lie halfway between the U points along i and the V points along j, u and v are averaged
-//   onto the T points (curvilinear.h; ingest_meta "ingest.destaggered"); otherwise
-//   STAGGERED_GRID ("unsupported: staggered C-grid", naming both sets and the fix).
+// - u and v must have the same dimensions, unless they are a ROMS/CROCO C-grid beside 2-D
+//   lon_rho/lat_rho (cgrid.h); otherwise STAGGERED_GRID ("unsupported: staggered grid"). They must
+//   also sit on the same points: when their `coordinates` attributes name different lon/lat
+//   variables whose values differ (by more than 1e-5 deg, or in size), they are a C-grid: when 2-D
+//   T-point coordinates (nav_lon/nav_lat, glamt/gphit, lon_rho/lat_rho, ...) lie halfway between
+//   the U points along i and the V points along j, u and v are averaged onto the T points
+//   (curvilinear.h; ingest_meta "ingest.destaggered"); otherwise STAGGERED_GRID ("unsupported:
+//   staggered C-grid", naming both sets and the fix).
 // - Unstructured meshes (UGRID mesh_topology, a `mesh`/`location` attribute, or lon and lat along
 //   u's one spatial dimension) are UNSUPPORTED: "unsupported: unstructured mesh (FESOM, ADCIRC,
 //   ...)". Variable names are matched exactly, then ignoring case (`U`, `UVEL`); unit attributes

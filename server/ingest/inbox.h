@@ -37,7 +37,8 @@ namespace hh::ingest {
 using ForecastReader = std::function<absl::StatusOr<std::pair<Forecast, std::string>>(
     const std::vector<std::string>& paths)>;
 
-// The reader every caller uses: ingest's ReadForecast with `options`, then HashFiles.
+// The reader every caller uses: ingest's ReadForecast with `options`, then HashFiles (of the
+// paths and the options' v_file, mesh_file and mask_file).
 ForecastReader MakeForecastReader(ReadOptions options = {});
 
 struct InboxOptions {

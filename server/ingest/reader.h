@@ -10,7 +10,7 @@
 //   as land, strictly increasing times, |u|,|v| <= 10 m/s, at least one ocean node.
 // - Rows poleward of +-89 deg are dropped (LonLatGrid does not represent them).
 // - Curvilinear files (2-D lon/lat on the u/v points) are regridded bilinearly (regrid.h);
-//   staggered C-grids (u and v on different dimensions) are STAGGERED_GRID; so are u and v on
+//   other staggered C-grids (u and v on different dimensions) are STAGGERED_GRID; so are u and v on
 //   the same dimensions but different coordinates, unless T-point coordinates let them be
 //   averaged onto the T points (grid_reader.h).
 // - Issue time: options.issued_unix_s if given; else a forecast reference time in the file
