@@ -218,6 +218,20 @@ TEST(IngestCGridTest, RomsWithoutAngleUsesTheGridDirection) {
   EXPECT_EQ(Meta(*r, "ingest.vector_rotation"), "grid-relative, rotated by the grid direction");
 }
 
+TEST(IngestCGridTest, CrocoDimensionNamesAreFoundFromTheSizes) {
+  // CROCO: u(time, s_rho, eta_rho, xi_u), v(time, s_rho, eta_v, xi_rho).
+  RotatedGrid g;
+  g.theta_deg = 75;
+  File f = MakeRoms(g, 1, 0.6, 0.2, 0, 0);
+  for (Var& v : f.vars) {
+    if (v.name == "u") v.dims = {"ocean_time", "s_rho", "eta_rho", "xi_u"};
+    if (v.name == "v") v.dims = {"ocean_time", "s_rho", "eta_v", "xi_rho"};
+  }
+  absl::StatusOr<Forecast> r = ReadForecast({Write("croco", f)}, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(CheckFlow(*r, g, 0.6, 0.2).flow, 20);
+}
+
 TEST(IngestCGridTest, RomsMaskOnTheWrongPointsIsRefused) {
   RotatedGrid g;
   File f = MakeRoms(g, 1, 1.0, 0, 0, 0);

@@ -48,11 +48,13 @@ absl::StatusOr<ReadOptions> ToReadOptions(const ReaderFlags& f) {
     o.v_var = "vbar";
   }
   if (!f.mask.empty()) {
-    // FILE:VAR, FILE, or VAR of the forecast file (a value that is no file and has no colon).
+    // FILE:VAR, FILE, or VAR of the forecast file (no colon, no file of that name, no '/' and no
+    // ".nc": a missing FILE is then reported as missing).
     const size_t colon = f.mask.rfind(':');
     std::string file = colon == std::string::npos ? f.mask : f.mask.substr(0, colon);
     std::string var = colon == std::string::npos ? "" : f.mask.substr(colon + 1);
-    if (colon == std::string::npos && !std::filesystem::exists(file)) {
+    const bool looks_like_file = file.find('/') != std::string::npos || file.ends_with(".nc");
+    if (colon == std::string::npos && !looks_like_file && !std::filesystem::exists(file)) {
       var = file;
       file.clear();
     }
