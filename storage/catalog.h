@@ -20,7 +20,6 @@
 #define HITCHHIKE_STORAGE_CATALOG_H_
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -30,7 +29,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "server/planning/flow/forecast.h"
-#include "storage/blob.h"
 
 namespace hh::storage {
 
@@ -90,22 +88,6 @@ class CatalogSnapshot {
   int64_t total_bytes_ = 0;
 };
 
-enum class IngestStep {
-  kTempWritten,   // blob written to the temp file (not yet synced)
-  kTempSynced,    // temp file fsynced
-  kRenamed,       // temp renamed to the final blob name
-  kDirSynced,     // blobs/ directory fsynced
-  kBeforeCommit,  // row inserted, transaction not yet committed
-  kCommitted,     // transaction committed (snapshot not yet swapped)
-};
-
-// Test hooks. on_step runs after each step (a test may raise(SIGKILL) there); write_fault is
-// passed to WriteBlobFile (e.g. return ENOSPC to simulate a full disk).
-struct IngestHooks {
-  std::function<void(IngestStep)> on_step;
-  WriteFault write_fault;
-};
-
 struct IngestResult {
   std::string id;
   bool already_present = false;  // the content hash was catalogued already; nothing written
@@ -120,22 +102,20 @@ struct RetentionPolicy {
 // The catalog as its users see it. Catalog::Open picks the embedded default, SqliteCatalog
 // (sqlite_catalog.h); another implementation (e.g. a database shared by several nodes) plugs in
 // behind the same interface. tests/storage_catalog_contract_test.cc holds every implementation
-// to the contract above.
+// to the contract above. The interface names no directory and takes no test hooks: the ingest
+// workflow (server/ingest/inbox.h) is given the data directory by its caller, and crash and
+// disk-full hooks are options of the implementation (SqliteCatalog::Open).
 class Catalog {
  public:
   // The embedded default for `data_dir`: SqliteCatalog::Open.
   static absl::StatusOr<std::unique_ptr<Catalog>> Open(const std::string& data_dir);
   virtual ~Catalog() = default;
 
-  // The data directory whose blobs/ (and inbox/) this catalog serves (absolute).
-  virtual const std::string& data_dir() const = 0;
   virtual std::shared_ptr<const CatalogSnapshot> snapshot() const = 0;
 
   // `forecast` is parsed and validated; `content_hash` is HashFiles() of its source files.
-  absl::StatusOr<IngestResult> Ingest(const Forecast& forecast, const std::string& content_hash,
-                                      const IngestHooks& hooks = {}) {
-    return DoIngest(forecast, content_hash, hooks);
-  }
+  virtual absl::StatusOr<IngestResult> Ingest(const Forecast& forecast,
+                                              const std::string& content_hash) = 0;
   // Copies the forecast's blob (checksum verified) into an owning Forecast. NotFound for
   // unknown ids, DataLoss for a damaged blob.
   virtual absl::StatusOr<Forecast> LoadForecast(const std::string& id) const = 0;
@@ -153,10 +133,7 @@ class Catalog {
   }
 
  protected:
-  // Ingest without a default argument (virtual functions take none).
-  virtual absl::StatusOr<IngestResult> DoIngest(const Forecast& forecast,
-                                                const std::string& content_hash,
-                                                const IngestHooks& hooks) = 0;
+  // ApplyRetention without a default argument (virtual functions take none).
   virtual absl::StatusOr<std::vector<std::string>> DoApplyRetention(
       const RetentionPolicy& policy, const std::set<std::string>& keep) = 0;
 };

@@ -75,9 +75,11 @@ constexpr char kSelectAll[] =
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<SqliteCatalog>> SqliteCatalog::Open(const std::string& data_dir) {
+absl::StatusOr<std::unique_ptr<SqliteCatalog>> SqliteCatalog::Open(const std::string& data_dir,
+                                                                   IngestHooks hooks) {
   if (data_dir.empty()) return absl::InvalidArgumentError("empty data directory");
   std::unique_ptr<SqliteCatalog> c(new SqliteCatalog());
+  c->hooks_ = std::move(hooks);
   absl::StatusOr<std::string> abs_dir = AbsolutePath(data_dir);
   if (!abs_dir.ok()) return abs_dir.status();
   c->data_dir_ = *abs_dir;
@@ -173,11 +175,10 @@ absl::Status SqliteCatalog::Recover() {
   return removed ? FsyncPath(dir, true) : absl::OkStatus();
 }
 
-absl::StatusOr<IngestResult> SqliteCatalog::DoIngest(const Forecast& forecast,
-                                                     const std::string& content_hash,
-                                                     const IngestHooks& hooks) {
+absl::StatusOr<IngestResult> SqliteCatalog::Ingest(const Forecast& forecast,
+                                                   const std::string& content_hash) {
   const auto step = [&](IngestStep s) {
-    if (hooks.on_step) hooks.on_step(s);
+    if (hooks_.on_step) hooks_.on_step(s);
   };
   std::lock_guard<std::mutex> lock(write_mu_);
   {
@@ -204,7 +205,7 @@ absl::StatusOr<IngestResult> SqliteCatalog::DoIngest(const Forecast& forecast,
     ::unlink(tmp_path.c_str());
     return s;
   };
-  if (absl::Status s = WriteForecastBlob(tmp_path, forecast, hooks.write_fault); !s.ok()) {
+  if (absl::Status s = WriteForecastBlob(tmp_path, forecast, hooks_.write_fault); !s.ok()) {
     return fail(s);
   }
   step(IngestStep::kTempWritten);

@@ -16,6 +16,7 @@
 #ifndef HITCHHIKE_STORAGE_SQLITE_CATALOG_H_
 #define HITCHHIKE_STORAGE_SQLITE_CATALOG_H_
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -30,17 +31,39 @@ struct sqlite3;
 
 namespace hh::storage {
 
+// The steps of SqliteCatalog::Ingest, in order.
+enum class IngestStep {
+  kTempWritten,   // blob written to the temp file (not yet synced)
+  kTempSynced,    // temp file fsynced
+  kRenamed,       // temp renamed to the final blob name
+  kDirSynced,     // blobs/ directory fsynced
+  kBeforeCommit,  // row inserted, transaction not yet committed
+  kCommitted,     // transaction committed (snapshot not yet swapped)
+};
+
+// Test hooks, given to SqliteCatalog::Open: on_step runs after each step of every Ingest (a test
+// may raise(SIGKILL) there); write_fault is passed to WriteBlobFile (e.g. return ENOSPC to
+// simulate a full disk).
+struct IngestHooks {
+  std::function<void(IngestStep)> on_step;
+  WriteFault write_fault;
+};
+
 class SqliteCatalog final : public Catalog {
  public:
   // Creates DATA/, DATA/blobs/ and the schema as needed, removes stray *.tmp and unreferenced
-  // blobs, and loads the first snapshot.
-  static absl::StatusOr<std::unique_ptr<SqliteCatalog>> Open(const std::string& data_dir);
+  // blobs, and loads the first snapshot. `hooks` run in every Ingest of this catalog.
+  static absl::StatusOr<std::unique_ptr<SqliteCatalog>> Open(const std::string& data_dir,
+                                                             IngestHooks hooks = {});
   ~SqliteCatalog() override;
   SqliteCatalog(const SqliteCatalog&) = delete;
   SqliteCatalog& operator=(const SqliteCatalog&) = delete;
 
-  const std::string& data_dir() const override { return data_dir_; }
+  // DATA (absolute).
+  const std::string& data_dir() const { return data_dir_; }
   std::shared_ptr<const CatalogSnapshot> snapshot() const override;
+  absl::StatusOr<IngestResult> Ingest(const Forecast& forecast,
+                                      const std::string& content_hash) override;
   // Maps the forecast's blob (checksum verified).
   absl::StatusOr<std::shared_ptr<const MappedBlob>> OpenBlob(const std::string& id) const;
   absl::StatusOr<Forecast> LoadForecast(const std::string& id) const override;
@@ -52,8 +75,6 @@ class SqliteCatalog final : public Catalog {
   SqliteCatalog() = default;
   absl::StatusOr<std::vector<std::string>> DoApplyRetention(
       const RetentionPolicy& policy, const std::set<std::string>& keep) override;
-  absl::StatusOr<IngestResult> DoIngest(const Forecast& forecast, const std::string& content_hash,
-                                        const IngestHooks& hooks) override;
   absl::Status Recover();
   absl::Status Refresh();  // reloads the snapshot from the database
   absl::Status SetPinned(const std::string& id, bool pinned);
@@ -61,6 +82,7 @@ class SqliteCatalog final : public Catalog {
   std::string BlobPath(const std::string& id) const;
 
   std::string data_dir_;
+  IngestHooks hooks_;
   sqlite3* db_ = nullptr;
   int lock_fd_ = -1;                // holds flock(LOCK_EX) on DATA/catalog.lock
   std::mutex write_mu_;             // serialises writers

@@ -136,7 +136,8 @@ class IngestInboxTest : public ::testing::Test {
     Spec s;
     s.u = [](int, int, int) { return 0.3; };
     WriteSpec(good, s);
-    auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+    auto items =
+        ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
     ASSERT_TRUE(items.ok()) << items.status();
     ASSERT_EQ(items->size(), 1u);
     ASSERT_EQ((*items)[0].outcome, ingest::InboxOutcome::kIngested) << (*items)[0].status;
@@ -164,7 +165,8 @@ class IngestInboxTest : public ::testing::Test {
     const std::set<std::string> before = Ids();
     const std::set<std::string> failed_before = Names(failed());
     ASSERT_EQ(Names(inbox()), std::set<std::string>{name});
-    auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+    auto items =
+        ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
     ASSERT_TRUE(items.ok()) << items.status();
     ASSERT_EQ(items->size(), 1u);
     const ingest::InboxItem& it = (*items)[0];
@@ -301,7 +303,7 @@ TEST_F(IngestInboxTest, GoodMultiFileCycleIsOneForecast) {
   WriteSpec(InboxPath("cycle/a.nc"), a);
   WriteSpec(InboxPath("cycle/b.nc"), b);
   const std::set<std::string> before = Ids();
-  auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+  auto items = ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
   ASSERT_TRUE(items.ok()) << items.status();
   ASSERT_EQ(items->size(), 1u);
   const ingest::InboxItem& it = (*items)[0];

@@ -100,7 +100,7 @@ TEST(InboxTest, GoodBadAndInProgressFiles) {
   Write(in + "e_cycle/t002.nc", "good5 third step");
   fs::last_write_time(in + "e_cycle", fs::last_write_time(in + "e_cycle/t000.nc"));
 
-  auto items = ProcessInbox(*cat, FakeReader, {.min_age_s = 60});
+  auto items = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 60});
   ASSERT_TRUE(items.ok()) << items.status();
   ASSERT_EQ(items->size(), 5u);  // every entry is reported
 
@@ -139,7 +139,7 @@ TEST(InboxTest, GoodBadAndInProgressFiles) {
   // Once finished and old enough, the deferred files go through.
   fs::rename(in + "c_writing.nc.part", in + "c_writing.nc");
   fs::last_write_time(in + "c_writing.nc", fs::last_write_time(dir + "/archive/a_good.nc"));
-  items = ProcessInbox(*cat, FakeReader, {.min_age_s = 0});
+  items = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 0});
   ASSERT_TRUE(items.ok());
   EXPECT_EQ(Find(*items, "c_writing.nc")->outcome, InboxOutcome::kIngested);
   EXPECT_EQ(Find(*items, "d_fresh.nc")->outcome, InboxOutcome::kIngested);
@@ -151,11 +151,11 @@ TEST(InboxTest, DuplicateIsArchivedWithTheExistingIdAndNameClashesAreKept) {
   const std::string dir = FreshDir("dup");
   auto cat = *Catalog::Open(dir);
   Write(dir + "/inbox/x.nc", "good7");
-  auto first = ProcessInbox(*cat, FakeReader, {.min_age_s = 0});
+  auto first = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 0});
   ASSERT_TRUE(first.ok());
   ASSERT_EQ((*first)[0].outcome, InboxOutcome::kIngested);
   Write(dir + "/inbox/x.nc", "good7");  // the same bytes again, same name
-  auto second = ProcessInbox(*cat, FakeReader, {.min_age_s = 0});
+  auto second = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 0});
   ASSERT_TRUE(second.ok());
   ASSERT_EQ(second->size(), 1u);
   EXPECT_EQ((*second)[0].outcome, InboxOutcome::kDuplicate);
@@ -189,7 +189,7 @@ TEST(InboxTest, SymlinksAndEmptyCyclesAreRejected) {
   fs::create_symlink(dir + "/outside.nc", dir + "/inbox/link.nc");
   fs::create_directories(dir + "/inbox/empty");
   fs::last_write_time(dir + "/inbox/empty", fs::last_write_time(dir + "/outside.nc"));
-  auto items = ProcessInbox(*cat, FakeReader, {.min_age_s = 60});
+  auto items = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 60});
   ASSERT_TRUE(items.ok());
   ASSERT_EQ(items->size(), 2u);
   for (const InboxItem& i : *items) {
@@ -228,14 +228,14 @@ TEST(InboxTest, CatalogFailureLeavesTheFileInTheInbox) {
       [](const std::vector<std::string>&) -> absl::StatusOr<std::pair<Forecast, std::string>> {
     return absl::ResourceExhaustedError("reader scratch space full");
   };
-  auto items = ProcessInbox(*cat, full_disk, {.min_age_s = 0});
+  auto items = ProcessInbox(dir, *cat, full_disk, {.min_age_s = 0});
   ASSERT_TRUE(items.ok());
   // Reader errors are the input's fault and always rejected.
   EXPECT_EQ((*items)[0].outcome, InboxOutcome::kRejected);
   Write(dir + "/inbox/z.nc", "good2");
   fs::remove_all(dir + "/blobs");
   std::ofstream(dir + "/blobs") << "not a directory";  // makes every blob write fail
-  items = ProcessInbox(*cat, FakeReader, {.min_age_s = 0});
+  items = ProcessInbox(dir, *cat, FakeReader, {.min_age_s = 0});
   ASSERT_TRUE(items.ok());
   ASSERT_EQ(items->size(), 1u);
   EXPECT_EQ((*items)[0].outcome, InboxOutcome::kDeferred);

@@ -20,6 +20,7 @@
 #include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/planning/flow/analytic.h"
 #include "server/serving/backend.h"
+#include "storage/sqlite_catalog.h"
 #include "tests/import_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
@@ -57,8 +58,13 @@ std::ostream& operator<<(std::ostream& os, const KillPoint& k) { return os << k.
   o.import_step = [&k](ImportStep s) {
     if (k.import_step && s == *k.import_step) ::raise(SIGKILL);
   };
-  o.ingest_hooks.on_step = [&k](storage::IngestStep s) {
-    if (k.ingest_step && s == *k.ingest_step) ::raise(SIGKILL);
+  o.stores.open_catalog =
+      [&k](const std::string& dir) -> absl::StatusOr<std::unique_ptr<storage::Catalog>> {
+    storage::IngestHooks hooks;
+    hooks.on_step = [&k](storage::IngestStep s) {
+      if (k.ingest_step && s == *k.ingest_step) ::raise(SIGKILL);
+    };
+    return storage::SqliteCatalog::Open(dir, std::move(hooks));
   };
   auto b = Backend::Open(o);
   if (!b.ok()) ::_exit(2);

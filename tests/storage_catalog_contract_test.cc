@@ -7,7 +7,6 @@
 // lock).
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,7 +71,6 @@ std::string Hash(int k) { return absl::StrFormat("%016x", 0xabcdef0000000000ULL 
 TYPED_TEST(CatalogContract, IngestIsIdempotentByContentHashAndNamesIdsByTheScheme) {
   auto cat = this->Open();
   ASSERT_NE(cat, nullptr);
-  EXPECT_EQ(cat->data_dir(), std::filesystem::absolute(this->dir_).string());
   auto first = cat->Ingest(MakeForecast("hycom", kT0 + 1800), Hash(1));
   ASSERT_TRUE(first.ok()) << first.status();
   EXPECT_EQ(first->id, *MakeForecastId("hycom", kT0 + 1800, Hash(1)));

@@ -18,6 +18,7 @@
 #include "gtest/gtest.h"
 #include "server/planning/flow/analytic.h"
 #include "storage/catalog.h"
+#include "storage/sqlite_catalog.h"
 #include "tests/temp_dir.h"
 
 namespace hh::storage {
@@ -57,8 +58,9 @@ std::set<std::string> BlobFiles(const std::string& dir) {
 TEST(SqliteCatalogTest, IngestGetLoadAndReopen) {
   const std::string dir = FreshDir("basic");
   {
-    auto cat = Catalog::Open(dir);
+    auto cat = SqliteCatalog::Open(dir);
     ASSERT_TRUE(cat.ok()) << cat.status();
+    EXPECT_EQ((*cat)->data_dir(), fs::absolute(dir).string());
     EXPECT_TRUE(fs::exists(dir + "/catalog.sqlite"));
     const Forecast fc = MakeForecast("hycom", kT0 + 1800);
     auto r = (*cat)->Ingest(fc, "abcdef0123456789");
@@ -259,22 +261,27 @@ TEST(SqliteCatalogTest, RetentionSkipsTheIdsToKeep) {
 
 TEST(SqliteCatalogTest, DiskFullLeavesCatalogUnchangedAndNoTempFile) {
   const std::string dir = FreshDir("enospc");
-  auto cat = *Catalog::Open(dir);
-  ASSERT_TRUE(cat->Ingest(MakeForecast("cf", kT0), Hash(1)).ok());
-  const auto before_files = BlobFiles(dir);
-  const auto before = cat->snapshot();
-  IngestHooks hooks;
+  // The hooks act only once armed, after the first (good) ingest.
+  bool armed = false;
   bool wrote_something = false;
+  std::vector<IngestStep> steps;
+  IngestHooks hooks;
   hooks.write_fault = [&](size_t written) {
-    if (written == 0) return 0;  // let the first chunk through, then fail
+    if (!armed || written == 0) return 0;  // let the first chunk through, then fail
     wrote_something = true;
     return ENOSPC;
   };
+  hooks.on_step = [&](IngestStep s) {
+    if (armed) steps.push_back(s);
+  };
+  auto cat = *SqliteCatalog::Open(dir, hooks);
+  ASSERT_TRUE(cat->Ingest(MakeForecast("cf", kT0), Hash(1)).ok());
+  const auto before_files = BlobFiles(dir);
+  const auto before = cat->snapshot();
+  armed = true;
   // Large enough for two write chunks (8 MiB each).
   const Forecast big = MakeForecast("cf", kT0 + 3600, -80, 20, 700);
-  std::vector<IngestStep> steps;
-  hooks.on_step = [&](IngestStep s) { steps.push_back(s); };
-  auto r = cat->Ingest(big, Hash(2), hooks);
+  auto r = cat->Ingest(big, Hash(2));
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(wrote_something);
   EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted) << r.status();
@@ -318,13 +325,13 @@ TEST(SqliteCatalogTest, CorruptedBlobLoadsAsDataLoss) {
 // the writer lock), another thread takes a snapshot and looks up, and sees the old state.
 TEST(SqliteCatalogTest, LookupsDoNotWaitForAnIngest) {
   const std::string dir = FreshDir("concurrent");
-  auto cat = *Catalog::Open(dir);
-  const std::string old_id = cat->Ingest(MakeForecast("cf", kT0), Hash(1))->id;
+  std::unique_ptr<SqliteCatalog> cat;
+  bool armed = false;  // after the first ingest
   bool reader_done = false;
   std::string seen;
   IngestHooks hooks;
   hooks.on_step = [&](IngestStep s) {
-    if (s != IngestStep::kBeforeCommit) return;
+    if (!armed || s != IngestStep::kBeforeCommit) return;
     auto fut = std::async(std::launch::async, [&] {
       const ForecastEntry* e = cat->snapshot()->LatestCovering({-75, -70, 25, 30}, kT0 + 7200);
       return e ? e->id : std::string();
@@ -332,7 +339,10 @@ TEST(SqliteCatalogTest, LookupsDoNotWaitForAnIngest) {
     reader_done = fut.wait_for(std::chrono::seconds(5)) == std::future_status::ready;
     if (reader_done) seen = fut.get();
   };
-  auto r = cat->Ingest(MakeForecast("cf", kT0 + 3600), Hash(2), hooks);
+  cat = *SqliteCatalog::Open(dir, hooks);
+  const std::string old_id = cat->Ingest(MakeForecast("cf", kT0), Hash(1))->id;
+  armed = true;
+  auto r = cat->Ingest(MakeForecast("cf", kT0 + 3600), Hash(2));
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(reader_done);
   EXPECT_EQ(seen, old_id);
@@ -354,13 +364,13 @@ TEST_P(StorageCatalogCrashTest, KilledIngestLeavesOldOrNewState) {
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    auto cat = Catalog::Open(dir);
-    if (!cat.ok()) ::_exit(2);
     IngestHooks hooks;
     hooks.on_step = [&](IngestStep s) {
       if (s == kill_at) ::raise(SIGKILL);
     };
-    (void)(*cat)->Ingest(MakeForecast("cf", kT0 + 3600), Hash(2), hooks);
+    auto cat = SqliteCatalog::Open(dir, hooks);
+    if (!cat.ok()) ::_exit(2);
+    (void)(*cat)->Ingest(MakeForecast("cf", kT0 + 3600), Hash(2));
     ::_exit(3);  // the hook did not fire
   }
   int wstatus = 0;

@@ -221,9 +221,12 @@ absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const 
   return full.string();
 }
 
-absl::StatusOr<std::vector<InboxItem>> ProcessInbox(Catalog& catalog, const ForecastReader& reader,
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir, Catalog& catalog,
+                                                    const ForecastReader& reader,
                                                     const InboxOptions& options) {
-  const std::string data = catalog.data_dir();
+  absl::StatusOr<std::string> abs_dir = AbsolutePath(data_dir);
+  if (!abs_dir.ok()) return abs_dir.status();
+  const std::string& data = *abs_dir;
   const std::string inbox = data + "/inbox";
   const std::string archive = data + "/archive";
   const std::string failed = data + "/failed";
@@ -299,7 +302,7 @@ absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
                                                     const InboxOptions& options) {
   absl::StatusOr<std::unique_ptr<Catalog>> catalog = Catalog::Open(data_dir);
   if (!catalog.ok()) return catalog.status();
-  return ProcessInbox(**catalog, reader, options);
+  return ProcessInbox(data_dir, **catalog, reader, options);
 }
 
 }  // namespace hh::ingest

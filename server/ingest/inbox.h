@@ -54,9 +54,11 @@ struct InboxItem {
   std::string moved_to;     // absolute path in archive/ or failed/, "" when left in the inbox
 };
 
-// Processes every entry of <catalog.data_dir()>/inbox (created if missing). Items are reported
-// in name order. Fails only if the inbox cannot be listed or an entry cannot be moved.
-absl::StatusOr<std::vector<InboxItem>> ProcessInbox(storage::Catalog& catalog,
+// Processes every entry of DATA/inbox (DATA = `data_dir`; created if missing), ingesting into
+// `catalog` (the caller's catalog of the same data directory). Items are reported in name
+// order. Fails only if the inbox cannot be listed or an entry cannot be moved.
+absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
+                                                    storage::Catalog& catalog,
                                                     const ForecastReader& reader,
                                                     const InboxOptions& options = {});
 

@@ -318,7 +318,7 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
   absl::StatusOr<storage::IngestResult> r;
   {
     std::lock_guard<std::mutex> l(ingest_mu_);
-    r = catalog_->Ingest(read->first, read->second, options_.ingest_hooks);
+    r = catalog_->Ingest(read->first, read->second);
   }
   if (!r.ok()) return r;
   AfterIngest(r->id);
@@ -333,7 +333,8 @@ absl::Status Backend::PollInbox(double min_age_s) {
   absl::StatusOr<std::vector<ingest::InboxItem>> items;
   {
     std::lock_guard<std::mutex> l(ingest_mu_);
-    items = ingest::ProcessInbox(*catalog_, reader, ingest::InboxOptions{min_age_s});
+    items =
+        ingest::ProcessInbox(options_.data_dir, *catalog_, reader, ingest::InboxOptions{min_age_s});
   }
   if (!items.ok()) return items.status();
   for (const ingest::InboxItem& it : *items) {

@@ -138,9 +138,9 @@ struct BackendOptions {
   // An import interrupted by this many process deaths (started, never finished) fails at the next
   // start instead of running again.
   int import_max_attempts = 3;
-  // Test hooks: import_step runs at each ImportStep; ingest_hooks go to every catalog ingest.
+  // Test hook: runs at each ImportStep. (Catalog ingest hooks go to the catalog itself, e.g.
+  // storage::SqliteCatalog::Open through stores.open_catalog.)
   std::function<void(ImportStep)> import_step;
-  storage::IngestHooks ingest_hooks;
 };
 
 // The API view of a catalogue entry; `in_use` (Backend::ForecastsInUse) shows as pinned too.

@@ -194,7 +194,8 @@ int RunInbox(const InboxArgs& a) {
   auto catalog = OpenCatalog(a.data_dir);
   if (!catalog.ok()) return Fail(catalog.status());
   const ingest::ForecastReader reader = ingest::MakeForecastReader();
-  auto items = ingest::ProcessInbox(**catalog, reader, ingest::InboxOptions{a.min_age_s});
+  auto items =
+      ingest::ProcessInbox(a.data_dir, **catalog, reader, ingest::InboxOptions{a.min_age_s});
   if (!items.ok()) return Fail(items.status());
   std::vector<std::string> rows;
   for (const ingest::InboxItem& it : *items) {
