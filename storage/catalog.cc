@@ -92,9 +92,7 @@ absl::StatusOr<std::string> MakeForecastId(const std::string& source, double iss
 }
 
 absl::StatusOr<std::unique_ptr<Catalog>> Catalog::Open(const std::string& data_dir) {
-  auto c = SqliteCatalog::Open(data_dir);
-  if (!c.ok()) return c.status();
-  return std::unique_ptr<Catalog>(*std::move(c));
+  return SqliteCatalog::Open(data_dir);
 }
 
 }  // namespace hh::storage

@@ -17,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/serving/job_queue.h"
 #include "server/serving/scheduler.h"
+#include "tests/contract_test_util.h"
 #include "tests/wait_util.h"
 
 namespace hh::serving {
@@ -40,15 +41,8 @@ class JobQueueContract : public ::testing::Test {
   }
 };
 
-struct ImplName {
-  template <typename Impl>
-  static std::string GetName(int) {
-    return Impl::kName;
-  }
-};
-
 using Implementations = ::testing::Types<SchedulerQueue>;
-TYPED_TEST_SUITE(JobQueueContract, Implementations, ImplName);
+TYPED_TEST_SUITE(JobQueueContract, Implementations, test::ImplName);
 
 TYPED_TEST(JobQueueContract, DeduplicatesQueuedAndRunningJobsByKey) {
   std::atomic<bool> release{false};

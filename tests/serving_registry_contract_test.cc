@@ -11,7 +11,7 @@
 
 #include "server/serving/registry.h"
 #include "server/serving/sqlite_registry.h"
-#include "tests/temp_dir.h"
+#include "tests/contract_test_util.h"
 
 namespace hh::serving {
 namespace {
@@ -24,32 +24,15 @@ struct SqliteStore {
   static constexpr char kName[] = "Sqlite";
   // Opens the store behind `dir` (the same store again on a second call).
   static absl::StatusOr<std::unique_ptr<Registry>> Open(const std::string& dir) {
-    auto r = SqliteRegistry::Open(dir);
-    if (!r.ok()) return r.status();
-    return std::unique_ptr<Registry>(*std::move(r));
+    return SqliteRegistry::Open(dir);
   }
 };
 
 template <typename Impl>
-class RegistryContract : public ::testing::Test {
- protected:
-  std::unique_ptr<Registry> Open() {
-    auto r = Impl::Open(dir_);
-    EXPECT_TRUE(r.ok()) << r.status();
-    return r.ok() ? *std::move(r) : nullptr;
-  }
-  const std::string dir_ = test::FreshTestDir("registry");
-};
-
-struct ImplName {
-  template <typename Impl>
-  static std::string GetName(int) {
-    return Impl::kName;
-  }
-};
+class RegistryContract : public test::StoreContract<Registry, Impl> {};
 
 using Implementations = ::testing::Types<SqliteStore>;
-TYPED_TEST_SUITE(RegistryContract, Implementations, ImplName);
+TYPED_TEST_SUITE(RegistryContract, Implementations, test::ImplName);
 
 Mission MakeMission(const std::string& name, double radius_m) {
   Mission m;

@@ -15,7 +15,7 @@
 #include "server/planning/flow/analytic.h"
 #include "storage/catalog.h"
 #include "storage/sqlite_catalog.h"
-#include "tests/temp_dir.h"
+#include "tests/contract_test_util.h"
 
 namespace hh::storage {
 namespace {
@@ -27,32 +27,15 @@ struct SqliteStore {
   static constexpr char kName[] = "Sqlite";
   // Opens the catalog behind `dir` (the same catalog again on a second call).
   static absl::StatusOr<std::unique_ptr<Catalog>> Open(const std::string& dir) {
-    auto c = SqliteCatalog::Open(dir);
-    if (!c.ok()) return c.status();
-    return std::unique_ptr<Catalog>(*std::move(c));
+    return SqliteCatalog::Open(dir);
   }
 };
 
 template <typename Impl>
-class CatalogContract : public ::testing::Test {
- protected:
-  std::unique_ptr<Catalog> Open() {
-    auto c = Impl::Open(dir_);
-    EXPECT_TRUE(c.ok()) << c.status();
-    return c.ok() ? *std::move(c) : nullptr;
-  }
-  const std::string dir_ = test::FreshTestDir("catalog");
-};
-
-struct ImplName {
-  template <typename Impl>
-  static std::string GetName(int) {
-    return Impl::kName;
-  }
-};
+class CatalogContract : public test::StoreContract<Catalog, Impl> {};
 
 using Implementations = ::testing::Types<SqliteStore>;
-TYPED_TEST_SUITE(CatalogContract, Implementations, ImplName);
+TYPED_TEST_SUITE(CatalogContract, Implementations, test::ImplName);
 
 // A uniform (u_mps, -0.1) current on [-80, -60] x [20, 40], valid for 24 h from its issue time.
 Forecast MakeForecast(const std::string& source, double issue_unix_s, double u_mps = 0.3) {
