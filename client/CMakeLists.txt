@@ -1,4 +1,4 @@
-# hh_client (issue 4): the C++ gRPC client of hitchhiked, used by the `hitchhike` client
+# hh_client: the C++ gRPC client of hitchhiked, used by the `hitchhike` client
 # subcommands (server/tools/remote/client_commands.cc) and by tests.
 add_library(hh_client client.cc)
 target_include_directories(hh_client PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-# hh_storage: the forecast catalog (SQLite) and checksummed, memory-mappable blob files (issue 3).
+# hh_storage: the forecast catalog (SQLite) and checksummed, memory-mappable blob files.
 find_package(SQLite3 REQUIRED)
 
 add_library(hh_storage

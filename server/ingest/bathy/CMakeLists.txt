@@ -1,4 +1,4 @@
-# Bathymetry and obstacles (issue 3 §3): bathymetry readers, conservative coarsening onto a
+# hh_bathy, bathymetry and obstacles: bathymetry readers, conservative coarsening onto a
 # planning grid, depth-threshold obstacle masks and distance-to-obstacle on the sphere.
 add_library(hh_bathy
   bathymetry.cc

@@ -1,4 +1,4 @@
-# hh_auth (issue 4): API keys per operator (SQLite key store) and per-key rate limits.
+# hh_auth: API keys per operator (SQLite key store) and per-key rate limits.
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 

@@ -1,4 +1,4 @@
-# hh_eval (issue 5): evaluating heading controllers over simulated missions — forecast and truth
+# hh_eval: evaluating heading controllers over simulated missions — forecast and truth
 # sources, mission generation, the evaluation runner and its reports, and their statistics.
 file(GLOB HH_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(hh_eval ${HH_EVAL_SOURCES})

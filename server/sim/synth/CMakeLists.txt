@@ -1,4 +1,4 @@
-# Synthetic ocean (issue 3 §4): a seeded truth + daily forecasts, provider-style writers, and
+# hh_synth, the synthetic ocean: a seeded truth + daily forecasts, provider-style writers, and
 # forecast-error statistics.
 add_library(hh_synth
   error_normalisation.cc

@@ -1,4 +1,4 @@
-# hitchhiked: the planning server process (issue 4 §5).
+# hitchhiked: the planning server process (flags, services, loops: docs/architecture.md).
 add_library(hh_daemon log.cc grpc_services.cc server.cc)
 target_link_libraries(hh_daemon PUBLIC hh_serving hh_rest gRPC::grpc++ gRPC::grpc++_reflection)
 add_executable(hitchhiked main.cc)

@@ -1,4 +1,4 @@
-# REST/JSON front end (issue 4, issue 13): google.api.http transcoding (router, with path_template
+# hh_rest, the REST/JSON front end: google.api.http transcoding (router, with path_template
 # and field_binding), AIP-193 error bodies on the convention of server/serving/errors.h
 # (error_response), a strict JSON grammar check (json_strict) and an event-driven HTTP/1.1 server
 # on Boost.Beast/Asio around the router (http_server, with http_request_reader, worker_pool and
