@@ -36,14 +36,8 @@ class ApiTest : public ::testing::Test {
     ASSERT_TRUE(s.ok()) << s;
     backend_ = std::move(rig.backend);
     api_ = std::move(rig.api);
-    v1::CreateMissionRequest r;
-    r.set_parent("operators/acme");
-    r.set_mission_id("m1");
-    r.mutable_target()->set_lon_deg(-87.0);
-    r.mutable_target()->set_lat_deg(25.5);
-    r.set_target_radius_m(20000);
-    r.set_u_max_mps(0.5);
-    r.set_objective(v1::Mission::NAVIGATION);
+    const v1::CreateMissionRequest r = test_rig::MissionRequest(
+        "operators/acme", "m1", -87.0, 25.5, 20000, 0.5, v1::Mission::NAVIGATION);
     v1::Mission m;
     ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
     backend_->WaitIdle();
@@ -98,13 +92,8 @@ TEST_F(ApiTest, OtherTenantsGetTheSameDenialWhetherOrNotTheResourceExists) {
 
 TEST_F(ApiTest, ListsPaginateWithOpaqueTokens) {
   for (int i = 2; i <= 5; ++i) {
-    v1::CreateMissionRequest r;
-    r.set_parent("operators/acme");
-    r.set_mission_id(absl::StrCat("m", i));
-    r.mutable_target()->set_lon_deg(-87.0);
-    r.mutable_target()->set_lat_deg(25.0);
-    r.set_target_radius_m(5000);
-    r.set_u_max_mps(0.5);
+    const v1::CreateMissionRequest r =
+        test_rig::MissionRequest("operators/acme", absl::StrCat("m", i), -87.0, 25.0, 5000, 0.5);
     v1::Mission m;
     ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
   }
@@ -243,13 +232,8 @@ TEST_F(ApiTest, MissionStateExplainsPendingAndCarriesTheAnswerProvenance) {
   EXPECT_EQ(ToUnixSeconds(m.value_provenance().computed_time()), kT0 + 3600);
   EXPECT_EQ(m.value_provenance().age_s(), 0);
   // A target outside every catalogued forecast: PENDING, with the reason.
-  v1::CreateMissionRequest r;
-  r.set_parent("operators/acme");
-  r.set_mission_id("far");
-  r.mutable_target()->set_lon_deg(-60);
-  r.mutable_target()->set_lat_deg(10);
-  r.set_target_radius_m(5000);
-  r.set_u_max_mps(0.5);
+  const v1::CreateMissionRequest r =
+      test_rig::MissionRequest("operators/acme", "far", -60, 10, 5000, 0.5);
   v1::Mission far;
   ASSERT_TRUE(api_->CreateMission(acme_, r, &far).ok());
   EXPECT_EQ(far.value_state(), v1::Mission::PENDING);
@@ -402,13 +386,8 @@ TEST_F(ApiTest, AnExplicitEpochTimeIsNotNow) {
 
 TEST_F(ApiTest, OnlyTheCanonicalPageTokenIsAccepted) {
   for (int i = 2; i <= 3; ++i) {
-    v1::CreateMissionRequest r;
-    r.set_parent("operators/acme");
-    r.set_mission_id(absl::StrCat("m", i));
-    r.mutable_target()->set_lon_deg(-87.0);
-    r.mutable_target()->set_lat_deg(25.0);
-    r.set_target_radius_m(5000);
-    r.set_u_max_mps(0.5);
+    const v1::CreateMissionRequest r =
+        test_rig::MissionRequest("operators/acme", absl::StrCat("m", i), -87.0, 25.0, 5000, 0.5);
     v1::Mission m;
     ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
   }

@@ -13,6 +13,7 @@
 #include "server/serving/backend.h"
 #include "server/serving/names.h"
 #include "server/serving/scheduler.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 
@@ -37,14 +38,7 @@ std::string WriteForecast(const std::string& dir, const std::string& name, doubl
 }
 
 hitchhike::v1::Mission TestMission() {
-  hitchhike::v1::Mission m;
-  m.set_name("operators/acme/missions/m1");
-  m.mutable_target()->set_lon_deg(-88.6);
-  m.mutable_target()->set_lat_deg(25.0);
-  m.set_target_radius_m(10000);
-  m.set_u_max_mps(0.5);
-  m.set_objective(hitchhike::v1::Mission::NAVIGATION);
-  return m;
+  return test_rig::NavigationMission("operators/acme/missions/m1", -88.6, 25.0, 10000, 0.5);
 }
 
 BackendOptions Options(const std::string& dir) {

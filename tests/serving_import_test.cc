@@ -18,6 +18,7 @@
 #include "server/serving/backend.h"
 #include "server/serving/import_journal.h"
 #include "tests/import_test_util.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 #include "tests/wait_util.h"
@@ -191,14 +192,10 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
   ASSERT_TRUE(Import("a.nc", test::ForecastBytes(dir_, kT0), &op).ok());
   v1::ImportForecastResponse a;
   ASSERT_TRUE(Done(op.name()).response().UnpackTo(&a));
-  hitchhike::v1::Mission m;
-  m.set_name("operators/acme/missions/m1");
-  m.mutable_target()->set_lon_deg(-88.6);
-  m.mutable_target()->set_lat_deg(25.0);
-  m.set_target_radius_m(10000);
-  m.set_u_max_mps(0.5);
-  m.set_objective(hitchhike::v1::Mission::NAVIGATION);
-  ASSERT_TRUE(backend_->CreateMission("acme", m).ok());
+  ASSERT_TRUE(backend_
+                  ->CreateMission("acme", test_rig::NavigationMission("operators/acme/missions/m1",
+                                                                      -88.6, 25.0, 10000, 0.5))
+                  .ok());
   backend_->WaitIdle();
   ASSERT_EQ(backend_->snapshot()->values.at("operators/acme/missions/m1").forecast_id,
             a.forecast().forecast_id());

@@ -46,14 +46,8 @@ class SteadyForecastTest : public ::testing::Test {
     ASSERT_TRUE(s.ok()) << s;
     backend_ = std::move(rig.backend);
     api_ = std::move(rig.api);
-    v1::CreateMissionRequest r;
-    r.set_parent("operators/acme");
-    r.set_mission_id("m1");
-    r.mutable_target()->set_lon_deg(kTargetLon);
-    r.mutable_target()->set_lat_deg(kTargetLat);
-    r.set_target_radius_m(kRadiusM);
-    r.set_u_max_mps(kUMax);
-    r.set_objective(v1::Mission::NAVIGATION);
+    const v1::CreateMissionRequest r = test_rig::MissionRequest(
+        "operators/acme", "m1", kTargetLon, kTargetLat, kRadiusM, kUMax, v1::Mission::NAVIGATION);
     v1::Mission m;
     ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
     backend_->WaitIdle();

@@ -37,13 +37,8 @@ class TenancyTest : public ::testing::Test {
     api_ = std::move(rig.api);
     for (const Caller* c : {&acme_, &acme2_}) {
       const std::string parent = "operators/" + c->operator_id;
-      v1::CreateMissionRequest r;
-      r.set_parent(parent);
-      r.set_mission_id("m1");
-      r.mutable_target()->set_lon_deg(-125.0);
-      r.mutable_target()->set_lat_deg(47.6);
-      r.set_target_radius_m(20000);
-      r.set_u_max_mps(0.5);
+      const v1::CreateMissionRequest r =
+          test_rig::MissionRequest(parent, "m1", -125.0, 47.6, 20000, 0.5);
       v1::Mission m;
       ASSERT_TRUE(api_->CreateMission(*c, r, &m).ok());
       v1::RegisterVesselRequest reg;

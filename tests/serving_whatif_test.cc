@@ -6,18 +6,17 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
-#include <limits>
 #include <mutex>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
-#include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/planning/flow/analytic.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
 #include "server/serving/whatif.h"
+#include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
 #include "tests/wait_util.h"
@@ -39,12 +38,10 @@ class WhatIfTest : public ::testing::Test {
   void SetUp() override { Open(WhatIfRunnerOptions{}); }
 
   void Open(WhatIfRunnerOptions ro) {
-    api_.reset();
-    backend_.reset();
+    rig_.api.reset();
+    rig_.backend.reset();
     dir_ = test::FreshTestDir("whatif");
     BackendOptions o;
-    o.data_dir = dir_ + "/data";
-    o.now = [] { return kT0 + 3600; };
     o.whatif = std::move(ro);
     // SCHED_IDLE threads get no CPU while parallel tests keep both cores busy (a cancel test
     // took 59 s under ctest -j2, 5 s alone). The class itself is tested in the scheduler's test.
@@ -52,45 +49,26 @@ class WhatIfTest : public ::testing::Test {
     o.whatif_limits.max_runs = 12;
     o.whatif_limits.max_members = 6;
     o.whatif_limits.max_t_max_hours = 100;
-    auto b = Backend::Open(o);
-    ASSERT_TRUE(b.ok()) << b.status();
-    backend_ = *std::move(b);
-    api_ = std::make_unique<Api>(backend_.get(), ApiLimits{});
     // A 0.1 m/s northward current over 90..87 W, 24..26.5 N for 72 h, with land in
     // 88.5..88.2 W, 24.5..24.8 N.
     auto grid = LonLatGrid::FromBounds(-90, -87, 24, 26.5, 61, 51);
     ASSERT_TRUE(grid.ok());
     auto flow = SampleFlow(UniformFlow(0, 0.1), *grid, EvenTimes(kT0, 72 * 3600.0, 3 * 3600.0));
     ASSERT_TRUE(flow.ok());
-    std::vector<float> u, v;
-    for (int k = 0; k < flow->num_times(); ++k) {
-      for (size_t q = 0; q < grid->size(); ++q) {
-        const double lon = grid->lon_deg(static_cast<int>(q % grid->nlon));
-        const double lat = grid->lat_deg(static_cast<int>(q / grid->nlon));
-        const bool land = lon >= -88.5 && lon <= -88.2 && lat >= 24.5 && lat <= 24.8;
-        u.push_back(land ? std::numeric_limits<float>::quiet_NaN() : flow->u_slice(k)[q]);
-        v.push_back(land ? std::numeric_limits<float>::quiet_NaN() : flow->v_slice(k)[q]);
-      }
-    }
-    auto f = FlowField::Create(*grid, flow->times_unix_s(), std::move(u), std::move(v));
-    ASSERT_TRUE(f.ok());
-    ASSERT_TRUE(WriteCfCurrents(*f, dir_ + "/f.nc").ok());
-    ASSERT_TRUE(backend_->IngestFiles({dir_ + "/f.nc"}, "", "", "").ok());
+    const absl::Status opened = test_rig::Open(
+        dir_, *flow, std::move(o), &rig_,
+        test_rig::LandBox{
+            .lon_min_deg = -88.5, .lon_max_deg = -88.2, .lat_min_deg = 24.5, .lat_max_deg = 24.8});
+    ASSERT_TRUE(opened.ok()) << opened;
     ASSERT_NO_FATAL_FAILURE(AddMission("m1", -88.0, 25.5, 0.5));
-    backend_->WaitIdle();
+    rig_.backend->WaitIdle();
   }
 
   void AddMission(const std::string& id, double lon, double lat, double u_max) {
-    v1::CreateMissionRequest r;
-    r.set_parent("operators/acme");
-    r.set_mission_id(id);
-    r.mutable_target()->set_lon_deg(lon);
-    r.mutable_target()->set_lat_deg(lat);
-    r.set_target_radius_m(kTargetRadiusM);
-    r.set_u_max_mps(u_max);
-    r.set_objective(v1::Mission::NAVIGATION);
+    const v1::CreateMissionRequest r = test_rig::MissionRequest(
+        "operators/acme", id, lon, lat, kTargetRadiusM, u_max, v1::Mission::NAVIGATION);
     v1::Mission m;
-    ASSERT_TRUE(api_->CreateMission(acme_, r, &m).ok());
+    ASSERT_TRUE(rig_.api->CreateMission(acme_, r, &m).ok());
   }
 
   // Two starts south of the target (120 km and 55 km away), 2024-01-01T02:00Z, t_max 66 h.
@@ -113,7 +91,7 @@ class WhatIfTest : public ::testing::Test {
 
   absl::StatusOr<v1::Operation> Create(const v1::CreateWhatIfRequest& r, const Caller& c) {
     v1::Operation op;
-    absl::Status s = api_->CreateWhatIf(c, r, &op);
+    absl::Status s = rig_.api->CreateWhatIf(c, r, &op);
     if (!s.ok()) return s;
     return op;
   }
@@ -122,7 +100,7 @@ class WhatIfTest : public ::testing::Test {
     v1::GetOperationRequest g;
     g.set_name(name);
     v1::Operation op;
-    absl::Status s = api_->GetOperation(acme_, g, &op);
+    absl::Status s = rig_.api->GetOperation(acme_, g, &op);
     EXPECT_TRUE(s.ok()) << s;
     return op;
   }
@@ -142,8 +120,8 @@ class WhatIfTest : public ::testing::Test {
   // The backend's catalogue, loading flows from the published value function of m1.
   WhatIfCatalog Catalog() {
     WhatIfCatalog cat;
-    cat.entries = backend_->snapshot()->catalog->entries();
-    Backend* b = backend_.get();
+    cat.entries = rig_.backend->snapshot()->catalog->entries();
+    Backend* b = rig_.backend.get();
     cat.load = [b](const std::string& id) -> absl::StatusOr<std::shared_ptr<const FlowField>> {
       auto snap = b->snapshot();
       std::shared_ptr<const MissionValue> v = snap->values.Get(kMission);
@@ -160,8 +138,7 @@ class WhatIfTest : public ::testing::Test {
   }
 
   std::string dir_;
-  std::unique_ptr<Backend> backend_;
-  std::unique_ptr<Api> api_;
+  test_rig::Rig rig_;
   Caller acme_{"k1", "acme", false};
   Caller other_{"k2", "other", false};
 };
@@ -233,7 +210,7 @@ TEST_F(WhatIfTest, ValidatesEveryField) {
 TEST_F(WhatIfTest, UMaxZeroAfterDefaultsIsInvalid) {
   v1::CreateWhatIfRequest r = Request();
   WhatIfCatalog cat;
-  cat.entries = backend_->snapshot()->catalog->entries();
+  cat.entries = rig_.backend->snapshot()->catalog->entries();
   cat.load = [](const std::string&) -> absl::StatusOr<std::shared_ptr<const FlowField>> {
     return absl::InternalError("not loaded");
   };
@@ -352,21 +329,21 @@ TEST_F(WhatIfTest, OtherTenantsCannotSeeOrCancel) {
   v1::GetOperationRequest g;
   g.set_name(op->name());
   v1::Operation got;
-  EXPECT_TRUE(absl::IsPermissionDenied(api_->GetOperation(other_, g, &got)));
+  EXPECT_TRUE(absl::IsPermissionDenied(rig_.api->GetOperation(other_, g, &got)));
   v1::CancelOperationRequest c;
   c.set_name(op->name());
-  EXPECT_TRUE(absl::IsPermissionDenied(api_->CancelOperation(other_, c, &got)));
+  EXPECT_TRUE(absl::IsPermissionDenied(rig_.api->CancelOperation(other_, c, &got)));
   v1::ListOperationsRequest l;
   v1::ListOperationsResponse mine, theirs;
-  ASSERT_TRUE(api_->ListOperations(acme_, l, &mine).ok());
-  ASSERT_TRUE(api_->ListOperations(other_, l, &theirs).ok());
+  ASSERT_TRUE(rig_.api->ListOperations(acme_, l, &mine).ok());
+  ASSERT_TRUE(rig_.api->ListOperations(other_, l, &theirs).ok());
   bool listed = false;
   for (const v1::Operation& o : mine.operations()) listed |= o.name() == op->name();
   EXPECT_TRUE(listed);
   for (const v1::Operation& o : theirs.operations()) EXPECT_NE(o.name(), op->name());
   l.set_mission(kMission);
   mine.Clear();
-  ASSERT_TRUE(api_->ListOperations(acme_, l, &mine).ok());
+  ASSERT_TRUE(rig_.api->ListOperations(acme_, l, &mine).ok());
   listed = false;
   for (const v1::Operation& o : mine.operations()) listed |= o.name() == op->name();
   EXPECT_TRUE(listed);
@@ -426,7 +403,7 @@ TEST_F(WhatIfTest, PerTenantLimitAndGlobalQueueBound) {
   auto a2 = Create(Request(), acme_);  // queued
   ASSERT_TRUE(a2.ok()) << a2.status();
   EXPECT_EQ(Meta(Get(a2->name())).state(), v1::SolveMetadata::QUEUED);
-  EXPECT_EQ(backend_->whatif()->active("acme"), 2);
+  EXPECT_EQ(rig_.backend->whatif()->active("acme"), 2);
   auto a3 = Create(Request(), acme_);
   ASSERT_TRUE(absl::IsResourceExhausted(a3.status())) << a3.status();
   EXPECT_NE(a3.status().message().find("--whatif-per-tenant"), absl::string_view::npos);
@@ -434,24 +411,24 @@ TEST_F(WhatIfTest, PerTenantLimitAndGlobalQueueBound) {
   auto plan = PrepareWhatIf(Request(), WhatIfTarget{kMission, -88.0, 25.5, kTargetRadiusM, 0.5},
                             Catalog(), WhatIfLimits{}, kT0);
   ASSERT_TRUE(plan.ok()) << plan.status();
-  auto other = backend_->whatif()->Submit("other", *std::move(plan));
+  auto other = rig_.backend->whatif()->Submit("other", *std::move(plan));
   ASSERT_TRUE(absl::IsResourceExhausted(other.status())) << other.status();
   EXPECT_NE(other.status().message().find("--whatif-max-queue"), absl::string_view::npos);
-  EXPECT_EQ(backend_->whatif()->active("other"), 0);
+  EXPECT_EQ(rig_.backend->whatif()->active("other"), 0);
   // Cancelling the queued one frees a slot of acme's limit at once.
   v1::CancelOperationRequest c;
   c.set_name(a2->name());
   v1::Operation cancelled;
-  ASSERT_TRUE(api_->CancelOperation(acme_, c, &cancelled).ok());
+  ASSERT_TRUE(rig_.api->CancelOperation(acme_, c, &cancelled).ok());
   EXPECT_TRUE(cancelled.done());
   EXPECT_EQ(cancelled.error().code(), static_cast<int>(absl::StatusCode::kCancelled));
-  EXPECT_EQ(backend_->whatif()->active("acme"), 1);
+  EXPECT_EQ(rig_.backend->whatif()->active("acme"), 1);
   auto a4 = Create(Request(), acme_);
   ASSERT_TRUE(a4.ok()) << a4.status();
   gate->Open();
   EXPECT_TRUE(WaitDone(a1->name()).has_response());
   EXPECT_TRUE(WaitDone(a4->name()).has_response());
-  EXPECT_EQ(backend_->whatif()->active("acme"), 0);
+  EXPECT_EQ(rig_.backend->whatif()->active("acme"), 0);
   EXPECT_TRUE(Create(Request(), acme_).ok());
 }
 
@@ -488,7 +465,7 @@ TEST_F(WhatIfTest, CancelMidRunEndsCancelledWithoutResults) {
   v1::CancelOperationRequest c;
   c.set_name(op->name());
   v1::Operation after;
-  ASSERT_TRUE(api_->CancelOperation(acme_, c, &after).ok());
+  ASSERT_TRUE(rig_.api->CancelOperation(acme_, c, &after).ok());
   const v1::Operation done = WaitDone(op->name());
   EXPECT_TRUE(done.done());
   EXPECT_FALSE(done.has_response());
@@ -498,7 +475,7 @@ TEST_F(WhatIfTest, CancelMidRunEndsCancelledWithoutResults) {
   EXPECT_EQ(md.state(), v1::SolveMetadata::CANCELLED);
   EXPECT_GE(md.runs_done(), 1);
   EXPECT_LT(md.runs_done(), 6);
-  EXPECT_EQ(backend_->whatif()->active("acme"), 0);
+  EXPECT_EQ(rig_.backend->whatif()->active("acme"), 0);
 }
 
 TEST(WhatIfGeoJsonTest, OneFeaturePerTrack) {
