@@ -12,19 +12,15 @@
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/geo/lonlat_grid.h"
 #include "server/planning/geo/sphere.h"
+#include "tests/test_util.h"
 
 namespace hh {
 namespace {
 
 constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
-constexpr double kMPerDeg = 6371000.0 * 3.14159265358979323846 / 180.0;
 
-LonLatGrid MakeGrid(double lon0, double lat0, double dlon, double dlat, int nlon, int nlat,
-                    Metric metric = Metric::kSphere) {
-  absl::StatusOr<LonLatGrid> g = LonLatGrid::Create(lon0, lat0, dlon, dlat, nlon, nlat, metric);
-  EXPECT_TRUE(g.ok()) << g.status();
-  return g.ok() ? *g : LonLatGrid{};
-}
+using test::kMPerDeg;
+using test::MakeGrid;
 
 TEST(AnalyticFlowTest, ZeroAndUniform) {
   const AnalyticFlow z = ZeroFlow();

@@ -12,6 +12,7 @@
 #include "gtest/gtest.h"
 #include "server/planning/flow/analytic.h"
 #include "server/planning/geo/lonlat_grid.h"
+#include "tests/test_util.h"
 
 namespace hh {
 namespace {
@@ -19,12 +20,7 @@ namespace {
 constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
 constexpr float kNanF = std::numeric_limits<float>::quiet_NaN();
 
-LonLatGrid MakeGrid(double lon0, double lat0, double dlon, double dlat, int nlon, int nlat,
-                    Metric metric = Metric::kSphere) {
-  absl::StatusOr<LonLatGrid> g = LonLatGrid::Create(lon0, lat0, dlon, dlat, nlon, nlat, metric);
-  EXPECT_TRUE(g.ok()) << g.status();
-  return g.ok() ? *g : LonLatGrid{};
-}
+using test::MakeGrid;
 
 // Concatenated slices of a per-node function for each time.
 struct Arrays {

@@ -8,11 +8,12 @@
 #include "gtest/gtest.h"
 #include "server/planning/geo/lonlat_grid.h"
 #include "server/planning/geo/sphere.h"
+#include "tests/test_util.h"
 
 namespace hh {
 namespace {
 
-constexpr double kMPerDeg = 6371000.0 * 3.14159265358979323846 / 180.0;
+using test::kMPerDeg;
 
 TEST(SphereTest, GreatCircleDistanceKnownValues) {
   EXPECT_NEAR(GreatCircleDistanceM(0, 0, 0, 1), kMPerDeg, 1e-6);

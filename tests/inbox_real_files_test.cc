@@ -21,13 +21,13 @@
 #include "server/ingest/reader.h"
 #include "storage/catalog.h"
 #include "storage/hash.h"
+#include "tests/sample_files.h"
 
 namespace hh {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kData = HH_SHARED_DATA_DIR;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 #define NC_OK(x) ASSERT_EQ((x), NC_NOERR) << nc_strerror(x)
@@ -196,13 +196,7 @@ class IngestInboxTest : public ::testing::Test {
 };
 
 TEST_F(IngestInboxTest, TruncatedRealSamples) {
-  for (const char* rel :
-       {"/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc",
-        "/hycom/gofs31_glby008_wa-coast_3h.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_0.083deg_P1D-m_20240101_100W-020E_10N-65N.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_1deg_5day-means_202401_global.nc",
-        "/cmems/cmems_glo_phy_001_024_monthly_202001_south-sandwich_packed.nc"}) {
-    const std::string src = kData + rel;
+  for (const std::string& src : test::IngestSamplePaths()) {
     const std::string bytes = ReadAll(src);
     ASSERT_GT(bytes.size(), 1000u) << src;
     const std::string name = "half_" + fs::path(src).filename().string();

@@ -16,12 +16,12 @@
 #include "server/ingest/errors.h"
 #include "server/ingest/reader.h"
 #include "server/planning/common/time_util.h"
+#include "tests/sample_files.h"
 #include "tests/temp_dir.h"
 
 namespace hh {
 namespace {
 
-const std::string kData = HH_SHARED_DATA_DIR;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 std::string Temp(const std::string& name) { return test::TestTempDir() + "/" + name; }
@@ -148,21 +148,15 @@ float U(const Forecast& f, int k, int j, int i) {
 // ---- Damaged and non-NetCDF files ----
 
 TEST(IngestErrorsTest, TruncatedRealSamples) {
-  for (const char* rel :
-       {"/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc",
-        "/hycom/gofs31_glby008_wa-coast_3h.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_0.083deg_P1D-m_20240101_100W-020E_10N-65N.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_1deg_5day-means_202401_global.nc",
-        "/cmems/cmems_glo_phy_001_024_monthly_202001_south-sandwich_packed.nc"}) {
-    const std::string src = kData + rel;
+  for (const std::string& src : test::IngestSamplePaths()) {
     std::ifstream in(src, std::ios::binary);
     ASSERT_TRUE(in) << src;
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::string dst = Temp("trunc_" + std::filesystem::path(src).filename().string());
     std::ofstream(dst, std::ios::binary).write(bytes.data(), bytes.size() / 2);
-    EXPECT_EQ(Reason({dst}), "TRUNCATED") << rel;
+    EXPECT_EQ(Reason({dst}), "TRUNCATED") << src;
     // The intact file reads (so the failure above is the truncation).
-    EXPECT_TRUE(ReadForecast({src}, {}).ok()) << rel;
+    EXPECT_TRUE(ReadForecast({src}, {}).ok()) << src;
   }
 }
 

@@ -2,6 +2,8 @@
 #ifndef HITCHHIKE_TESTS_TEST_UTIL_H_
 #define HITCHHIKE_TESTS_TEST_UTIL_H_
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
 
@@ -16,6 +18,16 @@
 namespace hh::test {
 
 inline constexpr double kT0 = 1704067200.0;  // 2024-01-01T00:00:00Z
+// Metres per degree of a great circle on the model sphere (R = 6371 km).
+inline constexpr double kMPerDeg = 6371000.0 * 3.14159265358979323846 / 180.0;
+
+// LonLatGrid::Create, with a test failure (and an empty grid) when it refuses.
+inline LonLatGrid MakeGrid(double lon0, double lat0, double dlon, double dlat, int nlon, int nlat,
+                           Metric metric = Metric::kSphere) {
+  absl::StatusOr<LonLatGrid> g = LonLatGrid::Create(lon0, lat0, dlon, dlat, nlon, nlat, metric);
+  EXPECT_TRUE(g.ok()) << g.status();
+  return g.ok() ? *g : LonLatGrid{};
+}
 
 // True in the sanitizer builds (CMake's HH_SANITIZE defines HH_SANITIZED), which run ~5-10x
 // slower. Tests that are numerical statistics over many solves skip there; their code runs under
