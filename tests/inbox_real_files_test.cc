@@ -21,13 +21,13 @@
 #include "server/ingest/reader.h"
 #include "storage/catalog.h"
 #include "storage/hash.h"
+#include "tests/sample_files.h"
 
 namespace hh {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kData = HH_SHARED_DATA_DIR;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 #define NC_OK(x) ASSERT_EQ((x), NC_NOERR) << nc_strerror(x)
@@ -136,7 +136,8 @@ class IngestInboxTest : public ::testing::Test {
     Spec s;
     s.u = [](int, int, int) { return 0.3; };
     WriteSpec(good, s);
-    auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+    auto items =
+        ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
     ASSERT_TRUE(items.ok()) << items.status();
     ASSERT_EQ(items->size(), 1u);
     ASSERT_EQ((*items)[0].outcome, ingest::InboxOutcome::kIngested) << (*items)[0].status;
@@ -164,7 +165,8 @@ class IngestInboxTest : public ::testing::Test {
     const std::set<std::string> before = Ids();
     const std::set<std::string> failed_before = Names(failed());
     ASSERT_EQ(Names(inbox()), std::set<std::string>{name});
-    auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+    auto items =
+        ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
     ASSERT_TRUE(items.ok()) << items.status();
     ASSERT_EQ(items->size(), 1u);
     const ingest::InboxItem& it = (*items)[0];
@@ -194,13 +196,7 @@ class IngestInboxTest : public ::testing::Test {
 };
 
 TEST_F(IngestInboxTest, TruncatedRealSamples) {
-  for (const char* rel :
-       {"/hycom/rtofs_global_wa-coast_20241028-20241105_3h.nc",
-        "/hycom/gofs31_glby008_wa-coast_3h.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_0.083deg_P1D-m_20240101_100W-020E_10N-65N.nc",
-        "/cmems/cmems_mod_glo_phy-cur_anfc_1deg_5day-means_202401_global.nc",
-        "/cmems/cmems_glo_phy_001_024_monthly_202001_south-sandwich_packed.nc"}) {
-    const std::string src = kData + rel;
+  for (const std::string& src : test::IngestSamplePaths()) {
     const std::string bytes = ReadAll(src);
     ASSERT_GT(bytes.size(), 1000u) << src;
     const std::string name = "half_" + fs::path(src).filename().string();
@@ -301,7 +297,7 @@ TEST_F(IngestInboxTest, GoodMultiFileCycleIsOneForecast) {
   WriteSpec(InboxPath("cycle/a.nc"), a);
   WriteSpec(InboxPath("cycle/b.nc"), b);
   const std::set<std::string> before = Ids();
-  auto items = ingest::ProcessInbox(*catalog_, RealReader, ingest::InboxOptions{0});
+  auto items = ingest::ProcessInbox(dir_.string(), *catalog_, RealReader, ingest::InboxOptions{0});
   ASSERT_TRUE(items.ok()) << items.status();
   ASSERT_EQ(items->size(), 1u);
   const ingest::InboxItem& it = (*items)[0];
