@@ -15,6 +15,8 @@ add_library(hh_ingest
   cmems_reader.cc
   cf_reader.cc
   curvilinear.cc
+  mapped_grid.cc
+  projection.cc
   nc_dims.cc
   inbox.cc
   limits.cc

@@ -33,6 +33,7 @@ std::vector<uint8_t> ValidCoordinates(int ncid, int lon_id, int lat_id,
                                       const std::vector<double>& lat, int ny, int nx) {
   std::vector<double> fill;
   for (int id : {lon_id, lat_id}) {
+    if (id < 0) continue;  // computed coordinates (mapped_grid.h), not NC_GLOBAL
     for (const char* att : {"_FillValue", "missing_value"}) {
       for (double f : netcdf_util::NumAtt(ncid, id, att)) fill.push_back(f);
     }
@@ -251,16 +252,22 @@ std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options, const CGrid* cgrid) {
-  const int lat_id = cgrid != nullptr ? cgrid->lat_id : Find2dCoord(ncid, uid, true);
-  const int lon_id = cgrid != nullptr ? cgrid->lon_id : Find2dCoord(ncid, uid, false);
+                                         const ReadOptions& options, const CGrid* cgrid,
+                                         const Coords2d* coords) {
+  const int lat_id = coords != nullptr  ? -1
+                     : cgrid != nullptr ? cgrid->lat_id
+                                        : Find2dCoord(ncid, uid, true);
+  const int lon_id = coords != nullptr  ? -1
+                     : cgrid != nullptr ? cgrid->lon_id
+                                        : Find2dCoord(ncid, uid, false);
   const std::string uname = VarName(ncid, uid);
-  if (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id)) {
+  if (coords == nullptr &&
+      (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id))) {
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": '", uname, "' has dimensions ", DimList(ncid, dims),
                                     ", expected (time, [depth,] lat, lon)"));
   }
-  const std::vector<int> cdims = VarDims(ncid, lat_id);
+  const std::vector<int> cdims = coords != nullptr ? coords->dims : VarDims(ncid, lat_id);
   const int ndims = static_cast<int>(dims.size());
   int pos_y = -1, pos_x = -1, pos_time = -1, pos_other = -1;
   bool bad = false;
@@ -284,8 +291,11 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   const int ny = static_cast<int>(DimLen(ncid, cdims[0]));
   const int nx = static_cast<int>(DimLen(ncid, cdims[1]));
   std::vector<double> lat(static_cast<size_t>(ny) * nx), lon(lat.size());
-  if (nc_get_var_double(ncid, lat_id, lat.data()) != NC_NOERR ||
-      nc_get_var_double(ncid, lon_id, lon.data()) != NC_NOERR) {
+  if (coords != nullptr) {
+    lat = coords->lat;
+    lon = coords->lon;
+  } else if (nc_get_var_double(ncid, lat_id, lat.data()) != NC_NOERR ||
+             nc_get_var_double(ncid, lon_id, lon.data()) != NC_NOERR) {
     return IngestError(IngestReason::kTruncated,
                        absl::StrCat(path, ": cannot read 2-D coordinates"));
   }
@@ -324,6 +334,10 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     }
     frame = VectorFrame::kGrid;  // ROMS/CROCO: u, v along xi, eta with `angle`
   }
+  if (coords != nullptr && frame == VectorFrame::kGrid) {  // x_/y_ point to increasing x/y
+    if (coords->flip_x) uscale = -uscale;
+    if (coords->flip_y) vscale = -vscale;
+  }
   absl::StatusOr<std::vector<double>> times =
       ReadValidTimes(ncid, dims, pos_time, path, uname, options);
   if (!times.ok()) return times.status();
@@ -347,6 +361,7 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     }
   }
   std::vector<std::pair<std::string, std::string>> meta;
+  if (coords != nullptr) meta = coords->meta;
   if (cgrid != nullptr) {  // faces -> T points: the mean of the two faces, land without both
     const double nan = std::numeric_limits<double>::quiet_NaN();
     std::vector<double> face;
@@ -379,6 +394,10 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     }
   }
   if (invalid > 0) meta.emplace_back("ingest.invalid_coordinate_nodes", absl::StrCat(invalid));
+  meta.emplace_back("ingest.native_resolution_deg", absl::StrFormat("%.4g", plan->native_deg));
+  meta.emplace_back("ingest.stored_resolution_deg",
+                    absl::StrFormat("%.4g%s", plan->grid.dlat_deg,
+                                    options.regrid_deg > 0 ? " (--grid-deg)" : " (native)"));
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
     NoteZeroLand(MarkZeroLand(&src[0], &src[1], ns), &meta);
   if (frame == VectorFrame::kGrid) {

@@ -21,6 +21,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/mapped_grid.h"
 #include "server/ingest/reader.h"
 #include "server/planning/flow/forecast.h"
 
@@ -39,11 +40,14 @@ struct CGrid {
 std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_lat);
 
 // With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
-// both faces is land) and the T coordinates are used.
+// both faces is land) and the T coordinates are used. With `coords` (mapped_grid.h), those
+// computed 2-D lon/lat are used instead of the file's, and grid-relative components along a
+// decreasing 1-D axis change sign first.
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options, const CGrid* cgrid = nullptr);
+                                         const ReadOptions& options, const CGrid* cgrid = nullptr,
+                                         const Coords2d* coords = nullptr);
 
 }  // namespace hh::ingest
 

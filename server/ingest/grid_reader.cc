@@ -478,6 +478,14 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
     *slot = d;
   }
   if (pos_lat < 0 || pos_lon < 0) {
+    if (!cgrid) {  // lon/lat from a grid_mapping, or POP's ULONG/ULAT (mapped_grid.h)
+      absl::StatusOr<std::optional<Coords2d>> computed = ComputedCoords(ncid, path, uid);
+      if (!computed.ok()) return computed.status();
+      if (*computed) {
+        return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options,
+                               nullptr, &**computed);
+      }
+    }
     if (cgrid || HasCurvilinearCoords(ncid, uid)) {
       return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options,
                              cgrid ? &*cgrid : nullptr);

@@ -47,8 +47,11 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
   }
   auto ok = [valid](size_t q) { return valid == nullptr || (*valid)[q] != 0; };
   double lon_min = 1e300, lon_max = -1e300, lat_min = 1e300, lat_max = -1e300;
-  double dist_sum = 0;
-  int dist_n = 0;
+  // The native resolution, in the target's units: per source cell with edges e_i, e_j in
+  // (lon, lat) degrees (Jacobian J), the spacing of source nodes met moving along longitude is
+  // 1 / |J^-1 (1, 0)| and along latitude 1 / |J^-1 (0, 1)| (the edge length for an orthogonal
+  // cell at any rotation). The native spacing is the finer of their medians.
+  std::vector<double> res_lon, res_lat;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const size_t q = static_cast<size_t>(j) * nx + i;
@@ -60,21 +63,27 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
       lon_max = std::max(lon_max, lon[q]);
       lat_min = std::min(lat_min, lat[q]);
       lat_max = std::max(lat_max, lat[q]);
-      if (i + 1 < nx && ok(q + 1)) {
-        dist_sum += std::hypot(lon[q + 1] - lon[q], lat[q + 1] - lat[q]);
-        ++dist_n;
-      }
-      if (j + 1 < ny && ok(q + nx)) {
-        dist_sum += std::hypot(lon[q + nx] - lon[q], lat[q + nx] - lat[q]);
-        ++dist_n;
+      if (i + 1 < nx && j + 1 < ny && ok(q + 1) && ok(q + nx)) {
+        const double a = std::remainder(lon[q + 1] - lon[q], 360.0), c = lat[q + 1] - lat[q];
+        const double b = std::remainder(lon[q + nx] - lon[q], 360.0), e = lat[q + nx] - lat[q];
+        const double det = std::abs(a * e - b * c);
+        if (det > 0 && std::abs(lat[q]) <= 89.0) {
+          res_lon.push_back(det / std::hypot(c, e));
+          res_lat.push_back(det / std::hypot(a, b));
+        }
       }
     }
   }
-  if (dist_n == 0) {
+  if (res_lon.empty()) {
     return IngestError(IngestReason::kUnsupported,
-                       "curvilinear grid has no two neighbouring nodes with valid coordinates");
+                       "curvilinear grid has no cell of valid, distinct nodes");
   }
-  const double d = grid_deg > 0 ? grid_deg : dist_sum / dist_n;
+  auto median = [](std::vector<double>* x) {
+    std::nth_element(x->begin(), x->begin() + x->size() / 2, x->end());
+    return (*x)[x->size() / 2];
+  };
+  const double native = std::min(median(&res_lon), median(&res_lat));
+  const double d = grid_deg > 0 ? grid_deg : native;
   if (!(d > 0)) return IngestError(IngestReason::kUnsupported, "curvilinear grid has no extent");
   lat_min = std::max(lat_min, -89.0);
   lat_max = std::min(lat_max, 89.0);
@@ -90,6 +99,7 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
   }
   RegridPlan plan;
   plan.grid = *grid;
+  plan.native_deg = native;
   for (int c = 0; c < 4; ++c) {
     plan.src[c].assign(grid->size(), -1);
     plan.w[c].assign(grid->size(), 0.0);
@@ -99,35 +109,41 @@ absl::StatusOr<RegridPlan> PlanRegrid(const std::vector<double>& lon,
     for (int i = 0; i + 1 < nx; ++i) {
       const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i, (j + 1) * nx + i + 1};
       if (!ok(q[0]) || !ok(q[1]) || !ok(q[2]) || !ok(q[3])) continue;
+      // Corners within 180 deg of the first one: a cell across the longitude seam of the
+      // unwrapped range (a global or polar grid) stays compact and is matched at +-360.
       P2 p[4];
       double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
       for (int c = 0; c < 4; ++c) {
-        p[c] = {lon[q[c]], lat[q[c]]};
+        p[c] = {lon[q[0]] + std::remainder(lon[q[c]] - lon[q[0]], 360.0), lat[q[c]]};
         x0 = std::min(x0, p[c].x);
         x1 = std::max(x1, p[c].x);
         y0 = std::min(y0, p[c].y);
         y1 = std::max(y1, p[c].y);
       }
-      const int ia = std::max(0, static_cast<int>(std::ceil((x0 - lon_min) / d - kEps)));
-      const int ib = std::min(nlon - 1, static_cast<int>(std::floor((x1 - lon_min) / d + kEps)));
+      if (x1 - x0 > 180) continue;  // around a pole (poleward of the rows kept)
       const int ja = std::max(0, static_cast<int>(std::ceil((y0 - lat_min) / d - kEps)));
       const int jb = std::min(nlat - 1, static_cast<int>(std::floor((y1 - lat_min) / d + kEps)));
-      for (int tj = ja; tj <= jb; ++tj) {
-        for (int ti = ia; ti <= ib; ++ti) {
-          const size_t t = grid->index(ti, tj);
-          if (plan.src[0][t] >= 0) continue;
-          double a = 0, b = 0;
-          if (!InverseBilinear(p[0], p[1], p[2], p[3], {grid->lon_deg(ti), grid->lat_deg(tj)}, &a,
-                               &b) ||
-              a < -kEps || a > 1 + kEps || b < -kEps || b > 1 + kEps) {
-            continue;
-          }
-          a = std::clamp(a, 0.0, 1.0);
-          b = std::clamp(b, 0.0, 1.0);
-          const double w[4] = {(1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b};
-          for (int c = 0; c < 4; ++c) {
-            plan.src[c][t] = q[c];
-            plan.w[c][t] = w[c];
+      for (double shift : {0.0, -360.0, 360.0}) {
+        const int ia = std::max(0, static_cast<int>(std::ceil((x0 + shift - lon_min) / d - kEps)));
+        const int ib =
+            std::min(nlon - 1, static_cast<int>(std::floor((x1 + shift - lon_min) / d + kEps)));
+        for (int tj = ja; tj <= jb; ++tj) {
+          for (int ti = ia; ti <= ib; ++ti) {
+            const size_t t = grid->index(ti, tj);
+            if (plan.src[0][t] >= 0) continue;
+            double a = 0, b = 0;
+            if (!InverseBilinear(p[0], p[1], p[2], p[3],
+                                 {grid->lon_deg(ti) - shift, grid->lat_deg(tj)}, &a, &b) ||
+                a < -kEps || a > 1 + kEps || b < -kEps || b > 1 + kEps) {
+              continue;
+            }
+            a = std::clamp(a, 0.0, 1.0);
+            b = std::clamp(b, 0.0, 1.0);
+            const double w[4] = {(1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b};
+            for (int c = 0; c < 4; ++c) {
+              plan.src[c][t] = q[c];
+              plan.w[c][t] = w[c];
+            }
           }
         }
       }

@@ -4,7 +4,11 @@
 // Contract:
 // - PlanRegrid takes node coordinates lon/lat (ny*nx, row-major, longitudes already unwrapped
 //   into one continuous range) and builds a regular target grid covering their bounding box at
-//   `grid_deg` spacing (0: the mean distance between neighbouring source nodes, in degrees).
+//   `grid_deg` spacing (0: the native spacing, `native_deg`: per source cell the spacing of its
+//   nodes along longitude and along latitude, in degrees, from the cell's edge vectors; the finer
+//   of the two medians, so the default is native resolution or finer in both directions).
+// - Cells across the seam of the unwrapped longitudes (global or polar grids) are matched 360 deg
+//   away; cells spanning more than 180 deg of longitude (around a pole) cover no target node.
 // - Each target node inside a source cell gets the bilinear value of the cell's four corners at
 //   the inverse-bilinear position (exact for linear fields on parallelogram cells). When `valid`
 //   is given (ny*nx, 1 = usable), invalid nodes take no part: they neither widen the bounding box
@@ -24,6 +28,7 @@ namespace hh::ingest {
 
 struct RegridPlan {
   LonLatGrid grid;
+  double native_deg = 0;  // the source's native spacing (above)
   // Per target node: the four source indices (-1: no source cell) and weights.
   std::vector<int> src[4];
   std::vector<double> w[4];
