@@ -9,6 +9,7 @@
 #include "server/ingest/errors.h"
 #include "server/ingest/projection.h"
 #include "server/ingest/reader.h"
+#include "tests/cli_util.h"
 #include "tests/ingest_projection_files.h"
 
 namespace hh {
@@ -317,6 +318,25 @@ TEST(IngestPopTest, DegreesWithTimeAxis) {
   absl::StatusOr<Forecast> f = ReadForecast({path}, {});
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_GT(test::ExpectEastward(*f, 0), 300);
+}
+
+class IngestProjectionCliTest : public test::CliFixture {};
+
+// `ingest --grid-deg` sets the stored spacing; `forecasts show` prints both resolutions.
+TEST_F(IngestProjectionCliTest, GridDegAndResolutionsInForecastsShow) {
+  const std::string file = test::WriteMappedFile("polar_cli", PolarSpec());
+  test::RunResult r = RunOk({"ingest", file, "--data-dir", Path("d"), "--grid-deg", "0.75"});
+  EXPECT_NE(r.err.find("note: ingest.stored_resolution_deg = 0.75 (--grid-deg)"), std::string::npos)
+      << r.err;
+  const std::string id = r.out.substr(0, r.out.find(' '));
+  test::RunResult show = RunOk({"forecasts", "show", id, "--data-dir", Path("d")});
+  EXPECT_NE(show.out.find("ingest.native_resolution_deg = 0.4"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("ingest.stored_resolution_deg = 0.75"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("ingest.grid_mapping = polar_stereographic"), std::string::npos)
+      << show.out;
+  test::RunResult bad = Run({"ingest", file, "--data-dir", Path("d"), "--grid-deg", "-1"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--grid-deg"), std::string::npos) << bad.err;
 }
 
 }  // namespace

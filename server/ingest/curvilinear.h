@@ -1,5 +1,5 @@
 // Reading files on curvilinear grids: 2-D lon/lat coordinate variables on the same points as
-// u/v, regridded bilinearly onto a regular grid (regrid.h) at options.regrid_deg (0: the mean
+// u/v, regridded bilinearly onto a regular grid (regrid.h) at options.regrid_deg (0: the
 // native spacing).
 //
 // Contract: `dims` are u's dimensions (v has the same ones; staggering is rejected earlier).

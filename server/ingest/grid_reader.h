@@ -17,7 +17,7 @@
 //   be absent when a scalar time variable exists. Of the extra dimension the level nearest the
 //   surface (smallest |coordinate|, else level 0) is read.
 // - 2-D (curvilinear) lon/lat coordinates on the same points as u/v are regridded bilinearly
-//   onto a regular grid at options.regrid_deg (0: the mean native spacing), see regrid.h.
+//   onto a regular grid at options.regrid_deg (0: the native spacing), see regrid.h.
 // - Values are decoded (scale_factor/add_offset, _FillValue/missing_value/NaN as land, cm/s to
 //   m/s); a decoded non-land |u| or |v| above kMaxCurrentMps is SPEED_OUT_OF_RANGE; a file
 //   without one ocean node is ALL_LAND.

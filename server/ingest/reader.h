@@ -12,7 +12,10 @@
 // - Curvilinear files (2-D lon/lat on the u/v points) are regridded bilinearly (regrid.h);
 //   staggered C-grids (u and v on different dimensions) are STAGGERED_GRID; so are u and v on
 //   the same dimensions but different coordinates, unless T-point coordinates let them be
-//   averaged onto the T points (grid_reader.h).
+//   averaged onto the T points (grid_reader.h). Grids given by a CF grid_mapping over 1-D
+//   projected or rotated axes, and POP's ULONG/ULAT, get 2-D lon/lat computed (mapped_grid.h)
+//   and are read the same way. ingest_meta records "ingest.native_resolution_deg" and
+//   "ingest.stored_resolution_deg".
 // - Issue time: options.issued_unix_s if given; else a forecast reference time in the file
 //   (a `forecast_reference_time`, `time_run` or `reftime` variable, or a global attribute
 //   `forecast_reference_time`, `time_origin` or `field_date`); else the first valid time.
@@ -53,7 +56,7 @@ struct ReadOptions {
   std::string source = "auto";         // hycom|cmems|cf|auto
   std::string u_var = "", v_var = "";  // explicit variable names (optional)
   std::optional<double> issued_unix_s = std::nullopt;
-  double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = mean native spacing
+  double regrid_deg = 0;       // target spacing for curvilinear grids; 0 = native (regrid.h)
   bool zero_is_water = false;  // true: u = v = 0 at every time is calm water, not land
   // The components' frame: auto (from their standard_name), east-north, or grid (along the
   // grid's i and j axes, rotated to east/north).

@@ -85,6 +85,9 @@ int main(int argc, char** argv) {
   in->add_option("--source", ingest.source, "hycom|cmems|cf (default: detect)");
   in->add_option("--issued", ingest.issued, "issue time, RFC 3339, if the files lack one");
   hh::cli::AddReaderFlags(in, &ingest.reader);
+  in->add_option("--grid-deg", ingest.grid_deg,
+                 "regrid spacing (degrees) for curvilinear, projected and POP grids "
+                 "(default: the native spacing); regular lon/lat files keep their grid");
   in->add_flag("--json", ingest.json, "print JSON");
 
   hh::cli::ForecastsArgs fca;

@@ -76,6 +76,10 @@ int RunIngest(const IngestArgs& a) {
   if (!ro.ok()) return Fail(ro.status());
   ReadOptions opt = *std::move(ro);
   opt.source = a.source;
+  if (!(a.grid_deg >= 0 && a.grid_deg <= 10)) {
+    return Fail(absl::InvalidArgumentError("--grid-deg must be in [0, 10] (0: native spacing)"));
+  }
+  opt.regrid_deg = a.grid_deg;
   if (!a.issued.empty()) {
     auto t = ParseRfc3339(a.issued);
     if (!t.ok()) return Fail(t.status());

@@ -20,6 +20,7 @@ struct IngestArgs {
   std::string source = "auto";  // hycom|cmems|cf|auto
   std::string issued;           // RFC 3339, optional
   ReaderFlags reader;
+  double grid_deg = 0;  // regrid spacing for curvilinear/projected grids; 0 = native
   bool json = false;
 };
 int RunIngest(const IngestArgs& a);
