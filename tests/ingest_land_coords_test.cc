@@ -59,7 +59,7 @@ TEST(IngestLayoutsTest, ExactZerosAtEveryStepAreLand) {
   absl::StatusOr<Forecast> w = ReadForecast({path}, water);
   ASSERT_TRUE(w.ok()) << w.status();
   EXPECT_EQ(w->flow.land_fraction(), 0.0);
-  EXPECT_EQ(Meta(*w, "ingest.zero_land_nodes"), "");  // no zero-land note (resolutions remain)
+  EXPECT_TRUE(w->ingest_meta.empty());
 }
 
 TEST(IngestLayoutsTest, ZeroLandTestSpansEveryFileOfACycle) {

@@ -176,20 +176,6 @@ absl::Status ApplyZeroLand(Forecast* f, const ReadOptions& options) {
   return absl::OkStatus();
 }
 
-// A regular file is stored on its own grid: native = stored resolution (curvilinear readers set
-// both themselves).
-void NoteResolution(Forecast* f) {
-  for (const auto& entry : f->ingest_meta) {
-    if (entry.first == "ingest.stored_resolution_deg") return;
-  }
-  const LonLatGrid& g = f->flow.grid();
-  const std::string res = g.dlon_deg == g.dlat_deg
-                              ? absl::StrFormat("%.4g", g.dlat_deg)
-                              : absl::StrFormat("%.4g x %.4g (lon x lat)", g.dlon_deg, g.dlat_deg);
-  f->ingest_meta.emplace_back("ingest.native_resolution_deg", res);
-  f->ingest_meta.emplace_back("ingest.stored_resolution_deg", res);
-}
-
 absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
                                           const ReadOptions& options) {
   if (paths.empty()) return IngestError(IngestReason::kNotFound, "no forecast files given");
@@ -220,7 +206,6 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   if (!all_fill_land) {
     if (absl::Status s = ApplyZeroLand(&*f, options); !s.ok()) return s;
   }
-  NoteResolution(&*f);
   return f;
 }
 
