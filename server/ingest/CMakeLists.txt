@@ -17,6 +17,8 @@ add_library(hh_ingest
   curvilinear.cc
   cgrid.cc
   land_mask.cc
+  mapped_grid.cc
+  projection.cc
   nc_dims.cc
   inbox.cc
   limits.cc

@@ -34,6 +34,7 @@ std::vector<uint8_t> ValidCoordinates(int ncid, int lon_id, int lat_id,
                                       const std::vector<double>& lat, int ny, int nx) {
   std::vector<double> fill;
   for (int id : {lon_id, lat_id}) {
+    if (id < 0) continue;  // computed coordinates (mapped_grid.h), not NC_GLOBAL
     for (const char* att : {"_FillValue", "missing_value"}) {
       for (double f : netcdf_util::NumAtt(ncid, id, att)) fill.push_back(f);
     }
@@ -255,16 +256,22 @@ std::optional<CGrid> FindCGrid(int ncid, int u_lon, int u_lat, int v_lon, int v_
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options, const CGrid* cgrid) {
-  const int lat_id = cgrid != nullptr ? cgrid->lat_id : Find2dCoord(ncid, uid, true);
-  const int lon_id = cgrid != nullptr ? cgrid->lon_id : Find2dCoord(ncid, uid, false);
+                                         const ReadOptions& options, const CGrid* cgrid,
+                                         const Coords2d* coords) {
+  const int lat_id = coords != nullptr  ? -1
+                     : cgrid != nullptr ? cgrid->lat_id
+                                        : Find2dCoord(ncid, uid, true);
+  const int lon_id = coords != nullptr  ? -1
+                     : cgrid != nullptr ? cgrid->lon_id
+                                        : Find2dCoord(ncid, uid, false);
   const std::string uname = VarName(ncid, uid);
-  if (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id)) {
+  if (coords == nullptr &&
+      (lat_id < 0 || lon_id < 0 || VarDims(ncid, lat_id) != VarDims(ncid, lon_id))) {
     return IngestError(IngestReason::kUnsupported,
                        absl::StrCat(path, ": '", uname, "' has dimensions ", DimList(ncid, dims),
                                     ", expected (time, [depth,] lat, lon)"));
   }
-  const std::vector<int> cdims = VarDims(ncid, lat_id);
+  const std::vector<int> cdims = coords != nullptr ? coords->dims : VarDims(ncid, lat_id);
   const int ndims = static_cast<int>(dims.size());
   int pos_y = -1, pos_x = -1, pos_time = -1, pos_other = -1;
   bool bad = false;
@@ -288,8 +295,11 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   const int ny = static_cast<int>(DimLen(ncid, cdims[0]));
   const int nx = static_cast<int>(DimLen(ncid, cdims[1]));
   std::vector<double> lat(static_cast<size_t>(ny) * nx), lon(lat.size());
-  if (nc_get_var_double(ncid, lat_id, lat.data()) != NC_NOERR ||
-      nc_get_var_double(ncid, lon_id, lon.data()) != NC_NOERR) {
+  if (coords != nullptr) {
+    lat = coords->lat;
+    lon = coords->lon;
+  } else if (nc_get_var_double(ncid, lat_id, lat.data()) != NC_NOERR ||
+             nc_get_var_double(ncid, lon_id, lon.data()) != NC_NOERR) {
     return IngestError(IngestReason::kTruncated,
                        absl::StrCat(path, ": cannot read 2-D coordinates"));
   }
@@ -318,6 +328,10 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     if (!a.ok()) return a.status();
     field.angle_rad = std::move(*a);
   }
+  if (coords != nullptr && frame == VectorFrame::kGrid) {  // x_/y_ point to increasing x/y
+    if (coords->flip_x) uscale = -uscale;
+    if (coords->flip_y) vscale = -vscale;
+  }
   absl::StatusOr<std::vector<double>> times =
       ReadValidTimes(ncid, dims, pos_time, path, uname, options);
   if (!times.ok()) return times.status();
@@ -343,6 +357,7 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
       std::copy(slice.begin(), slice.end(), src[c].begin() + k * ns);
     }
   }
+  if (coords != nullptr) field.meta = coords->meta;
   if (cgrid != nullptr) {  // faces -> T points: the mean of the two faces, land without both
     std::vector<double> face;
     for (int c = 0; c < 2; ++c) {
@@ -423,6 +438,10 @@ absl::StatusOr<Forecast> FinishCurvilinear(int ncid, const std::string& path, So
       !s.ok()) {
     return s;
   }
+  meta.emplace_back("ingest.native_resolution_deg", absl::StrFormat("%.4g", plan->native_deg));
+  meta.emplace_back("ingest.stored_resolution_deg",
+                    absl::StrFormat("%.4g%s", plan->grid.dlat_deg,
+                                    options.regrid_deg > 0 ? " (--grid-deg)" : " (native)"));
   if (!options.zero_is_water && !DeclaresFillLand(ncid))
     NoteZeroLand(MarkZeroLand(&field.u, &field.v, ns), &meta);
   if (frame == VectorFrame::kGrid) {

@@ -1,5 +1,5 @@
 // Reading files on curvilinear grids: 2-D lon/lat coordinate variables on the same points as
-// u/v, regridded bilinearly onto a regular grid (regrid.h) at options.regrid_deg (0: the mean
+// u/v, regridded bilinearly onto a regular grid (regrid.h) at options.regrid_deg (0: the
 // native spacing).
 //
 // Contract: `dims` are u's dimensions (v has the same ones; staggering is rejected earlier).
@@ -23,6 +23,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/ingest/grid_reader.h"
+#include "server/ingest/mapped_grid.h"
 #include "server/ingest/reader.h"
 #include "server/planning/flow/forecast.h"
 
@@ -79,11 +80,14 @@ absl::StatusOr<Forecast> FinishCurvilinear(int ncid, const std::string& path, So
                                            const ReadOptions& options);
 
 // With `cgrid`, u and v are first averaged from their faces onto the T points (a T point without
-// both faces is land) and the T coordinates are used.
+// both faces is land) and the T coordinates are used. With `coords` (mapped_grid.h), those
+// computed 2-D lon/lat are used instead of the file's, and grid-relative components along a
+// decreasing 1-D axis change sign first.
 absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int uid, int vid,
                                          const std::vector<int>& dims, double uscale, double vscale,
                                          VectorFrame frame, const std::string& source,
-                                         const ReadOptions& options, const CGrid* cgrid = nullptr);
+                                         const ReadOptions& options, const CGrid* cgrid = nullptr,
+                                         const Coords2d* coords = nullptr);
 
 }  // namespace hh::ingest
 
