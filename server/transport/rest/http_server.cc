@@ -92,6 +92,12 @@ std::string CannedRefusal(int status, absl::string_view reason, absl::string_vie
 
 }  // namespace
 
+int WorkersPerKey(int max_workers_per_key, int worker_threads) {
+  if (max_workers_per_key >= 0) return max_workers_per_key;
+  if (worker_threads <= 1) return 1;
+  return worker_threads - std::max(1, worker_threads / 4);
+}
+
 // A connection (or a refusal being written) the server may have to close at Shutdown.
 class SessionBase {
  public:
@@ -356,10 +362,14 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
                   self->Finish(std::move(out), route, t0);
                 });
     };
-    if (!impl_->workers->TrySubmit(std::move(task))) {
+    const WorkerPool::Submit queued = impl_->workers->TrySubmit(key_, std::move(task));
+    if (queued != WorkerPool::Submit::kQueued) {
       impl_->conns.EndRequest(key_);
-      Finish(Refusal(503, "SERVER_BUSY", "every REST worker is busy; retry later"), "unmatched",
-             t0);
+      Finish(queued == WorkerPool::Submit::kKeyFull
+                 ? Refusal(429, "TOO_MANY_REQUESTS_IN_FLIGHT",
+                           "too many requests in flight for this API key")
+                 : Refusal(503, "SERVER_BUSY", "every REST worker is busy; retry later"),
+             "unmatched", t0);
     }
   }
 
@@ -640,8 +650,11 @@ absl::Status HttpServer::Start() {
           absl::StrCat("cannot bind ", o.host, ":", o.port, ": ", ec.message()));
     }
     port_ = impl->acceptor.local_endpoint(ec).port();
-    impl->workers = std::make_unique<WorkerPool>(
-        o.worker_threads, static_cast<size_t>(std::max(0, o.max_queued_requests)));
+    impl->workers = std::make_unique<WorkerPool>(WorkerPoolOptions{
+        .threads = o.worker_threads,
+        .max_queued = static_cast<size_t>(std::max(0, o.max_queued_requests)),
+        .max_queued_per_key = 0,  // Half of max_queued (and max_in_flight_per_key) bound it.
+        .max_running_per_key = WorkersPerKey(o.max_workers_per_key, o.worker_threads)});
     impl->work.emplace(impl->ioc.get_executor());
     net::post(impl->acceptor.get_executor(), [i = impl.get()] { i->DoAccept(); });
     for (int t = 0; t < o.io_threads; ++t) {

@@ -10,6 +10,13 @@
 //   TLS), so a request wakes one other thread, not two. Raw handlers added with kOnLoop (cheap and
 //   non-blocking, e.g. GET /v1/health) are answered on the event loop itself, so they are served
 //   even when every worker is busy.
+// - Fair sharing between keys (Authorization values): the requests waiting for a worker are
+//   queued per key and served round-robin over the keys (worker_pool.h), and one key's requests
+//   occupy at most max_workers_per_key workers at once (default: all but a quarter), so a
+//   flooding key's backlog never sits ahead of another key's request and cannot hold every
+//   worker, however slow its calls are. One key's requests waiting for a worker are at most
+//   half of max_queued_requests (beyond: 429 TOO_MANY_REQUESTS_IN_FLIGHT), so one key can never
+//   fill the queue and get another key's request a 503.
 // - Deadlines cover whole phases, not single reads: header_timeout_s from the start of a request
 //   to the end of its header (on a fresh connection, from the accept), read_timeout_s for the
 //   whole body, write_timeout_s for the whole response, keep_alive_timeout_s of idleness between
@@ -67,10 +74,17 @@ struct HttpServerOptions {
   int max_connections_per_ip = 1024;  // Per client address.
   int max_connections_per_key = 512;  // Per Authorization header value.
   int max_in_flight_per_key = 64;     // Requests per Authorization value being handled or queued.
+  // Workers one Authorization value may occupy at once; -1: WorkersPerKey's default, 0: no cap.
+  int max_workers_per_key = -1;
   // Both set: HTTPS with these PEM files; both empty: plain HTTP.
   std::string tls_cert_path;
   std::string tls_key_path;
 };
+
+// The per-key worker cap for max_workers_per_key: < 0 (the default) gives 1 for one worker and
+// otherwise worker_threads - max(1, worker_threads / 4) (12 of 16, 1 of 2), so another key
+// always has a worker; >= 0 gives the value itself, 0 meaning no cap.
+int WorkersPerKey(int max_workers_per_key, int worker_threads);
 
 using RawHandler = std::function<RestResponse(const RestRequest&)>;
 using RequestObserver =

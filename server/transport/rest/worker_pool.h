@@ -1,9 +1,19 @@
-// WorkerPool: a fixed set of threads running submitted tasks in order, with a bounded queue, for
-// the HTTP front end's handlers (which may block) so that they never run on the event loop.
+// WorkerPool: a fixed set of threads running submitted tasks, queued per key and served
+// round-robin over the keys (fair_queue.h), with bounded queues, for the handlers of both
+// transports (which may block) so that they never run on an event loop or a gRPC poller thread.
 //
 // Contract:
-// - TrySubmit queues the task and returns true, or returns false (the task is dropped, never
-//   run) when max_queued tasks already wait or the pool is stopping. max_queued 0 = no bound.
+// - TrySubmit(key, task) queues the task under `key` (the caller's Authorization value; "" is a
+//   key like any other) and returns kQueued, or drops it (never run) and says why: kKeyFull when
+//   max_queued_per_key tasks of that key already wait, kPoolFull when max_queued tasks wait in
+//   all, kStopping after Stop. A 0 bound means none. One key's queue is also bounded by half of
+//   max_queued (when max_queued >= 2), so a single flooding key can never fill the pool's queue
+//   and make another key's task kPoolFull.
+// - Fairness: a worker takes the next task of the next key in turn, so a key's backlog never
+//   delays another key's task by more than one task per waiting key; and at most
+//   max_running_per_key tasks of one key run at once (0 = no cap), so with a cap below `threads`
+//   one key can never hold every worker: another key's task starts as soon as it is queued
+//   whenever fewer than `threads` tasks run.
 // - Tasks run on one of `threads` threads; a task must not throw (an exception is swallowed).
 // - Stop (idempotent; also run by the destructor) refuses new tasks, runs every queued one, and
 //   joins the threads. It must not be called from a task.
@@ -12,32 +22,50 @@
 
 #include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <functional>
 #include <mutex>
+#include <string_view>
 #include <thread>
 #include <vector>
 
+#include "server/transport/rest/fair_queue.h"
+
 namespace hh::rest {
+
+struct WorkerPoolOptions {
+  int threads = 8;
+  size_t max_queued = 1024;       // All keys together; 0 = no bound.
+  size_t max_queued_per_key = 0;  // 0 = no bound.
+  int max_running_per_key = 0;    // 0 = no cap.
+};
 
 class WorkerPool {
  public:
-  WorkerPool(int threads, size_t max_queued);
+  enum class Submit { kQueued, kKeyFull, kPoolFull, kStopping };
+
+  explicit WorkerPool(WorkerPoolOptions options);
+  WorkerPool(int threads, size_t max_queued)
+      : WorkerPool(WorkerPoolOptions{.threads = threads, .max_queued = max_queued}) {}
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  bool TrySubmit(std::function<void()> task);
+  Submit TrySubmit(std::string_view key, std::function<void()> task);
+  bool TrySubmit(std::function<void()> task) {
+    return TrySubmit("", std::move(task)) == Submit::kQueued;
+  }
   void Stop();
   size_t queued() const;
+  size_t queued(std::string_view key) const;
 
  private:
   void Run();
 
-  const size_t max_queued_;
+  const WorkerPoolOptions options_;
+  const size_t key_bound_;  // Effective max_queued_per_key.
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<std::function<void()>> queue_;
+  FairQueue<std::function<void()>> queue_;  // Guarded by mu_.
   bool stopping_ = false;
   std::vector<std::thread> threads_;
 };
