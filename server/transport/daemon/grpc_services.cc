@@ -86,9 +86,25 @@ absl::Status RunMethod(Ptr p, grpc::CallbackServerContext* ctx, const std::strin
 // Every unary method of one hitchhike.v1 service, registered as a raw callback method (the
 // service name and methods stay visible to reflection). Raw, so that a request that does not
 // parse is answered INVALID_ARGUMENT by us rather than UNIMPLEMENTED by gRPC's typed handler.
+// The answer to a call the worker pool did not queue (nothing parsed, no work done).
+absl::Status Refused(rest::WorkerPool::Submit why) {
+  if (why == rest::WorkerPool::Submit::kKeyFull) {
+    return WithRetryAfter(
+        WithErrorInfo(absl::ResourceExhaustedError(
+                          "this key already has too many calls queued; retry after 1 s"),
+                      "TOO_MANY_CALLS_IN_FLIGHT"),
+        1);
+  }
+  return WithRetryAfter(
+      WithErrorInfo(absl::UnavailableError("every gRPC worker is busy; retry after 1 s"),
+                    "SERVER_BUSY"),
+      1);
+}
+
 class RawService final : public grpc::Service {
  public:
-  RawService(Ptr p, const pb::ServiceDescriptor* service) {
+  RawService(Ptr p, rest::WorkerPool* pool, auth::RateLimiter* inline_slots,
+             const pb::ServiceDescriptor* service) {
     for (int i = 0; i < service->method_count(); ++i) {
       const pb::MethodDescriptor* m = service->method(i);
       names_.push_back(absl::StrCat("/", service->full_name(), "/", m->name()));
@@ -98,14 +114,40 @@ class RawService final : public grpc::Service {
       AddMethod(new grpc::internal::RpcServiceMethod(
           name->c_str(), grpc::internal::RpcMethod::NORMAL_RPC, nullptr));
       MarkMethodRawCallback(
-          i,
-          new grpc::internal::CallbackUnaryHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
-              [p, name, in, out](grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* request,
-                                 grpc::ByteBuffer* response) {
-                auto* reactor = ctx->DefaultReactor();
-                reactor->Finish(ToGrpcStatus(RunMethod(p, ctx, *name, in, out, request, response)));
-                return reactor;
-              }));
+          i, new grpc::internal::CallbackUnaryHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
+                 [p, pool, inline_slots, name, in, out](grpc::CallbackServerContext* ctx,
+                                                        const grpc::ByteBuffer* request,
+                                                        grpc::ByteBuffer* response) {
+                   auto* reactor = ctx->DefaultReactor();
+                   auto auth = Authorization(*ctx);
+                   if (!auth.ok()) {
+                     reactor->Finish(ToGrpcStatus(auth.status()));
+                     return reactor;
+                   }
+                   auto run = [p, ctx, name, in, out, request, response, reactor] {
+                     reactor->Finish(
+                         ToGrpcStatus(RunMethod(p, ctx, *name, in, out, request, response)));
+                   };
+                   if (pool == nullptr) {
+                     run();
+                     return reactor;
+                   }
+                   // A key's first few calls at once run here, on gRPC's thread (no hand-off:
+                   // a light client pays no extra thread wake-up). The rest go off gRPC's
+                   // threads, queued under the caller's key: a flooding key's calls wait in
+                   // their own lane (fair_queue.h) and cannot hold gRPC's threads.
+                   if (inline_slots != nullptr && inline_slots->TryEnter(*auth)) {
+                     const std::string key(*auth);
+                     run();
+                     inline_slots->Leave(key);
+                     return reactor;
+                   }
+                   const rest::WorkerPool::Submit queued = pool->TrySubmit(*auth, std::move(run));
+                   if (queued != rest::WorkerPool::Submit::kQueued) {
+                     reactor->Finish(ToGrpcStatus(Refused(queued)));
+                   }
+                   return reactor;
+                 }));
     }
   }
 
@@ -115,7 +157,11 @@ class RawService final : public grpc::Service {
 
 }  // namespace
 
-GrpcServices::GrpcServices(Ptr p) {
+GrpcServices::GrpcServices(Ptr p, rest::WorkerPool* pool, int inline_per_key) {
+  if (pool != nullptr && inline_per_key > 0) {
+    inline_slots_ = std::make_unique<auth::RateLimiter>(
+        auth::RateLimiterConfig{.max_in_flight = inline_per_key});
+  }
   namespace v1 = hitchhike::v1;
   // Each service of every hitchhike.v1 file, found through a message of that file (which also
   // makes sure the file's descriptor is linked in).
@@ -124,7 +170,8 @@ GrpcServices::GrpcServices(Ptr p) {
         v1::Vessel::descriptor()->file(), v1::HeadingAnswer::descriptor()->file(),
         v1::Operation::descriptor()->file()}) {
     for (int i = 0; i < f->service_count(); ++i) {
-      services_.push_back(std::make_unique<RawService>(p, f->service(i)));
+      services_.push_back(
+          std::make_unique<RawService>(p, pool, inline_slots_.get(), f->service(i)));
     }
   }
 }

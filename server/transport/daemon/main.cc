@@ -43,6 +43,15 @@ int main(int argc, char** argv) {
                  "open REST connections per Authorization value (0 = no limit)");
   app.add_option("--http-max-in-flight-per-key", o.http_max_in_flight_per_key,
                  "REST requests in flight per Authorization value (0 = no limit)");
+  app.add_option("--grpc-threads", o.grpc_threads, "gRPC handler worker threads");
+  app.add_option("--grpc-max-queued", o.grpc_max_queued,
+                 "gRPC calls waiting for a worker before UNAVAILABLE (0 = no limit)");
+  app.add_option("--grpc-max-queued-per-key", o.grpc_max_queued_per_key,
+                 "gRPC calls of one key waiting for a worker before RESOURCE_EXHAUSTED (0 = none)");
+  app.add_option("--grpc-inline-per-key", o.grpc_inline_per_key,
+                 "gRPC calls of one key at once run on gRPC's own thread (0 = none)");
+  app.add_option("--max-workers-per-key", o.max_workers_per_key,
+                 "workers of each pool (REST, gRPC) one key may occupy (-1 = 3/4, 0 = all)");
   app.add_option("--solve-workers", o.backend.solve_workers, "solves run at once");
   app.add_option("--solve-threads", o.backend.solver.threads, "threads per solve");
   app.add_option("--solve-nice", o.backend.solve_nice, "CPU nice value of solve threads");

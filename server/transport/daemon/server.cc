@@ -1,5 +1,6 @@
 #include "server/transport/daemon/server.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/numbers.h"
@@ -124,6 +125,7 @@ absl::Status Daemon::Start() {
   ho.max_connections_per_ip = options_.http_max_connections_per_ip;
   ho.max_connections_per_key = options_.http_max_connections_per_key;
   ho.max_in_flight_per_key = options_.http_max_in_flight_per_key;
+  ho.max_workers_per_key = options_.max_workers_per_key;
   ho.max_request_body_bytes = options_.max_request_bytes;
   ho.tls_cert_path = options_.tls_cert;
   ho.tls_key_path = options_.tls_key;
@@ -165,7 +167,14 @@ absl::Status Daemon::Start() {
   builder.AddListeningPort(options_.grpc_listen, creds, &grpc_port_);
   builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_request_bytes));
   builder.SetMaxSendMessageSize(512 << 20);
-  grpc_services_ = std::make_unique<GrpcServices>(&ready_);
+  grpc_pool_ = std::make_unique<rest::WorkerPool>(rest::WorkerPoolOptions{
+      .threads = std::max(1, options_.grpc_threads),
+      .max_queued = static_cast<size_t>(std::max(0, options_.grpc_max_queued)),
+      .max_queued_per_key = static_cast<size_t>(std::max(0, options_.grpc_max_queued_per_key)),
+      .max_running_per_key =
+          rest::WorkersPerKey(options_.max_workers_per_key, std::max(1, options_.grpc_threads))});
+  grpc_services_ =
+      std::make_unique<GrpcServices>(&ready_, grpc_pool_.get(), options_.grpc_inline_per_key);
   grpc_services_->RegisterOn(builder);
   grpc_ = builder.BuildAndStart();
   if (grpc_ == nullptr || grpc_port_ == 0) {
@@ -292,6 +301,7 @@ void Daemon::Shutdown() {
   if (background_.joinable()) background_.join();
   if (backend_) backend_->Shutdown();
   if (grpc_) grpc_->Wait();
+  if (grpc_pool_) grpc_pool_->Stop();
   Log("info", "stopped");
 }
 

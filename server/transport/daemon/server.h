@@ -31,6 +31,7 @@
 #include "server/transport/daemon/grpc_services.h"
 #include "server/transport/rest/http_server.h"
 #include "server/transport/rest/router.h"
+#include "server/transport/rest/worker_pool.h"
 
 namespace hh::daemon {
 
@@ -54,6 +55,13 @@ struct DaemonOptions {
   int http_max_connections_per_ip = 1024;
   int http_max_connections_per_key = 512;
   int http_max_in_flight_per_key = 64;
+  // gRPC calls run on their own fair worker pool (rest/worker_pool.h), not on gRPC's threads.
+  int grpc_threads = 16;
+  int grpc_max_queued = 1024;        // All keys; beyond: UNAVAILABLE.
+  int grpc_max_queued_per_key = 64;  // Beyond: RESOURCE_EXHAUSTED.
+  int grpc_inline_per_key = 2;       // Calls of a key at once run on gRPC\'s thread (no hand-off).
+  // Workers of each pool (REST, gRPC) one key may occupy at once; -1: three quarters.
+  int max_workers_per_key = -1;
   size_t max_request_bytes = 64u << 20;
   std::string tls_cert, tls_key;
   // "HH:MM" UTC for the daily recompute; empty = none.
@@ -91,6 +99,7 @@ class Daemon {
   std::atomic<bool> draining_{false};
   rest::Router router_;
   std::unique_ptr<rest::HttpServer> http_;
+  std::unique_ptr<rest::WorkerPool> grpc_pool_;  // Outlives grpc_ (declared before it).
   std::unique_ptr<GrpcServices> grpc_services_;
   std::unique_ptr<grpc::Server> grpc_;
   int grpc_port_ = 0;
