@@ -6,6 +6,9 @@
 // latency (steady_clock) for `--duration-s` seconds and prints one line:
 //   concurrency=C channels=K qps=Q p50_ms=.. p90_ms=.. p99_ms=.. max_ms=.. calls=N errors=E
 // Errors are all non-OK statuses; the first few distinct ones are reported on stderr.
+// `--interval-ms` paces each polling thread: it waits that long after a completion before
+// issuing the next call (meant for --concurrency 1: a light, sequential client such as the
+// victim of scripts/bench_server.sh's flooder-plus-victim section). Latency excludes the wait.
 
 #include <grpcpp/grpcpp.h>
 
@@ -52,6 +55,7 @@ struct Options {
   int channels = 1;
   int threads = 1;
   double jitter_deg = 0.01;
+  double interval_ms = 0;
 };
 
 // Shared between the polling threads.
@@ -90,6 +94,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", opt.threads, "completion-queue polling threads (1 or 2)")
       ->check(CLI::Range(1, 2));
   app.add_option("--jitter-deg", opt.jitter_deg, "max random offset of the query point, degrees");
+  app.add_option("--interval-ms", opt.interval_ms,
+                 "wait this long after each completion before the next call (pacing)");
   CLI11_PARSE(app, argc, argv);
 
   absl::Time query_time;
@@ -167,6 +173,9 @@ int main(int argc, char** argv) {
             for (auto& q : queues) q->Shutdown();
           }
           continue;
+        }
+        if (opt.interval_ms > 0) {
+          std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(opt.interval_ms));
         }
         issue(queue, rng);
       }

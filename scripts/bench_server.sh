@@ -71,7 +71,7 @@ VKEY=$("$H" admin create-key --data-dir "$D" --operator victim)
 
 start_server() {  # extra hitchhiked flags
   rm -f "$D/ports"
-  "$D_BIN" --data-dir "$D" --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
+  "${SERVER_BIN:-$D_BIN}" --data-dir "$D" --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
     --ports-file "$D/ports" --rate-query-per-s "${RATE_QUERY:-0}" --solve-threads 2 "$@" \
     2>>"$TMP/server.log" &
   SERVER_PID=$!
@@ -132,6 +132,25 @@ load() {  # $1 = concurrency, $2 = warm-up s
     --duration-s "$DURATION_S" --warmup-s "$2"
 }
 
+cat >"$TMP/heading.lua" <<LUA
+wrk.method = "POST"
+wrk.headers["Content-Type"] = "application/json"
+wrk.headers["authorization"] = "Bearer $KEY"
+request = function()
+  local lon = $LON + (2 * math.random() - 1) * $JITTER
+  local lat = $LAT + (2 * math.random() - 1) * $JITTER
+  return wrk.format(nil, nil, nil, string.format(
+    '{"position":{"lon_deg":%.5f,"lat_deg":%.5f},"time":"$TIME"}', lon, lat))
+end
+LUA
+URL="http://127.0.0.1:$P/v1/$M:computeHeading"
+restart_server() {  # hitchhiked flags
+  kill "$SERVER_PID"; wait "$SERVER_PID" 2>/dev/null || true; SERVER_PID=
+  start_server "$@"
+  URL="http://127.0.0.1:$P/v1/$M:computeHeading"
+}
+[[ -z ${FLOOD_ONLY:-} ]] || { source "$ROOT/scripts/bench_flood.sh"; exit 0; }
+
 if [[ -z ${ONLY_REST:-} ]]; then
 echo "== gRPC ComputeHeading (load_gen, $CHANNELS channels, ${WARMUP_S}s warm-up, ${DURATION_S}s)"
 declare -A BASE_P99
@@ -173,18 +192,6 @@ done
 fi
 
 echo "== REST computeHeading (wrk -t2, ${WARMUP_S}s warm-up, ${DURATION_S}s)"
-cat >"$TMP/heading.lua" <<LUA
-wrk.method = "POST"
-wrk.headers["Content-Type"] = "application/json"
-wrk.headers["authorization"] = "Bearer $KEY"
-request = function()
-  local lon = $LON + (2 * math.random() - 1) * $JITTER
-  local lat = $LAT + (2 * math.random() - 1) * $JITTER
-  return wrk.format(nil, nil, nil, string.format(
-    '{"position":{"lon_deg":%.5f,"lat_deg":%.5f},"time":"$TIME"}', lon, lat))
-end
-LUA
-URL="http://127.0.0.1:$P/v1/$M:computeHeading"
 for c in 16 64; do
   echo "-- wrk -t2 -c$c"
   wrk -t2 -c$c -d"${WARMUP_S}s" -s "$TMP/heading.lua" "$URL" >/dev/null
@@ -234,11 +241,6 @@ flood_victim() {  # $1 = label
   echo "-- $1, flooder REST: $(grep -E "Requests/sec|Non-2xx|Socket errors" "$TMP/flood_rest.txt" | tr -s ' \n' ' ')"
   echo "-- $1, ComputeHeading answers by code: $(curl -s "localhost:$P/metrics" |
     grep '^hh_requests_total.*ComputeHeading' | sed 's/hh_requests_total//' | tr '\n' ' ')"
-}
-restart_server() {  # hitchhiked flags
-  kill "$SERVER_PID"; wait "$SERVER_PID" 2>/dev/null || true; SERVER_PID=
-  start_server "$@"
-  URL="http://127.0.0.1:$P/v1/$M:computeHeading"
 }
 flood_victim "no budget (--max-in-flight-per-key 0)"
 restart_server
