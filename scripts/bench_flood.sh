@@ -14,7 +14,9 @@
 # end the median over the FLOOD_ROUNDS (3) rounds of each figure.
 # Env: FLOOD_ROUNDS, FLOOD_RATES, VICTIM_S, VICTIM_INTERVAL_MS, HITCHHIKED_BEFORE (a server binary
 # to compare against, e.g. a copy built at main), FLOOD_EXTRA_FLAGS (more hitchhiked flags, for
-# every binary), AFTER_FLAGS (hitchhiked flags for the binary under test only).
+# every binary), AFTER_FLAGS (hitchhiked flags for the binary under test only), FLOOD_NICE (nice
+# value of the two flooder processes, default 0: 19 keeps them from taking the victim's and the
+# server's CPU, to tell the server's scheduling from the machine's CPU saturation).
 
 FLOOD_ROUNDS=${FLOOD_ROUNDS:-3}
 FLOOD_RATES=${FLOOD_RATES:-"200 0"}
@@ -57,6 +59,18 @@ victim_rest_paced() {
   echo "$(wrk_ms 50% <<<"$out") $(wrk_ms 99% <<<"$out") ${bad:-0} ${calls:-0}"
 }
 
+# The server's own view of ComputeHeading (hh_request_duration_seconds, all keys: the time inside
+# Pipeline::Call, so no queueing): "p50<=X p99<=Y ms" from the histogram buckets of `transport`.
+server_quantiles() {  # $1 = grpc|http, stdin = /metrics
+  grep "^hh_request_duration_seconds_bucket{.*transport=\"$1\".*method=\"ComputeHeading\"" |
+    sed 's/.*le="\([^"]*\)".* \([0-9.e+]*\)$/\1 \2/' | sed 's/^+Inf/1e9/' | sort -g |
+    awk '{le[NR] = $1; c[NR] = $2} END {
+      if (NR == 0 || c[NR] == 0) { print "-"; exit }
+      for (i = 1; i <= NR; i++) if (!a && c[i] >= 0.5 * c[NR]) a = le[i];
+      for (i = 1; i <= NR; i++) if (!b && c[i] >= 0.99 * c[NR]) b = le[i];
+      printf "p50<=%g p99<=%g ms (%d calls)", a * 1000, b * 1000, c[NR] }'
+}
+
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR] = $1} END {
   if (NR == 0) { print "-"; exit } print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
 
@@ -66,7 +80,8 @@ flood_bins=()
 flood_bins+=("after=$D_BIN")
 [[ -z ${AFTER_FLAGS:-} ]] || echo "   flags of 'after': $AFTER_FLAGS"
 echo "== flooder plus victim, $FLOOD_ROUNDS rounds: victim paced 1 call / ${VICTIM_INTERVAL_MS} ms" \
-  "for ${VICTIM_S} s per measurement; flooder acme: wrk -t2 -c200 REST + load_gen c64 gRPC"
+  "for ${VICTIM_S} s per measurement; flooder acme: wrk -t2 -c200 REST + load_gen c64 gRPC" \
+  "(nice ${FLOOD_NICE:-0})"
 echo "   binaries: ${flood_bins[*]}; query rates: $FLOOD_RATES; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 for round in $(seq "$FLOOD_ROUNDS"); do
   for bin in "${flood_bins[@]}"; do
@@ -83,11 +98,11 @@ for round in $(seq "$FLOOD_ROUNDS"); do
       FL[$k|rest_alone_p50]+=" $p50" FL[$k|rest_alone_p99]+=" $p99"
       ra="REST p50 $p50 p99 $p99 ms, $bad/$n not 2xx"
       flood_s=$((2 * VICTIM_S + 5))
-      wrk -t2 -c200 -d"${flood_s}s" --timeout 10s -s "$TMP/heading.lua" "$URL" \
+      nice -n "${FLOOD_NICE:-0}" wrk -t2 -c200 -d"${flood_s}s" --timeout 10s -s "$TMP/heading.lua" "$URL" \
         >"$TMP/flood_rest.txt" &
       fr=$!
-      "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" --lon $LON --lat $LAT \
-        --time $TIME --jitter-deg $JITTER --concurrency 64 --channels "$CHANNELS" \
+      nice -n "${FLOOD_NICE:-0}" "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" \
+        --lon $LON --lat $LAT --time $TIME --jitter-deg $JITTER --concurrency 64 --channels "$CHANNELS" \
         --duration-s "$((flood_s - 2))" --warmup-s 1 >"$TMP/flood_grpc.txt" 2>/dev/null &
       fg=$!
       sleep 2
@@ -103,6 +118,9 @@ for round in $(seq "$FLOOD_ROUNDS"); do
       echo "   flooder gRPC: $(grep -o 'qps=[0-9]*\|calls=[0-9]*\|errors=[0-9]*' "$TMP/flood_grpc.txt" |
         tr '\n' ' ')REST: $(grep -E "Requests/sec|Non-2xx|Socket errors" "$TMP/flood_rest.txt" |
         tr -s ' \n' ' ')"
+      m=$(curl -s "localhost:$P/metrics")
+      echo "   ComputeHeading inside Pipeline::Call, all keys, since the restart: gRPC" \
+        "$(server_quantiles grpc <<<"$m"); REST $(server_quantiles http <<<"$m")"
       echo "   load average $(cut -d' ' -f1-3 /proc/loadavg)"
     done
   done
