@@ -28,6 +28,9 @@
 # Usage: scripts/bench_server.sh [BUILD_DIR]
 # Env: DURATION_S (10), WARMUP_S (2), CHANNELS (2), RSS_MISSIONS (50), KEEP_TMP (unset);
 # ONLY_REST=1: just the REST section (for before/after runs of the REST front end, issue 13);
+# FLOOD_ONLY=1: just flooder plus victim in rounds, victim p50/p99 medians on REST and gRPC with
+# and without a flooder, optionally against a second binary (scripts/bench_flood.sh, issue 13 §2;
+# HITCHHIKED_BEFORE=PATH, FLOOD_ROUNDS, FLOOD_RATES, FLOOD_NICE, VICTIM_S, AFTER_FLAGS);
 # HITCHHIKED=PATH: that server binary instead of BUILD_DIR's (e.g. a copy built at main).
 set -euo pipefail
 
