@@ -24,11 +24,11 @@ WorkerPool::WorkerPool(WorkerPoolOptions options)
 
 WorkerPool::~WorkerPool() { Stop(); }
 
-WorkerPool::Submit WorkerPool::TrySubmit(std::string_view key, std::function<void()> task) {
+WorkerPool::Submit WorkerPool::Add(std::string_view key, bool keyed, std::function<void()> task) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return Submit::kStopping;
-    if (key_bound_ > 0 && queue_.queued(key) >= key_bound_) {
+    if (keyed && key_bound_ > 0 && queue_.queued(key) >= key_bound_) {
       return Submit::kKeyFull;
     }
     if (options_.max_queued > 0 && queue_.size() >= options_.max_queued) return Submit::kPoolFull;

@@ -50,15 +50,19 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  Submit TrySubmit(std::string_view key, std::function<void()> task);
+  Submit TrySubmit(std::string_view key, std::function<void()> task) {
+    return Add(key, /*keyed=*/true, std::move(task));
+  }
+  // Without a key: one shared lane, bounded by max_queued only (a plain FIFO pool).
   bool TrySubmit(std::function<void()> task) {
-    return TrySubmit("", std::move(task)) == Submit::kQueued;
+    return Add("", /*keyed=*/false, std::move(task)) == Submit::kQueued;
   }
   void Stop();
   size_t queued() const;
   size_t queued(std::string_view key) const;
 
  private:
+  Submit Add(std::string_view key, bool keyed, std::function<void()> task);
   void Run();
 
   const WorkerPoolOptions options_;
