@@ -16,9 +16,11 @@ namespace {
 TEST(DaemonInboxOptions, QuietTimeDefaultsAgreeWithTheDocs) {
   EXPECT_EQ(daemon::DaemonOptions().inbox_min_age_s, 10);
   EXPECT_EQ(ingest::InboxOptions().min_age_s, daemon::DaemonOptions().inbox_min_age_s);
-  // This file is compiled by its absolute path: docs/ is beside tests/.
-  const std::filesystem::path docs_path =
-      std::filesystem::path(__FILE__).parent_path().parent_path() / "docs" / "data.md";
+  // docs/ is beside tests/. __FILE__ is relative to the build directory when ccache rewrites
+  // paths (CCACHE_BASEDIR; Ninja compiles from the build directory).
+  std::filesystem::path file(__FILE__);
+  if (file.is_relative()) file = std::filesystem::path(HH_BINARY_DIR) / file;
+  const std::filesystem::path docs_path = file.parent_path().parent_path() / "docs" / "data.md";
   std::ifstream docs(docs_path);
   ASSERT_TRUE(docs.good()) << docs_path;
   std::stringstream ss;
