@@ -7,6 +7,7 @@
 #include <chrono>
 #include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "server/transport/rest/fair_queue.h"
@@ -131,7 +132,14 @@ TEST(WorkerPool, CappedKeyCannotHoldEveryWorker) {
   ASSERT_EQ(b.wait_for(std::chrono::seconds(30)), std::future_status::ready)
       << "B never ran while A held its workers";
   EXPECT_LE(b.get(), 3);
-  EXPECT_EQ(pool.queued("A"), 7u);  // A's other tasks wait: never more than 3 of them run.
+  // B may run before A's third task has left the queue: wait for three A tasks to run, then A's
+  // other tasks must still wait (never more than 3 of them run at once).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (a_running.load() < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::yield();
+  }
+  ASSERT_EQ(a_running.load(), 3);
+  EXPECT_EQ(pool.queued("A"), 7u);
   release.set_value();
   pool.Stop();
   EXPECT_EQ(a_running.load(), 10);  // Stop ran every queued task.
