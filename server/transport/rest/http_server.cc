@@ -1,3 +1,7 @@
+// Over 600 lines on purpose: the session template (plain and TLS streams), the accept loop and
+// HttpServer's methods share Impl and this file's helpers. Splitting them would put the session
+// template in an internal header that every part includes, and Beast's composed operations, the
+// most expensive code in the tree to compile, would be instantiated once per part.
 #include "server/transport/rest/http_server.h"
 
 #include <sys/socket.h>
