@@ -32,3 +32,7 @@ if(TARGET hh_serving)
   add_executable(serving_bench serving_bench.cc)
   target_link_libraries(serving_bench PRIVATE hh_serving benchmark::benchmark)
 endif()
+
+# Stranding-risk latency: 64 members x 72 h on a GoM-size grid, closed loop and floating.
+add_executable(risk_bench risk_bench.cc)
+target_link_libraries(risk_bench PRIVATE hh_planning hh_sim benchmark::benchmark)

@@ -154,6 +154,12 @@ absl::StatusOr<v1::TimeToReachResponse> Client::GetTimeToReach(const v1::TimeToR
   });
 }
 
+absl::StatusOr<v1::StrandingRisk> Client::GetStrandingRisk(const v1::StrandingRiskRequest& req) {
+  return Call<v1::StrandingRisk>([&](grpc::ClientContext* c, v1::StrandingRisk* r) {
+    return planning_->GetStrandingRisk(c, req, r);
+  });
+}
+
 absl::StatusOr<v1::HeadingSchedule> Client::GetHeadingSchedule(
     const v1::HeadingScheduleRequest& req) {
   return Call<v1::HeadingSchedule>([&](grpc::ClientContext* c, v1::HeadingSchedule* r) {

@@ -67,6 +67,8 @@ class Client {
       const hitchhike::v1::ComputeHeadingRequest& request);
   absl::StatusOr<hitchhike::v1::TimeToReachResponse> GetTimeToReach(
       const hitchhike::v1::TimeToReachRequest& request);
+  absl::StatusOr<hitchhike::v1::StrandingRisk> GetStrandingRisk(
+      const hitchhike::v1::StrandingRiskRequest& request);
   absl::StatusOr<hitchhike::v1::HeadingSchedule> GetHeadingSchedule(
       const hitchhike::v1::HeadingScheduleRequest& request);
   absl::StatusOr<hitchhike::v1::ExportValueResponse> ExportValue(

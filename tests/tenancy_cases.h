@@ -194,6 +194,17 @@ inline std::vector<CrossTenantCase> CrossTenantCases(const TenancyNames& n) {
     add("PlanningService", "GetHeadingSchedule", "the victim's mission", r);
   }
   {
+    auto r = std::make_shared<v1::StrandingRiskRequest>();
+    r->set_vessel(vv);
+    add("PlanningService", "GetStrandingRisk", "the victim's vessel", r);
+  }
+  {
+    auto r = std::make_shared<v1::StrandingRiskRequest>();
+    r->set_mission(vm);
+    pos(r->mutable_position());
+    add("PlanningService", "GetStrandingRisk", "the victim's mission", r);
+  }
+  {
     auto r = std::make_shared<v1::CreateWhatIfRequest>();
     r->set_mission(vm);
     add("PlanningService", "CreateWhatIf", "the victim's mission", r);

@@ -59,6 +59,10 @@ struct ApiLimits {
   int64_t max_import_bytes = 512ll << 20;
   // Position fixes more than this far ahead of the server's clock are refused.
   double max_fix_future_s = 600;
+  // Stranding risk: the largest ensemble, and the error model's RMSE (not yet calibrated on the
+  // catalogue's forecast-against-analysis history).
+  int max_risk_members = 256;
+  double risk_error_rmse_mps = 0.2;
 };
 
 class Api {
@@ -110,6 +114,9 @@ class Api {
                            hitchhike::v1::ExportValueResponse* out);
   absl::Status GetHeadingSchedule(const Caller& c, const hitchhike::v1::HeadingScheduleRequest& r,
                                   hitchhike::v1::HeadingSchedule* out);
+  // Stranding risk of a vessel or of a mission's position (api_risk.cc).
+  absl::Status GetStrandingRisk(const Caller& c, const hitchhike::v1::StrandingRiskRequest& r,
+                                hitchhike::v1::StrandingRisk* out);
   // A what-if operation on a mission the caller owns (whatif.h; per-operator and queue limits
   // give RESOURCE_EXHAUSTED).
   absl::Status CreateWhatIf(const Caller& c, const hitchhike::v1::CreateWhatIfRequest& r,

@@ -81,6 +81,14 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
   st.schedule->add_option("--sbd-out", st.sbd_out, "write the SBD message bytes here");
   json(st.schedule);
 
+  st.risk = app.add_subcommand("risk", "stranding risk of a vessel, or of a mission's position");
+  AddPoint(st.risk, st.risk_point);
+  st.risk->add_option("--vessel", st.risk_vessel, "vessel operators/OP/vessels/V");
+  st.risk->add_option("--policy", st.risk_policy, "closed-loop (default) or floating");
+  st.risk->add_option("--horizon-hours", st.risk_horizon_hours, "horizon (default 72)");
+  st.risk->add_option("--members", st.risk_members, "ensemble members (default 64)");
+  json(st.risk);
+
   CLI::App* missions = app.add_subcommand("missions", "missions on the server");
   missions->require_subcommand(1);
   st.missions_create = missions->add_subcommand("create", "create a navigation mission");
@@ -170,6 +178,7 @@ std::optional<int> RunClientCommands(const ClientCommands& commands,
   if (st.heading->parsed()) return RunHeading(st);
   if (st.ttr->parsed()) return RunTtr(st);
   if (st.schedule->parsed()) return RunSchedule(st);
+  if (st.risk->parsed()) return RunRisk(st);
   if (st.missions_create->parsed()) return RunMissionsCreate(st);
   if (st.missions_list->parsed()) return RunMissionsList(st);
   if (st.missions_get->parsed()) return RunMissionsGet(st);

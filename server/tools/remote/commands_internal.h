@@ -59,6 +59,12 @@ struct ClientCommandsState {
   std::string schedule_vessel, fallback, sbd_out;
   double horizon_hours = 0, step_s = 0;
 
+  CLI::App* risk = nullptr;
+  PointArgs risk_point;
+  std::string risk_vessel, risk_policy = "closed-loop";
+  double risk_horizon_hours = 0;
+  int risk_members = 0;
+
   CLI::App* missions_create = nullptr;
   std::string operator_id, mission_id, target, objective = "navigation", start_window_start,
                                                start_window_end;
@@ -121,6 +127,7 @@ int WithClient(const ClientCommandsState& st, Fn&& fn) {
 int RunHeading(const ClientCommandsState& st);
 int RunTtr(const ClientCommandsState& st);
 int RunSchedule(const ClientCommandsState& st);
+int RunRisk(const ClientCommandsState& st);
 int RunExport(const ClientCommandsState& st);
 int RunMissionsCreate(const ClientCommandsState& st);
 int RunMissionsList(const ClientCommandsState& st);

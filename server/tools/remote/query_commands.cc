@@ -98,6 +98,66 @@ int RunTtr(const ClientCommandsState& st) {
   });
 }
 
+int RunRisk(const ClientCommandsState& st) {
+  v1::StrandingRiskRequest req;
+  const PointArgs& p = st.risk_point;
+  if (p.mission.empty() == st.risk_vessel.empty()) {
+    return FailMsg("risk needs exactly one of --vessel or --mission");
+  }
+  if (!p.mission.empty()) {
+    req.set_mission(p.mission);
+    if (absl::Status s = FillPoint(p, "risk --mission", req.mutable_position(), req.mutable_time());
+        !s.ok()) {
+      return Fail(s);
+    }
+  } else {
+    req.set_vessel(st.risk_vessel);
+    if (!p.time.empty()) {
+      if (absl::Status s = ParseTime("--time", p.time, req.mutable_time()); !s.ok()) {
+        return Fail(s);
+      }
+    }
+  }
+  if (st.risk_policy == "floating") {
+    req.set_policy(v1::StrandingRiskRequest::FLOATING);
+  } else if (st.risk_policy == "closed-loop") {
+    req.set_policy(v1::StrandingRiskRequest::CLOSED_LOOP);
+  } else {
+    return FailMsg("--policy must be closed-loop or floating");
+  }
+  if (!(st.risk_horizon_hours >= 0) || st.risk_members < 0) {
+    return FailMsg("--horizon-hours and --members must be >= 0");
+  }
+  req.set_horizon_hours(st.risk_horizon_hours);
+  req.set_members(st.risk_members);
+  return WithClient(st, [&](client::Client& c) {
+    absl::StatusOr<v1::StrandingRisk> r = c.GetStrandingRisk(req);
+    if (!r.ok()) return FailRpc(r.status());
+    if (st.json) return PrintJson(*r);
+    auto hours = [](bool has, double s) {
+      return has ? absl::StrFormat("%.1f h", s / 3600) : std::string("beyond the horizon");
+    };
+    if (r->already_stranded()) std::printf("already stranded\n");
+    std::printf("P(strand within %.0f h, %s): %.1f %% (95 %% %.1f-%.1f %%), %d of %d members\n",
+                r->horizon_hours(), r->policy().c_str(), 100 * r->probability(),
+                100 * r->probability_low(), 100 * r->probability_high(), r->stranded_members(),
+                r->members());
+    std::printf("forecast track strands: %s\n",
+                hours(r->has_forecast_time_to_strand_s(), r->forecast_time_to_strand_s()).c_str());
+    std::printf("time to strand p10 / p50 / p90: %s / %s / %s\n",
+                hours(r->has_time_to_strand_p10_s(), r->time_to_strand_p10_s()).c_str(),
+                hours(r->has_time_to_strand_p50_s(), r->time_to_strand_p50_s()).c_str(),
+                hours(r->has_time_to_strand_p90_s(), r->time_to_strand_p90_s()).c_str());
+    if (r->has_nearest_obstacle_km()) {
+      std::printf("nearest obstacle: %.1f km at %.0f deg\n", r->nearest_obstacle_km(),
+                  r->nearest_obstacle_bearing_deg());
+    }
+    std::printf("errors: %s\n%s\n", r->error_model().c_str(),
+                ProvenanceText(r->provenance()).c_str());
+    return 0;
+  });
+}
+
 int RunSchedule(const ClientCommandsState& st) {
   v1::HeadingScheduleRequest req;
   const PointArgs& p = st.schedule_point;

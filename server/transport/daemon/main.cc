@@ -94,6 +94,11 @@ int main(int argc, char** argv) {
                  "most start times in a time-to-reach window");
   app.add_option("--max-schedule-steps", o.limits.max_schedule_steps,
                  "most steps in a heading schedule");
+  app.add_option("--max-risk-members", o.limits.max_risk_members, "largest stranding-risk ensemble")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--risk-error-rmse-mps", o.limits.risk_error_rmse_mps,
+                 "forecast-error RMSE of the stranding-risk ensembles")
+      ->check(CLI::Range(0.0, 5.0));
   app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
   app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
   app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");

@@ -1,0 +1,143 @@
+// PlanningService.GetStrandingRisk on a real Backend and Api (serving/api_risk.cc): a coast
+// downstream of the start strands the floating vessel and not the one that follows its
+// mission's heading away from it; answers are deterministic, carry provenance, and bad input is
+// refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "server/planning/flow/analytic.h"
+#include "server/planning/geo/sphere.h"
+#include "server/serving/api.h"
+#include "server/serving/names.h"
+#include "tests/serving_test_util.h"
+#include "tests/temp_dir.h"
+#include "tests/test_util.h"
+
+namespace hh::serving {
+namespace {
+
+namespace v1 = hitchhike::v1;
+using test::kT0;
+
+constexpr char kMission[] = "operators/acme/missions/m1";
+constexpr double kStartLon = -87.6, kStartLat = 25.0;
+constexpr double kCoastLon = -87.0;  // land east of here
+
+class StrandingRiskTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::FreshTestDir("risk");
+    // 0.3 m/s east over 90..86 W, 24..26 N for 96 h; land from 87 W east. The mission's target
+    // lies 1.9 deg west, so its heading (0.5 m/s) points away from the coast.
+    auto grid = LonLatGrid::FromBounds(-90, -86, 24, 26, 81, 41);
+    ASSERT_TRUE(grid.ok());
+    auto flow = SampleFlow(UniformFlow(0.3, 0), *grid, EvenTimes(kT0, 96 * 3600.0, 3 * 3600.0));
+    ASSERT_TRUE(flow.ok());
+    const absl::Status opened = test_rig::Open(
+        dir_, *flow, BackendOptions{}, &rig_,
+        test_rig::LandBox{
+            .lon_min_deg = kCoastLon, .lon_max_deg = -86, .lat_min_deg = 24, .lat_max_deg = 26});
+    ASSERT_TRUE(opened.ok()) << opened;
+    v1::Mission m;
+    ASSERT_TRUE(rig_.api
+                    ->CreateMission(acme_,
+                                    test_rig::MissionRequest("operators/acme", "m1", -89.5, 25.0,
+                                                             15000, 0.5, v1::Mission::NAVIGATION),
+                                    &m)
+                    .ok());
+    rig_.backend->WaitIdle();
+  }
+
+  absl::StatusOr<v1::StrandingRisk> Risk(v1::StrandingRiskRequest::Policy policy,
+                                         double horizon_hours = 0, double lon = kStartLon) {
+    v1::StrandingRiskRequest r;
+    r.set_mission(kMission);
+    r.mutable_position()->set_lon_deg(lon);
+    r.mutable_position()->set_lat_deg(kStartLat);
+    *r.mutable_time() = FromUnixSeconds(kT0 + 3600);
+    r.set_policy(policy);
+    r.set_horizon_hours(horizon_hours);
+    v1::StrandingRisk out;
+    absl::Status s = rig_.api->GetStrandingRisk(acme_, r, &out);
+    if (!s.ok()) return s;
+    return out;
+  }
+
+  std::string dir_;
+  test_rig::Rig rig_;
+  Caller acme_{"k1", "acme", false};
+  Caller other_{"k2", "other", false};
+};
+
+TEST_F(StrandingRiskTest, FloatingStrandsOnTheCoastAndTheMissionHeadingEscapes) {
+  auto floating = Risk(v1::StrandingRiskRequest::FLOATING);
+  ASSERT_TRUE(floating.ok()) << floating.status();
+  EXPECT_FALSE(floating->already_stranded());
+  EXPECT_EQ(floating->members(), 64);
+  EXPECT_EQ(floating->policy(), "floating");
+  EXPECT_DOUBLE_EQ(floating->horizon_hours(), 72);
+  // The forecast track drifts 0.6 deg at 0.3 m/s into the coast: about 62 h (the last cell's
+  // bilinear fade adds (L / u) ln 2 to the 0.55 deg at full speed).
+  ASSERT_TRUE(floating->has_forecast_time_to_strand_s());
+  const double m_per_deg = GreatCircleDistanceM(0, kStartLat, 1, kStartLat);
+  const double exact_s = 0.55 * m_per_deg / 0.3 + 0.05 * m_per_deg / 0.3 * std::log(2.0);
+  EXPECT_NEAR(floating->forecast_time_to_strand_s(), exact_s, 1200);
+  EXPECT_GT(floating->probability(), 0.5);
+  EXPECT_LE(floating->probability_low(), floating->probability());
+  EXPECT_GE(floating->probability_high(), floating->probability());
+  ASSERT_TRUE(floating->has_nearest_obstacle_km());
+  EXPECT_NEAR(floating->nearest_obstacle_km(), 0.6 * m_per_deg / 1000, 0.5);
+  EXPECT_NEAR(floating->nearest_obstacle_bearing_deg(), 90, 1);
+  EXPECT_FALSE(floating->provenance().forecast_id().empty());
+  EXPECT_NE(floating->error_model().find("rmse=0.2"), std::string::npos);
+
+  auto steering = Risk(v1::StrandingRiskRequest::CLOSED_LOOP);
+  ASSERT_TRUE(steering.ok()) << steering.status();
+  EXPECT_EQ(steering->policy(), "closed-loop");
+  EXPECT_FALSE(steering->has_forecast_time_to_strand_s());
+  EXPECT_LT(steering->probability(), 0.1);
+  EXPECT_LT(steering->probability(), floating->probability());
+  // The default policy is the closed loop.
+  auto by_default = Risk(v1::StrandingRiskRequest::POLICY_UNSPECIFIED);
+  ASSERT_TRUE(by_default.ok());
+  EXPECT_EQ(by_default->policy(), "closed-loop");
+}
+
+TEST_F(StrandingRiskTest, RepeatedPollsAgree) {
+  auto a = Risk(v1::StrandingRiskRequest::FLOATING, 48);
+  auto b = Risk(v1::StrandingRiskRequest::FLOATING, 48);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->stranded_members(), b->stranded_members());
+  EXPECT_EQ(a->time_to_strand_p50_s(), b->time_to_strand_p50_s());
+  EXPECT_EQ(a->probability(), b->probability());
+}
+
+TEST_F(StrandingRiskTest, OnLandBeyondTheForecastAndOtherTenantsAreAnswered) {
+  auto land = Risk(v1::StrandingRiskRequest::FLOATING, 0, -86.5);
+  ASSERT_TRUE(land.ok()) << land.status();
+  EXPECT_TRUE(land->already_stranded());
+  EXPECT_DOUBLE_EQ(land->probability(), 1.0);
+  EXPECT_EQ(land->forecast_time_to_strand_s(), 0);
+
+  auto far = Risk(v1::StrandingRiskRequest::FLOATING, 200);
+  EXPECT_EQ(far.status().code(), absl::StatusCode::kOutOfRange) << far.status();
+  EXPECT_NE(far.status().message().find("at most"), std::string::npos);
+
+  v1::StrandingRiskRequest r;
+  r.set_mission(kMission);
+  r.mutable_position()->set_lon_deg(kStartLon);
+  r.mutable_position()->set_lat_deg(kStartLat);
+  r.set_members(100000);
+  v1::StrandingRisk out;
+  EXPECT_EQ(rig_.api->GetStrandingRisk(acme_, r, &out).code(), absl::StatusCode::kInvalidArgument);
+  r.set_members(0);
+  r.set_horizon_hours(-1);
+  EXPECT_EQ(rig_.api->GetStrandingRisk(acme_, r, &out).code(), absl::StatusCode::kInvalidArgument);
+  r.set_horizon_hours(0);
+  EXPECT_EQ(rig_.api->GetStrandingRisk(other_, r, &out).code(),
+            absl::StatusCode::kPermissionDenied);
+}
+
+}  // namespace
+}  // namespace hh::serving
