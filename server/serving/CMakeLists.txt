@@ -25,8 +25,15 @@ add_library(hh_serving
   api_fleet.cc
   api_queries.cc
   api_whatif.cc
+  api_risk.cc
   pipeline.cc
   whatif.cc
 )
 target_link_libraries(hh_serving PUBLIC hh_planning hh_netcdf_io hh_ingest hh_bathy hh_storage
                       hh_sim hh_api hh_errors hh_wire hh_auth hh_metrics)
+# 20 files that each parse the API protos, Abseil and the standard library again.
+target_precompile_headers(hh_serving PRIVATE
+  <algorithm> <cmath> <functional> <map> <memory> <mutex> <string> <vector>
+  <absl/status/statusor.h> <absl/strings/str_cat.h> <absl/strings/str_format.h>
+  <google/protobuf/util/json_util.h> <hitchhike/v1/mission.pb.h> <hitchhike/v1/planning.pb.h>
+  <hitchhike/v1/forecast.pb.h> <hitchhike/v1/operations.pb.h>)
