@@ -189,8 +189,7 @@ TEST(PointPerturbation, SameModesAsPerturbFlowAndTheRmseItPromises) {
   ASSERT_TRUE(pf.ok());
   const double lat0 = 0.5 * (g->lat_deg(0) + g->lat_max_deg());
   const PointPerturbation pp(0.2, 11, 3, g->lon0_deg, lat0, kT0);
-  double ratio = 0, sum2 = 0;
-  int n = 0;
+  double ratio = 0;
   for (int k = 0; k < 2; ++k) {
     for (int j = 0; j < g->nlat; j += 5) {
       for (int i = 0; i < g->nlon; i += 5) {
@@ -201,8 +200,6 @@ TEST(PointPerturbation, SameModesAsPerturbFlowAndTheRmseItPromises) {
           EXPECT_NEAR(fu, ratio * a.u_mps, 1e-5 + 1e-4 * std::abs(fu));
           EXPECT_NEAR(fv, ratio * a.v_mps, 1e-5 + 1e-4 * std::abs(fv));
         }
-        sum2 += a.u_mps * a.u_mps + a.v_mps * a.v_mps;
-        ++n;
       }
     }
   }
