@@ -1,6 +1,6 @@
-// Catalog: the forecast catalog of one data directory, as an interface (the embedded default is
-// SqliteCatalog: SQLite + blob files, sqlite_catalog.h), and the immutable snapshots readers
-// take.
+// Catalog: the forecast catalog as an interface, which names no storage (the embedded default,
+// SqliteCatalog in sqlite_catalog.h, keeps SQLite and blob files in one data directory), and the
+// immutable snapshots readers take.
 //
 // Contract (every implementation):
 // - Ingest is atomic and idempotent: after a crash the forecast is either fully catalogued (row
