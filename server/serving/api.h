@@ -160,6 +160,12 @@ class Api {
                                      const std::string& vessel, const std::string& mission,
                                      const hitchhike::v1::LonLat* position, bool has_position,
                                      const google::protobuf::Timestamp* time) const;
+  // ValueOf(start.mission) for answers that integrate a track on its forecast: also
+  // FAILED_PRECONDITION when that forecast is no longer stored, and the value function's
+  // CheckQuery of the start.
+  absl::StatusOr<std::shared_ptr<const MissionValue>> TrackableValueOf(const Caller& c,
+                                                                       const ServingSnapshot& snap,
+                                                                       const Start& start) const;
   // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
   // limits_.max_fix_future_s ahead of now.
   absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;

@@ -41,6 +41,21 @@ absl::StatusOr<std::shared_ptr<const MissionValue>> Api::ValueOf(const Caller& c
                    m->value_error().empty() ? "" : ": " + m->value_error(), ")"));
 }
 
+absl::StatusOr<std::shared_ptr<const MissionValue>> Api::TrackableValueOf(
+    const Caller& c, const ServingSnapshot& snap, const Start& start) const {
+  auto mv = ValueOf(c, snap, start.mission);
+  if (!mv.ok()) return mv.status();
+  if (!(*mv)->flow) {
+    return absl::FailedPreconditionError(
+        "the forecast of this value function is no longer stored; wait for the next solve");
+  }
+  if (absl::Status s = (*mv)->vf.CheckQuery(start.lon_deg, start.lat_deg, start.t_unix_s);
+      !s.ok()) {
+    return s;
+  }
+  return mv;
+}
+
 v1::Provenance Api::MakeProvenance(const MissionValue& mv, const ServingSnapshot& snap,
                                    double now_s) const {
   v1::Provenance p;
@@ -230,17 +245,10 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
     return absl::InvalidArgumentError(absl::StrFormat(
         "horizon_s / step_s gives %d steps, more than %d", steps, limits_.max_schedule_steps));
   }
-  auto mv = ValueOf(c, *snap, start->mission);
+  auto mv = TrackableValueOf(c, *snap, *start);
   if (!mv.ok()) return mv.status();
   const ValueFunction& vf = (*mv)->vf;
   const std::shared_ptr<const FlowField> flow = (*mv)->flow;
-  if (!flow) {
-    return absl::FailedPreconditionError(
-        "the forecast of this value function is no longer stored; wait for the next solve");
-  }
-  if (absl::Status s = vf.CheckQuery(start->lon_deg, start->lat_deg, start->t_unix_s); !s.ok()) {
-    return s;
-  }
   // The predicted track: the vessel holds each scheduled heading over its step, riding the
   // forecast currents (RK4, one step per schedule step).
   auto truth = [&](double lon, double lat, double t) {

@@ -52,17 +52,10 @@ absl::Status Api::GetStrandingRisk(const Caller& c, const v1::StrandingRiskReque
         absl::StrFormat("members must be in [1, %d] (--max-risk-members), got %d",
                         limits_.max_risk_members, r.members()));
   }
-  auto mv = ValueOf(c, *snap, start->mission);
+  auto mv = TrackableValueOf(c, *snap, *start);
   if (!mv.ok()) return mv.status();
   const ValueFunction& vf = (*mv)->vf;
   const std::shared_ptr<const FlowField> flow = (*mv)->flow;
-  if (!flow) {
-    return absl::FailedPreconditionError(
-        "the forecast of this value function is no longer stored; wait for the next solve");
-  }
-  if (absl::Status s = vf.CheckQuery(start->lon_deg, start->lat_deg, start->t_unix_s); !s.ok()) {
-    return s;
-  }
   // The forecast's reach: the value function's span (a steady field's solve horizon included).
   const double reach_h = (vf.t_end() - start->t_unix_s) / 3600.0;
   if (hours > reach_h + 1e-6) {
