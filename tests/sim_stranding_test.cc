@@ -174,6 +174,11 @@ TEST(NearestObstacle, MatchesBruteForceOnTheSphereAtHighLatitude) {
     EXPECT_NEAR(near->bearing_deg, bearing, 1e-6);
   }
   EXPECT_FALSE(FindNearestObstacle(Coast(0.1), 0, 0) == std::nullopt);
+  // A field without obstacles has no nearest one (the ring search covers the grid and stops).
+  auto open = FlowField::Create(*g, {kT0}, std::vector<float>(g->size(), 0.1f),
+                                std::vector<float>(g->size(), 0.0f));
+  ASSERT_TRUE(open.ok());
+  EXPECT_EQ(FindNearestObstacle(*open, 12.0, 60.0), std::nullopt);
 }
 
 TEST(PointPerturbation, SameModesAsPerturbFlowAndTheRmseItPromises) {

@@ -86,7 +86,6 @@ std::optional<NearestObstacle> FindNearestObstacle(const FlowField& flow, double
                                                    double lat_deg) {
   const LonLatGrid& g = flow.grid();
   const std::vector<uint8_t>& land = flow.land_mask();
-  if (std::find(land.begin(), land.end(), 1) == land.end()) return std::nullopt;
   const int ci = std::clamp(static_cast<int>(std::lround(g.FracLon(lon_deg))), 0, g.nlon - 1);
   const int cj = std::clamp(static_cast<int>(std::lround(g.FracLat(lat_deg))), 0, g.nlat - 1);
   // The shortest step between nodes anywhere on the grid bounds the distance of ring r below.
