@@ -63,6 +63,45 @@ TEST(TtrCap, KeepsTtrBelowTheCapAndPinsTheRestToIt) {
 // across the separatrices. Solved over 40 h and over 150 h, the nodes that the 40 h solve reaches
 // in under 30 h must read the same TTR. Without the nested caps the 150 h solve read a median of
 // 1.14x and a p90 of 2.4x the 40 h one; with them 1.00 and 1.16.
+// The capped solve skips nodes whose whole stencil sits at the cap (their dJ/ds is exactly 0).
+// That skip is off when the problem has a running cost, so a running cost of zeros gives the
+// same problem computed everywhere: the values must be bit-identical, with an obstacle block
+// across the jet's edge, for every scheme. Most nodes must be at the cap at the start (or
+// nothing was skipped and the comparison tests nothing).
+TEST(TtrCap, SkippingNodesAtTheCapChangesNoBit) {
+  const double dx = 1.0 / 12, horizon = 72 * 3600.0, cap = 12 * 3600.0;
+  auto grid = LonLatGrid::FromBounds(-2.0, 2.5, -1.0, 1.0, 55, 25);
+  ASSERT_TRUE(grid.ok());
+  auto jet = test::MakeJetReach(*grid, horizon, 2 * dx * LonLatGrid::north_m_per_deg());
+  ASSERT_TRUE(jet.ok()) << jet.status();
+  for (int j = 14; j < 18; ++j) {
+    for (int i = 30; i < 34; ++i) jet->problem.obstacle[grid->index(i, j)] = 1;
+  }
+  jet->problem.ttr_cap_s = cap;
+  for (SpatialScheme s :
+       {SpatialScheme::kFirstOrder, SpatialScheme::kWeno3, SpatialScheme::kWeno5}) {
+    SolverOptions o;
+    o.scheme = s;
+    HjProblem skipped = jet->problem, everywhere = jet->problem;
+    everywhere.running_cost.assign(grid->size(), 0.0);
+    auto a = SolveBackward(skipped, jet->flow, o);
+    auto b = SolveBackward(everywhere, jet->flow, o);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->values().size(), b->values().size());
+    size_t differ = 0, at_cap = 0;
+    for (size_t q = 0; q < a->values().size(); ++q) {
+      const float x = a->values()[q], y = b->values()[q];
+      if (!(x == y || (std::isnan(x) && std::isnan(y)))) ++differ;
+    }
+    for (int c = 0; c < static_cast<int>(grid->size()); ++c) {
+      const double ttr = a->t_end() + a->slice(0)[c] - a->t_start();
+      if (!a->IsObstacleNode(c % grid->nlon, c / grid->nlon) && std::abs(ttr - cap) < 1) ++at_cap;
+    }
+    EXPECT_EQ(differ, 0u) << SchemeName(s);
+    EXPECT_GT(at_cap, grid->size() / 2) << SchemeName(s);
+  }
+}
+
 TEST(NestedCaps, ShortTtrDoesNotDependOnTheHorizon) {
   auto grid = LonLatGrid::FromBounds(-4, 4, -2, 2, 161, 81);
   ASSERT_TRUE(grid.ok());

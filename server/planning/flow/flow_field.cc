@@ -7,6 +7,21 @@
 #include "absl/strings/str_format.h"
 
 namespace hh {
+namespace {
+
+// The largest |(u, v)| over every node and time (land nodes hold zeros). Squares of floats are
+// exact in double, so only the sum and the one square root round: within an ulp of std::hypot,
+// which is several times slower.
+double MaxSpeedMps(const std::vector<float>& u, const std::vector<float>& v) {
+  double s2 = 0;
+  for (size_t q = 0; q < u.size(); ++q) {
+    const double a = u[q], b = v[q];
+    s2 = std::max(s2, a * a + b * b);
+  }
+  return std::sqrt(s2);
+}
+
+}  // namespace
 
 absl::StatusOr<FlowField> FlowField::Create(LonLatGrid grid, std::vector<double> times,
                                             std::vector<float> u, std::vector<float> v,
@@ -36,20 +51,12 @@ absl::StatusOr<FlowField> FlowField::Create(LonLatGrid grid, std::vector<double>
       if (!std::isfinite(f.u_[k * n + c]) || !std::isfinite(f.v_[k * n + c])) f.land_[c] = 1;
     }
   }
-  double vmax = 0;
   for (size_t k = 0; k < nt; ++k) {
     for (size_t c = 0; c < n; ++c) {
-      float& uu = f.u_[k * n + c];
-      float& vv = f.v_[k * n + c];
-      if (f.land_[c]) {
-        uu = 0;
-        vv = 0;
-      } else {
-        vmax = std::max(vmax, std::hypot(static_cast<double>(uu), static_cast<double>(vv)));
-      }
+      if (f.land_[c]) f.u_[k * n + c] = f.v_[k * n + c] = 0;
     }
   }
-  f.max_speed_mps_ = vmax;
+  f.max_speed_mps_ = MaxSpeedMps(f.u_, f.v_);
   return f;
 }
 
@@ -115,14 +122,7 @@ absl::Status FlowField::AddObstacles(const std::vector<uint8_t>& mask) {
       v_[k * n + c] = 0;
     }
   }
-  max_speed_mps_ = 0;
-  for (int k = 0; k < num_times(); ++k) {
-    for (size_t c = 0; c < n; ++c) {
-      if (land_[c]) continue;
-      max_speed_mps_ =
-          std::max(max_speed_mps_, std::hypot(static_cast<double>(u_[k * n + c]), v_[k * n + c]));
-    }
-  }
+  max_speed_mps_ = MaxSpeedMps(u_, v_);
   return absl::OkStatus();
 }
 

@@ -39,6 +39,11 @@ class Solver {
   template <SpatialScheme S>
   void RowRhs(int j, const double* phi, const float* u0, const float* u1, const float* v0,
               const float* v1, double w, double* rhs) const;
+  // For a capped solve (skip_capped_): per row, the columns [live_lo_, live_hi_) hold every node
+  // whose value is not the cap at the stage's time (set by Rhs), and [act_lo_, act_hi_) every
+  // node whose stencil reaches one. Outside that range every value in the stencil equals the cap,
+  // so dJ/ds is exactly 0 there and RowRhs skips the work.
+  void ActiveColumns();
   // Returns which sides of the centre are blocked: bit 0 the low side, bit 1 the high side.
   int GatherSlow(const double* phi, int i, int j, bool along_x, double* v) const;
   // Sets the band nodes that the local model can decide to its value at time t.
@@ -77,6 +82,8 @@ class Solver {
   mutable double band_time_ = std::numeric_limits<double>::quiet_NaN();
   // Per node, written by the WENO5 row loop: the node needs the fallback (schemes.h).
   mutable std::vector<double> rough_;
+  bool skip_capped_ = false;
+  std::vector<int> live_lo_, live_hi_, act_lo_, act_hi_;
   int64_t stages_ = 0;
 };
 
@@ -128,6 +135,14 @@ void Solver::Precompute() {
     }
   }
   PrecomputeBand();
+  // Nodes whose whole stencil sits at the TTR cap have dJ/ds = 0 only when nothing else moves J:
+  // no running cost and no discount (reachability).
+  skip_capped_ =
+      p_.ttr_cap_s > 0 && p_.running_cost.empty() && !p_.running_cost_at && inv_tau_ == 0;
+  live_lo_.assign(ny_, 0);
+  live_hi_.assign(ny_, nx_);
+  act_lo_.assign(ny_, 0);
+  act_hi_.assign(ny_, nx_);
   dx_.assign(n_, 0);
   dy_.assign(n_, 0);
   lcost_.assign(n_, 0);
@@ -247,6 +262,23 @@ void Solver::Constrain(double t, std::vector<double>* phi) {
   });
 }
 
+// Any stencil (the fast path's, or GatherSlow's at most 3 nodes each way) of a node outside
+// [act_lo_, act_hi_) reads only nodes at the cap or obstacles: a superset is always exact.
+void Solver::ActiveColumns() {
+  constexpr int kReach = 3;
+  for (int j = 0; j < ny_; ++j) {
+    int lo = nx_, hi = 0;
+    for (int q = std::max(0, j - kReach); q <= std::min(ny_ - 1, j + kReach); ++q) {
+      if (live_lo_[q] < live_hi_[q]) {
+        lo = std::min(lo, live_lo_[q]);
+        hi = std::max(hi, live_hi_[q]);
+      }
+    }
+    act_lo_[j] = lo < hi ? std::max(0, lo - kReach) : 0;
+    act_hi_[j] = lo < hi ? std::min(nx_, hi + kReach) : 0;
+  }
+}
+
 // Largest CFL rate over the flow slices that influence times in [t_lo, t_hi].
 double Solver::AlphaMax(double t_hi, double t_lo) const {
   const TimeBracket hi = f_.Bracket(t_hi), lo = f_.Bracket(t_lo);
@@ -330,10 +362,17 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
   // vectorises. Nodes whose stencils touch an obstacle, the frozen set or an edge are redone below.
   if (j >= H && j < ny_ - H) {
     const int iend = nx_ - H;
+    int ib = H, ie = iend;
+    if (skip_capped_) {
+      ib = std::clamp(act_lo_[j], H, iend);
+      ie = std::clamp(act_hi_[j], ib, iend);
+      std::fill(out + H, out + ib, 0.0);
+      std::fill(out + ie, out + iend, 0.0);
+    }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
-    for (int i = H; i < iend; ++i) {
+    for (int i = ib; i < ie; ++i) {
       double vx[6] = {0, 0, 0, 0, 0, 0}, vy[6] = {0, 0, 0, 0, 0, 0};
       for (int k = 3 - H; k < 3 + H; ++k) {
         vx[k] = dxr[i + k - 3];
@@ -346,7 +385,7 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
     }
     // The WENO5 fallback, outside the vectorised loop (rare: narrow channels between jumps).
     if constexpr (S == SpatialScheme::kWeno5) {
-      for (int i = H; i < iend; ++i) {
+      for (int i = ib; i < ie; ++i) {
         if (rough[i] == 0) continue;
         double vx[6], vy[6];
         for (int k = 0; k < 6; ++k) {
@@ -365,6 +404,8 @@ void Solver::RowRhs(int j, const double* phi, const float* u0, const float* u1, 
       out[i] = 0;
     } else if (f & kFrozen) {
       out[i] = p_.frozen_running_cost - ph[i] * itau;
+    } else if (skip_capped_ && (i < act_lo_[j] || i >= act_hi_[j])) {
+      out[i] = 0;
     } else {
       double vx[6] = {0, 0, 0, 0, 0, 0}, vy[6] = {0, 0, 0, 0, 0, 0};
       int bx = 0, by = 0;
@@ -413,8 +454,18 @@ void Solver::Rhs(const std::vector<double>& phi, double t, std::vector<double>* 
       } else {
         for (int i = 0; i < nx_; ++i) dy_[row + i] = 0;
       }
+      if (skip_capped_) {
+        const double cap = t - p_.t_end_unix_s + p_.ttr_cap_s;
+        auto at_cap = [&](int i) { return (flags_[row + i] & kObstacle) || ph[row + i] == cap; };
+        int lo = 0, hi = nx_;
+        while (lo < nx_ && at_cap(lo)) ++lo;
+        while (hi > lo && at_cap(hi - 1)) --hi;
+        live_lo_[j] = lo;
+        live_hi_[j] = hi;
+      }
     }
   });
+  if (skip_capped_) ActiveColumns();
   if (p_.running_cost_at) p_.running_cost_at(t, lcost_.data());
   const TimeBracket b = f_.Bracket(t);
   const float *u0 = f_.u_slice(b.k0), *u1 = f_.u_slice(b.k1);
