@@ -148,6 +148,7 @@ TEST(HeadingSchedule, RandomRoundTripsWithinQuantisation) {
     m.fallback = (trial % 2) ? Fallback::kDrift : Fallback::kHoldHeading;
     m.reachable = (trial % 3) == 0;
     m.stale = (trial % 5) == 0;
+    m.risk = static_cast<RiskLevel>(trial % 4);
     if (trial % 4 != 0) m.ttr_s = u32(rng) % 0xFFFFFFFFu;
     const size_t n = 1 + u32(rng) % kMaxScheduleSteps;
     for (size_t i = 0; i < n; ++i) m.steps.push_back({heading(rng), unit(rng)});
@@ -158,6 +159,7 @@ TEST(HeadingSchedule, RandomRoundTripsWithinQuantisation) {
     auto d = DecodeHeadingSchedule(*bytes);
     ASSERT_TRUE(d.ok()) << d.status();
     EXPECT_EQ(d->sequence, m.sequence);
+    EXPECT_EQ(d->risk, m.risk);
     EXPECT_EQ(d->vessel_handle, m.vessel_handle);
     EXPECT_EQ(d->value_version, m.value_version);
     EXPECT_EQ(d->start_unix_s, m.start_unix_s);
@@ -288,6 +290,57 @@ TEST(HeadingSchedule, EveryTruncationAndTrailingByteIsRejected) {
   auto status = DecodeHeadingSchedule(longer).status();
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("trailing"), std::string::npos) << status;
+}
+
+// A risk level makes the schedule version 2 with the level in bits 4-5 of byte 24, and nothing
+// else changes; without one the bytes are exactly version 1's.
+TEST(HeadingSchedule, RiskLevelIsVersionTwoWithBitsFourAndFive) {
+  const HeadingScheduleMsg plain = Schedule(4);
+  const std::string v1 = *EncodeHeadingSchedule(plain);
+  EXPECT_EQ(static_cast<uint8_t>(v1[0]), 1);
+  EXPECT_EQ(DecodeHeadingSchedule(v1)->risk, RiskLevel::kNotAssessed);
+  for (RiskLevel level : {RiskLevel::kLow, RiskLevel::kElevated, RiskLevel::kHigh}) {
+    HeadingScheduleMsg m = plain;
+    m.risk = level;
+    auto bytes = EncodeHeadingSchedule(m);
+    ASSERT_TRUE(bytes.ok()) << bytes.status();
+    ASSERT_EQ(bytes->size(), v1.size());
+    EXPECT_EQ(static_cast<uint8_t>((*bytes)[0]), kScheduleRiskVersion);
+    EXPECT_EQ(static_cast<uint8_t>((*bytes)[24]),
+              static_cast<uint8_t>(v1[24]) | (static_cast<uint8_t>(level) << 4));
+    for (size_t i = 1; i + 2 < v1.size(); ++i) {
+      if (i != 24) {
+        EXPECT_EQ((*bytes)[i], v1[i]) << i;
+      }
+    }
+    auto back = DecodeHeadingSchedule(*bytes);
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(back->risk, level);
+    EXPECT_EQ(*EncodeHeadingSchedule(*back), *bytes);  // canonical
+  }
+  auto edit = [](std::string b, size_t offset, int value) {
+    b[offset] = static_cast<char>(value);
+    FixCrc(b);
+    return DecodeHeadingSchedule(b).status();
+  };
+  // Version 1 cannot carry a level; version 2 must; bits 6-7 stay reserved; no version 3.
+  EXPECT_EQ(edit(v1, 24, static_cast<uint8_t>(v1[24]) | 0x20).code(),
+            absl::StatusCode::kInvalidArgument);
+  const absl::Status no_level = edit(v1, 0, kScheduleRiskVersion);
+  EXPECT_EQ(no_level.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(no_level.message().find("risk level"), std::string::npos) << no_level;
+  HeadingScheduleMsg high = plain;
+  high.risk = RiskLevel::kHigh;
+  const std::string v2 = *EncodeHeadingSchedule(high);
+  EXPECT_FALSE(edit(v2, 24, static_cast<uint8_t>(v2[24]) | 0x40).ok());
+  EXPECT_NE(edit(v2, 0, 3).message().find("version"), std::string::npos);
+  high.risk = static_cast<RiskLevel>(4);
+  EXPECT_FALSE(EncodeHeadingSchedule(high).ok());
+  // Position reports stay version 1 only.
+  std::string report = *EncodePositionReport(Report(1));
+  report[0] = static_cast<char>(kScheduleRiskVersion);
+  FixCrc(report);
+  EXPECT_FALSE(DecodePositionReport(report).ok());
 }
 
 TEST(HeadingSchedule, DecodeRejectsBadHeaderFieldsBehindAValidCrc) {

@@ -73,14 +73,16 @@ absl::Status Truncated(absl::string_view what) {
 // Checks version, type, length (from the count byte at count_offset) and CRC. On success sets
 // *count to the element count.
 absl::Status CheckFrame(std::string_view bytes, absl::string_view what, uint8_t type,
-                        size_t header_bytes, size_t count_offset, size_t element_bytes,
-                        size_t max_count, size_t max_bytes, size_t* count) {
+                        uint8_t max_version, size_t header_bytes, size_t count_offset,
+                        size_t element_bytes, size_t max_count, size_t max_bytes, size_t* count) {
   if (bytes.empty()) return absl::DataLossError(absl::StrCat(what, ": empty message"));
   const uint8_t version = static_cast<uint8_t>(bytes[0]);
-  if (version != kSbdFormatVersion) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, ": unknown format version ", static_cast<int>(version),
-                     " (supported: ", static_cast<int>(kSbdFormatVersion), ")"));
+  if (version < kSbdFormatVersion || version > max_version) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, ": unknown format version ", static_cast<int>(version),
+        " (supported: ", static_cast<int>(kSbdFormatVersion),
+        max_version > kSbdFormatVersion ? absl::StrCat("..", static_cast<int>(max_version)) : "",
+        ")"));
   }
   if (bytes.size() < 2) return Truncated(what);
   const uint8_t got_type = static_cast<uint8_t>(bytes[1]);
@@ -179,13 +181,19 @@ absl::StatusOr<std::string> EncodeHeadingSchedule(const HeadingScheduleMsg& msg)
     return absl::InvalidArgumentError(
         absl::StrCat("heading schedule: unknown fallback ", static_cast<int>(msg.fallback)));
   }
+  if (static_cast<uint8_t>(msg.risk) > static_cast<uint8_t>(RiskLevel::kHigh)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("heading schedule: unknown risk level ", static_cast<int>(msg.risk)));
+  }
   if (msg.ttr_s.has_value() && *msg.ttr_s == kTtrUnreachable) {
     return absl::InvalidArgumentError(absl::StrCat("heading schedule: ttr_s = ", *msg.ttr_s,
                                                    " is the unreachable sentinel; use nullopt"));
   }
   std::string out;
   out.reserve(HeadingScheduleBytes(n));
-  PutU8(out, kSbdFormatVersion);
+  // Version 2 only when it says more than version 1 can: a risk level.
+  const bool with_risk = msg.risk != RiskLevel::kNotAssessed;
+  PutU8(out, with_risk ? kScheduleRiskVersion : kSbdFormatVersion);
   PutU8(out, kHeadingScheduleType);
   PutU32(out, msg.sequence);
   PutU32(out, msg.vessel_handle);
@@ -194,7 +202,7 @@ absl::StatusOr<std::string> EncodeHeadingSchedule(const HeadingScheduleMsg& msg)
   PutU16(out, static_cast<uint16_t>(msg.step_s));
   PutU32(out, static_cast<uint32_t>(msg.expiry_unix_s));
   PutU8(out, static_cast<uint8_t>(static_cast<uint8_t>(msg.fallback) | (msg.reachable ? 4 : 0) |
-                                  (msg.stale ? 8 : 0)));
+                                  (msg.stale ? 8 : 0) | (static_cast<uint8_t>(msg.risk) << 4)));
   PutU32(out, msg.ttr_s.value_or(kTtrUnreachable));
   PutU8(out, static_cast<uint8_t>(n));
   for (size_t i = 0; i < n; ++i) {
@@ -219,8 +227,9 @@ absl::StatusOr<std::string> EncodeHeadingSchedule(const HeadingScheduleMsg& msg)
 absl::StatusOr<HeadingScheduleMsg> DecodeHeadingSchedule(std::string_view bytes) {
   constexpr absl::string_view kWhat = "heading schedule";
   size_t n = 0;
-  if (absl::Status s = CheckFrame(bytes, kWhat, kHeadingScheduleType, kScheduleHeaderBytes, 29,
-                                  kScheduleStepBytes, kMaxScheduleSteps, kSbdMtMaxBytes, &n);
+  if (absl::Status s =
+          CheckFrame(bytes, kWhat, kHeadingScheduleType, kScheduleRiskVersion, kScheduleHeaderBytes,
+                     29, kScheduleStepBytes, kMaxScheduleSteps, kSbdMtMaxBytes, &n);
       !s.ok()) {
     return s;
   }
@@ -239,10 +248,18 @@ absl::StatusOr<HeadingScheduleMsg> DecodeHeadingSchedule(std::string_view bytes)
     return absl::InvalidArgumentError(
         absl::StrCat("heading schedule: expiry ", expiry, " is before start ", start));
   }
-  if ((bits & 0xF0) != 0) {
+  // Version 1 has no risk bits; version 2 always has a risk level (canonical: a message without
+  // one is version 1).
+  const bool v2 = static_cast<uint8_t>(bytes[0]) == kScheduleRiskVersion;
+  if ((bits & (v2 ? 0xC0 : 0xF0)) != 0) {
     return absl::InvalidArgumentError(absl::StrCat("heading schedule: reserved flag bits set (0x",
                                                    absl::Hex(static_cast<unsigned>(bits)), ")"));
   }
+  if (v2 && (bits & 0x30) == 0) {
+    return absl::InvalidArgumentError(
+        "heading schedule: version 2 without a risk level (such a schedule is version 1)");
+  }
+  msg.risk = static_cast<RiskLevel>((bits >> 4) & 0x03);
   const uint8_t fallback = bits & 0x03;
   if (fallback > static_cast<uint8_t>(Fallback::kDrift)) {
     return absl::InvalidArgumentError(
@@ -316,8 +333,9 @@ absl::StatusOr<std::string> EncodePositionReport(const PositionReportMsg& msg) {
 absl::StatusOr<PositionReportMsg> DecodePositionReport(std::string_view bytes) {
   constexpr absl::string_view kWhat = "position report";
   size_t k = 0;
-  if (absl::Status s = CheckFrame(bytes, kWhat, kPositionReportType, kReportHeaderBytes, 10,
-                                  kFixBytes, kMaxPositionFixes, kSbdMoMaxBytes, &k);
+  if (absl::Status s =
+          CheckFrame(bytes, kWhat, kPositionReportType, kSbdFormatVersion, kReportHeaderBytes, 10,
+                     kFixBytes, kMaxPositionFixes, kSbdMoMaxBytes, &k);
       !s.ok()) {
     return s;
   }

@@ -5,7 +5,9 @@
 // All multi-byte integers are little-endian, packed byte by byte (never memcpy of structs). Both
 // messages end with a CRC-16/CCITT-FALSE (crc.h) over every preceding byte, stored little-endian.
 //
-// Heading schedule (version 1, type 0x01), 32 + 2 N bytes, 1 <= N <= kMaxScheduleSteps (119):
+// Heading schedule (type 0x01), 32 + 2 N bytes, 1 <= N <= kMaxScheduleSteps (119). Version 1,
+// or version 2 when it carries a stranding-risk level (the same layout; a version-1 decoder
+// rejects version 2, so the server sends version 2 only when a level was assessed):
 //   off  size  field
 //    0    1    format version (= 1)
 //    1    1    message type (= 0x01)
@@ -16,7 +18,8 @@
 //   18    2    step_s (uint16, > 0)
 //   20    4    expiry_unix_s (uint32, UTC unix seconds, >= start_unix_s)
 //   24    1    bits 0-1 fallback (0 HOLD_HEADING, 1 DRIFT), bit 2 reachable, bit 3 stale,
-//              bits 4-7 reserved (must be 0)
+//              bits 4-5 risk level (version 2 only, 1..3; 0 in version 1), bits 6-7 reserved
+//              (must be 0)
 //   25    4    ttr_s at start (uint32 seconds; 0xFFFFFFFF = unreachable / absent)
 //   29    1    N, number of steps
 //   30   2N    steps, one uint16 each: bits 0-9 heading (q * 360/1024 deg), bits 10-15 thrust
@@ -67,6 +70,7 @@ inline constexpr size_t kSbdMtMaxBytes = 270;  // Iridium SBD mobile-terminated 
 inline constexpr size_t kSbdMoMaxBytes = 340;  // Iridium SBD mobile-originated payload limit
 
 inline constexpr uint8_t kSbdFormatVersion = 1;
+inline constexpr uint8_t kScheduleRiskVersion = 2;  // heading schedules with a risk level
 inline constexpr uint8_t kHeadingScheduleType = 0x01;
 inline constexpr uint8_t kPositionReportType = 0x02;
 
@@ -119,6 +123,9 @@ struct ScheduleStep {
 
 enum class Fallback : uint8_t { kHoldHeading = 0, kDrift = 1 };
 
+// The vessel's stranding risk over the next hours (docs/sbd.md gives the thresholds).
+enum class RiskLevel : uint8_t { kNotAssessed = 0, kLow = 1, kElevated = 2, kHigh = 3 };
+
 struct HeadingScheduleMsg {
   uint32_t sequence = 0;
   uint32_t vessel_handle = 0;
@@ -129,7 +136,8 @@ struct HeadingScheduleMsg {
   Fallback fallback = Fallback::kHoldHeading;
   bool reachable = false;
   bool stale = false;
-  std::optional<uint32_t> ttr_s;  // time-to-reach from the start; nullopt = unreachable
+  RiskLevel risk = RiskLevel::kNotAssessed;  // kNotAssessed encodes as version 1
+  std::optional<uint32_t> ttr_s;             // time-to-reach from the start; nullopt = unreachable
   std::vector<ScheduleStep> steps;
   friend bool operator==(const HeadingScheduleMsg&, const HeadingScheduleMsg&) = default;
 };
