@@ -10,6 +10,8 @@
 #include "server/planning/geo/sphere.h"
 #include "server/serving/api.h"
 #include "server/serving/names.h"
+#include "server/serving/risk_cache.h"
+#include "server/serving/wire/sbd.h"
 #include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
 #include "tests/test_util.h"
@@ -111,6 +113,122 @@ TEST_F(StrandingRiskTest, RepeatedPollsAgree) {
   EXPECT_EQ(a->stranded_members(), b->stranded_members());
   EXPECT_EQ(a->time_to_strand_p50_s(), b->time_to_strand_p50_s());
   EXPECT_EQ(a->probability(), b->probability());
+}
+
+TEST_F(StrandingRiskTest, RepeatedInputsAreServedFromTheCacheAndNewOnesAreNot) {
+  auto a = Risk(v1::StrandingRiskRequest::FLOATING, 48);
+  auto b = Risk(v1::StrandingRiskRequest::FLOATING, 48);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_FALSE(a->cached());
+  EXPECT_TRUE(b->cached());
+  EXPECT_EQ(b->probability(), a->probability());
+  EXPECT_EQ(b->risk_level(), a->risk_level());
+  EXPECT_FALSE(b->provenance().forecast_id().empty());  // the cache keeps no provenance
+  // Another position, horizon or policy is another answer.
+  auto moved = Risk(v1::StrandingRiskRequest::FLOATING, 48, kStartLon - 0.1);
+  auto longer = Risk(v1::StrandingRiskRequest::FLOATING, 60);
+  auto steered = Risk(v1::StrandingRiskRequest::CLOSED_LOOP, 48);
+  ASSERT_TRUE(moved.ok() && longer.ok() && steered.ok());
+  EXPECT_FALSE(moved->cached());
+  EXPECT_FALSE(longer->cached());
+  EXPECT_FALSE(steered->cached());
+}
+
+// risk_level's thresholds on three answers whose numbers the other tests pin down: the floating
+// track strands (HIGH), the mission's heading escapes with a small probability (LOW), a start
+// on land is already stranded (HIGH).
+TEST_F(StrandingRiskTest, RiskLevelFollowsTheThresholds) {
+  auto floating = Risk(v1::StrandingRiskRequest::FLOATING);
+  auto steering = Risk(v1::StrandingRiskRequest::CLOSED_LOOP);
+  auto land = Risk(v1::StrandingRiskRequest::FLOATING, 0, -86.5);
+  ASSERT_TRUE(floating.ok() && steering.ok() && land.ok());
+  EXPECT_EQ(floating->risk_level(), v1::StrandingRisk::HIGH);
+  EXPECT_EQ(land->risk_level(), v1::StrandingRisk::HIGH);
+  const v1::StrandingRisk::Level want =
+      steering->probability() >= 0.05 ? v1::StrandingRisk::ELEVATED : v1::StrandingRisk::LOW;
+  EXPECT_EQ(steering->risk_level(), want);
+}
+
+// A vessel's heading schedule carries its stranding risk, in the response and in the SBD
+// message (version 2): a vessel whose thrust (0.05 m/s, its target 0.6 deg west, so that the
+// planning box holds the start) cannot beat the current onto the coast reads HIGH,
+// one that can reads its closed-loop level; omit_risk gives a version-1 message without it.
+TEST_F(StrandingRiskTest, VesselSchedulesCarryTheRiskLevelOverSbd) {
+  v1::Mission weak;
+  ASSERT_TRUE(rig_.api
+                  ->CreateMission(acme_,
+                                  test_rig::MissionRequest("operators/acme", "weak", -88.2, 25.0,
+                                                           15000, 0.05, v1::Mission::NAVIGATION),
+                                  &weak)
+                  .ok());
+  rig_.backend->WaitIdle();
+  auto schedule_of = [&](const std::string& id, const std::string& mission, bool omit) {
+    v1::RegisterVesselRequest reg;
+    reg.set_parent("operators/acme");
+    reg.set_vessel_id(id);
+    reg.set_mission(mission);
+    v1::Vessel v;
+    const absl::Status registered = rig_.api->RegisterVessel(acme_, reg, &v);
+    EXPECT_TRUE(registered.ok()) << registered;
+    v1::ReportPositionRequest rep;
+    rep.set_name("operators/acme/vessels/" + id);
+    rep.mutable_position()->set_lon_deg(kStartLon);
+    rep.mutable_position()->set_lat_deg(kStartLat);
+    *rep.mutable_time() = FromUnixSeconds(kT0 + 1800);
+    v1::ReportPositionResponse rr;
+    const absl::Status reported = rig_.api->ReportPosition(acme_, rep, &rr);
+    EXPECT_TRUE(reported.ok()) << reported;
+    v1::HeadingScheduleRequest q;
+    q.set_vessel("operators/acme/vessels/" + id);
+    q.set_omit_risk(omit);
+    v1::HeadingSchedule s;
+    const absl::Status st = rig_.api->GetHeadingSchedule(acme_, q, &s);
+    EXPECT_TRUE(st.ok()) << st;
+    return s;
+  };
+  const v1::HeadingSchedule doomed = schedule_of("doomed", "operators/acme/missions/weak", false);
+  ASSERT_TRUE(doomed.has_risk());
+  EXPECT_EQ(doomed.risk().risk_level(), v1::StrandingRisk::HIGH);
+  EXPECT_TRUE(doomed.risk().has_forecast_time_to_strand_s());
+  EXPECT_EQ(doomed.risk().policy(), "closed-loop");
+  auto msg = wire::DecodeHeadingSchedule(doomed.sbd_message());
+  ASSERT_TRUE(msg.ok()) << msg.status();
+  EXPECT_EQ(static_cast<uint8_t>(doomed.sbd_message()[0]), wire::kScheduleRiskVersion);
+  EXPECT_EQ(msg->risk, wire::RiskLevel::kHigh);
+
+  const v1::HeadingSchedule safe = schedule_of("safe", kMission, false);
+  ASSERT_TRUE(safe.has_risk());
+  EXPECT_NE(safe.risk().risk_level(), v1::StrandingRisk::HIGH);
+  auto safe_msg = wire::DecodeHeadingSchedule(safe.sbd_message());
+  ASSERT_TRUE(safe_msg.ok());
+  EXPECT_EQ(static_cast<int>(safe_msg->risk), static_cast<int>(safe.risk().risk_level()));
+
+  const v1::HeadingSchedule quiet = schedule_of("quiet", "operators/acme/missions/weak", true);
+  EXPECT_FALSE(quiet.has_risk());
+  EXPECT_EQ(static_cast<uint8_t>(quiet.sbd_message()[0]), wire::kSbdFormatVersion);
+  EXPECT_EQ(wire::DecodeHeadingSchedule(quiet.sbd_message())->risk, wire::RiskLevel::kNotAssessed);
+}
+
+TEST(RiskCache, KeepsTheMostRecentlyUsedAnswers) {
+  RiskCache cache(2);
+  v1::StrandingRisk a, b, c;
+  a.set_probability(0.1);
+  b.set_probability(0.2);
+  c.set_probability(0.3);
+  cache.Put("a", a);
+  cache.Put("b", b);
+  ASSERT_TRUE(cache.Get("a").has_value());  // a is now the most recent: b goes first
+  cache.Put("c", c);
+  EXPECT_EQ(cache.size(), 2u);
+  EXPECT_FALSE(cache.Get("b").has_value());
+  EXPECT_DOUBLE_EQ(cache.Get("a")->probability(), 0.1);
+  EXPECT_DOUBLE_EQ(cache.Get("c")->probability(), 0.3);
+  cache.Put("a", c);  // a replaced in place
+  EXPECT_DOUBLE_EQ(cache.Get("a")->probability(), 0.3);
+  EXPECT_EQ(cache.size(), 2u);
+  RiskCache none(0);
+  none.Put("a", a);
+  EXPECT_FALSE(none.Get("a").has_value());
 }
 
 TEST_F(StrandingRiskTest, OnLandBeyondTheForecastAndOtherTenantsAreAnswered) {

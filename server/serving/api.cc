@@ -80,7 +80,11 @@ Api::Method Bind(Api* api, absl::Status (Api::*fn)(const Caller&, const Req&, Re
 
 }  // namespace
 
-Api::Api(Backend* backend, ApiLimits limits) : backend_(backend), limits_(limits) {
+Api::Api(Backend* backend, ApiLimits limits)
+    : backend_(backend),
+      limits_(limits),
+      risk_cache_(std::make_unique<RiskCache>(
+          static_cast<size_t>(std::max(0, limits.risk_cache_entries)))) {
   const std::string fs = "/hitchhike.v1.ForecastService/";
   methods_[fs + "ListForecasts"] = Bind(this, &Api::ListForecasts);
   methods_[fs + "GetForecast"] = Bind(this, &Api::GetForecast);

@@ -25,6 +25,7 @@
 #define HITCHHIKE_SERVER_SERVING_API_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -37,6 +38,7 @@
 #include "hitchhike/v1/planning.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
 #include "server/serving/backend.h"
+#include "server/serving/risk_cache.h"
 
 namespace hh::serving {
 
@@ -63,6 +65,8 @@ struct ApiLimits {
   // catalogue's forecast-against-analysis history).
   int max_risk_members = 256;
   double risk_error_rmse_mps = 0.2;
+  // Stranding-risk answers kept for repeated polls (RiskCache; 0: none).
+  int risk_cache_entries = 4096;
 };
 
 class Api {
@@ -166,6 +170,11 @@ class Api {
   absl::StatusOr<std::shared_ptr<const MissionValue>> TrackableValueOf(const Caller& c,
                                                                        const ServingSnapshot& snap,
                                                                        const Start& start) const;
+  // The stranding risk from `start` on mv's forecast (api_risk.cc), from the cache when the same
+  // inputs were answered before; without provenance.
+  absl::StatusOr<hitchhike::v1::StrandingRisk> RiskFrom(const Caller& c, const Start& start,
+                                                        const MissionValue& mv, bool floating,
+                                                        double hours, int members);
   // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
   // limits_.max_fix_future_s ahead of now.
   absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;
@@ -175,6 +184,7 @@ class Api {
 
   Backend* backend_;
   ApiLimits limits_;
+  std::unique_ptr<RiskCache> risk_cache_;
   std::unordered_map<std::string, Method> methods_;
 };
 

@@ -300,6 +300,21 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
                                                                : wire::Fallback::kHoldHeading;
   msg.reachable = first.reachable();
   msg.stale = first.provenance().stale();
+  // A vessel's schedule carries its stranding risk (the default ensemble, in closed loop), so a
+  // vessel on a satellite link learns it without another message.
+  const double reach_h = (vf.t_end() - start->t_unix_s) / 3600.0;
+  if (!start->vessel.empty() && !r.omit_risk() && reach_h >= 1) {
+    auto risk = RiskFrom(c, *start, **mv, /*floating=*/false, std::min(72.0, reach_h),
+                         std::min(64, limits_.max_risk_members));
+    if (!risk.ok() && absl::IsDeadlineExceeded(risk.status())) return risk.status();
+    if (risk.ok()) {
+      static_assert(static_cast<int>(wire::RiskLevel::kLow) == v1::StrandingRisk::LOW &&
+                    static_cast<int>(wire::RiskLevel::kElevated) == v1::StrandingRisk::ELEVATED &&
+                    static_cast<int>(wire::RiskLevel::kHigh) == v1::StrandingRisk::HIGH);
+      msg.risk = static_cast<wire::RiskLevel>(risk->risk_level());
+      *out->mutable_risk() = *std::move(risk);
+    }
+  }
   if (first.reachable()) msg.ttr_s = static_cast<uint32_t>(std::llround(first.ttr_s()));
   auto bytes = wire::EncodeHeadingSchedule(msg);
   if (!bytes.ok()) return bytes.status();

@@ -1,9 +1,12 @@
 // PlanningService.GetStrandingRisk: the stranding risk of a vessel's last fix, or of a mission's
 // position and time, on the forecast the mission's published value function was solved on
-// (sim/stranding.h does the counting).
+// (sim/stranding.h does the counting); RiskFrom is shared with the heading schedule, whose
+// vessels learn their risk level over SBD. Answers are cached by their inputs (risk_cache.h).
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -29,7 +32,72 @@ uint64_t StableSeed(const std::string& key) {
   return h;
 }
 
+// The four steps of StrandingRisk.risk_level (planning.proto).
+v1::StrandingRisk::Level LevelOf(const v1::StrandingRisk& r) {
+  if (r.already_stranded() || r.has_forecast_time_to_strand_s() || r.probability() >= 0.5) {
+    return v1::StrandingRisk::HIGH;
+  }
+  return r.probability() >= 0.05 ? v1::StrandingRisk::ELEVATED : v1::StrandingRisk::LOW;
+}
+
 }  // namespace
+
+absl::StatusOr<v1::StrandingRisk> Api::RiskFrom(const Caller& c, const Start& start,
+                                                const MissionValue& mv, bool floating, double hours,
+                                                int members) {
+  const double rmse_mps = limits_.risk_error_rmse_mps;
+  const std::string policy_name = floating ? "floating" : "closed-loop";
+  const std::string key =
+      absl::StrFormat("%s|%d|%s|%s|%.17g|%.17g|%.17g|%s|%.17g|%d|%.17g", mv.mission, mv.version,
+                      mv.forecast_id, start.vessel, start.lon_deg, start.lat_deg, start.t_unix_s,
+                      policy_name, hours, members, rmse_mps);
+  if (std::optional<v1::StrandingRisk> hit = risk_cache_->Get(key)) {
+    hit->set_cached(true);
+    return *std::move(hit);
+  }
+  const ValueFunction& vf = mv.vf;
+  const uint64_t seed = StableSeed(
+      absl::StrCat(start.vessel, "|", start.mission, "|", mv.forecast_id, "|", policy_name));
+  const sim::ThrustPolicy policy =
+      floating ? sim::ThrustPolicy() : sim::ValueFunctionPolicy(vf, vf.meta().u_max_mps);
+  const sim::ErrorModel errors =
+      sim::FourierErrorModel(rmse_mps, seed, start.lon_deg, start.lat_deg, start.t_unix_s, members);
+  int polled = 0;
+  absl::StatusOr<sim::StrandingRisk> risk = sim::EstimateStrandingRisk(
+      *mv.flow, policy, errors, start.lon_deg, start.lat_deg, start.t_unix_s,
+      sim::StrandingOptions{.members = members, .horizon_s = hours * 3600, .dt_s = 600},
+      [&] { return (++polled & 7) == 0 && !CheckDeadline(c).ok(); });
+  if (!risk.ok()) {
+    if (absl::IsCancelled(risk.status())) return CheckDeadline(c);
+    return risk.status();
+  }
+  v1::StrandingRisk out;
+  out.set_already_stranded(risk->already_stranded);
+  if (risk->forecast_time_to_strand_s) {
+    out.set_forecast_time_to_strand_s(*risk->forecast_time_to_strand_s);
+  }
+  out.set_probability(risk->probability);
+  out.set_probability_low(risk->probability_ci95.lo);
+  out.set_probability_high(risk->probability_ci95.hi);
+  if (risk->time_to_strand_p10_s) out.set_time_to_strand_p10_s(*risk->time_to_strand_p10_s);
+  if (risk->time_to_strand_p50_s) out.set_time_to_strand_p50_s(*risk->time_to_strand_p50_s);
+  if (risk->time_to_strand_p90_s) out.set_time_to_strand_p90_s(*risk->time_to_strand_p90_s);
+  if (risk->nearest_obstacle_m) {
+    out.set_nearest_obstacle_km(*risk->nearest_obstacle_m / 1000);
+    out.set_nearest_obstacle_bearing_deg(risk->nearest_obstacle_bearing_deg);
+  }
+  out.set_members(risk->members);
+  out.set_stranded_members(risk->stranded);
+  out.set_left_domain_members(risk->left_domain);
+  out.set_error_model(absl::StrFormat(
+      "fourier-modes rmse=%g m/s (default: not calibrated on the catalogue)", rmse_mps));
+  out.set_error_rmse_mps(rmse_mps);
+  out.set_policy(policy_name);
+  out.set_horizon_hours(hours);
+  out.set_risk_level(LevelOf(out));
+  risk_cache_->Put(key, out);
+  return out;
+}
 
 absl::Status Api::GetStrandingRisk(const Caller& c, const v1::StrandingRiskRequest& r,
                                    v1::StrandingRisk* out) {
@@ -54,54 +122,16 @@ absl::Status Api::GetStrandingRisk(const Caller& c, const v1::StrandingRiskReque
   }
   auto mv = TrackableValueOf(c, *snap, *start);
   if (!mv.ok()) return mv.status();
-  const ValueFunction& vf = (*mv)->vf;
-  const std::shared_ptr<const FlowField> flow = (*mv)->flow;
   // The forecast's reach: the value function's span (a steady field's solve horizon included).
-  const double reach_h = (vf.t_end() - start->t_unix_s) / 3600.0;
+  const double reach_h = ((*mv)->vf.t_end() - start->t_unix_s) / 3600.0;
   if (hours > reach_h + 1e-6) {
     return absl::OutOfRangeError(
         absl::StrFormat("horizon_hours %g reaches past the forecast: at most %.2f h from %s", hours,
                         reach_h, FormatRfc3339(start->t_unix_s)));
   }
-  const double rmse_mps = limits_.risk_error_rmse_mps;
-  const std::string policy_name = floating ? "floating" : "closed-loop";
-  const uint64_t seed = StableSeed(
-      absl::StrCat(start->vessel, "|", start->mission, "|", (*mv)->forecast_id, "|", policy_name));
-  const sim::ThrustPolicy policy =
-      floating ? sim::ThrustPolicy() : sim::ValueFunctionPolicy(vf, vf.meta().u_max_mps);
-  const sim::ErrorModel errors = sim::FourierErrorModel(rmse_mps, seed, start->lon_deg,
-                                                        start->lat_deg, start->t_unix_s, members);
-  int polled = 0;
-  absl::StatusOr<sim::StrandingRisk> risk = sim::EstimateStrandingRisk(
-      *flow, policy, errors, start->lon_deg, start->lat_deg, start->t_unix_s,
-      sim::StrandingOptions{.members = members, .horizon_s = hours * 3600, .dt_s = 600},
-      [&] { return (++polled & 7) == 0 && !CheckDeadline(c).ok(); });
-  if (!risk.ok()) {
-    if (absl::IsCancelled(risk.status())) return CheckDeadline(c);
-    return risk.status();
-  }
-  out->set_already_stranded(risk->already_stranded);
-  if (risk->forecast_time_to_strand_s) {
-    out->set_forecast_time_to_strand_s(*risk->forecast_time_to_strand_s);
-  }
-  out->set_probability(risk->probability);
-  out->set_probability_low(risk->probability_ci95.lo);
-  out->set_probability_high(risk->probability_ci95.hi);
-  if (risk->time_to_strand_p10_s) out->set_time_to_strand_p10_s(*risk->time_to_strand_p10_s);
-  if (risk->time_to_strand_p50_s) out->set_time_to_strand_p50_s(*risk->time_to_strand_p50_s);
-  if (risk->time_to_strand_p90_s) out->set_time_to_strand_p90_s(*risk->time_to_strand_p90_s);
-  if (risk->nearest_obstacle_m) {
-    out->set_nearest_obstacle_km(*risk->nearest_obstacle_m / 1000);
-    out->set_nearest_obstacle_bearing_deg(risk->nearest_obstacle_bearing_deg);
-  }
-  out->set_members(risk->members);
-  out->set_stranded_members(risk->stranded);
-  out->set_left_domain_members(risk->left_domain);
-  out->set_error_model(absl::StrFormat(
-      "fourier-modes rmse=%g m/s (default: not calibrated on the catalogue)", rmse_mps));
-  out->set_error_rmse_mps(rmse_mps);
-  out->set_policy(policy_name);
-  out->set_horizon_hours(hours);
+  auto risk = RiskFrom(c, *start, **mv, floating, hours, members);
+  if (!risk.ok()) return risk.status();
+  *out = *std::move(risk);
   *out->mutable_provenance() = MakeProvenance(**mv, *snap, backend_->Now());
   return absl::OkStatus();
 }

@@ -138,6 +138,8 @@ int RunRisk(const ClientCommandsState& st) {
       return has ? absl::StrFormat("%.1f h", s / 3600) : std::string("beyond the horizon");
     };
     if (r->already_stranded()) std::printf("already stranded\n");
+    std::printf("risk %s%s\n", v1::StrandingRisk::Level_Name(r->risk_level()).c_str(),
+                r->cached() ? " (cached)" : "");
     std::printf("P(strand within %.0f h, %s): %.1f %% (95 %% %.1f-%.1f %%), %d of %d members\n",
                 r->horizon_hours(), r->policy().c_str(), 100 * r->probability(),
                 100 * r->probability_low(), 100 * r->probability_high(), r->stranded_members(),
@@ -208,6 +210,11 @@ int RunSchedule(const ClientCommandsState& st) {
                 v1::HeadingScheduleRequest::Fallback_Name(r->fallback()).c_str(),
                 r->reachable() ? ("ttr " + HoursText(r->ttr_s())).c_str() : "unreachable",
                 r->sequence(), ProvenanceText(r->provenance()).c_str());
+    if (r->has_risk()) {
+      std::printf("stranding risk %s: %.1f %% within %.0f h\n",
+                  v1::StrandingRisk::Level_Name(r->risk().risk_level()).c_str(),
+                  100 * r->risk().probability(), r->risk().horizon_hours());
+    }
     if (!st.sbd_out.empty()) {
       std::printf("wrote %zu SBD bytes to %s\n", r->sbd_message().size(), st.sbd_out.c_str());
     }

@@ -99,6 +99,9 @@ int main(int argc, char** argv) {
   app.add_option("--risk-error-rmse-mps", o.limits.risk_error_rmse_mps,
                  "forecast-error RMSE of the stranding-risk ensembles")
       ->check(CLI::Range(0.0, 5.0));
+  app.add_option("--risk-cache-entries", o.limits.risk_cache_entries,
+                 "stranding-risk answers kept for repeated polls (0 = none)")
+      ->check(CLI::Range(0, 1 << 20));
   app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
   app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
   app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");
