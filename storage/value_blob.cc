@@ -44,6 +44,7 @@ absl::Status WriteValueBlob(const std::string& path, const ValueFunction& vf, co
                {"discount_tau_s", Num(m.discount_tau_s)},
                {"planning_grid", m.planning_grid}};
   if (m.steady_currents) spec.meta.push_back({"steady_currents", "true"});
+  if (!m.obstacles.empty()) spec.meta.push_back({"obstacles", m.obstacles});
   if (m.forecast_box) {
     spec.meta.push_back(
         {"forecast_box_deg",
@@ -78,6 +79,7 @@ absl::StatusOr<ValueFunction> ValueFromBlob(std::shared_ptr<const MappedBlob> bl
   m.discount_tau_s = ParseNum(blob->MetaValue("discount_tau_s"));
   m.planning_grid = blob->MetaValue("planning_grid");
   m.steady_currents = blob->MetaValue("steady_currents") == "true";
+  m.obstacles = blob->MetaValue("obstacles");
   if (const std::vector<std::string> box = absl::StrSplit(blob->MetaValue("forecast_box_deg"), ',');
       box.size() == 4) {
     m.forecast_box =

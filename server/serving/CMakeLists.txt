@@ -17,6 +17,7 @@ add_library(hh_serving
   fleet_store.cc
   operation_log.cc
   import_journal.cc
+  obstacles.cc
   solve_publisher.cc
   backend.cc
   isochrones.cc

@@ -10,6 +10,7 @@
 #include "server/serving/api_internal.h"
 #include "server/serving/errors.h"
 #include "server/serving/names.h"
+#include "server/serving/obstacles.h"
 #include "server/serving/wire/sbd.h"
 
 namespace hh::serving {
@@ -50,8 +51,15 @@ absl::Status Api::CreateMission(const Caller& c, const v1::CreateMissionRequest&
       ToUnixSeconds(r.start_window_end()) <= ToUnixSeconds(r.start_window_start())) {
     return absl::InvalidArgumentError("start_window_end must be after start_window_start");
   }
+  const std::optional<double> min_depth_m =
+      r.has_min_depth_m() ? std::optional<double>(r.min_depth_m()) : std::nullopt;
+  if (absl::Status s = CheckObstacleSettings(min_depth_m, r.safety_margin_km()); !s.ok()) {
+    return s;
+  }
   v1::Mission m;
   m.set_name(absl::StrCat(r.parent(), "/missions/", r.mission_id()));
+  if (min_depth_m) m.set_min_depth_m(*min_depth_m);
+  m.set_safety_margin_km(r.safety_margin_km());
   *m.mutable_target() = r.target();
   m.set_target_radius_m(r.target_radius_m());
   m.set_u_max_mps(r.u_max_mps());

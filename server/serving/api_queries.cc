@@ -66,6 +66,7 @@ v1::Provenance Api::MakeProvenance(const MissionValue& mv, const ServingSnapshot
   p.set_age_s(now_s - mv.computed_unix_s);
   p.set_planning_grid(mv.vf.meta().planning_grid);
   p.set_steady_currents(mv.vf.meta().steady_currents);
+  p.set_obstacles(mv.vf.meta().obstacles);
   const double newest = std::max(snap.newest_issue_unix_s, mv.forecast_issue_unix_s);
   if (now_s - newest > limits_.stale_after_s) {
     p.set_stale(true);

@@ -30,8 +30,15 @@ namespace {
 
 constexpr char kImportPrefix[] = "import:";
 
-std::string SolveKey(const std::string& mission, const std::string& forecast_id) {
-  return mission + "@" + forecast_id;
+// "mission@forecast", and "#" + a hash of the obstacles when given: a solve asked for after the
+// mission's obstacles changed (a zone edit) is not deduplicated into one running with the old.
+std::string SolveKey(const std::string& mission, const std::string& forecast_id,
+                     const std::string& obstacles = "") {
+  std::string key = mission + "@" + forecast_id;
+  if (!obstacles.empty()) {
+    absl::StrAppend(&key, "#", absl::Hex(std::hash<std::string>()(obstacles)));
+  }
+  return key;
 }
 
 // The final Operation of an import: its response, or `why` as the error.
@@ -166,8 +173,18 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
 void Backend::MaybeSchedule(const Mission& m, const std::string& forecast_id,
                             const std::string& trigger, bool force) {
   const std::string name = m.name();
-  const std::string key = SolveKey(name, forecast_id);
-  if (auto v = publisher_->Value(name); !force && v && v->forecast_id == forecast_id) return;
+  // The obstacles a solve would use now; a value solved with others (or whose settings cannot be
+  // met: the solve then fails with why) is solved again. Values stored before obstacles were
+  // recorded (empty) count as current.
+  auto obstacles = publisher_->ObstaclesOf(m);
+  const std::string now_obstacles =
+      obstacles.ok() ? obstacles->Describe() : std::string(obstacles.status().message());
+  const std::string key = SolveKey(name, forecast_id, now_obstacles);
+  if (auto v = publisher_->Value(name);
+      !force && v && v->forecast_id == forecast_id &&
+      (v->vf.meta().obstacles.empty() || v->vf.meta().obstacles == now_obstacles)) {
+    return;
+  }
   log_.SetTrigger(key, trigger);
   auto id = scheduler_->Submit(key, [this, name, forecast_id](const JobContext& ctx) {
     return publisher_->RunSolve(name, forecast_id, ctx);
@@ -210,7 +227,7 @@ void Backend::OnJobChange(const JobInfo& info) {
     }
     return;
   }
-  const std::string mission = info.key.substr(0, info.key.find('@'));
+  const std::string mission = info.key.substr(0, info.key.find('@'));  // SolveKey
   const std::shared_ptr<const MissionValue> v = publisher_->Value(mission);
   JobRecord rec{info.id, log_.RecordSolve(info, v ? v->version : 0)};
   // A new latest operation publishes through the fleet store; a finished job can change the
@@ -234,6 +251,8 @@ void Backend::SolveStats(double* last_s, int64_t* succeeded, int64_t* failed) co
 // ---- Missions ----
 
 absl::StatusOr<Mission> Backend::CreateMission(const std::string& operator_id, Mission m) {
+  // Settings the data directory cannot meet (a depth without a bathymetry) are refused here.
+  if (auto obstacles = publisher_->ObstaclesOf(m); !obstacles.ok()) return obstacles.status();
   *m.mutable_create_time() = FromUnixSeconds(Now());
   auto created = fleet_->CreateMission(operator_id, std::move(m));
   if (!created.ok()) return created.status();

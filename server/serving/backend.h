@@ -38,6 +38,9 @@
 // - Retention never deletes a forecast in use: one that a published value was solved on or that
 //   an unfinished solve job is for (ForecastsInUse); those show pinned: true. It runs after every
 //   ingest and after every succeeded solve (which may release the mission's previous forecast).
+// - A mission is solved with its obstacles (obstacles.h): its depth threshold, margin
+//   as they are when the solve starts. A change of what a solve would use (a bathymetry
+//   imported) schedules the mission again even on the same forecast.
 // - Resource methods do no tenant checks: the API layer (api.h) does them.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_BACKEND_H_

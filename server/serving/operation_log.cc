@@ -62,7 +62,8 @@ SolveMetadata OperationLog::RecordSolve(const JobInfo& info, int64_t value_versi
   SolveMetadata& md = s.meta;
   std::vector<std::string> parts = absl::StrSplit(info.key, absl::MaxSplits('@', 1));
   md.set_mission(parts[0]);
-  if (parts.size() > 1) md.set_forecast_id(parts[1]);
+  // The key is "mission@forecast", optionally "#obstacles-hash" (Backend's SolveKey).
+  if (parts.size() > 1) md.set_forecast_id(parts[1].substr(0, parts[1].find('#')));
   md.set_state(ToProto(info.state));
   md.set_progress_percent(100 * info.progress);
   *md.mutable_create_time() = FromUnixSeconds(info.create_unix_s);

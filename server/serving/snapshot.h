@@ -8,10 +8,11 @@
 //   request sees the new one. A request that loads one snapshot reads values, catalog, missions
 //   and vessels of the same moment, and takes no lock.
 // - A MissionValue's ValueFunction typically points into a memory-mapped blob; `flow` is the
-//   forecast it was solved on (shared by every mission on that forecast), used to predict tracks.
+//   forecast it was solved on, with the mission's obstacles (shared by every mission on that
+//   forecast with the same obstacles), used to predict tracks.
 // - FleetSnapshot holds every mission composed as GetMission shows it (value state, version,
 //   error and provenance of the same snapshot; only the provenance's age_s is filled at read
-//   time), every vessel and the SBD handle map. It is never null in a published snapshot.
+//   time), every vessel the SBD handle map. It is never null in a published snapshot.
 //   Its maps and `values` are shared with the snapshots before and after that did not change
 //   them (immutable_maps.h): a vessel fix shares every mission and value.
 #ifndef HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
@@ -42,6 +43,8 @@ struct MissionValue {
   double forecast_issue_unix_s = 0;
   double computed_unix_s = 0;
   ValueFunction vf;
+  // The forecast with the mission's obstacles (obstacles.h) as it was solved on; shared by
+  // every mission on that forecast with the same obstacles.
   std::shared_ptr<const FlowField> flow;
 };
 

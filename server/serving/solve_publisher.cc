@@ -12,6 +12,7 @@
 #include "server/planning/hj/mission_solve.h"
 #include "server/planning/hj/reach_problem.h"
 #include "server/serving/names.h"
+#include "server/serving/obstacles.h"
 #include "storage/value_blob.h"
 
 namespace hh::serving {
@@ -56,7 +57,10 @@ absl::Status SolvePublisher::Load() {
   // Forecast flows for track prediction, through FlowFor (obstacles as in a solve, one load per
   // forecast); a forecast removed by retention leaves `flow` empty.
   for (auto& [name, mv] : loaded) {
-    if (auto flow = FlowFor(mv->forecast_id); flow.ok()) mv->flow = *std::move(flow);
+    const std::shared_ptr<const Mission> m = fleet->missions.Get(name);
+    auto obstacles = ObstaclesOf(*m);
+    if (!obstacles.ok()) continue;
+    if (auto flow = FlowFor(mv->forecast_id, *obstacles); flow.ok()) mv->flow = *std::move(flow);
   }
   {
     std::lock_guard<std::mutex> l(mu_);
@@ -86,6 +90,7 @@ void SolvePublisher::Publish() {
       std::vector<std::shared_ptr<const Mission>> missions;
       std::vector<std::shared_ptr<const MissionValue>> values;
       missions.reserve(stored->missions.size());
+      const std::optional<double> imported = ImportedMinDepthM(options_.data_dir);
       for (const std::shared_ptr<const Mission>& m : stored->missions) {  // by name
         auto v = values_.find(m->name());
         const MissionValue* value = v == values_.end() ? nullptr : v->second.get();
@@ -94,8 +99,12 @@ void SolvePublisher::Publish() {
         const std::string* err =
             st != states->end() && st->second.error ? &*st->second.error : nullptr;
         const bool failed = st != states->end() && st->second.latest_solve_failed;
-        missions.push_back(
-            std::make_shared<const Mission>(ComposeMission(*m, value, err, failed, *s->catalog)));
+        Mission composed = ComposeMission(*m, value, err, failed, *s->catalog);
+        auto obstacles =
+            ResolveObstacles(*m, imported, options_.obstacles_min_depth_m);
+        composed.set_obstacles(obstacles.ok() ? obstacles->Describe()
+                                              : std::string(obstacles.status().message()));
+        missions.push_back(std::make_shared<const Mission>(std::move(composed)));
       }
       composed_.missions = NamedMap<Mission>::FromSorted(std::move(missions));
       composed_.values = NamedMap<MissionValue>::FromSorted(std::move(values));
@@ -119,24 +128,35 @@ void SolvePublisher::Publish() {
   snapshot_.Publish(std::move(s));
 }
 
+absl::StatusOr<MissionObstacles> SolvePublisher::ObstaclesOf(const Mission& m) const {
+  return ResolveObstacles(m, ImportedMinDepthM(options_.data_dir), options_.obstacles_min_depth_m);
+}
+
 absl::StatusOr<std::shared_ptr<const FlowField>> SolvePublisher::FlowFor(
     const std::string& forecast_id) {
+  auto obstacles = ObstaclesOf(Mission());
+  if (!obstacles.ok()) return obstacles.status();
+  return FlowFor(forecast_id, *obstacles);
+}
+
+absl::StatusOr<std::shared_ptr<const FlowField>> SolvePublisher::FlowFor(
+    const std::string& forecast_id, const MissionObstacles& obstacles) {
+  const std::string key = forecast_id + "|" + obstacles.Key();
   {
     std::lock_guard<std::mutex> l(mu_);
-    if (auto it = flows_.find(forecast_id); it != flows_.end()) {
+    if (auto it = flows_.find(key); it != flows_.end()) {
       if (auto f = it->second.lock()) return f;
     }
   }
   auto fc = catalog_->LoadForecast(forecast_id);
   if (!fc.ok()) return fc.status();
-  if (absl::Status s =
-          ApplyDataDirObstacles(options_.data_dir, options_.obstacles_min_depth_m, &fc->flow);
-      !s.ok()) {
-    return s;
-  }
+  if (absl::Status s = ApplyObstacles(options_.data_dir, obstacles, &fc->flow); !s.ok()) return s;
   auto flow = std::make_shared<const FlowField>(std::move(fc->flow));
   std::lock_guard<std::mutex> l(mu_);
-  flows_[forecast_id] = flow;
+  for (auto it = flows_.begin(); it != flows_.end();) {  // forget flows nobody holds any more
+    it = it->second.expired() ? flows_.erase(it) : std::next(it);
+  }
+  flows_[key] = flow;
   return flow;
 }
 
@@ -166,7 +186,9 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
     op = fleet->mission_operator.at(name);
   }
   const double t_begin = options_.now();
-  auto flow = FlowFor(forecast_id);
+  auto obstacles = ObstaclesOf(m);
+  if (!obstacles.ok()) return obstacles.status();
+  auto flow = FlowFor(forecast_id, *obstacles);
   if (!flow.ok()) return flow.status();
   const FlowField& f = **flow;
   double t0 = f.times_unix_s().front();
@@ -186,6 +208,11 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
                  m.u_max_mps(), t0, t_end - t0, so);
   if (!vf.ok()) return vf.status();
   if (ctx.cancel->load()) return absl::CancelledError("solve cancelled");
+  {
+    ValueMeta meta = vf->meta();
+    meta.obstacles = obstacles->Describe();
+    vf = vf->WithMeta(std::move(meta));
+  }
 
   int64_t version;
   {

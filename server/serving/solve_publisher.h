@@ -5,16 +5,19 @@
 // - Load() maps the newest stored value function of every mission of the fleet (checksums
 //   verified); an unreadable blob is recorded as the mission's error and skipped (the mission
 //   is then solved again), startup goes on.
-// - RunSolve(mission, forecast) loads the forecast (with data-dir obstacles, one load shared by
-//   every solve and query on it), solves multi-time reachability, writes the blob durably
-//   (storage/value_blob.h), records the version in the registry and publishes. A failed,
-//   cancelled or killed solve publishes nothing; an older forecast's solve never replaces a
-//   value function from a newer one; versions beyond keep_value_versions are deleted.
+// - RunSolve(mission, forecast) loads the forecast with the mission's obstacles (obstacles.h;
+//   one load shared by every solve and query on that forecast with the same obstacles; a
+//   mission whose settings cannot be met fails with their error), solves multi-time reachability,
+//   writes the blob durably (storage/value_blob.h), records the version in the registry and
+//   publishes. A failed, cancelled or killed solve publishes nothing; an older forecast's solve
+//   never replaces a value function from a newer one; versions beyond keep_value_versions are
+//   deleted.
 // - Publish() composes a new ServingSnapshot from the newest state of every source (the fleet
 //   store's view, the operation log's mission errors, the values and the catalog) and swaps it
 //   in. Publishes are serialized and each reads its sources after taking the publish lock, so
 //   once a change's Publish() returns, every later snapshot shows it. Missions are composed
-//   again only when the stored missions, the values, the mission errors or the catalog changed
+//   again only when the stored missions , the values, the mission errors or the catalog
+//   changed
 //   since the last publish; otherwise (a vessel fix) the new snapshot shares the composed
 //   missions and values of the previous one. Callers must not hold a lock of the fleet store or
 //   the operation log while calling it.
@@ -34,6 +37,7 @@
 #include "server/planning/hj/solver.h"
 #include "server/serving/fleet_store.h"
 #include "server/serving/job_queue.h"
+#include "server/serving/obstacles.h"
 #include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
 #include "server/serving/snapshot.h"
@@ -60,7 +64,13 @@ class SolvePublisher {
   absl::Status Load();
   absl::Status RunSolve(const std::string& mission, const std::string& forecast_id,
                         const JobContext& ctx);
+  // The forecast with the server's default obstacles (no margin), e.g. for what-ifs' truth ...
   absl::StatusOr<std::shared_ptr<const FlowField>> FlowFor(const std::string& forecast_id);
+  // ... or with a mission's.
+  absl::StatusOr<std::shared_ptr<const FlowField>> FlowFor(const std::string& forecast_id,
+                                                           const MissionObstacles& obstacles);
+  // The mission's obstacles as a solve starting now would use them.
+  absl::StatusOr<MissionObstacles> ObstaclesOf(const hitchhike::v1::Mission& m) const;
 
   // The mission's published value (nullptr when none).
   std::shared_ptr<const MissionValue> Value(const std::string& mission) const;
@@ -97,6 +107,7 @@ class SolvePublisher {
   mutable std::mutex mu_;  // guards everything below
   std::map<std::string, std::shared_ptr<const MissionValue>> values_;
   uint64_t values_generation_ = 1;  // changes with every change of values_
+  // By forecast id + "|" + MissionObstacles::Key().
   std::map<std::string, std::weak_ptr<const FlowField>> flows_;
   std::map<std::string, int64_t> max_version_;  // mission -> highest version recorded
 };

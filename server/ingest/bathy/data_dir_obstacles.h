@@ -7,6 +7,7 @@
 #ifndef HITCHHIKE_SERVER_INGEST_BATHY_DATA_DIR_OBSTACLES_H_
 #define HITCHHIKE_SERVER_INGEST_BATHY_DATA_DIR_OBSTACLES_H_
 
+#include <optional>
 #include <string>
 
 #include "absl/status/status.h"
@@ -15,6 +16,9 @@
 namespace hh {
 
 std::string BathymetryDir(const std::string& data_dir);
+// The depth stored at import time (150 m if unreadable) when a bathymetry is imported; nullopt
+// when none is.
+std::optional<double> ImportedMinDepthM(const std::string& data_dir);
 absl::Status ApplyDataDirObstacles(const std::string& data_dir, double min_depth_m,
                                    FlowField* flow);
 

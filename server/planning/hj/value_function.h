@@ -47,6 +47,9 @@ struct ValueMeta {
   std::optional<LonLatBox> forecast_box;
   // The forecast had one time step (a daily mean) and was held steady over the horizon.
   bool steady_currents = false;
+  // The obstacles it was solved with besides the forecast's land, in words (the server's
+  // per-mission settings: depth threshold, margin, zones); empty when not recorded.
+  std::string obstacles;
 };
 
 struct MetricGradient {

@@ -101,6 +101,11 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
   st.missions_create->add_option("--objective", st.objective, "navigation (default)");
   st.missions_create->add_option("--start-window-start", st.start_window_start, "RFC 3339");
   st.missions_create->add_option("--start-window-end", st.start_window_end, "RFC 3339");
+  st.missions_create->add_option(
+      "--min-depth-m", st.min_depth_m,
+      "water shallower than this is an obstacle (0 = land only; default: the server's)");
+  st.missions_create->add_option("--safety-margin-km", st.safety_margin_km,
+                                 "nodes this close to an obstacle are obstacles (default 0)");
   st.missions_create->add_flag("--wait", st.wait, "wait until the value function is READY");
   st.missions_create->add_option("--timeout-s", st.timeout_s, "--wait limit (default 1800)");
   st.missions_create->add_option("--poll-interval-s", st.poll_interval_s, "default 2");

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -69,6 +70,8 @@ struct ClientCommandsState {
   std::string operator_id, mission_id, target, objective = "navigation", start_window_start,
                                                start_window_end;
   double target_radius_m = kNaN, u_max_mps = kNaN;
+  double min_depth_m = kNaN;  // NaN: the server's default
+  double safety_margin_km = 0;
   bool wait = false;
   double timeout_s = 1800;
   CLI::App* missions_list = nullptr;

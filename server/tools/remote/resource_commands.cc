@@ -44,6 +44,10 @@ int RunMissionsCreate(const ClientCommandsState& st) {
   if (!(st.u_max_mps > 0) || !std::isfinite(st.u_max_mps)) return FailMsg("--u-max must be > 0");
   req.set_target_radius_m(st.target_radius_m);
   req.set_u_max_mps(st.u_max_mps);
+  // Range checks are the server's (INVALID_ARGUMENT); only a non-number is caught here.
+  if (!std::isnan(st.min_depth_m)) req.set_min_depth_m(st.min_depth_m);
+  if (!std::isfinite(st.safety_margin_km)) return FailMsg("--safety-margin-km must be a number");
+  req.set_safety_margin_km(st.safety_margin_km);
   if (st.objective == "navigation") {
     req.set_objective(v1::Mission::NAVIGATION);
   } else if (st.objective == "growth") {
@@ -103,6 +107,7 @@ int RunMissionsGet(const ClientCommandsState& st) {
     if (!m.ok()) return FailRpc(m.status());
     if (st.json) return PrintJson(*m);
     PrintMissionLine(*m);
+    if (!m->obstacles().empty()) std::printf("obstacles: %s\n", m->obstacles().c_str());
     if (m->has_value_provenance())
       std::printf("%s\n", ProvenanceText(m->value_provenance()).c_str());
     return 0;

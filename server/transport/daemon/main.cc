@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
                  "spacing of stored value slices")
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 60); });
   app.add_option("--obstacles-min-depth-m", o.backend.obstacles_min_depth_m,
-                 "obstacles where shallower (needs an imported bathymetry; <0: imported setting)");
+                 "default depth threshold of missions without min_depth_m (needs an imported "
+                 "bathymetry; <0: the imported setting, or land only without a bathymetry)");
   app.add_option("--steady-horizon-hours", o.backend.steady_horizon_s,
                  "horizon of solves on a forecast with one time step, held steady (default 120)")
       ->check(CLI::PositiveNumber)
