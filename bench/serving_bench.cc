@@ -41,6 +41,13 @@ class NullRegistry final : public Registry {
   }
   absl::Status DeleteVessel(const std::string&) override { return absl::OkStatus(); }
   absl::StatusOr<bool> MarkSequence(const std::string&, uint32_t) override { return true; }
+  absl::Status PutZone(const hitchhike::v1::Zone&, const std::string&) override {
+    return absl::OkStatus();
+  }
+  absl::Status DeleteZone(const std::string&) override { return absl::OkStatus(); }
+  absl::StatusOr<std::vector<hitchhike::v1::Zone>> LoadZones() override {
+    return std::vector<hitchhike::v1::Zone>{};
+  }
   absl::Status AddValue(const ValueRecord&) override { return absl::OkStatus(); }
   absl::StatusOr<std::vector<ValueRecord>> LatestValues() override {
     return std::vector<ValueRecord>{};

@@ -20,6 +20,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "google/api/annotations.pb.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -108,13 +109,12 @@ bool BuildRest(const pb::MethodDescriptor* md, const pb::Message& msg, RestReque
   const google::api::HttpRule& top = md->options().GetExtension(google::api::http);
   std::vector<const google::api::HttpRule*> rules = {&top};
   for (const auto& b : top.additional_bindings()) rules.push_back(&b);
-  const pb::Reflection* refl = msg.GetReflection();
-  const pb::Descriptor* d = msg.GetDescriptor();
-  static const std::regex var(R"(\{([a-z_]+)(=[^}]*)?\})");
+  static const std::regex var(R"(\{([a-z_.]+)(=[^}]*)?\})");
   for (const google::api::HttpRule* r : rules) {
     std::string verb, tmpl;
     if (!r->get().empty()) verb = "GET", tmpl = r->get();
     if (!r->post().empty()) verb = "POST", tmpl = r->post();
+    if (!r->patch().empty()) verb = "PATCH", tmpl = r->patch();
     if (!r->delete_().empty()) verb = "DELETE", tmpl = r->delete_();
     if (verb.empty()) continue;
     std::unique_ptr<pb::Message> rest(msg.New());
@@ -124,22 +124,38 @@ bool BuildRest(const pb::MethodDescriptor* md, const pb::Message& msg, RestReque
     auto begin = std::sregex_iterator(tmpl.begin(), tmpl.end(), var);
     size_t last = 0;
     for (auto it = begin; it != std::sregex_iterator(); ++it) {
-      const pb::FieldDescriptor* f = d->FindFieldByName((*it)[1].str());
-      const std::string value = f ? refl->GetString(msg, f) : "";
+      // A dotted path ("zone.name") walks singular message fields.
+      const std::vector<std::string> parts = absl::StrSplit((*it)[1].str(), '.');
+      pb::Message* at = rest.get();
+      const pb::FieldDescriptor* f = nullptr;
+      for (size_t k = 0; k < parts.size() && at != nullptr; ++k) {
+        f = at->GetDescriptor()->FindFieldByName(parts[k]);
+        if (f == nullptr) break;
+        if (k + 1 < parts.size()) at = at->GetReflection()->MutableMessage(at, f);
+      }
+      const std::string value = f && at ? at->GetReflection()->GetString(*at, f) : "";
       if (value.empty()) complete = false;
       path += tmpl.substr(last, it->position() - last) + value;
       last = it->position() + it->length();
-      if (f) rest->GetReflection()->ClearField(rest.get(), f);
+      if (f && at) at->GetReflection()->ClearField(at, f);
     }
     path += tmpl.substr(last);
     if (!complete) continue;
     out->verb = verb;
     out->path = path;
+    pb::util::JsonPrintOptions o;
+    o.preserve_proto_field_names = true;
+    const pb::FieldDescriptor* body_field = r->body().empty() || r->body() == "*"
+                                                ? nullptr
+                                                : rest->GetDescriptor()->FindFieldByName(r->body());
     if (r->body() == "*") {
-      pb::util::JsonPrintOptions o;
-      o.preserve_proto_field_names = true;
       (void)pb::util::MessageToJsonString(*rest, &out->body, o);
     } else {
+      if (body_field != nullptr) {
+        (void)pb::util::MessageToJsonString(rest->GetReflection()->GetMessage(*rest, body_field),
+                                            &out->body, o);
+        rest->GetReflection()->ClearField(rest.get(), body_field);
+      }
       std::vector<const pb::FieldDescriptor*> set;
       rest->GetReflection()->ListFields(*rest, &set);
       std::string q;
@@ -170,6 +186,9 @@ class TenancyE2eTest : public ServerE2eTest {
     for (const auto& [op, key] : Operators()) {
       const std::string p = "/v1/operators/" + op;
       RestResult r = Rest("POST", p + "/missions", key, kMissionBody);
+      ASSERT_EQ(r.status, 200) << r.body;
+      r = Rest("POST", p + "/zones?zone_id=z1", key,
+               absl::StrCat(R"({"geometry":)", test::kTenancyZoneJson, "}"));
       ASSERT_EQ(r.status, 200) << r.body;
       r = Rest("POST", p + "/vessels", key,
                absl::StrCat(R"({"vessel_id":"v1","mission":"operators/)", op, R"(/missions/m1"})"));

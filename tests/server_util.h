@@ -141,6 +141,7 @@ inline RestResult RestCall(int port, const std::string& method, const std::strin
   if (send_auth) h.emplace("authorization", absl::StrCat("Bearer ", key));
   httplib::Result r = method == "GET"      ? cli.Get(path, h)
                       : method == "DELETE" ? cli.Delete(path, h)
+                      : method == "PATCH"  ? cli.Patch(path, h, body, "application/json")
                                            : cli.Post(path, h, body, "application/json");
   RestResult out;
   if (!r) {

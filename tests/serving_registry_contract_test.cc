@@ -1,6 +1,6 @@
 // Registry (registry.h): the contract every implementation keeps (rows replace by key, loads
-// by name, sequences seen once, the newest value versions and the old ones for retention, jobs
-// with their last metadata, everything durable across a reopen), written against the interface
+// by name, zones, sequences seen once, the newest value versions and the old ones for retention,
+// jobs with their last metadata, everything durable across a reopen), written against the interface
 // and instantiated for each implementation: today SqliteRegistry. A new implementation (e.g. a
 // database shared by several nodes) adds an opener to Implementations below.
 #include <gtest/gtest.h>
@@ -97,6 +97,33 @@ TYPED_TEST(RegistryContract, VesselsReplaceByNameAndSurviveAReopen) {
   EXPECT_EQ((*vs)[0].name(), "operators/a/vessels/v1");
   EXPECT_EQ((*vs)[1].sbd_handle(), 2u);
   EXPECT_EQ((*vs)[1].last_position().lon_deg(), -88.5);
+}
+
+TYPED_TEST(RegistryContract, ZonesReplaceByNameDeleteAndSurviveAReopen) {
+  auto zone = [](const std::string& name, int64_t version) {
+    hitchhike::v1::Zone z;
+    z.set_name(name);
+    z.set_version(version);
+    return z;
+  };
+  {
+    auto r = this->Open();
+    ASSERT_NE(r, nullptr);
+    ASSERT_TRUE(r->PutZone(zone("operators/b/zones/z", 1), "b").ok());
+    ASSERT_TRUE(r->PutZone(zone("operators/a/zones/y", 1), "a").ok());
+    ASSERT_TRUE(r->PutZone(zone("operators/a/zones/x", 1), "a").ok());
+    ASSERT_TRUE(r->PutZone(zone("operators/a/zones/y", 2), "a").ok());  // replaces
+    ASSERT_TRUE(r->DeleteZone("operators/a/zones/x").ok());
+    EXPECT_TRUE(r->DeleteZone("operators/a/zones/never").ok());
+  }
+  auto r = this->Open();
+  ASSERT_NE(r, nullptr);
+  auto zs = r->LoadZones();
+  ASSERT_TRUE(zs.ok()) << zs.status();
+  ASSERT_EQ(zs->size(), 2u);
+  EXPECT_EQ((*zs)[0].name(), "operators/a/zones/y");
+  EXPECT_EQ((*zs)[0].version(), 2);
+  EXPECT_EQ((*zs)[1].name(), "operators/b/zones/z");
 }
 
 TYPED_TEST(RegistryContract, ASequenceIsFreshOncePerVesselAcrossAReopen) {

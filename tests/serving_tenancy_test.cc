@@ -41,6 +41,13 @@ class TenancyTest : public ::testing::Test {
           test_rig::MissionRequest(parent, "m1", -125.0, 47.6, 20000, 0.5);
       v1::Mission m;
       ASSERT_TRUE(api_->CreateMission(*c, r, &m).ok());
+      v1::CreateZoneRequest zr;
+      zr.set_parent(parent);
+      zr.set_zone_id("z1");
+      *zr.mutable_zone()->mutable_geometry() = test::TenancyZoneGeometry();
+      v1::Zone z;
+      const absl::Status zs = api_->CreateZone(*c, zr, &z);
+      ASSERT_TRUE(zs.ok()) << zs;
       v1::RegisterVesselRequest reg;
       reg.set_parent(parent);
       reg.set_vessel_id("v1");

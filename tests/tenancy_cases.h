@@ -4,7 +4,8 @@
 // method that has neither a case here nor an entry in TenancyExempt(), so a new RPC cannot skip
 // the tenancy tests.
 //
-// Setting: operators `victim` and `attacker` each own mission m1 and vessel v1 (on their m1);
+// Setting: operators `victim` and `attacker` each own mission m1, vessel v1 (on their m1) and
+// zone z1 (TenancyZoneGeometry(), away from m1's target);
 // the attacker calls with its own key. Every case is built so that exactly one tenancy check
 // stands between it and success (e.g. RegisterVessel into the victim's parent with the
 // attacker's own mission, and into the attacker's parent with the victim's mission), so deleting
@@ -22,11 +23,14 @@
 
 #include "absl/strings/str_cat.h"
 #include "google/protobuf/message.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "hitchhike/v1/forecast.pb.h"
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "hitchhike/v1/zone.pb.h"
 #include "server/serving/wire/sbd.h"
 
 namespace hh::test {
@@ -43,6 +47,16 @@ struct CrossTenantCase {
   std::string what;    // which check it exercises
   std::shared_ptr<google::protobuf::Message> request;
 };
+
+// The zone z1 of both operators (and the geometry of the UpdateZone case): a box off m1's target.
+inline constexpr char kTenancyZoneJson[] =
+    R"({"type":"Polygon","coordinates":[[[-126.5,46.5],[-126.3,46.5],[-126.3,46.7],)"
+    R"([-126.5,46.7],[-126.5,46.5]]]})";
+inline google::protobuf::Struct TenancyZoneGeometry() {
+  google::protobuf::Struct g;
+  (void)google::protobuf::util::JsonStringToMessage(kTenancyZoneJson, &g);
+  return g;
+}
 
 // Methods that name no tenant resource, with the reason.
 inline std::map<std::string, std::string> TenancyExempt() {
@@ -208,6 +222,46 @@ inline std::vector<CrossTenantCase> CrossTenantCases(const TenancyNames& n) {
     auto r = std::make_shared<v1::CreateWhatIfRequest>();
     r->set_mission(vm);
     add("PlanningService", "CreateWhatIf", "the victim's mission", r);
+  }
+  {
+    auto r = std::make_shared<v1::CreateMissionRequest>();
+    r->set_parent(ap);
+    r->set_mission_id("intruder");
+    pos(r->mutable_target());
+    r->set_target_radius_m(5000);
+    r->set_u_max_mps(0.5);
+    r->add_zones(vp + "/zones/z1");
+    add("MissionService", "CreateMission", "attacker's own parent, victim's zone", r);
+  }
+  // ZoneService.
+  const std::string vz = vp + "/zones/z1";
+  {
+    auto r = std::make_shared<v1::CreateZoneRequest>();
+    r->set_parent(vp);
+    r->set_zone_id("intruder");
+    *r->mutable_zone()->mutable_geometry() = TenancyZoneGeometry();
+    add("ZoneService", "CreateZone", "parent of the victim", r);
+  }
+  {
+    auto r = std::make_shared<v1::GetZoneRequest>();
+    r->set_name(vz);
+    add("ZoneService", "GetZone", "name of the victim's zone", r);
+  }
+  {
+    auto r = std::make_shared<v1::ListZonesRequest>();
+    r->set_parent(vp);
+    add("ZoneService", "ListZones", "parent of the victim", r);
+  }
+  {
+    auto r = std::make_shared<v1::UpdateZoneRequest>();
+    r->mutable_zone()->set_name(vz);
+    *r->mutable_zone()->mutable_geometry() = TenancyZoneGeometry();
+    add("ZoneService", "UpdateZone", "name of the victim's zone", r);
+  }
+  {
+    auto r = std::make_shared<v1::DeleteZoneRequest>();
+    r->set_name(vz);
+    add("ZoneService", "DeleteZone", "name of the victim's zone", r);
   }
   // OperationsService.
   {

@@ -6,6 +6,7 @@ add_library(hh_planning
   geo/lonlat_grid.cc
   geo/sphere.cc
   geo/geojson.cc
+  geo/polygon.cc
   flow/flow_field.cc
   flow/analytic.cc
   flow/planning_grid.cc

@@ -18,12 +18,14 @@ add_library(hh_serving
   operation_log.cc
   import_journal.cc
   obstacles.cc
+  zones.cc
   solve_publisher.cc
   backend.cc
   isochrones.cc
   api.cc
   api_forecasts.cc
   api_fleet.cc
+  api_zones.cc
   api_queries.cc
   api_whatif.cc
   api_risk.cc

@@ -101,6 +101,14 @@ Api::Api(Backend* backend, ApiLimits limits) : backend_(backend), limits_(limits
     return DeleteVessel(c, static_cast<const v1::DeleteVesselRequest&>(req), resp);
   };
   methods_[vs + "RetractFix"] = Bind(this, &Api::RetractFix);
+  const std::string zs = "/hitchhike.v1.ZoneService/";
+  methods_[zs + "CreateZone"] = Bind(this, &Api::CreateZone);
+  methods_[zs + "GetZone"] = Bind(this, &Api::GetZone);
+  methods_[zs + "ListZones"] = Bind(this, &Api::ListZones);
+  methods_[zs + "UpdateZone"] = Bind(this, &Api::UpdateZone);
+  methods_[zs + "DeleteZone"] = [this](const Caller& c, const Message& req, Message* resp) {
+    return DeleteZone(c, static_cast<const v1::DeleteZoneRequest&>(req), resp);
+  };
   const std::string ps = "/hitchhike.v1.PlanningService/";
   methods_[ps + "ComputeHeading"] = Bind(this, &Api::ComputeHeading);
   methods_[ps + "GetTimeToReach"] = Bind(this, &Api::GetTimeToReach);

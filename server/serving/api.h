@@ -36,6 +36,7 @@
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "hitchhike/v1/zone.pb.h"
 #include "server/serving/backend.h"
 
 namespace hh::serving {
@@ -106,6 +107,20 @@ class Api {
   absl::Status RetractFix(const Caller& c, const hitchhike::v1::RetractFixRequest& r,
                           hitchhike::v1::Vessel* out);
 
+  // Forbidden zones (api_zones.cc).
+  absl::Status CreateZone(const Caller& c, const hitchhike::v1::CreateZoneRequest& r,
+                          hitchhike::v1::Zone* out);
+  absl::Status GetZone(const Caller& c, const hitchhike::v1::GetZoneRequest& r,
+                       hitchhike::v1::Zone* out);
+  absl::Status ListZones(const Caller& c, const hitchhike::v1::ListZonesRequest& r,
+                         hitchhike::v1::ListZonesResponse* out);
+  // FAILED_PRECONDITION when the new geometry covers the target of a mission listing the zone;
+  // ABORTED when zone.version is set and stale.
+  absl::Status UpdateZone(const Caller& c, const hitchhike::v1::UpdateZoneRequest& r,
+                          hitchhike::v1::Zone* out);
+  absl::Status DeleteZone(const Caller& c, const hitchhike::v1::DeleteZoneRequest& r,
+                          google::protobuf::Message* out);
+
   absl::Status ComputeHeading(const Caller& c, const hitchhike::v1::ComputeHeadingRequest& r,
                               hitchhike::v1::HeadingAnswer* out);
   absl::Status GetTimeToReach(const Caller& c, const hitchhike::v1::TimeToReachRequest& r,
@@ -169,6 +184,12 @@ class Api {
   // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
   // limits_.max_fix_future_s ahead of now.
   absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;
+
+  // The zones a new mission lists: the caller's own (PERMISSION_DENIED), existing (NOT_FOUND),
+  // distinct, at most kMaxMissionZones, none containing the target (INVALID_ARGUMENT).
+  absl::Status CheckMissionZones(const Caller& c, const ServingSnapshot& snap,
+                                 const google::protobuf::RepeatedPtrField<std::string>& zones,
+                                 const hitchhike::v1::LonLat& target) const;
 
   // DEADLINE_EXCEEDED once the caller's deadline has passed.
   absl::Status CheckDeadline(const Caller& c) const;

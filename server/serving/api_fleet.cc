@@ -60,6 +60,11 @@ absl::Status Api::CreateMission(const Caller& c, const v1::CreateMissionRequest&
   m.set_name(absl::StrCat(r.parent(), "/missions/", r.mission_id()));
   if (min_depth_m) m.set_min_depth_m(*min_depth_m);
   m.set_safety_margin_km(r.safety_margin_km());
+  if (absl::Status s = CheckMissionZones(c, *backend_->snapshot(), r.zones(), r.target());
+      !s.ok()) {
+    return s;
+  }
+  *m.mutable_zones() = r.zones();
   *m.mutable_target() = r.target();
   m.set_target_radius_m(r.target_radius_m());
   m.set_u_max_mps(r.u_max_mps());

@@ -278,6 +278,37 @@ absl::Status Backend::DeleteMission(const std::string& name) {
   return absl::OkStatus();
 }
 
+// ---- Zones ----
+
+absl::StatusOr<hitchhike::v1::Zone> Backend::CreateZone(const std::string& operator_id,
+                                                        hitchhike::v1::Zone zone) {
+  return fleet_->CreateZone(operator_id, std::move(zone), Now());
+}
+
+absl::StatusOr<hitchhike::v1::Zone> Backend::UpdateZone(const hitchhike::v1::Zone& zone,
+                                                        int64_t expected_version) {
+  auto updated = fleet_->UpdateZone(zone, expected_version, Now());
+  if (updated.ok()) ResolveZoneUsers(zone.name(), "zone-updated");
+  return updated;
+}
+
+absl::Status Backend::DeleteZone(const std::string& name) {
+  if (absl::Status s = fleet_->DeleteZone(name); !s.ok()) return s;
+  ResolveZoneUsers(name, "zone-deleted");
+  return absl::OkStatus();
+}
+
+void Backend::ResolveZoneUsers(const std::string& zone, const std::string& trigger) {
+  std::vector<std::pair<Mission, std::string>> todo;
+  auto cat = catalog_->snapshot();
+  for (const std::shared_ptr<const Mission>& m : fleet_->view()->missions) {
+    if (std::find(m->zones().begin(), m->zones().end(), zone) == m->zones().end()) continue;
+    if (const storage::ForecastEntry* e = CoveringForecast(*cat, *m)) todo.emplace_back(*m, e->id);
+  }
+  // Not forced: MaybeSchedule sees that the obstacles changed.
+  for (const auto& [m, fid] : todo) MaybeSchedule(m, fid, trigger, /*force=*/false);
+}
+
 // ---- Vessels ----
 
 absl::StatusOr<Vessel> Backend::RegisterVessel(const std::string& operator_id, Vessel v) {

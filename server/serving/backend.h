@@ -38,9 +38,9 @@
 // - Retention never deletes a forecast in use: one that a published value was solved on or that
 //   an unfinished solve job is for (ForecastsInUse); those show pinned: true. It runs after every
 //   ingest and after every succeeded solve (which may release the mission's previous forecast).
-// - A mission is solved with its obstacles (obstacles.h): its depth threshold, margin
-//   as they are when the solve starts. A change of what a solve would use (a bathymetry
-//   imported) schedules the mission again even on the same forecast.
+// - A mission is solved with its obstacles (obstacles.h): its depth threshold, margin and zones
+//   as they are when the solve starts. A change of what a solve would use (a zone edited or
+//   deleted, a bathymetry imported) schedules the mission again even on the same forecast.
 // - Resource methods do no tenant checks: the API layer (api.h) does them.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_BACKEND_H_
@@ -181,6 +181,15 @@ class Backend {
   // Next schedule sequence number of a vessel (1, 2, ...).
   uint32_t NextScheduleSequence(const std::string& vessel);
 
+  // Forbidden zones (FleetStore's). Updating or deleting one schedules a solve of every mission
+  // that lists it on its covering forecast (trigger "zone-updated" / "zone-deleted"); a solve
+  // already running with the old zone is not waited for.
+  absl::StatusOr<hitchhike::v1::Zone> CreateZone(const std::string& operator_id,
+                                                 hitchhike::v1::Zone zone);
+  absl::StatusOr<hitchhike::v1::Zone> UpdateZone(const hitchhike::v1::Zone& zone,
+                                                 int64_t expected_version);
+  absl::Status DeleteZone(const std::string& name);
+
   // Forecasts: ingest files (already on disk) and schedule the affected missions.
   absl::StatusOr<storage::IngestResult> IngestFiles(const std::vector<std::string>& paths,
                                                     const std::string& source,
@@ -224,6 +233,8 @@ class Backend {
                      const std::string& trigger, bool force);
   void OnJobChange(const JobInfo& info);
   void AfterIngest(const std::string& forecast_id);
+  // Schedules every mission that lists `zone` on its covering forecast.
+  void ResolveZoneUsers(const std::string& zone, const std::string& trigger);
   // Applies options_.retention, keeping ForecastsInUse() and `also_keep`; publishes if it
   // deleted anything. Runs after every ingest and every succeeded solve.
   void ApplyRetention(const std::string& also_keep);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "absl/strings/str_cat.h"
 #include "server/serving/names.h"
 
 namespace hh::serving {
@@ -42,6 +43,8 @@ absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(FleetRecords* regis
   if (!missions.ok()) return missions.status();
   auto vessels = registry->LoadVessels();
   if (!vessels.ok()) return vessels.status();
+  auto zones = registry->LoadZones();
+  if (!zones.ok()) return zones.status();
   std::unique_ptr<FleetStore> f(new FleetStore(registry, std::move(options)));
   std::lock_guard<std::mutex> l(f->mu_);
   for (Mission& m : *missions) {
@@ -60,6 +63,10 @@ absl::StatusOr<std::unique_ptr<FleetStore>> FleetStore::Open(FleetRecords* regis
     f->next_handle_ = std::max(f->next_handle_, v.sbd_handle() + 1);
     f->state_.vessel_by_handle.Set(v.sbd_handle(), v.name());
     f->state_.vessels = f->state_.vessels.With(std::make_shared<const Vessel>(std::move(v)));
+  }
+  for (hitchhike::v1::Zone& z : *zones) {
+    f->state_.zones =
+        f->state_.zones.With(std::make_shared<const hitchhike::v1::Zone>(std::move(z)));
   }
   f->PublishLocked();
   return f;
@@ -227,6 +234,72 @@ absl::Status FleetStore::DeleteVessel(const std::string& name) {
 uint32_t FleetStore::NextScheduleSequence(const std::string& vessel) {
   std::lock_guard<std::mutex> l(mu_);
   return ++schedule_seq_[vessel];
+}
+
+}  // namespace hh::serving
+
+namespace hh::serving {
+
+using hitchhike::v1::Zone;
+
+absl::StatusOr<Zone> FleetStore::CreateZone(const std::string& operator_id, Zone z,
+                                            double now_unix_s) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    if (state_.zones.count(z.name())) {
+      return absl::AlreadyExistsError("zone " + z.name() + " already exists");
+    }
+    z.set_version(1);
+    *z.mutable_create_time() = FromUnixSeconds(now_unix_s);
+    *z.mutable_update_time() = z.create_time();
+    z.clear_missions();
+    if (absl::Status s = registry_->PutZone(z, operator_id); !s.ok()) return s;
+    state_.zones = state_.zones.With(std::make_shared<const Zone>(z));
+    PublishLocked();
+  }
+  Changed();
+  return z;
+}
+
+absl::StatusOr<Zone> FleetStore::UpdateZone(const Zone& zone, int64_t expected_version,
+                                            double now_unix_s) {
+  Zone z;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    const std::shared_ptr<const Zone> stored = state_.zones.Get(zone.name());
+    if (!stored) return absl::NotFoundError("zone " + zone.name() + " not found");
+    if (expected_version != 0 && expected_version != stored->version()) {
+      return absl::AbortedError(absl::StrCat("zone ", zone.name(), " is at version ",
+                                             stored->version(), ", not ", expected_version,
+                                             ": get it again and reapply the change"));
+    }
+    z = *stored;
+    z.set_display_name(zone.display_name());
+    *z.mutable_geometry() = zone.geometry();
+    z.set_version(stored->version() + 1);
+    *z.mutable_update_time() = FromUnixSeconds(now_unix_s);
+    const std::string op = ParseChildName("name", z.name(), "zones")->operator_id;
+    if (absl::Status s = registry_->PutZone(z, op); !s.ok()) return s;
+    state_.zones = state_.zones.With(std::make_shared<const Zone>(z));
+    PublishLocked();
+  }
+  Changed();
+  return z;
+}
+
+absl::Status FleetStore::DeleteZone(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (options_.while_writing) options_.while_writing();
+    if (!state_.zones.count(name)) return absl::NotFoundError("zone " + name + " not found");
+    if (absl::Status s = registry_->DeleteZone(name); !s.ok()) return s;
+    state_.zones = state_.zones.Without(name);
+    PublishLocked();
+  }
+  Changed();
+  return absl::OkStatus();
 }
 
 }  // namespace hh::serving

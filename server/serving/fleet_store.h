@@ -1,5 +1,5 @@
-// FleetStore: the server's missions (with their operator), vessels, SBD handles and schedule
-// sequence numbers, persisted through the Registry.
+// FleetStore: the server's missions (with their operator), vessels, SBD handles, schedule
+// sequence numbers and forbidden zones, persisted through the Registry.
 //
 // Contract:
 // - Open() loads missions and vessels from the registry (DataLoss on a stored mission whose name
@@ -9,7 +9,11 @@
 //   (cleared when none is left). A fix arriving late is inserted in time order; one with the
 //   time of a kept fix, or older than every kept fix when the list is full, is dropped. The
 //   store does not judge times (the API refuses future and unset ones).
-// - Writers (Create/Delete/Register/ReportFix/RetractFix/DeleteVessel/SetLatestOperation) take
+// - Zones: CreateZone sets version 1 and both times; UpdateZone replaces display_name and
+//   geometry, +1 on the version (ABORTED when expected_version is non-zero and not the stored
+//   one); names and tenancy are the API's to check.
+// - Writers (Create/Delete/Register/ReportFix/RetractFix/DeleteVessel/SetLatestOperation and the
+//   zone writers) take
 //   the store's lock, write
 //   the registry first (when the change is durable) and then publish a new immutable view; the
 //   lock is held across the registry write, so writes are serialized and a failed registry write
@@ -100,6 +104,14 @@ class FleetStore {
   absl::Status DeleteVessel(const std::string& name);
   // Next schedule sequence number of a vessel (1, 2, ...).
   uint32_t NextScheduleSequence(const std::string& vessel);
+
+  // AlreadyExists when a zone of that name exists.
+  absl::StatusOr<hitchhike::v1::Zone> CreateZone(const std::string& operator_id,
+                                                 hitchhike::v1::Zone zone, double now_unix_s);
+  // NotFound when unknown; see the contract for the version.
+  absl::StatusOr<hitchhike::v1::Zone> UpdateZone(const hitchhike::v1::Zone& zone,
+                                                 int64_t expected_version, double now_unix_s);
+  absl::Status DeleteZone(const std::string& name);
 
  private:
   FleetStore(FleetRecords* registry, FleetStoreOptions options)

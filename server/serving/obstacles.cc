@@ -6,14 +6,26 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "server/ingest/bathy/data_dir_obstacles.h"
 #include "server/ingest/bathy/distance.h"
+#include "server/planning/geo/polygon.h"
+#include "server/serving/zones.h"
 
 namespace hh::serving {
 
+namespace {
+
+std::string ZoneId(const std::string& name) { return name.substr(name.rfind('/') + 1); }
+
+}  // namespace
+
 std::string MissionObstacles::Key() const {
-  std::string key = absl::StrFormat("depth=%.17g;margin=%.17g", min_depth_m < 0 ? -1.0 : min_depth_m,
-                                    margin_km);
+  std::string key =
+      absl::StrFormat("depth=%.17g;margin=%.17g", min_depth_m < 0 ? -1.0 : min_depth_m, margin_km);
+  for (const ZoneRef& z : zones) {
+    if (z.zone) absl::StrAppend(&key, ";", z.name, "@", z.zone->version());
+  }
   return key;
 }
 
@@ -26,7 +38,22 @@ std::string MissionObstacles::Describe() const {
   } else {
     absl::StrAppend(&s, " only (", depth_source, ")");
   }
+  std::vector<std::string> applied, deleted;
+  for (const ZoneRef& z : zones) {
+    if (z.zone) {
+      applied.push_back(absl::StrCat(ZoneId(z.name), " v", z.zone->version()));
+    } else {
+      deleted.push_back(ZoneId(z.name));
+    }
+  }
+  if (!applied.empty()) {
+    absl::StrAppend(&s, applied.size() == 1 ? " + zone " : " + zones ",
+                    absl::StrJoin(applied, ", "));
+  }
   if (margin_km > 0) absl::StrAppend(&s, absl::StrFormat(" + %g km margin", margin_km));
+  if (!deleted.empty()) {
+    absl::StrAppend(&s, " (deleted, not applied: ", absl::StrJoin(deleted, ", "), ")");
+  }
   return s;
 }
 
@@ -46,9 +73,11 @@ absl::Status CheckObstacleSettings(std::optional<double> min_depth_m, double saf
 
 absl::StatusOr<MissionObstacles> ResolveObstacles(const hitchhike::v1::Mission& m,
                                                   std::optional<double> imported,
-                                                  double server_min_depth_m) {
+                                                  double server_min_depth_m,
+                                                  const NamedMap<hitchhike::v1::Zone>& zones) {
   MissionObstacles o;
   o.margin_km = m.safety_margin_km();
+  for (const std::string& z : m.zones()) o.zones.push_back({z, zones.Get(z)});
   double depth = server_min_depth_m;
   o.depth_source = "server default";
   if (m.has_min_depth_m()) {
@@ -80,6 +109,18 @@ absl::Status ApplyObstacles(const std::string& data_dir, const MissionObstacles&
                             FlowField* flow) {
   if (o.min_depth_m >= 0) {
     if (absl::Status s = ApplyDataDirObstacles(data_dir, o.min_depth_m, flow); !s.ok()) return s;
+  }
+  std::vector<Polygon> polygons;
+  for (const MissionObstacles::ZoneRef& z : o.zones) {
+    if (!z.zone) continue;
+    auto p = ParseZoneGeometry("zone " + z.name, z.zone->geometry());
+    if (!p.ok()) return p.status();
+    polygons.insert(polygons.end(), p->begin(), p->end());
+  }
+  if (!polygons.empty()) {
+    if (absl::Status s = flow->AddObstacles(RasterisePolygons(polygons, flow->grid())); !s.ok()) {
+      return s;
+    }
   }
   if (o.margin_km > 0) {
     const std::vector<float> d_km = DistanceToObstacleKm(flow->grid(), flow->land_mask());

@@ -7,8 +7,12 @@
 //   (hitchhiked --obstacles-min-depth-m; < 0 = the imported bathymetry's setting, or land only
 //   when no bathymetry is imported). A depth > 0 without an imported bathymetry is
 //   FAILED_PRECONDITION; 0 is land only (the bathymetry's land too, when one is imported).
-// - ApplyObstacles adds, in order, the depth obstacles (bathy/data_dir_obstacles.h) and then the
-//   margin: every node whose exact great-circle distance to an obstacle node (land included;
+// - Zones: every zone the mission lists, at its current version, from the fleet's zones; one that
+//   no longer exists is skipped (and named as deleted in Describe()).
+// - ApplyObstacles adds, in order, the depth obstacles (bathy/data_dir_obstacles.h), the zones
+//   rasterised conservatively onto the flow's grid (planning/geo/polygon.h: a node whose cell
+//   touches a zone; RegridFlow keeps that true on any finer planning grid) and then the margin:
+//   every node whose exact great-circle distance to an obstacle node (land included;
 //   bathy/distance.h) is at most margin_km. It never removes an obstacle.
 // - Key() is equal for two resolutions exactly when ApplyObstacles makes the same mask on any
 //   flow; Describe() says the same in words for answers ("land + depth < 150 m (...) + 5 km
@@ -18,13 +22,17 @@
 #ifndef HITCHHIKE_SERVER_SERVING_OBSTACLES_H_
 #define HITCHHIKE_SERVER_SERVING_OBSTACLES_H_
 
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "hitchhike/v1/mission.pb.h"
+#include "hitchhike/v1/zone.pb.h"
 #include "server/planning/flow/flow_field.h"
+#include "server/serving/immutable_maps.h"
 
 namespace hh::serving {
 
@@ -38,6 +46,11 @@ struct MissionObstacles {
   // "no bathymetry imported".
   std::string depth_source;
   double margin_km = 0;
+  struct ZoneRef {
+    std::string name;
+    std::shared_ptr<const hitchhike::v1::Zone> zone;  // null: deleted
+  };
+  std::vector<ZoneRef> zones;
 
   std::string Key() const;
   std::string Describe() const;
@@ -48,7 +61,8 @@ absl::Status CheckObstacleSettings(std::optional<double> min_depth_m, double saf
 // `imported_min_depth_m`: ImportedMinDepthM(data_dir) (bathy/data_dir_obstacles.h).
 absl::StatusOr<MissionObstacles> ResolveObstacles(const hitchhike::v1::Mission& m,
                                                   std::optional<double> imported_min_depth_m,
-                                                  double server_min_depth_m);
+                                                  double server_min_depth_m,
+                                                  const NamedMap<hitchhike::v1::Zone>& zones);
 
 absl::Status ApplyObstacles(const std::string& data_dir, const MissionObstacles& o,
                             FlowField* flow);

@@ -5,12 +5,13 @@
 // database shared by several nodes) plugs in behind the same interfaces.
 //
 // Contract (every implementation; tests/serving_registry_contract_test.cc checks it):
-// - Holds missions and vessels (by name, with their operator), seen (vessel, sequence) pairs of
+// - Holds missions, vessels and forbidden zones (by name, with their operator), seen (vessel,
+// sequence) pairs of
 //   SBD reports, published value-function versions (mission, version, forecast, blob path) and
 //   solve jobs (SolveMetadata). Every Put/Add/Delete is durable once it returns OK: the row
 //   survives a crash and is seen by the next Open of the same store.
-// - Put* of an existing name (id; mission and version) replaces the row. LoadMissions and
-//   LoadVessels return every row once, by name; LoadJobs every job once with its last
+// - Put* of an existing name (id; mission and version) replaces the row. LoadMissions,
+//   LoadVessels and LoadZones return every row once, by name; LoadJobs every job once with its last
 //   metadata, in the order of the last PutJob of each.
 // - It is a plain store: it checks nothing about tenants or the meaning of rows (the service
 //   does). Thread-safe.
@@ -27,6 +28,7 @@
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "hitchhike/v1/zone.pb.h"
 
 namespace hh::serving {
 
@@ -44,7 +46,7 @@ struct JobRecord {
   hitchhike::v1::SolveMetadata meta;
 };
 
-// Missions, vessels and the SBD sequences seen per vessel: what FleetStore keeps.
+// Missions, vessels, the SBD sequences seen per vessel and zones: what FleetStore keeps.
 class FleetRecords {
  public:
   virtual ~FleetRecords() = default;
@@ -61,6 +63,11 @@ class FleetRecords {
   virtual absl::Status DeleteVessel(const std::string& name) = 0;
   // Records (vessel, sequence); false if it was recorded before.
   virtual absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) = 0;
+
+  virtual absl::Status PutZone(const hitchhike::v1::Zone& z, const std::string& operator_id) = 0;
+  // OK when there is no such zone.
+  virtual absl::Status DeleteZone(const std::string& name) = 0;
+  virtual absl::StatusOr<std::vector<hitchhike::v1::Zone>> LoadZones() = 0;
 };
 
 // Published value-function versions: what SolvePublisher records and prunes.

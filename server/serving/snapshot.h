@@ -12,9 +12,9 @@
 //   forecast with the same obstacles), used to predict tracks.
 // - FleetSnapshot holds every mission composed as GetMission shows it (value state, version,
 //   error and provenance of the same snapshot; only the provenance's age_s is filled at read
-//   time), every vessel the SBD handle map. It is never null in a published snapshot.
-//   Its maps and `values` are shared with the snapshots before and after that did not change
-//   them (immutable_maps.h): a vessel fix shares every mission and value.
+//   time), every vessel, every forbidden zone and the SBD handle map. It is never null in a
+//   published snapshot. Its maps and `values` are shared with the snapshots before and after that
+//   did not change them (immutable_maps.h): a vessel fix shares every mission and value.
 #ifndef HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 #define HITCHHIKE_SERVER_SERVING_SNAPSHOT_H_
 
@@ -28,6 +28,7 @@
 
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
+#include "hitchhike/v1/zone.pb.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/hj/value_function.h"
 #include "server/serving/immutable_maps.h"
@@ -54,6 +55,7 @@ struct FleetSnapshot {
   SharedMap<std::string, std::string> mission_operator;  // mission name -> operator id
   NamedMap<hitchhike::v1::Vessel> vessels;               // by name
   SharedMap<uint32_t, std::string> vessel_by_handle;     // SBD handle -> vessel name
+  NamedMap<hitchhike::v1::Zone> zones;                   // by name, as stored
 };
 
 struct ServingSnapshot {

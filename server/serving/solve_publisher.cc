@@ -84,7 +84,8 @@ void SolvePublisher::Publish() {
         log_->MissionStatesSince(&composed_.states_generation);
     // The missions are composed again only when something they are composed from changed; a
     // vessel fix changes none of it, and its snapshot shares the composed missions and values.
-    if (states || !composed_.stored.SameAs(stored->missions) || composed_.catalog != s->catalog ||
+    if (states || !composed_.stored.SameAs(stored->missions) ||
+        !composed_.zones.SameAs(stored->zones) || composed_.catalog != s->catalog ||
         composed_.values_generation != values_generation_) {
       if (!states) states = log_->MissionStates();
       std::vector<std::shared_ptr<const Mission>> missions;
@@ -101,7 +102,7 @@ void SolvePublisher::Publish() {
         const bool failed = st != states->end() && st->second.latest_solve_failed;
         Mission composed = ComposeMission(*m, value, err, failed, *s->catalog);
         auto obstacles =
-            ResolveObstacles(*m, imported, options_.obstacles_min_depth_m);
+            ResolveObstacles(*m, imported, options_.obstacles_min_depth_m, stored->zones);
         composed.set_obstacles(obstacles.ok() ? obstacles->Describe()
                                               : std::string(obstacles.status().message()));
         missions.push_back(std::make_shared<const Mission>(std::move(composed)));
@@ -109,6 +110,7 @@ void SolvePublisher::Publish() {
       composed_.missions = NamedMap<Mission>::FromSorted(std::move(missions));
       composed_.values = NamedMap<MissionValue>::FromSorted(std::move(values));
       composed_.stored = stored->missions;
+      composed_.zones = stored->zones;
       composed_.catalog = s->catalog;
       composed_.values_generation = values_generation_;
       composed_.newest_issue_unix_s = 0;
@@ -124,12 +126,14 @@ void SolvePublisher::Publish() {
   fleet->mission_operator = stored->mission_operator;
   fleet->vessels = stored->vessels;
   fleet->vessel_by_handle = stored->vessel_by_handle;
+  fleet->zones = stored->zones;
   s->fleet = std::move(fleet);
   snapshot_.Publish(std::move(s));
 }
 
 absl::StatusOr<MissionObstacles> SolvePublisher::ObstaclesOf(const Mission& m) const {
-  return ResolveObstacles(m, ImportedMinDepthM(options_.data_dir), options_.obstacles_min_depth_m);
+  return ResolveObstacles(m, ImportedMinDepthM(options_.data_dir), options_.obstacles_min_depth_m,
+                          fleet_->view()->zones);
 }
 
 absl::StatusOr<std::shared_ptr<const FlowField>> SolvePublisher::FlowFor(

@@ -16,7 +16,7 @@
 //   store's view, the operation log's mission errors, the values and the catalog) and swaps it
 //   in. Publishes are serialized and each reads its sources after taking the publish lock, so
 //   once a change's Publish() returns, every later snapshot shows it. Missions are composed
-//   again only when the stored missions , the values, the mission errors or the catalog
+//   again only when the stored missions or zones, the values, the mission errors or the catalog
 //   changed
 //   since the last publish; otherwise (a vessel fix) the new snapshot shares the composed
 //   missions and values of the previous one. Callers must not hold a lock of the fleet store or
@@ -97,6 +97,7 @@ class SolvePublisher {
   // What the last Publish composed and what from (guarded by publish_mu_; read under mu_).
   struct Composed {
     NamedMap<hitchhike::v1::Mission> stored;  // the fleet store's missions
+    NamedMap<hitchhike::v1::Zone> zones;      // the fleet store's zones
     std::shared_ptr<const storage::CatalogSnapshot> catalog;
     uint64_t values_generation = 0;             // of values_
     uint64_t states_generation = 0;             // of the operation log's mission states

@@ -22,6 +22,8 @@ CREATE TABLE IF NOT EXISTS value_versions(mission TEXT NOT NULL, version INTEGER
                                           computed REAL NOT NULL, path TEXT NOT NULL,
                                           PRIMARY KEY(mission, version));
 CREATE TABLE IF NOT EXISTS jobs(id TEXT PRIMARY KEY, proto BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS zones(name TEXT PRIMARY KEY, operator TEXT NOT NULL,
+                                 proto BLOB NOT NULL);
 )sql";
 
 using Stmt = storage::SqliteStmt;
@@ -132,6 +134,26 @@ absl::StatusOr<bool> SqliteRegistry::MarkSequence(const std::string& vessel, uin
   st.Bind(2, static_cast<int64_t>(sequence));
   if (st.Step() != SQLITE_DONE) return st.Error();
   return sqlite3_changes(db_) > 0;
+}
+
+absl::Status SqliteRegistry::PutZone(const hitchhike::v1::Zone& z, const std::string& op) {
+  std::lock_guard<std::mutex> l(mu_);
+  return PutNamed(db_, "INSERT OR REPLACE INTO zones(name, operator, proto) VALUES(?,?,?)",
+                  z.name(), op, z.SerializeAsString());
+}
+
+absl::Status SqliteRegistry::DeleteZone(const std::string& name) {
+  std::lock_guard<std::mutex> l(mu_);
+  Stmt st(db_, "DELETE FROM zones WHERE name = ?");
+  if (!st.status().ok()) return st.status();
+  st.Bind(1, name);
+  if (st.Step() != SQLITE_DONE) return st.Error();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<hitchhike::v1::Zone>> SqliteRegistry::LoadZones() {
+  std::lock_guard<std::mutex> l(mu_);
+  return LoadProtos<hitchhike::v1::Zone>(db_, "SELECT proto FROM zones ORDER BY name");
 }
 
 absl::Status SqliteRegistry::AddValue(const ValueRecord& r) {

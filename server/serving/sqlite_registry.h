@@ -35,6 +35,10 @@ class SqliteRegistry final : public Registry {
   absl::Status DeleteVessel(const std::string& name) override;
   absl::StatusOr<bool> MarkSequence(const std::string& vessel, uint32_t sequence) override;
 
+  absl::Status PutZone(const hitchhike::v1::Zone& z, const std::string& operator_id) override;
+  absl::Status DeleteZone(const std::string& name) override;
+  absl::StatusOr<std::vector<hitchhike::v1::Zone>> LoadZones() override;
+
   absl::Status AddValue(const ValueRecord& r) override;
   absl::StatusOr<std::vector<ValueRecord>> LatestValues() override;
   absl::StatusOr<std::vector<ValueRecord>> OldValues(const std::string& mission, int keep) override;

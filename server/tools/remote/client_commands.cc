@@ -106,6 +106,8 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
       "water shallower than this is an obstacle (0 = land only; default: the server's)");
   st.missions_create->add_option("--safety-margin-km", st.safety_margin_km,
                                  "nodes this close to an obstacle are obstacles (default 0)");
+  st.missions_create->add_option("--zone", st.zones,
+                                 "a forbidden zone operators/OP/zones/Z to avoid (repeatable)");
   st.missions_create->add_flag("--wait", st.wait, "wait until the value function is READY");
   st.missions_create->add_option("--timeout-s", st.timeout_s, "--wait limit (default 1800)");
   st.missions_create->add_option("--poll-interval-s", st.poll_interval_s, "default 2");

@@ -72,6 +72,7 @@ struct ClientCommandsState {
   double target_radius_m = kNaN, u_max_mps = kNaN;
   double min_depth_m = kNaN;  // NaN: the server's default
   double safety_margin_km = 0;
+  std::vector<std::string> zones;
   bool wait = false;
   double timeout_s = 1800;
   CLI::App* missions_list = nullptr;

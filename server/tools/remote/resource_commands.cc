@@ -48,6 +48,7 @@ int RunMissionsCreate(const ClientCommandsState& st) {
   if (!std::isnan(st.min_depth_m)) req.set_min_depth_m(st.min_depth_m);
   if (!std::isfinite(st.safety_margin_km)) return FailMsg("--safety-margin-km must be a number");
   req.set_safety_margin_km(st.safety_margin_km);
+  for (const std::string& z : st.zones) req.add_zones(z);
   if (st.objective == "navigation") {
     req.set_objective(v1::Mission::NAVIGATION);
   } else if (st.objective == "growth") {

@@ -17,6 +17,7 @@
 #include "hitchhike/v1/operations.grpc.pb.h"
 #include "hitchhike/v1/planning.grpc.pb.h"
 #include "hitchhike/v1/vessel.grpc.pb.h"
+#include "hitchhike/v1/zone.grpc.pb.h"
 #include "server/transport/daemon/log.h"
 #include "storage/fs_util.h"
 
@@ -87,9 +88,9 @@ absl::Status Daemon::Start() {
 
   // REST routes come from the google.api.http annotations of every service.
   const auto* pool = google::protobuf::DescriptorPool::generated_pool();
-  for (const char* svc :
-       {"hitchhike.v1.ForecastService", "hitchhike.v1.MissionService", "hitchhike.v1.VesselService",
-        "hitchhike.v1.PlanningService", "hitchhike.v1.OperationsService"}) {
+  for (const char* svc : {"hitchhike.v1.ForecastService", "hitchhike.v1.MissionService",
+                          "hitchhike.v1.VesselService", "hitchhike.v1.PlanningService",
+                          "hitchhike.v1.OperationsService", "hitchhike.v1.ZoneService"}) {
     const google::protobuf::ServiceDescriptor* sd = pool->FindServiceByName(svc);
     if (sd == nullptr) return absl::InternalError(absl::StrCat("service ", svc, " not linked"));
     absl::Status s = router_.AddServiceMethods(
