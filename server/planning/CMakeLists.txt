@@ -16,6 +16,7 @@ add_library(hh_planning
   hj/solver.cc
   hj/solver_presets.cc
   hj/mission_solve.cc
+  hj/avoid.cc
   hj/forward_reach.cc
   hj/value_function.cc
   hj/heading.cc

@@ -63,6 +63,9 @@ struct HjProblem {
   // jump between "arrives early" and "arrives late or never" is at most the cap. Nodes at the cap
   // mean "not within the cap". SolveReach nests such solves (mission_solve.h).
   double ttr_cap_s = 0;
+  // Optional, one per node: J <= value_ceiling at every node and stage (the avoid problem's
+  // running minimum of the clearance, avoid.h).
+  std::vector<double> value_ceiling;
 };
 
 // Multi-time reachability to a target disk: terminal value = great-circle distance to the disk

@@ -251,6 +251,14 @@ void Solver::ApplyBand(double t, std::vector<double>* phi) const {
 
 void Solver::Constrain(double t, std::vector<double>* phi) {
   ApplyBand(t, phi);
+  if (!p_.value_ceiling.empty()) {
+    double* x = phi->data();
+    const double* ceiling = p_.value_ceiling.data();
+    pool_.ParallelFor(ny_, [&](int jb, int je) {
+      const size_t e = static_cast<size_t>(je) * nx_;
+      for (size_t q = static_cast<size_t>(jb) * nx_; q < e; ++q) x[q] = std::min(x[q], ceiling[q]);
+    });
+  }
   if (!(p_.ttr_cap_s > 0)) return;
   const double cap = t - p_.t_end_unix_s + p_.ttr_cap_s;
   double* x = phi->data();
@@ -496,7 +504,8 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   if (p_.terminal_value.size() != n_ || p_.obstacle.size() != n_ ||
       (!p_.frozen.empty() && p_.frozen.size() != n_) ||
-      (!p_.running_cost.empty() && p_.running_cost.size() != n_)) {
+      (!p_.running_cost.empty() && p_.running_cost.size() != n_) ||
+      (!p_.value_ceiling.empty() && p_.value_ceiling.size() != n_)) {
     return absl::InvalidArgumentError("problem arrays do not match the flow grid");
   }
   if (!(o_.cfl > 0) || o_.cfl > 1.0) {
