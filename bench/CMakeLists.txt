@@ -1,5 +1,5 @@
 add_executable(hj_bench hj_bench.cc)
-target_link_libraries(hj_bench PRIVATE hh_planning benchmark::benchmark)
+target_link_libraries(hj_bench PRIVATE hh_planning hh_bathy benchmark::benchmark)
 
 if(TARGET hh_storage AND TARGET hh_ingest)
   add_executable(storage_bench storage_bench.cc)

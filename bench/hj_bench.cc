@@ -12,6 +12,8 @@
 
 #include "absl/strings/str_format.h"
 #include "bench/eddy_field.h"
+#include "server/ingest/bathy/distance.h"
+#include "server/planning/hj/avoid.h"
 #include "server/planning/hj/heading.h"
 #include "server/planning/hj/mission_solve.h"
 #include "server/planning/hj/reach_problem.h"
@@ -130,6 +132,32 @@ BENCHMARK(BM_MissionSolve)
     ->Args({1, 11, 72, 4, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The inevitable set as the server adds it to every mission (solve_publisher.cc): the avoid
+// solve on the forecast's spacing, first order, RK1, 3-hourly slices, 5 days; its eastern fifth
+// land, so that the clearance is finite. Compare with BM_MissionSolve/0/20/120/2/1.
+void BM_AvoidSolve(benchmark::State& state) {
+  const Case& c = GetCase(0);
+  const LonLatGrid& g = c.flow->grid();
+  FlowField flow = *c.flow;
+  std::vector<uint8_t> land(g.size(), 0);
+  for (int j = 0; j < g.nlat; ++j) {
+    for (int i = 4 * g.nlon / 5; i < g.nlon; ++i) land[g.index(i, j)] = 1;
+  }
+  if (!flow.AddObstacles(land).ok()) state.SkipWithError("obstacles");
+  const std::vector<double> clearance = AvoidClearanceM(flow, DistanceToObstacleKm(g, land));
+  SolverOptions o;
+  o.scheme = SpatialScheme::kFirstOrder;
+  o.time_scheme = TimeScheme::kRk1;
+  o.output_interval_s = 3 * 3600.0;
+  for (auto _ : state) {
+    auto vf = SolveAvoid(flow, clearance, 0.1, kT0, 5 * 86400.0, o);
+    if (!vf.ok()) state.SkipWithError(std::string(vf.status().message()).c_str());
+    benchmark::DoNotOptimize(vf);
+  }
+  state.SetLabel("gom 240x150, first/rk1, 3-hourly");
+}
+BENCHMARK(BM_AvoidSolve)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void GomArgs(benchmark::internal::Benchmark* b) {
   for (int s : {0, 2, 3}) {

@@ -195,10 +195,17 @@ TEST_F(StrandingRiskTest, VesselSchedulesCarryTheRiskLevelOverSbd) {
   ASSERT_TRUE(msg.ok()) << msg.status();
   EXPECT_EQ(static_cast<uint8_t>(doomed.sbd_message()[0]), wire::kScheduleRiskVersion);
   EXPECT_EQ(msg->risk, wire::RiskLevel::kHigh);
+  // Its thrust (0.05 m/s) against 0.3 m/s onto a coast 0.6 deg away: 0.25 m/s x 95 h is 86 km,
+  // so no control keeps it off the coast until the value function's end.
+  ASSERT_TRUE(doomed.has_inevitable());
+  EXPECT_TRUE(doomed.inevitable());
+  EXPECT_TRUE(doomed.risk().inevitable());
 
   const v1::HeadingSchedule safe = schedule_of("safe", kMission, false);
   ASSERT_TRUE(safe.has_risk());
   EXPECT_NE(safe.risk().risk_level(), v1::StrandingRisk::HIGH);
+  ASSERT_TRUE(safe.has_inevitable());
+  EXPECT_FALSE(safe.inevitable());  // 0.5 m/s beats the current
   auto safe_msg = wire::DecodeHeadingSchedule(safe.sbd_message());
   ASSERT_TRUE(safe_msg.ok());
   EXPECT_EQ(static_cast<int>(safe_msg->risk), static_cast<int>(safe.risk().risk_level()));

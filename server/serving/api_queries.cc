@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "server/ingest/netcdf/netcdf_value.h"
 #include "server/planning/common/time_util.h"
+#include "server/planning/hj/avoid.h"
 #include "server/planning/hj/heading.h"
 #include "server/serving/api.h"
 #include "server/serving/api_internal.h"
@@ -93,6 +94,7 @@ absl::Status Api::Answer(const MissionValue& mv, const ServingSnapshot& snap, do
   }
   out->set_closest_approach_m(a->closest_approach_m.value_or(0));
   out->set_note(a->note);
+  if (mv.avoid) out->set_inevitable(Inevitable(*mv.avoid, lon, lat, t));
   *out->mutable_provenance() = MakeProvenance(mv, snap, backend_->Now());
   return absl::OkStatus();
 }
@@ -289,6 +291,7 @@ absl::Status Api::GetHeadingSchedule(const Caller& c, const v1::HeadingScheduleR
   out->set_sequence(start->vessel.empty() ? 0 : backend_->NextScheduleSequence(start->vessel));
   out->set_ttr_s(first.ttr_s());
   out->set_reachable(first.reachable());
+  if (first.has_inevitable()) out->set_inevitable(first.inevitable());
   *out->mutable_provenance() = first.provenance();
 
   msg.sequence = out->sequence();

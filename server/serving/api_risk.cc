@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/planning/common/time_util.h"
+#include "server/planning/hj/avoid.h"
 #include "server/serving/api.h"
 #include "server/serving/api_internal.h"
 #include "server/sim/stranding.h"
@@ -34,7 +35,8 @@ uint64_t StableSeed(const std::string& key) {
 
 // The four steps of StrandingRisk.risk_level (planning.proto).
 v1::StrandingRisk::Level LevelOf(const v1::StrandingRisk& r) {
-  if (r.already_stranded() || r.has_forecast_time_to_strand_s() || r.probability() >= 0.5) {
+  if (r.already_stranded() || r.inevitable() || r.has_forecast_time_to_strand_s() ||
+      r.probability() >= 0.5) {
     return v1::StrandingRisk::HIGH;
   }
   return r.probability() >= 0.05 ? v1::StrandingRisk::ELEVATED : v1::StrandingRisk::LOW;
@@ -94,6 +96,9 @@ absl::StatusOr<v1::StrandingRisk> Api::RiskFrom(const Caller& c, const Start& st
   out.set_error_rmse_mps(rmse_mps);
   out.set_policy(policy_name);
   out.set_horizon_hours(hours);
+  if (mv.avoid) {
+    out.set_inevitable(Inevitable(*mv.avoid, start.lon_deg, start.lat_deg, start.t_unix_s));
+  }
   out.set_risk_level(LevelOf(out));
   risk_cache_->Put(key, out);
   return out;

@@ -47,6 +47,9 @@ struct MissionValue {
   // The forecast with the mission's obstacles (obstacles.h) as it was solved on; shared by
   // every mission on that forecast with the same obstacles.
   std::shared_ptr<const FlowField> flow;
+  // The inevitable set of vf's forecast, obstacles and horizon (planning/hj/avoid.h); null when
+  // none was stored with this version.
+  std::shared_ptr<const ValueFunction> avoid;
 };
 
 // Copying one copies four pointers (immutable_maps.h); a change replaces only the map it changes.

@@ -3,12 +3,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/ingest/bathy/data_dir_obstacles.h"
+#include "server/ingest/bathy/distance.h"
+#include "server/planning/hj/avoid.h"
 #include "server/planning/hj/mission_solve.h"
 #include "server/planning/hj/reach_problem.h"
 #include "server/serving/names.h"
@@ -26,6 +29,48 @@ SolvePublisher::SolvePublisher(SolvePublisherOptions options, storage::Catalog* 
       registry_(registry),
       fleet_(fleet),
       log_(log) {}
+
+namespace {
+
+// The inevitable set of a mission (planning/hj/avoid.h) on its value function's box at the
+// forecast's own spacing: first order, RK1, 3-hourly slices. It is a safety flag read at a point,
+// not a plan, and that keeps it at about a tenth of the mission's solve (docs/numerics.md).
+absl::StatusOr<ValueFunction> InevitableSet(const FlowField& f, const ValueFunction& vf,
+                                            double u_max_mps, double t0, double horizon_s,
+                                            const SolverOptions& base) {
+  const LonLatGrid &b = vf.grid(), &fg = f.grid();
+  const int i0 = std::max(0, static_cast<int>(std::floor(fg.FracLon(b.lon0_deg) + 1e-6)));
+  const int j0 = std::max(0, static_cast<int>(std::floor(fg.FracLat(b.lat0_deg) + 1e-6)));
+  const int i1 =
+      std::min(fg.nlon - 1, static_cast<int>(std::ceil(fg.FracLon(b.lon_max_deg()) - 1e-6)));
+  const int j1 =
+      std::min(fg.nlat - 1, static_cast<int>(std::ceil(fg.FracLat(b.lat_max_deg()) - 1e-6)));
+  if (i1 <= i0 || j1 <= j0) return absl::OutOfRangeError("the value box is outside the forecast");
+  auto grid = LonLatGrid::Create(fg.lon_deg(i0), fg.lat_deg(j0), fg.dlon_deg, fg.dlat_deg,
+                                 i1 - i0 + 1, j1 - j0 + 1);
+  if (!grid.ok()) return grid.status();
+  auto cut = RegridFlow(f, *grid);
+  if (!cut.ok()) return cut.status();
+  SolverOptions o = base;
+  o.scheme = SpatialScheme::kFirstOrder;
+  o.time_scheme = TimeScheme::kRk1;
+  o.output_interval_s = 3 * 3600.0;
+  o.progress = nullptr;
+  return SolveAvoid(*cut, AvoidClearanceM(*cut, DistanceToObstacleKm(*grid, cut->land_mask())),
+                    u_max_mps, t0, horizon_s, o);
+}
+
+// The inevitable set's blob beside the value blob: "v000001-F.hhb" -> "v000001-F.avoid.hhb".
+std::string AvoidBlobPath(const std::string& value_path) {
+  const std::string ext = ".hhb";
+  if (value_path.size() < ext.size() ||
+      value_path.compare(value_path.size() - ext.size(), ext.size(), ext) != 0) {
+    return value_path + ".avoid";
+  }
+  return value_path.substr(0, value_path.size() - ext.size()) + ".avoid.hhb";
+}
+
+}  // namespace
 
 absl::Status SolvePublisher::Load() {
   auto values = registry_->LatestValues();
@@ -52,6 +97,10 @@ absl::Status SolvePublisher::Load() {
     mv->forecast_issue_unix_s = r.forecast_issue_unix_s;
     mv->computed_unix_s = r.computed_unix_s;
     mv->vf = *std::move(vf);
+    // An older version has no inevitable set: its answers leave `inevitable` unset.
+    if (auto avoid = storage::LoadValueBlob(AvoidBlobPath(r.path)); avoid.ok()) {
+      mv->avoid = std::make_shared<const ValueFunction>(*std::move(avoid));
+    }
     loaded[r.mission] = std::move(mv);
   }
   // Forecast flows for track prediction, through FlowFor (obstacles as in a solve, one load per
@@ -217,6 +266,9 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
     meta.obstacles = obstacles->Describe();
     vf = vf->WithMeta(std::move(meta));
   }
+  auto avoid = InevitableSet(f, *vf, m.u_max_mps(), t0, t_end - t0, so);
+  if (!avoid.ok()) return avoid.status();
+  if (ctx.cancel->load()) return absl::CancelledError("solve cancelled");
 
   int64_t version;
   {
@@ -226,13 +278,22 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   auto parsed = ParseChildName("name", name, "missions");
   if (!parsed.ok()) return parsed.status();
   const std::string dir = absl::StrFormat("%s/values/%s/%s", options_.data_dir, op, parsed->id);
-  auto path =
-      storage::PublishValueBlob(dir, absl::StrFormat("v%06d-%s.hhb", version, forecast_id), *vf,
+  // The inevitable set first: a value blob that exists always has its own beside it.
+  const std::string file = absl::StrFormat("v%06d-%s.hhb", version, forecast_id);
+  auto avoid_path =
+      storage::PublishValueBlob(dir, AvoidBlobPath(file), *avoid,
                                 {{"mission", name}, {"value_version", absl::StrCat(version)}});
-  if (!path.ok()) return path.status();
+  if (!avoid_path.ok()) return avoid_path.status();
+  auto path = storage::PublishValueBlob(
+      dir, file, *vf, {{"mission", name}, {"value_version", absl::StrCat(version)}});
+  if (!path.ok()) {
+    ::unlink(avoid_path->c_str());
+    return path.status();
+  }
   if (options_.after_blob_written) {
     if (absl::Status s = options_.after_blob_written(); !s.ok()) {
       ::unlink(path->c_str());
+      ::unlink(avoid_path->c_str());
       return s;
     }
   }
@@ -250,6 +311,9 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   mv->computed_unix_s = rec.computed_unix_s;
   mv->vf = *std::move(mapped);
   mv->flow = *flow;
+  if (auto mapped_avoid = storage::LoadValueBlob(*avoid_path); mapped_avoid.ok()) {
+    mv->avoid = std::make_shared<const ValueFunction>(*std::move(mapped_avoid));
+  }
   bool replaced = false;
   {
     std::lock_guard<std::mutex> l(mu_);
@@ -272,7 +336,10 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   // Retention of old versions: their mappings stay valid for readers (unlink keeps them).
   if (auto old = registry_->OldValues(name, std::max(1, options_.keep_value_versions)); old.ok()) {
     for (const ValueRecord& r : *old) {
-      if (registry_->DeleteValue(r.mission, r.version).ok()) ::unlink(r.path.c_str());
+      if (registry_->DeleteValue(r.mission, r.version).ok()) {
+        ::unlink(r.path.c_str());
+        ::unlink(AvoidBlobPath(r.path).c_str());
+      }
     }
   }
   return absl::OkStatus();
