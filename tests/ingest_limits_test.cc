@@ -4,6 +4,7 @@
 #include <netcdf.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -26,14 +27,17 @@ void PutText(int ncid, int varid, const char* name, const std::string& value) {
   ASSERT_EQ(nc_put_att_text(ncid, varid, name, value.size(), value.data()), NC_NOERR);
 }
 
+// u at flat index q = (k * ny + j) * nx + i of the file (v is -0.1 everywhere).
+float UAt(size_t q) { return 0.3f + 0.0001f * static_cast<float>(q % 997); }
+
 // A NetCDF-4 file with (time, lat, lon) float u/v, deflated and chunked. With write_data false
 // nothing but the time axis is written: HDF5 allocates no chunk, so the file stays a few KB
 // whatever the declared sizes.
 void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool write_data,
-               double t0_s = 0) {
+               double t0_s = 0, std::vector<size_t> chunk = {}, bool unlimited_time = false) {
   int ncid = -1, td = -1, yd = -1, xd = -1, tv = -1, yv = -1, xv = -1, uv = -1, vv = -1;
   NC_OK(nc_create(path.c_str(), NC_CLOBBER | NC_NETCDF4, &ncid));
-  NC_OK(nc_def_dim(ncid, "time", nt, &td));
+  NC_OK(nc_def_dim(ncid, "time", unlimited_time ? NC_UNLIMITED : nt, &td));
   NC_OK(nc_def_dim(ncid, "lat", ny, &yd));
   NC_OK(nc_def_dim(ncid, "lon", nx, &xd));
   NC_OK(nc_def_var(ncid, "time", NC_DOUBLE, 1, &td, &tv));
@@ -43,11 +47,11 @@ void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool wr
   NC_OK(nc_def_var(ncid, "lon", NC_DOUBLE, 1, &xd, &xv));
   PutText(ncid, xv, "units", "degrees_east");
   const int d3[3] = {td, yd, xd};
-  const size_t chunk[3] = {1, std::min<size_t>(ny, 1000), std::min<size_t>(nx, 1000)};
+  if (chunk.empty()) chunk = {1, std::min<size_t>(ny, 1000), std::min<size_t>(nx, 1000)};
   for (const char* name : {"u", "v"}) {
     int* id = name[0] == 'u' ? &uv : &vv;
     NC_OK(nc_def_var(ncid, name, NC_FLOAT, 3, d3, id));
-    NC_OK(nc_def_var_chunking(ncid, *id, NC_CHUNKED, chunk));
+    NC_OK(nc_def_var_chunking(ncid, *id, NC_CHUNKED, chunk.data()));
     NC_OK(nc_def_var_deflate(ncid, *id, 1, 1, 9));
     PutText(ncid, *id, "units", "m s-1");
   }
@@ -59,16 +63,19 @@ void WriteFile(const std::string& path, size_t nt, size_t ny, size_t nx, bool wr
   NC_OK(nc_enddef(ncid));
   std::vector<double> t(nt);
   for (size_t k = 0; k < nt; ++k) t[k] = t0_s + 3600.0 * k;
-  NC_OK(nc_put_var_double(ncid, tv, t.data()));
+  const size_t t_start[1] = {0}, t_count[1] = {nt};
+  NC_OK(nc_put_vara_double(ncid, tv, t_start, t_count, t.data()));
   if (write_data) {
     std::vector<double> lat(ny), lon(nx);
     for (size_t j = 0; j < ny; ++j) lat[j] = 10 + 0.1 * j;
     for (size_t i = 0; i < nx; ++i) lon[i] = -40 + 0.1 * i;
     NC_OK(nc_put_var_double(ncid, yv, lat.data()));
     NC_OK(nc_put_var_double(ncid, xv, lon.data()));
-    std::vector<float> u(nt * ny * nx, 0.3f), v(nt * ny * nx, -0.1f);
-    NC_OK(nc_put_var_float(ncid, uv, u.data()));
-    NC_OK(nc_put_var_float(ncid, vv, v.data()));
+    std::vector<float> u(nt * ny * nx), v(nt * ny * nx, -0.1f);
+    for (size_t q = 0; q < u.size(); ++q) u[q] = UAt(q);
+    const size_t start[3] = {0, 0, 0}, count[3] = {nt, ny, nx};
+    NC_OK(nc_put_vara_float(ncid, uv, start, count, u.data()));
+    NC_OK(nc_put_vara_float(ncid, vv, start, count, v.data()));
   }
   NC_OK(nc_close(ncid));
 }
@@ -187,6 +194,73 @@ TEST(IngestLimitsTest, PastTheDeadlineTheReadFailsWithDeadlineExceeded) {
   EXPECT_EQ(IngestReasonName(f.status()), "DEADLINE_EXCEEDED");
   o.deadline = absl::Now() + absl::Hours(1);
   EXPECT_TRUE(ReadForecast({path}, o).ok());
+}
+
+// One huge slice is not one uninterruptible read: it is read in bands of at most
+// max_cells_per_read values, whole chunks each, with the deadline checked before each band. The
+// clock here advances one second per look, so the look count is exact: 2 components x 4 bands
+// (a 1 x 400 x 50 slice, chunks of 100 rows, bands of 5 000 values = 100 rows) plus the one
+// before the file. Read as one block per slice it would be 3, and a deadline falling inside a
+// slice would pass unnoticed until the slice ended.
+TEST(IngestLimitsTest, AHugeSliceIsReadInBandsWithTheDeadlineCheckedBeforeEach) {
+  const std::string path = test::TestTempDir() + "/tall.nc";
+  WriteFile(path, 1, 400, 50, /*write_data=*/true, 0, {1, 100, 50});
+  int looks = 0;
+  const absl::Time t0 = absl::Now();
+  ReadOptions o;
+  o.source = "cf";
+  o.max_cells_per_read = 5000;
+  o.now = [&] { return t0 + absl::Seconds(++looks); };
+  o.deadline = absl::InfiniteFuture();
+  const absl::StatusOr<Forecast> whole = ReadForecast({path}, o);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_EQ(looks, 1 + 2 * 4);
+  const LonLatGrid& g = whole->flow.grid();
+  ASSERT_EQ(g.nlon, 50);
+  ASSERT_EQ(g.nlat, 400);
+  for (int j : {0, 99, 100, 101, 250, 399}) {  // Rows on both sides of band edges.
+    for (int i : {0, 17, 49}) {
+      EXPECT_FLOAT_EQ(whole->flow.u_slice(0)[g.index(i, j)], UAt(j * 50 + i)) << i << "," << j;
+      EXPECT_FLOAT_EQ(whole->flow.v_slice(0)[g.index(i, j)], -0.1f);
+    }
+  }
+  // The same file in one read per slice gives the same field.
+  o.max_cells_per_read = 0;
+  looks = 0;
+  const absl::StatusOr<Forecast> one = ReadForecast({path}, o);
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(looks, 1 + 2);
+  EXPECT_TRUE(
+      std::equal(one->flow.u_slice(0), one->flow.u_slice(0) + g.size(), whole->flow.u_slice(0)));
+  // A deadline that passes after u's second band stops the read inside u's only slice.
+  o.max_cells_per_read = 5000;
+  looks = 0;
+  o.deadline = t0 + absl::Seconds(3.5);
+  const absl::StatusOr<Forecast> late = ReadForecast({path}, o);
+  ASSERT_FALSE(late.ok());
+  EXPECT_EQ(IngestReasonName(late.status()), "DEADLINE_EXCEEDED") << late.status();
+  EXPECT_EQ(looks, 4);
+}
+
+// A chunk is decompressed whole to read any part of it, and on an unlimited time dimension it
+// may be declared far longer than the data: one time step of 20 x 30 nodes (which fits the
+// budget) stored in chunks of 64 steps is refused as TOO_LARGE before anything is read.
+TEST(IngestLimitsTest, AChunkLargerThanTheBudgetIsRefusedBeforeReading) {
+  const std::string path = test::TestTempDir() + "/long_chunks.nc";
+  WriteFile(path, 1, 20, 30, /*write_data=*/true, 0, {64, 20, 30}, /*unlimited_time=*/true);
+  ReadOptions o;
+  o.source = "cf";
+  o.max_decoded_bytes = ingest::DecodedBytes(1, 20, 30) * 4;  // The data fits 4 times over.
+  const absl::StatusOr<Forecast> f = ReadForecast({path}, o);
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(IngestReasonName(f.status()), "TOO_LARGE") << f.status();
+  EXPECT_NE(f.status().message().find("chunks of 64 x 20 x 30 values (153600 bytes"),
+            std::string::npos)
+      << f.status();
+  o.max_decoded_bytes = 64 * 20 * 30 * 4;  // Exactly one chunk: read.
+  const absl::StatusOr<Forecast> ok = ReadForecast({path}, o);
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_EQ(ok->flow.num_times(), 1);
 }
 
 }  // namespace

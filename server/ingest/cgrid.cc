@@ -112,7 +112,7 @@ absl::Status ReadFaces(int ncid, int varid, const FaceDims& fd, size_t nt, const
   absl::StatusOr<double> scale = VelocityScale(ncid, varid, path);
   if (!scale.ok()) return scale.status();
   SliceReader reader(ncid, varid, fd.dims, fd.pos_y, fd.ny, fd.pos_x, fd.nx, fd.pos_time,
-                     fd.pos_other, *scale, path);
+                     fd.pos_other, *scale, path, options);
   if (fd.pos_other >= 0) {
     const int dim = fd.dims[fd.pos_other];
     const size_t len = DimLen(ncid, dim);
@@ -127,8 +127,7 @@ absl::Status ReadFaces(int ncid, int varid, const FaceDims& fd, size_t nt, const
   out->resize(nt * ns);
   std::vector<double> slice;
   for (size_t k = 0; k < nt; ++k) {
-    if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
-    if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;
+    if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;  // Checks the deadline.
     for (size_t q = 0; q < ns; ++q) {
       double x = slice[q];
       if (!Open(mask, q)) {

@@ -344,11 +344,10 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
   std::vector<double> slice;
   for (int c = 0; c < 2; ++c) {
     SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_y, ny, pos_x, nx, pos_time, pos_other,
-                       c == 0 ? uscale : vscale, path);
+                       c == 0 ? uscale : vscale, path, options);
     src[c].resize(nt * ns);
     for (size_t k = 0; k < nt; ++k) {
-      if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
-      if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;
+      if (absl::Status s = reader.Read(k, &slice); !s.ok()) return s;  // Checks the deadline.
       for (size_t q = 0; q < ns; ++q) {  // nodes with invalid coordinates are land, unchecked
         if (field.valid[q] && std::abs(slice[q]) > kMaxCurrentMps) {
           return reader.SpeedError(slice[q], k);

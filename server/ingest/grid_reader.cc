@@ -226,18 +226,20 @@ absl::Status SpeedError(const std::string& path, int ncid, int varid, double val
 
 SliceReader::SliceReader(int ncid, int varid, const std::vector<int>& dims, int pos_y, size_t ny,
                          int pos_x, size_t nx, int pos_time, int pos_other, double unit_scale,
-                         std::string path)
+                         std::string path, const ReadOptions& options)
     : ncid_(ncid),
       varid_(varid),
       pos_time_(pos_time),
       pos_other_(pos_other),
+      pos_outer_(std::min(pos_y, pos_x)),
       ny_(ny),
       nx_(nx),
       start_(dims.size(), 0),
       count_(dims.size(), 1),
       buf_(ny * nx),
       packing_(ReadPacking(ncid, varid, unit_scale)),
-      path_(std::move(path)) {
+      path_(std::move(path)),
+      options_(options) {
   count_[pos_y] = ny;
   count_[pos_x] = nx;
   if (pos_other >= 0) start_[pos_other] = SurfaceLevel(ncid, dims[pos_other]);
@@ -249,13 +251,51 @@ SliceReader::SliceReader(int ncid, int varid, const std::vector<int>& dims, int 
   stride_x_ = stride[pos_x];
 }
 
+absl::Status SliceReader::CheckChunks() {
+  chunks_checked_ = true;
+  int storage = NC_CONTIGUOUS;
+  std::vector<size_t> chunks(start_.size(), 0);
+  nc_type type = NC_NAT;
+  size_t element_bytes = 0;
+  if (nc_inq_var_chunking(ncid_, varid_, &storage, chunks.data()) != NC_NOERR ||
+      storage != NC_CHUNKED || nc_inq_vartype(ncid_, varid_, &type) != NC_NOERR ||
+      nc_inq_type(ncid_, type, nullptr, &element_bytes) != NC_NOERR) {
+    return absl::OkStatus();  // Contiguous (or netCDF-3): a read decodes only what it asks for.
+  }
+  chunk_outer_ = chunks[pos_outer_];
+  return CheckChunkSize(path_, VarName(ncid_, varid_), chunks, element_bytes,
+                        options_.max_decoded_bytes);
+}
+
 absl::Status SliceReader::Read(size_t k, std::vector<double>* out) {
+  if (!chunks_checked_) {
+    if (absl::Status s = CheckChunks(); !s.ok()) return s;
+  }
   if (pos_time_ >= 0) start_[pos_time_] = k;
-  const int rc = nc_get_vara_double(ncid_, varid_, start_.data(), count_.data(), buf_.data());
-  if (rc != NC_NOERR) {
-    return IngestError(IngestReason::kTruncated,
-                       absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path_,
-                                       VarName(ncid_, varid_), k, nc_strerror(rc)));
+  // Bands along the outer spatial dimension: contiguous in buf_ (the other dimensions of a
+  // slice have length 1), whole chunks each, at most max_cells_per_read values unless one chunk
+  // row is more.
+  const size_t outer_len = count_[pos_outer_];
+  const size_t inner_len = outer_len == 0 ? 0 : ny_ * nx_ / outer_len;
+  size_t rows = outer_len;
+  if (options_.max_cells_per_read > 0 && inner_len > 0) {
+    rows = std::max<size_t>(1, options_.max_cells_per_read / inner_len);
+    if (chunk_outer_ > 1 && rows < outer_len) {
+      rows = std::max(chunk_outer_, rows / chunk_outer_ * chunk_outer_);
+    }
+  }
+  std::vector<size_t> start = start_, count = count_;
+  for (size_t r0 = 0; r0 < outer_len; r0 += rows) {
+    if (absl::Status s = CheckDeadline(options_.deadline, path_, options_.now); !s.ok()) return s;
+    start[pos_outer_] = r0;
+    count[pos_outer_] = std::min(rows, outer_len - r0);
+    const int rc =
+        nc_get_vara_double(ncid_, varid_, start.data(), count.data(), buf_.data() + r0 * inner_len);
+    if (rc != NC_NOERR) {
+      return IngestError(IngestReason::kTruncated,
+                         absl::StrFormat("%s: cannot read '%s' at time step %d: %s", path_,
+                                         VarName(ncid_, varid_), k, nc_strerror(rc)));
+    }
   }
   out->resize(ny_ * nx_);
   for (size_t j = 0; j < ny_; ++j) {
@@ -548,10 +588,10 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
   // positive towards increasing coordinate values (east, north), whatever the storage order.
   for (int c = 0; c < 2; ++c) {
     SliceReader reader(ncid, c == 0 ? uid : vid, dims, pos_lat, DimLen(ncid, dims[pos_lat]),
-                       pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path);
+                       pos_lon, file_nlon, pos_time, pos_other, c == 0 ? *uscale : *vscale, path,
+                       options);
     uv[c].resize(nt * n);
     for (size_t k = 0; k < nt; ++k) {
-      if (absl::Status s = CheckDeadline(options.deadline, path); !s.ok()) return s;
       if (absl::Status s = reader.Read(k, &file_slice); !s.ok()) return s;
       float* slice = uv[c].data() + k * n;
       for (int j = 0; j < ax_lat->n; ++j) {

@@ -70,12 +70,18 @@ absl::Status SpeedError(const std::string& path, int ncid, int varid, double val
 // (packing, fill as NaN) in file order: out[j * nx + i]. The variable's other dimension, if any,
 // is read at its surface level. A failed read is TRUNCATED naming the step. Range checks are the
 // caller's (SpeedError), since a reader may drop some file nodes.
+// Limits (from the ReadOptions given): one slice is read in NetCDF reads of at most
+// options.max_cells_per_read values (bands of whole chunks along the outer spatial dimension),
+// the deadline checked before each, so one huge slice cannot outlast the deadline by more than
+// one band; and before the first read a variable whose declared chunk is larger than
+// options.max_decoded_bytes once decompressed is TOO_LARGE (limits.h CheckChunkSize).
 class SliceReader {
  public:
   // pos_* are positions in `dims` (the variable's dimension ids); pos_time and pos_other may be
   // -1. ny, nx: the lengths of dims[pos_y] and dims[pos_x].
   SliceReader(int ncid, int varid, const std::vector<int>& dims, int pos_y, size_t ny, int pos_x,
-              size_t nx, int pos_time, int pos_other, double unit_scale, std::string path);
+              size_t nx, int pos_time, int pos_other, double unit_scale, std::string path,
+              const ReadOptions& options);
   absl::Status Read(size_t k, std::vector<double>* out);
   absl::Status SpeedError(double value, size_t k) const;
   // Reads the other dimension at `level` instead of its surface level (ROMS s_rho: the last).
@@ -84,12 +90,18 @@ class SliceReader {
   }
 
  private:
+  absl::Status CheckChunks();
+
   int ncid_, varid_, pos_time_, pos_other_;
+  int pos_outer_;  // The spatial dimension that comes first in the variable's order.
   size_t ny_, nx_, stride_y_ = 1, stride_x_ = 1;
+  size_t chunk_outer_ = 0;  // Chunk length along pos_outer_ (0: not chunked).
+  bool chunks_checked_ = false;
   std::vector<size_t> start_, count_;
   std::vector<double> buf_;
   Packing packing_;
   std::string path_;
+  const ReadOptions& options_;
 };
 
 // The frame of a velocity component (reader.h).

@@ -79,12 +79,33 @@ int64_t MemoryLimitBytes() {
 
 int64_t DefaultDecodeBudgetBytes() { return MemoryLimitBytes() / 2; }
 
-absl::Status CheckDeadline(absl::Time deadline, const std::string& path) {
-  if (absl::Now() <= deadline) return absl::OkStatus();
+absl::Status CheckDeadline(absl::Time deadline, const std::string& path,
+                           const std::function<absl::Time()>& now) {
+  if ((now ? now() : absl::Now()) <= deadline) return absl::OkStatus();
   return IngestError(IngestReason::kDeadlineExceeded,
                      absl::StrCat(path,
                                   ": ingest deadline exceeded (--ingest-deadline-s); the "
                                   "previous forecasts keep serving"));
+}
+
+absl::Status CheckChunkSize(const std::string& path, const std::string& var,
+                            const std::vector<size_t>& chunk_lengths, size_t element_bytes,
+                            int64_t limit_bytes) {
+  if (limit_bytes <= 0) return absl::OkStatus();
+  int64_t bytes = static_cast<int64_t>(element_bytes);
+  std::string shape;
+  for (size_t len : chunk_lengths) {
+    bytes = Mul(bytes, len);
+    absl::StrAppend(&shape, shape.empty() ? "" : " x ", len);
+  }
+  if (bytes <= limit_bytes) return absl::OkStatus();
+  return IngestError(
+      IngestReason::kTooLarge,
+      absl::StrFormat(
+          "%s: '%s' is stored in chunks of %s values (%d bytes each, decompressed whole "
+          "to read any part of one): too large for the decode budget of %d bytes "
+          "(--max-decoded-bytes)",
+          path, var, shape, bytes, limit_bytes));
 }
 
 }  // namespace hh::ingest

@@ -12,12 +12,19 @@
 // - MemoryLimitBytes(): the smallest of physical memory, the cgroup (v2 memory.max, v1
 //   memory.limit_in_bytes) limit and RLIMIT_AS; 0 when none can be read.
 // - DefaultDecodeBudgetBytes(): half of MemoryLimitBytes() (0 when unknown).
-// - CheckDeadline: DEADLINE_EXCEEDED (errors.h) once absl::Now() is past `deadline`.
+// - CheckDeadline: DEADLINE_EXCEEDED (errors.h) once the clock (`now`; empty: absl::Now) is past
+//   `deadline`.
+// - CheckChunkSize: TOO_LARGE when one chunk of a variable, which the NetCDF-4/HDF5 library
+//   decompresses whole to read any part of it, holds more than limit_bytes once decompressed
+//   (chunk lengths x element size; limit_bytes <= 0: no limit). Pure arithmetic, like
+//   CheckDecodedSize: on an unlimited dimension a chunk may be declared far longer than the data.
 #ifndef HITCHHIKE_SERVER_INGEST_LIMITS_H_
 #define HITCHHIKE_SERVER_INGEST_LIMITS_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
@@ -32,7 +39,12 @@ absl::Status CheckDecodedSize(const std::string& path, const std::string& var, u
 int64_t MemoryLimitBytes();
 int64_t DefaultDecodeBudgetBytes();
 
-absl::Status CheckDeadline(absl::Time deadline, const std::string& path);
+absl::Status CheckDeadline(absl::Time deadline, const std::string& path,
+                           const std::function<absl::Time()>& now = nullptr);
+
+absl::Status CheckChunkSize(const std::string& path, const std::string& var,
+                            const std::vector<size_t>& chunk_lengths, size_t element_bytes,
+                            int64_t limit_bytes);
 
 }  // namespace hh::ingest
 

@@ -191,7 +191,9 @@ absl::StatusOr<Forecast> ReadForecastImpl(const std::vector<std::string>& paths,
   bool all_fill_land = true;
   uint64_t total_steps = 0;  // of the cycle so far: the merge holds them all once more
   for (const std::string& path : paths) {
-    if (absl::Status s = ingest::CheckDeadline(options.deadline, path); !s.ok()) return s;
+    if (absl::Status s = ingest::CheckDeadline(options.deadline, path, options.now); !s.ok()) {
+      return s;
+    }
     bool fill_land = false;
     absl::StatusOr<Forecast> f = ReadOne(path, options, &fill_land);
     if (!f.ok()) return f.status();

@@ -39,12 +39,17 @@
 //   (options.mesh_file) onto the T points. A mask (options.mask_*, land_mask.h) makes land.
 // - Limits (limits.h): before reading a file's velocity data, its declared sizes are checked
 //   against options.max_decoded_bytes (TOO_LARGE, nothing allocated or read), and so is the
-//   merged cycle after each file of several (at most one file over); between files and
-//   time steps the clock is checked against options.deadline (DEADLINE_EXCEEDED).
+//   merged cycle after each file of several (at most one file over), and a velocity variable's
+//   declared chunk size (one chunk is decompressed whole); between files and before every read
+//   of velocity data (a slice is read in bands of at most options.max_cells_per_read values)
+//   the clock is checked against options.deadline (DEADLINE_EXCEEDED).
 // - Every failure carries an IngestReason (errors.h); no exception escapes.
 #ifndef HITCHHIKE_SERVER_INGEST_READER_H_
 #define HITCHHIKE_SERVER_INGEST_READER_H_
 
+#include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -81,8 +86,13 @@ struct ReadOptions {
   // Most bytes one file's velocity pair may take once decoded (limits.h DecodedBytes); 0 = half
   // the memory limit (limits.h DefaultDecodeBudgetBytes), < 0 = no limit.
   int64_t max_decoded_bytes = 0;
-  // The ingest fails with DEADLINE_EXCEEDED past this time.
+  // The ingest fails with DEADLINE_EXCEEDED past this time, by the clock `now` (empty:
+  // absl::Now; a test may pass its own).
   absl::Time deadline = absl::InfiniteFuture();
+  std::function<absl::Time()> now;
+  // Values one NetCDF read of a velocity slice may ask for at most (the deadline is checked
+  // between reads; 8 MiB of doubles by default); 0 = the whole slice in one read.
+  size_t max_cells_per_read = size_t{1} << 20;
 };
 
 absl::StatusOr<Forecast> ReadForecast(const std::vector<std::string>& paths,
