@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <netcdf.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sstream>
 #include <string>
 
@@ -17,6 +19,8 @@
 #include "server/serving/api.h"
 #include "server/serving/backend.h"
 #include "server/serving/import_journal.h"
+#include "server/serving/names.h"
+#include "server/serving/whatif.h"
 #include "tests/import_test_util.h"
 #include "tests/serving_test_util.h"
 #include "tests/temp_dir.h"
@@ -224,6 +228,69 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
   ASSERT_TRUE(Import("c.nc", test::ForecastBytes(dir_, kT0 + 2 * 86400, -60), &op).ok());
   ASSERT_TRUE(Done(op.name()).has_response());
   EXPECT_EQ(backend_->snapshot()->catalog->Get(a.forecast().forecast_id()), nullptr);
+}
+
+// A what-if that is queued or running still needs its truth forecast (and the cycles it may be
+// delivered) after the mission's value has moved on to a newer cycle: retention keeps them, and
+// they show pinned, until the what-if is done.
+TEST_F(ImportTest, TheForecastsOfARunningWhatIfArePinnedAndSurviveRetention) {
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<bool> running{false};
+  BackendOptions o;
+  o.retention.max_cycles_per_source = 1;
+  o.whatif.run = [&](const WhatIfPlan&, const std::atomic<bool>*,
+                     const WhatIfProgress&) -> absl::StatusOr<v1::WhatIfResult> {
+    running = true;
+    released.wait();
+    return v1::WhatIfResult();
+  };
+  Open(o);
+  v1::Operation op;
+  ASSERT_TRUE(Import("a.nc", test::ForecastBytes(dir_, kT0), &op).ok());
+  v1::ImportForecastResponse a;
+  ASSERT_TRUE(Done(op.name()).response().UnpackTo(&a));
+  const std::string mission = "operators/acme/missions/m1";
+  ASSERT_TRUE(
+      backend_->CreateMission("acme", test_rig::NavigationMission(mission, -88.6, 25.0, 10000, 0.5))
+          .ok());
+  backend_->WaitIdle();
+  v1::CreateWhatIfRequest w;
+  w.set_mission(mission);
+  v1::WhatIfStart* start = w.add_starts();
+  start->set_lon_deg(-89.2);
+  start->set_lat_deg(24.8);
+  *start->mutable_start_time() = FromUnixSeconds(kT0 + 3600);
+  w.set_controller("floating");
+  w.set_t_max_hours(2);
+  v1::Operation whatif;
+  const Caller acme{"k1", "acme", false};
+  ASSERT_TRUE(api_->CreateWhatIf(acme, w, &whatif).ok());
+  ASSERT_TRUE(test::WaitUntil([&] { return running.load(); }, "the what-if running"));
+  // A newer cycle of the same source that covers the mission: the mission's value moves to it,
+  // and retention (1 cycle per source) would then drop cycle a, the what-if's truth.
+  ASSERT_TRUE(Import("b.nc", test::ForecastBytes(dir_, kT0 + 86400), &op).ok());
+  v1::ImportForecastResponse b;
+  ASSERT_TRUE(Done(op.name()).response().UnpackTo(&b));
+  backend_->WaitIdle();
+  ASSERT_EQ(backend_->snapshot()->values.at(mission).forecast_id, b.forecast().forecast_id());
+  ASSERT_NE(backend_->snapshot()->catalog->Get(a.forecast().forecast_id()), nullptr)
+      << "retention removed the forecast a running what-if runs on";
+  v1::ListForecastsResponse list;
+  ASSERT_TRUE(api_->ListForecasts(admin_, {}, &list).ok());
+  ASSERT_EQ(list.forecasts_size(), 2);
+  for (const v1::Forecast& f : list.forecasts()) EXPECT_TRUE(f.pinned()) << f.forecast_id();
+  // Once the what-if is done nothing needs cycle a: the next ingest's retention removes it.
+  release.set_value();
+  v1::GetOperationRequest g;
+  g.set_name(whatif.name());
+  v1::Operation got;
+  ASSERT_TRUE(test::WaitUntil([&] { return api_->GetOperation(acme, g, &got).ok() && got.done(); },
+                              "the what-if done"));
+  ASSERT_TRUE(Import("c.nc", test::ForecastBytes(dir_, kT0 + 2 * 86400, -60), &op).ok());
+  ASSERT_TRUE(Done(op.name()).has_response());
+  EXPECT_EQ(backend_->snapshot()->catalog->Get(a.forecast().forecast_id()), nullptr);
+  EXPECT_NE(backend_->snapshot()->catalog->Get(b.forecast().forecast_id()), nullptr);
 }
 
 // Ids are never reused, even by a restarted process with the same pid and a reset counter:

@@ -346,6 +346,7 @@ absl::Status Backend::PollInbox(double min_age_s) {
 std::set<std::string> Backend::ForecastsInUse() const {
   std::set<std::string> ids = log_.UnfinishedSolveForecasts();
   for (const auto& v : snapshot()->values) ids.insert(v->forecast_id);
+  if (whatif_) ids.merge(whatif_->ForecastsInUse());
   return ids;
 }
 

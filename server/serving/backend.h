@@ -35,9 +35,11 @@
 // - Every ingest (Import, IngestFiles, PollInbox) reads with ReadOptions::max_decoded_bytes (the
 //   declared sizes are checked before any read, TOO_LARGE) and a deadline of ingest_deadline_s
 //   (DEADLINE_EXCEEDED); a failed ingest leaves the catalog as it was.
-// - Retention never deletes a forecast in use: one that a published value was solved on or that
-//   an unfinished solve job is for (ForecastsInUse); those show pinned: true. It runs after every
-//   ingest and after every succeeded solve (which may release the mission's previous forecast).
+// - Retention never deletes a forecast in use: one that a published value was solved on, that
+//   an unfinished solve job is for, or that a queued or running what-if may load (its truth and
+//   the cycles its controller may be delivered) (ForecastsInUse); those show pinned: true. It
+//   runs after every ingest and after every succeeded solve (which may release the mission's
+//   previous forecast).
 // - Resource methods do no tenant checks: the API layer (api.h) does them.
 // - Thread-safe.
 #ifndef HITCHHIKE_SERVER_SERVING_BACKEND_H_

@@ -339,6 +339,8 @@ absl::StatusOr<v1::Operation> WhatIfRunner::Submit(const std::string& operator_i
     e.meta.set_state(v1::SolveMetadata::QUEUED);
     e.meta.set_runs_total(plan.runs_total());
     *e.meta.mutable_create_time() = FromUnixSeconds(NowS());
+    e.forecasts.push_back(plan.truth_id);
+    for (const storage::ForecastEntry& c : plan.cycles) e.forecasts.push_back(c.id);
     order_.push_back(id);
   }
   auto shared = std::make_shared<const WhatIfPlan>(std::move(plan));
@@ -457,6 +459,17 @@ std::vector<std::string> WhatIfRunner::Names(const std::string& mission) const {
   std::vector<std::string> out;
   for (const std::string& n : order_) {
     if (mission.empty() || entries_.at(n).meta.mission() == mission) out.push_back(n);
+  }
+  return out;
+}
+
+std::set<std::string> WhatIfRunner::ForecastsInUse() const {
+  std::set<std::string> out;
+  std::lock_guard<std::mutex> l(mu_);
+  for (const auto& [name, e] : entries_) {
+    const v1::SolveMetadata::State st = e.meta.state();
+    if (st != v1::SolveMetadata::QUEUED && st != v1::SolveMetadata::RUNNING) continue;
+    out.insert(e.forecasts.begin(), e.forecasts.end());
   }
   return out;
 }

@@ -38,6 +38,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -144,6 +145,9 @@ class WhatIfRunner {
   std::vector<std::string> Names(const std::string& mission) const;
   // Queued + running what-ifs of an operator.
   int active(const std::string& operator_id) const;
+  // The forecasts queued and running what-ifs may still load: each one's truth and the cycles
+  // its controller may be delivered (WhatIfPlan::truth_id, cycles), so retention keeps them.
+  std::set<std::string> ForecastsInUse() const;
   int queue_depth() const { return queue_->queue_depth(); }
   int running() const { return queue_->running(); }
   void WaitIdle() { queue_->WaitIdle(); }
@@ -154,7 +158,8 @@ class WhatIfRunner {
     std::string operator_id;
     hitchhike::v1::WhatIfMetadata meta;
     std::unique_ptr<hitchhike::v1::WhatIfResult> result;
-    bool counted = true;  // holds a slot of the operator's limit
+    std::vector<std::string> forecasts;  // truth_id and cycles of its plan
+    bool counted = true;                 // holds a slot of the operator's limit
   };
   void OnChange(const JobInfo& info);
 
