@@ -1,6 +1,7 @@
 // Fair sharing between keys (issue 13 §2): the per-key round-robin queue (fair_queue.h) and the
 // worker pool built on it (worker_pool.h): another key's item is not stuck behind a flooding
-// key's backlog, a capped key cannot hold every worker, per-key and total queue bounds.
+// key's backlog, a key with nothing running goes first, a capped key cannot hold every worker,
+// per-key and total queue bounds.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -51,6 +52,32 @@ TEST(FairQueue, KeysTakeTurnsOneItemEach) {
   for (int i = 0; i < 2; ++i) q.Push("B", "b" + std::to_string(i));
   q.Push("", "e0");  // The empty key is a key like any other.
   EXPECT_EQ(PopAll(q), (std::vector<std::string>{"a0", "b0", "e0", "a1", "b1", "a2"}));
+}
+
+// A key with nothing running is served before the keys in turn ahead of it that have work
+// running (e.g. one light client among floods).
+TEST(FairQueue, AKeyWithNothingRunningGoesFirst) {
+  Queue q;
+  for (int i = 0; i < 3; ++i) q.Push("A", "a" + std::to_string(i));
+  for (int i = 0; i < 2; ++i) q.Push("B", "b" + std::to_string(i));
+  std::string item;
+  Queue::Ticket ta, tb, tc;
+  ASSERT_TRUE(q.Pop(&item, &ta));
+  EXPECT_EQ(item, "a0");
+  ASSERT_TRUE(q.Pop(&item, &tb));
+  EXPECT_EQ(item, "b0");
+  q.Push("C", "c0");  // Last in turn order, behind A and B, which both have an item running.
+  ASSERT_TRUE(q.Pop(&item, &tc));
+  EXPECT_EQ(item, "c0");
+  q.Done(tc);
+  q.Done(tb);  // B has nothing running now, A still has a0.
+  ASSERT_TRUE(q.Pop(&item, &tb));
+  EXPECT_EQ(item, "b1");
+  q.Done(tb);
+  ASSERT_TRUE(q.Pop(&item, &tb));  // Only A is left: its own turn, although a0 still runs.
+  EXPECT_EQ(item, "a1");
+  q.Done(ta);
+  q.Done(tb);
 }
 
 TEST(FairQueue, RunningCapSkipsAKeyUntilDoneAndKeepsItsTurn) {

@@ -2,10 +2,12 @@
 // that one key's backlog never sits ahead of another key's next item.
 //
 // Contract:
-// - Push appends an item to its key's lane. Pop takes the front item of the next eligible lane in
-//   turn order and moves that lane to the back of the turn order: with lanes A (1000 items) and
-//   B (1 item, pushed last), the second Pop already returns B's item. Within a lane items keep
-//   their order.
+// - Push appends an item to its key's lane. Pop takes the front item of the first eligible lane
+//   in turn order whose key has nothing running, or when every eligible key has something
+//   running, of the first eligible lane in turn order; that lane moves to the back of the turn
+//   order. So a key with no work in flight goes first: with lanes A (1000 items, one running)
+//   and B (1 item, pushed last), the next Pop returns B's item. Within a lane items keep their
+//   order.
 // - A lane is eligible when it has items and fewer than max_running_per_key of its items are
 //   running (0 = no cap). An item counts as running from its Pop until the matching Done(ticket),
 //   so with a cap below the number of consumers one key can never occupy them all. A key keeps
@@ -52,23 +54,30 @@ class FairQueue {
 
   // The next item in turn, or false when no lane is eligible (empty, or every key capped).
   bool Pop(T* item, Ticket* ticket) {
+    auto pick = turns_.end();
     for (auto it = turns_.begin(); it != turns_.end(); ++it) {
-      Lane* lane = *it;
+      const Lane* lane = *it;
       if (cap_ > 0 && lane->running >= cap_) continue;
-      *item = std::move(lane->items.front());
-      lane->items.pop_front();
-      --size_;
-      ++lane->running;
-      turns_.erase(it);
-      if (lane->items.empty()) {
-        lane->in_turn = false;
-      } else {
-        lane->turn = turns_.insert(turns_.end(), lane);
+      if (pick == turns_.end()) pick = it;
+      if (lane->running == 0) {
+        pick = it;
+        break;
       }
-      *ticket = lane;
-      return true;
     }
-    return false;
+    if (pick == turns_.end()) return false;
+    Lane* lane = *pick;
+    *item = std::move(lane->items.front());
+    lane->items.pop_front();
+    --size_;
+    ++lane->running;
+    turns_.erase(pick);
+    if (lane->items.empty()) {
+      lane->in_turn = false;
+    } else {
+      lane->turn = turns_.insert(turns_.end(), lane);
+    }
+    *ticket = lane;
+    return true;
   }
 
   // The item popped with `ticket` has run; returns true when that made its lane eligible again.

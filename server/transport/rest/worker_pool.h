@@ -9,8 +9,9 @@
 //   all, kStopping after Stop. A 0 bound means none. One key's queue is also bounded by half of
 //   max_queued (when max_queued >= 2), so a single flooding key can never fill the pool's queue
 //   and make another key's task kPoolFull.
-// - Fairness: a worker takes the next task of the next key in turn, so a key's backlog never
-//   delays another key's task by more than one task per waiting key; and at most
+// - Fairness: a worker takes the next task of the next key in turn, a key with no task running
+//   first (fair_queue.h), so a key's backlog never delays another key's task by more than one
+//   task per waiting key, and a light key's task never waits behind a busy key's; and at most
 //   max_running_per_key tasks of one key run at once (0 = no cap), so with a cap below `threads`
 //   one key can never hold every worker: another key's task starts as soon as it is queued
 //   whenever fewer than `threads` tasks run.
