@@ -16,9 +16,18 @@
 # to compare against, e.g. a copy built at main), FLOOD_EXTRA_FLAGS (more hitchhiked flags, for
 # every binary), AFTER_FLAGS (hitchhiked flags for the binary under test only), FLOOD_NICE (nice
 # value of the two flooder processes, default 0: 19 keeps them from taking the victim's and the
-# server's CPU, to tell the server's scheduling from the machine's CPU saturation).
+# server's CPU, to tell the server's scheduling from the machine's CPU saturation), FLOOD_CPUS
+# (a taskset CPU list for the two flooder processes, e.g. 1: the flood on one core only; with
+# SERVER_CPUS, e.g. 0, of bench_server.sh the server then has a core the flood does not use).
 
 FLOOD_ROUNDS=${FLOOD_ROUNDS:-3}
+flood_run() {  # command...: runs it niced and pinned as FLOOD_NICE / FLOOD_CPUS say
+  if [[ -n ${FLOOD_CPUS:-} ]]; then
+    nice -n "${FLOOD_NICE:-0}" taskset -c "$FLOOD_CPUS" "$@"
+  else
+    nice -n "${FLOOD_NICE:-0}" "$@"
+  fi
+}
 FLOOD_RATES=${FLOOD_RATES:-"200 0"}
 VICTIM_S=${VICTIM_S:-6}
 VICTIM_INTERVAL_MS=${VICTIM_INTERVAL_MS:-10}
@@ -81,7 +90,7 @@ flood_bins+=("after=$D_BIN")
 [[ -z ${AFTER_FLAGS:-} ]] || echo "   flags of 'after': $AFTER_FLAGS"
 echo "== flooder plus victim, $FLOOD_ROUNDS rounds: victim paced 1 call / ${VICTIM_INTERVAL_MS} ms" \
   "for ${VICTIM_S} s per measurement; flooder acme: wrk -t2 -c200 REST + load_gen c64 gRPC" \
-  "(nice ${FLOOD_NICE:-0})"
+  "(nice ${FLOOD_NICE:-0}, CPUs ${FLOOD_CPUS:-all}; server CPUs ${SERVER_CPUS:-all})"
 echo "   binaries: ${flood_bins[*]}; query rates: $FLOOD_RATES; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 for round in $(seq "$FLOOD_ROUNDS"); do
   for bin in "${flood_bins[@]}"; do
@@ -98,10 +107,10 @@ for round in $(seq "$FLOOD_ROUNDS"); do
       FL[$k|rest_alone_p50]+=" $p50" FL[$k|rest_alone_p99]+=" $p99"
       ra="REST p50 $p50 p99 $p99 ms, $bad/$n not 2xx"
       flood_s=$((2 * VICTIM_S + 5))
-      nice -n "${FLOOD_NICE:-0}" wrk -t2 -c200 -d"${flood_s}s" --timeout 10s -s "$TMP/heading.lua" "$URL" \
+      flood_run wrk -t2 -c200 -d"${flood_s}s" --timeout 10s -s "$TMP/heading.lua" "$URL" \
         >"$TMP/flood_rest.txt" &
       fr=$!
-      nice -n "${FLOOD_NICE:-0}" "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" \
+      flood_run "$LG" --server "127.0.0.1:$G" --api-key "$KEY" --mission "$M" \
         --lon $LON --lat $LAT --time $TIME --jitter-deg $JITTER --concurrency 64 --channels "$CHANNELS" \
         --duration-s "$((flood_s - 2))" --warmup-s 1 >"$TMP/flood_grpc.txt" 2>/dev/null &
       fg=$!
@@ -121,6 +130,8 @@ for round in $(seq "$FLOOD_ROUNDS"); do
       m=$(curl -s "localhost:$P/metrics")
       echo "   ComputeHeading inside Pipeline::Call, all keys, since the restart: gRPC" \
         "$(server_quantiles grpc <<<"$m"); REST $(server_quantiles http <<<"$m")"
+      echo "   REST connections parked since the restart: $(grep '^hh_http_parks ' <<<"$m" |
+        cut -d' ' -f2)"
       echo "   load average $(cut -d' ' -f1-3 /proc/loadavg)"
     done
   done

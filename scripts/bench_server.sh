@@ -31,7 +31,8 @@
 # FLOOD_ONLY=1: just flooder plus victim in rounds, victim p50/p99 medians on REST and gRPC with
 # and without a flooder, optionally against a second binary (scripts/bench_flood.sh, issue 13 §2;
 # HITCHHIKED_BEFORE=PATH, FLOOD_ROUNDS, FLOOD_RATES, FLOOD_NICE, VICTIM_S, AFTER_FLAGS);
-# HITCHHIKED=PATH: that server binary instead of BUILD_DIR's (e.g. a copy built at main).
+# HITCHHIKED=PATH: that server binary instead of BUILD_DIR's (e.g. a copy built at main);
+# SERVER_CPUS: a taskset CPU list for the server (with FLOOD_CPUS, bench_flood.sh).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -74,7 +75,8 @@ VKEY=$("$H" admin create-key --data-dir "$D" --operator victim)
 
 start_server() {  # extra hitchhiked flags
   rm -f "$D/ports"
-  "${SERVER_BIN:-$D_BIN}" --data-dir "$D" --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
+  ${SERVER_CPUS:+taskset -c "$SERVER_CPUS"} "${SERVER_BIN:-$D_BIN}" --data-dir "$D" \
+    --grpc-listen 127.0.0.1:0 --http-listen 127.0.0.1:0 \
     --ports-file "$D/ports" --rate-query-per-s "${RATE_QUERY:-0}" --solve-threads 2 "$@" \
     2>>"$TMP/server.log" &
   SERVER_PID=$!

@@ -7,11 +7,13 @@
 #include <atomic>
 #include <future>
 #include <string>
+#include <vector>
 
 #include "google/protobuf/util/json_util.h"
 #include "hitchhike/v1/common.pb.h"
 #include "server/transport/rest/connection_limits.h"
 #include "server/transport/rest/http_request_reader.h"
+#include "server/transport/rest/in_flight_budget.h"
 #include "server/transport/rest/json_strict.h"
 #include "server/transport/rest/worker_pool.h"
 
@@ -121,7 +123,7 @@ TEST(HttpRequestReader, PartialRequestsAreIncomplete) {
 }
 
 TEST(ConnectionLimits, PerIpAndTotal) {
-  ConnectionLimits limits(ConnectionLimitOptions{3, 2, 0, 0});
+  ConnectionLimits limits(ConnectionLimitOptions{3, 2, 0});
   using R = ConnectionLimits::Refusal;
   EXPECT_EQ(limits.OpenConnection("a"), R::kNone);
   EXPECT_EQ(limits.OpenConnection("a"), R::kNone);
@@ -136,8 +138,8 @@ TEST(ConnectionLimits, PerIpAndTotal) {
   EXPECT_EQ(limits.connections(), 3);
 }
 
-TEST(ConnectionLimits, PerKeyConnectionsAndInFlight) {
-  ConnectionLimits limits(ConnectionLimitOptions{0, 0, 2, 1});
+TEST(ConnectionLimits, PerKeyConnections) {
+  ConnectionLimits limits(ConnectionLimitOptions{0, 0, 2});
   EXPECT_TRUE(limits.BindKey("", "k"));
   EXPECT_TRUE(limits.BindKey("", "k"));
   EXPECT_FALSE(limits.BindKey("", "k"));  // A third connection of k.
@@ -146,14 +148,48 @@ TEST(ConnectionLimits, PerKeyConnectionsAndInFlight) {
   EXPECT_TRUE(limits.BindKey("", "k"));
   limits.UnbindKey("k");
   EXPECT_EQ(limits.connections_of_key("k"), 1);
-  EXPECT_TRUE(limits.BeginRequest("k"));
-  EXPECT_FALSE(limits.BeginRequest("k"));
-  EXPECT_TRUE(limits.BeginRequest("j"));  // Other keys are not affected.
-  EXPECT_TRUE(limits.BeginRequest(""));   // No key: never limited.
-  EXPECT_TRUE(limits.BeginRequest(""));
-  limits.EndRequest("k");
-  EXPECT_EQ(limits.in_flight_of_key("k"), 0);
-  EXPECT_TRUE(limits.BeginRequest("k"));
+}
+
+TEST(InFlightBudget, AFullKeyQueuesWaitersThatGetTheFreedSlotsInOrder) {
+  InFlightBudget budget(2);
+  std::vector<std::string> called;
+  auto waiter = [&](std::string name) { return [&called, name] { called.push_back(name); }; };
+  EXPECT_EQ(budget.Acquire("k", waiter("never")), 0u);
+  EXPECT_EQ(budget.Acquire("k", waiter("never")), 0u);
+  const uint64_t w1 = budget.Acquire("k", waiter("w1"));
+  const uint64_t w2 = budget.Acquire("k", waiter("w2"));
+  const uint64_t w3 = budget.Acquire("k", waiter("w3"));
+  EXPECT_GT(w1, 0u);
+  EXPECT_NE(w1, w2);
+  EXPECT_NE(w2, w3);
+  EXPECT_EQ(budget.Acquire("j", waiter("never")), 0u);  // Other keys are not affected.
+  EXPECT_EQ(budget.in_flight("k"), 2);
+  EXPECT_EQ(budget.waiting("k"), 3);
+  EXPECT_EQ(budget.waiting(), 3);
+  EXPECT_EQ(budget.waited_total(), 3);
+  EXPECT_TRUE(budget.Cancel(w2));
+  EXPECT_FALSE(budget.Cancel(w2));  // Once only.
+  budget.Release("k");              // The slot passes to w1 and stays taken.
+  EXPECT_EQ(called, std::vector<std::string>{"w1"});
+  EXPECT_EQ(budget.in_flight("k"), 2);
+  EXPECT_FALSE(budget.Cancel(w1));  // Already called.
+  budget.Release("k");
+  EXPECT_EQ(called, (std::vector<std::string>{"w1", "w3"}));  // w2 was cancelled: never called.
+  EXPECT_EQ(budget.waiting(), 0);
+  budget.Release("k");
+  budget.Release("k");
+  EXPECT_EQ(budget.in_flight("k"), 0);
+  budget.Release("k");  // Nothing taken: no effect.
+  EXPECT_EQ(budget.in_flight("k"), 0);
+  EXPECT_EQ(budget.Acquire("k", waiter("never")), 0u);
+  EXPECT_EQ(called.size(), 2u);
+}
+
+TEST(InFlightBudget, NoLimitNeverQueues) {
+  InFlightBudget budget(0);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(budget.Acquire("k", [] { FAIL(); }), 0u);
+  EXPECT_EQ(budget.in_flight("k"), 100);
+  EXPECT_EQ(budget.waited_total(), 0);
 }
 
 TEST(WorkerPool, BoundedQueueRefusesAndStopRunsWhatWasQueued) {

@@ -384,7 +384,9 @@ TEST_F(HttpServerTest, KeepAliveMaxRequestsClosesTheConnection) {
 class SaturationTest : public HttpServerTest {
  protected:
   void StartBlocking(HttpServerOptions options) {
-    options.keep_alive_timeout_s = 1;
+    if (options.keep_alive_timeout_s == HttpServerOptions{}.keep_alive_timeout_s) {
+      options.keep_alive_timeout_s = 1;
+    }
     server_ = std::make_unique<HttpServer>(options, &router_);
     server_->AddRawHandler("GET", "/v1/block", [this](const RestRequest&) {
       ++blocked_;
@@ -430,6 +432,18 @@ class SaturationTest : public HttpServerTest {
   std::promise<void> release_;
   std::shared_future<void> released_ = release_.get_future().share();
   std::atomic<int> blocked_{0};
+  // Polls the server's stats until `done` holds (10 s at most).
+  template <class Pred>
+  HttpServerStats WaitStats(Pred done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    HttpServerStats st = server_->Stats();
+    while (!done(st) && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      st = server_->Stats();
+    }
+    return st;
+  }
+
   std::vector<int> fds_;
 };
 
@@ -457,7 +471,9 @@ TEST_F(SaturationTest, HealthIsServedWhenEveryWorkerIsBusyAndTheQueueIsFull) {
   release_ = std::promise<void>();  // TearDown releases again.
 }
 
-TEST_F(SaturationTest, PerKeyLimitsRefuseOnlyThatKey) {
+// A key with no free in-flight slot is parked, not refused: its new connection's request waits
+// (read, not handled) until the key's running request ends; other keys are served meanwhile.
+TEST_F(SaturationTest, AKeyOverItsBudgetWaitsAndOtherKeysAreServed) {
   HttpServerOptions options;
   options.worker_threads = 2;
   options.max_in_flight_per_key = 1;
@@ -465,19 +481,60 @@ TEST_F(SaturationTest, PerKeyLimitsRefuseOnlyThatKey) {
   ASSERT_NO_FATAL_FAILURE(StartBlocking(options));
   const int a1 = Send("/v1/block", "Bearer a");
   ASSERT_NO_FATAL_FAILURE(WaitBlocked(1));
-  test::RawResponse in_flight = test::RawRead(Send("/v1/block", "Bearer a"), 5);
-  EXPECT_EQ(in_flight.status, 429) << in_flight.head;
-  EXPECT_THAT(in_flight.body, HasSubstr("TOO_MANY_REQUESTS_IN_FLIGHT"));
+  const int a2 = Send("/metrics", "Bearer a");
+  EXPECT_EQ(WaitStats([](const HttpServerStats& s) { return s.parked_now == 1; }).parked_now, 1);
   // Another key is served meanwhile.
   EXPECT_EQ(test::RawRead(Send("/metrics", "Bearer b"), 5).status, 200);
-  // Key a's second connection (the 429 one) is still open: a third is one too many.
+  // Key a's second connection (the parked one) is still open: a third is one too many.
   test::RawResponse conns = test::RawRead(Send("/metrics", "Bearer a"), 5);
   EXPECT_EQ(conns.status, 429) << conns.head;
   EXPECT_THAT(conns.body, HasSubstr("TOO_MANY_CONNECTIONS"));
   release_.set_value();
   EXPECT_EQ(test::RawRead(a1, 5).status, 200);
+  EXPECT_EQ(test::RawRead(a2, 5).status, 200);  // Its turn came when a1 ended.
+  const HttpServerStats st = server_->Stats();
+  EXPECT_EQ(st.parked_now, 0);
+  EXPECT_EQ(st.parked_total, 1);
   server_->Shutdown();
   release_ = std::promise<void>();
+}
+
+// Backpressure before reading: a kept-alive connection of a key with no free slot is not read
+// (its next request stays in the socket) until the key's request in flight ends. Without a key
+// the client address is the key.
+TEST_F(SaturationTest, AKeptAliveConnectionOfAKeyOverItsBudgetIsNotRead) {
+  HttpServerOptions options;
+  options.worker_threads = 2;
+  options.max_in_flight_per_key = 1;
+  options.keep_alive_timeout_s = 60;  // The kept-alive connection must outlive a slow machine.
+  ASSERT_NO_FATAL_FAILURE(StartBlocking(options));
+  for (const std::string key : {"Bearer a", ""}) {
+    SCOPED_TRACE(key);
+    const int64_t before = server_->Stats().parked_total;
+    const std::string auth = key.empty() ? "" : "Authorization: " + key + "\r\n";
+    const std::string get = "GET /metrics HTTP/1.1\r\nHost: t\r\n" + auth + "\r\n";
+    const int kept = test::RawConnect(server_->port());
+    ASSERT_GE(kept, 0);
+    fds_.push_back(kept);
+    ASSERT_TRUE(test::RawSend(kept, get));
+    ASSERT_EQ(test::RawRead(kept, 5).status, 200);  // The key had a free slot.
+    const int blocker = Send("/v1/block", key);
+    ASSERT_NO_FATAL_FAILURE(WaitBlocked(blocked_.load() + 1));
+    ASSERT_TRUE(test::RawSend(kept, get));  // Its key's one slot is taken by the blocker.
+    const HttpServerStats parked =
+        WaitStats([&](const HttpServerStats& s) { return s.parked_total == before + 1; });
+    EXPECT_EQ(parked.parked_total, before + 1);
+    EXPECT_EQ(parked.parked_now, 1);
+    // Health on a connection of its own is answered at once, and the parked one is still waiting.
+    EXPECT_EQ(test::RawRead(Send("/v1/health", key), 5).status, 200);
+    EXPECT_EQ(server_->Stats().parked_now, 1);
+    release_.set_value();
+    EXPECT_EQ(test::RawRead(blocker, 5).status, 200);
+    EXPECT_EQ(test::RawRead(kept, 5).status, 200);
+    EXPECT_EQ(server_->Stats().reads_over_budget, 0);
+    release_ = std::promise<void>();
+    released_ = release_.get_future().share();
+  }
 }
 
 }  // namespace

@@ -11,8 +11,10 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -92,6 +94,55 @@ struct Tally {
 };
 
 constexpr int kGrpc = 1000;  // Tally offset of gRPC codes.
+
+// The value of one series in a /metrics text (-1 when it is absent).
+double MetricValue(const std::string& text, const std::string& series) {
+  const size_t at = text.find("\n" + series + " ");
+  if (at == std::string::npos) return -1;
+  return std::strtod(text.c_str() + at + series.size() + 2, nullptr);
+}
+
+// REST flooder: `connections` keep-alive connections of `key`, each sending the next
+// ComputeHeading as soon as the previous one is answered, until Stop.
+class RestFlood {
+ public:
+  RestFlood(int port, const std::string& key, int connections, Tally* tally) {
+    const std::string body = HeadingBody(kLon, kLat, kTime);
+    request_ = absl::StrCat(
+        "POST ", kMission, ":computeHeading HTTP/1.1\r\nHost: t\r\nauthorization: Bearer ", key,
+        "\r\ncontent-type: application/json\r\ncontent-length: ", body.size(), "\r\n\r\n", body);
+    for (int c = 0; c < connections; ++c) {
+      threads_.emplace_back([this, port, tally] {
+        int fd = -1;
+        while (!stop_) {
+          if (fd < 0) fd = RawConnect(port);
+          if (fd < 0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            continue;
+          }
+          RawResponse r = RawSend(fd, request_) ? RawRead(fd, 30) : RawResponse{};
+          if (r.status != 0) tally->Add(r.status, r.body);
+          if (r.status == 0 || r.closed || r.head.find("onnection: close") != std::string::npos) {
+            ::close(fd);
+            fd = -1;
+          }
+        }
+        if (fd >= 0) ::close(fd);
+      });
+    }
+  }
+  ~RestFlood() { Stop(); }
+  void Stop() {
+    stop_ = true;
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
+  }
+
+ private:
+  std::string request_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 TEST_F(FairShareE2eTest, AFloodingKeyIsLimitedAndTheVictimIsAlwaysServed) {
   ASSERT_NO_FATAL_FAILURE(StartServer(
@@ -204,6 +255,18 @@ TEST_F(FairShareE2eTest, AFloodingKeyIsLimitedAndTheVictimIsAlwaysServed) {
   const int flood_429_during = flood.Get(429);
   stop_flood();
 
+  // Every call a pool refused is in hh_requests_total with its code, though it never reached
+  // the Pipeline (the flooder saw each refusal it counted; some answers it never read).
+  const std::string metrics = Rest("GET", "/metrics", "").body;
+  EXPECT_GE(MetricValue(metrics, R"(hh_requests_total{transport="http",method="ComputeHeading",)"
+                                 R"(code="RESOURCE_EXHAUSTED"})"),
+            flood.Get(429))
+      << metrics;
+  EXPECT_GE(MetricValue(metrics, R"(hh_requests_total{transport="grpc",method="ComputeHeading",)"
+                                 R"(code="RESOURCE_EXHAUSTED"})"),
+            flood.Get(kGrpc + grpc::RESOURCE_EXHAUSTED))
+      << metrics;
+
   EXPECT_EQ(victim.Get(200), kVictimCalls) << victim.Show();
   EXPECT_EQ(victim.Get(kGrpc + grpc::OK), kVictimCalls) << victim.Show();
   // The flooder: limited with its own key's answer, served too, never told the server is busy.
@@ -220,6 +283,56 @@ TEST_F(FairShareE2eTest, AFloodingKeyIsLimitedAndTheVictimIsAlwaysServed) {
               std::string::npos)
         << flood.sample[kGrpc + grpc::RESOURCE_EXHAUSTED];
   }
+  ExpectHealthy();
+}
+
+// Backpressure at the REST event loop: a key with more ready keep-alive connections than its
+// in-flight budget (4 here) is not read beyond it; its further connections wait parked, unread,
+// and are served in turn, so the flooder is never refused (no 429: the old front end answered
+// every request over the budget 429 TOO_MANY_REQUESTS_IN_FLIGHT and read it again), while the
+// victim, a key with nothing in flight, is never parked and all its calls succeed. Counted by
+// the server: connections parked (> 0) and kept-alive requests read while their key had no free
+// slot (0).
+TEST_F(FairShareE2eTest, AFloodingKeysConnectionsBeyondItsBudgetAreNotRead) {
+  ASSERT_NO_FATAL_FAILURE(
+      StartServer({"--http-threads", "2", "--http-max-queued", "64", "--http-max-in-flight-per-key",
+                   "4", "--max-in-flight-per-key", "0", "--rate-query-per-s", "0"}));
+  ASSERT_NO_FATAL_FAILURE(ImportGofs());
+  ASSERT_NO_FATAL_FAILURE(CreateMission());
+  RestResult created = Rest("POST", "/v1/operators/victim/missions", victim_, kMissionBody);
+  ASSERT_EQ(created.status, 200) << created.body;
+  WaitReady();
+  ASSERT_NO_FATAL_FAILURE(WaitVictimReady());
+
+  Tally flood;
+  RestFlood flooder(server_->http_port(), acme_, /*connections=*/24, &flood);
+  // Wait until the flood has connections parked.
+  double parked_max = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (parked_max <= 0 && std::chrono::steady_clock::now() < deadline) {
+    parked_max = std::max(
+        parked_max, MetricValue(Rest("GET", "/metrics", "").body, "hh_http_parked_connections"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  constexpr int kVictimCalls = 40;
+  Tally victim;
+  const std::string vbody = HeadingBody(kLon, kLat, kTime);
+  for (int i = 0; i < kVictimCalls; ++i) {
+    RestResult r = Rest("POST", absl::StrCat(kVictimMission, ":computeHeading"), victim_, vbody);
+    victim.Add(r.status, r.body);
+    parked_max = std::max(
+        parked_max, MetricValue(Rest("GET", "/metrics", "").body, "hh_http_parked_connections"));
+  }
+  flooder.Stop();
+  const std::string metrics = Rest("GET", "/metrics", "").body;
+
+  EXPECT_EQ(victim.Get(200), kVictimCalls) << victim.Show();
+  EXPECT_GT(parked_max, 0) << "the flood was never parked\n" << metrics;
+  EXPECT_GT(MetricValue(metrics, "hh_http_parks"), 0) << metrics;
+  EXPECT_EQ(MetricValue(metrics, "hh_http_reads_over_budget"), 0) << metrics;
+  EXPECT_GT(flood.Get(200), 0) << flood.Show();
+  EXPECT_EQ(flood.Get(429), 0) << flood.Show();  // Parked and served, never refused.
+  EXPECT_EQ(flood.Get(503), 0) << flood.Show();
   ExpectHealthy();
 }
 

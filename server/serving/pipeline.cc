@@ -65,6 +65,13 @@ metrics::Counter& Pipeline::CountFor(MethodSeries& m, Transport t, absl::StatusC
   return *p;
 }
 
+void Pipeline::CountRefused(Transport transport, const std::string& full_method,
+                            absl::StatusCode code) {
+  if (requests_ == nullptr) return;
+  auto it = methods_.find(full_method);
+  CountFor(it == methods_.end() ? unknown_ : *it->second, transport, code).Inc();
+}
+
 absl::StatusOr<Caller> Pipeline::Authenticate(std::string_view authorization) {
   std::string_view key = authorization;
   if (key.empty()) {

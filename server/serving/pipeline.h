@@ -14,8 +14,10 @@
 //   unaffected. The slot is held until the method returns.
 // - Errors leave bounded (errors.h BoundForClients): no message or ErrorInfo value grows with
 //   the request.
-// - Metrics (no vessel or key ids in labels): hh_requests_total{transport,method,code},
-//   hh_request_duration_seconds{transport,method}. Resolved series are cached lock-free.
+// - Metrics (no vessel or key ids in labels): hh_requests_total{transport,method,code} (calls
+//   through Call, and the ones a transport refused before, CountRefused),
+//   hh_request_duration_seconds{transport,method} (Call only). Resolved series are cached
+//   lock-free.
 #ifndef HITCHHIKE_SERVER_SERVING_PIPELINE_H_
 #define HITCHHIKE_SERVER_SERVING_PIPELINE_H_
 
@@ -44,6 +46,11 @@ class Pipeline {
   absl::Status Call(Transport transport, const std::string& full_method,
                     std::string_view authorization, const google::protobuf::Message& request,
                     google::protobuf::Message* response);
+
+  // Counts a call that a transport refused before it reached Call (a full worker pool, a
+  // duplicate authorization) in hh_requests_total with `code`, under its method ("unknown" for
+  // a method the Api does not have, e.g. "" for a path no route matches). Thread-safe.
+  void CountRefused(Transport transport, const std::string& full_method, absl::StatusCode code);
 
  private:
   struct MethodSeries {

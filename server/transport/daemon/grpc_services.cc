@@ -83,9 +83,6 @@ absl::Status RunMethod(Ptr p, grpc::CallbackServerContext* ctx, const std::strin
   return absl::OkStatus();
 }
 
-// Every unary method of one hitchhike.v1 service, registered as a raw callback method (the
-// service name and methods stay visible to reflection). Raw, so that a request that does not
-// parse is answered INVALID_ARGUMENT by us rather than UNIMPLEMENTED by gRPC's typed handler.
 // The answer to a call the worker pool did not queue (nothing parsed, no work done).
 absl::Status Refused(rest::WorkerPool::Submit why) {
   if (why == rest::WorkerPool::Submit::kKeyFull) {
@@ -101,6 +98,16 @@ absl::Status Refused(rest::WorkerPool::Submit why) {
       1);
 }
 
+// A call answered before it reached Pipeline::Call still counts in hh_requests_total.
+void CountRefused(Ptr p, const std::string& method, const absl::Status& status) {
+  if (serving::Pipeline* pipeline = p->load(std::memory_order_acquire)) {
+    pipeline->CountRefused(serving::Transport::kGrpc, method, status.code());
+  }
+}
+
+// Every unary method of one hitchhike.v1 service, registered as a raw callback method (the
+// service name and methods stay visible to reflection). Raw, so that a request that does not
+// parse is answered INVALID_ARGUMENT by us rather than UNIMPLEMENTED by gRPC's typed handler.
 class RawService final : public grpc::Service {
  public:
   RawService(Ptr p, rest::WorkerPool* pool, auth::RateLimiter* inline_slots,
@@ -121,6 +128,7 @@ class RawService final : public grpc::Service {
                    auto* reactor = ctx->DefaultReactor();
                    auto auth = Authorization(*ctx);
                    if (!auth.ok()) {
+                     CountRefused(p, *name, auth.status());
                      reactor->Finish(ToGrpcStatus(auth.status()));
                      return reactor;
                    }
@@ -144,7 +152,9 @@ class RawService final : public grpc::Service {
                    }
                    const rest::WorkerPool::Submit queued = pool->TrySubmit(*auth, std::move(run));
                    if (queued != rest::WorkerPool::Submit::kQueued) {
-                     reactor->Finish(ToGrpcStatus(Refused(queued)));
+                     const absl::Status refused = Refused(queued);
+                     CountRefused(p, *name, refused);
+                     reactor->Finish(ToGrpcStatus(refused));
                    }
                    return reactor;
                  }));

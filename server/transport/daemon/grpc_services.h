@@ -15,6 +15,8 @@
 // the pool refuses is answered at once, before its request is parsed: RESOURCE_EXHAUSTED
 // (ErrorInfo TOO_MANY_CALLS_IN_FLIGHT, RetryInfo 1 s) when its key has too many calls queued,
 // UNAVAILABLE (SERVER_BUSY, RetryInfo 1 s) when the pool's whole queue is full or it is stopping.
+// Refused calls (these, and a duplicate authorization) count in hh_requests_total with their
+// code (Pipeline::CountRefused) once the pipeline is ready.
 // Without a pool (null) calls run inline on gRPC's callback threads. The pool must outlive the
 // grpc::Server (stop it after Server::Wait).
 #ifndef HITCHHIKE_SERVER_TRANSPORT_DAEMON_GRPC_SERVICES_H_

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   app.add_option("--http-max-connections-per-key", o.http_max_connections_per_key,
                  "open REST connections per Authorization value (0 = no limit)");
   app.add_option("--http-max-in-flight-per-key", o.http_max_in_flight_per_key,
-                 "REST requests in flight per Authorization value (0 = no limit)");
+                 "REST requests in flight per Authorization value (or per client address "
+                 "without one); the key's further connections wait unread (0 = no limit)");
   app.add_option("--grpc-threads", o.grpc_threads, "gRPC handler worker threads");
   app.add_option("--grpc-max-queued", o.grpc_max_queued,
                  "gRPC calls waiting for a worker before UNAVAILABLE (0 = no limit)");

@@ -140,6 +140,14 @@ absl::Status Daemon::Start() {
     r.body = metrics_.Render();
     return r;
   });
+  // Requests the REST worker pool refused never reach the Pipeline; they are counted all the same.
+  http_->SetRefusalObserver([this](const std::string& full_method, int http_status) {
+    if (serving::Pipeline* p = ready_.load(std::memory_order_acquire)) {
+      p->CountRefused(serving::Transport::kHttp, full_method,
+                      http_status == 429 ? absl::StatusCode::kResourceExhausted
+                                         : absl::StatusCode::kUnavailable);
+    }
+  });
   if (absl::Status s = http_->Start(); !s.ok()) return s;
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -245,6 +253,26 @@ absl::Status Daemon::Start() {
                                          "missions with a published value function");
       g.ok()) {
     (*g)->WithLabels({}).Set([b] { return static_cast<double>(b->snapshot()->values.size()); });
+  }
+  rest::HttpServer* http = http_.get();
+  if (auto g = metrics_.AddCallbackGauge("hh_http_parked_connections",
+                                         "REST connections parked now: their key has no free "
+                                         "in-flight slot, so they are not read");
+      g.ok()) {
+    (*g)->WithLabels({}).Set([http] { return static_cast<double>(http->Stats().parked_now); });
+  }
+  if (auto g = metrics_.AddCallbackGauge("hh_http_parks",
+                                         "times a REST connection was parked, since the start");
+      g.ok()) {
+    (*g)->WithLabels({}).Set([http] { return static_cast<double>(http->Stats().parked_total); });
+  }
+  if (auto g = metrics_.AddCallbackGauge(
+          "hh_http_reads_over_budget",
+          "kept-alive REST requests read while their key had no free in-flight slot, since the "
+          "start (the backpressure keeps it at 0)");
+      g.ok()) {
+    (*g)->WithLabels({}).Set(
+        [http] { return static_cast<double>(http->Stats().reads_over_budget); });
   }
   ready_.store(pipeline_.get(), std::memory_order_release);
   grpc_->GetHealthCheckService()->SetServingStatus(true);

@@ -54,7 +54,7 @@ struct DaemonOptions {
   int http_max_connections = 16384;
   int http_max_connections_per_ip = 1024;
   int http_max_connections_per_key = 512;
-  int http_max_in_flight_per_key = 64;
+  int http_max_in_flight_per_key = 16;  // Beyond: the key's further connections are parked.
   // gRPC calls run on their own fair worker pool (rest/worker_pool.h), not on gRPC's threads.
   int grpc_threads = 16;
   int grpc_max_queued = 1024;        // All keys; beyond: UNAVAILABLE.

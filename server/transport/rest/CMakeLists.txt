@@ -1,14 +1,16 @@
 # hh_rest, the REST/JSON front end: google.api.http transcoding (router, with path_template
 # and field_binding), AIP-193 error bodies on the convention of server/serving/errors.h
 # (error_response), a strict JSON grammar check (json_strict) and an event-driven HTTP/1.1 server
-# on Boost.Beast/Asio around the router (http_server, with http_request_reader, worker_pool and
-# connection_limits). Beast and Asio are header-only: Boost::headers plus OpenSSL for HTTPS.
+# on Boost.Beast/Asio around the router (http_server, with http_request_reader, worker_pool,
+# connection_limits and in_flight_budget). Beast and Asio are header-only: Boost::headers plus
+# OpenSSL for HTTPS.
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(hh_rest router.cc path_template.cc field_binding.cc json_strict.cc error_response.cc
-                    http_request_reader.cc worker_pool.cc connection_limits.cc http_server.cc)
+                    http_request_reader.cc worker_pool.cc connection_limits.cc in_flight_budget.cc
+                    http_server.cc)
 target_link_libraries(hh_rest PUBLIC hh_planning hh_proto_json hh_errors hh_api hh_googleapis
                       protobuf::libprotobuf absl::cord Boost::headers OpenSSL::SSL
                       OpenSSL::Crypto Threads::Threads)

@@ -57,24 +57,6 @@ void ConnectionLimits::UnbindKey(const std::string& key) {
   Decrement(per_key_connections_, key);
 }
 
-bool ConnectionLimits::BeginRequest(const std::string& key) {
-  if (key.empty()) return true;
-  std::lock_guard<std::mutex> lock(mu_);
-  int& n = per_key_in_flight_[key];
-  if (options_.max_in_flight_per_key > 0 && n >= options_.max_in_flight_per_key) {
-    if (n == 0) per_key_in_flight_.erase(key);
-    return false;
-  }
-  ++n;
-  return true;
-}
-
-void ConnectionLimits::EndRequest(const std::string& key) {
-  if (key.empty()) return;
-  std::lock_guard<std::mutex> lock(mu_);
-  Decrement(per_key_in_flight_, key);
-}
-
 int ConnectionLimits::connections() const {
   std::lock_guard<std::mutex> lock(mu_);
   return total_;
@@ -88,11 +70,6 @@ int ConnectionLimits::connections_from(const std::string& ip) const {
 int ConnectionLimits::connections_of_key(const std::string& key) const {
   std::lock_guard<std::mutex> lock(mu_);
   return Get(per_key_connections_, key);
-}
-
-int ConnectionLimits::in_flight_of_key(const std::string& key) const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return Get(per_key_in_flight_, key);
 }
 
 }  // namespace hh::rest

@@ -1,5 +1,6 @@
 // ConnectionLimits: the HTTP front end's admission counters: open connections in total and per
-// client IP, connections and requests in flight per API key (the Authorization header value).
+// client IP, and connections per API key (the Authorization header value). Requests in flight
+// per key are in_flight_budget.h.
 //
 // Contract:
 // - Every limit <= 0 means "no limit". An empty key is never counted or limited.
@@ -8,8 +9,6 @@
 // - BindKey moves one connection from old_key to new_key (either may be empty) and returns true,
 //   or returns false and changes nothing when new_key already has max_connections_per_key
 //   connections. Pair every key still bound with one UnbindKey when the connection ends.
-// - BeginRequest counts one request of `key` in flight and returns true, or returns false when
-//   the key already has max_in_flight_per_key; pair each true with one EndRequest(key).
 // - Thread-safe; entries whose counts reach zero are removed, so memory follows what is open.
 #ifndef HITCHHIKE_SERVER_TRANSPORT_REST_CONNECTION_LIMITS_H_
 #define HITCHHIKE_SERVER_TRANSPORT_REST_CONNECTION_LIMITS_H_
@@ -24,7 +23,6 @@ struct ConnectionLimitOptions {
   int max_connections = 0;
   int max_connections_per_ip = 0;
   int max_connections_per_key = 0;
-  int max_in_flight_per_key = 0;
 };
 
 class ConnectionLimits {
@@ -37,13 +35,10 @@ class ConnectionLimits {
   void CloseConnection(const std::string& ip);
   bool BindKey(const std::string& old_key, const std::string& new_key);
   void UnbindKey(const std::string& key);
-  bool BeginRequest(const std::string& key);
-  void EndRequest(const std::string& key);
 
   int connections() const;
   int connections_from(const std::string& ip) const;
   int connections_of_key(const std::string& key) const;
-  int in_flight_of_key(const std::string& key) const;
 
  private:
   static void Decrement(std::unordered_map<std::string, int>& counts, const std::string& k);
@@ -54,7 +49,6 @@ class ConnectionLimits {
   int total_ = 0;
   std::unordered_map<std::string, int> per_ip_;
   std::unordered_map<std::string, int> per_key_connections_;
-  std::unordered_map<std::string, int> per_key_in_flight_;
 };
 
 }  // namespace hh::rest

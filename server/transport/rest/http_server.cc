@@ -32,6 +32,7 @@
 #include "server/transport/rest/connection_limits.h"
 #include "server/transport/rest/http_beast.h"
 #include "server/transport/rest/http_request_reader.h"
+#include "server/transport/rest/in_flight_budget.h"
 #include "server/transport/rest/worker_pool.h"
 
 namespace hh::rest {
@@ -94,6 +95,12 @@ std::string CannedRefusal(int status, absl::string_view reason, absl::string_vie
   return out;
 }
 
+// The key a request's in-flight slot is counted under: its Authorization value, or for a request
+// without one its client address ("\n" cannot start a header value, so the two never collide).
+std::string BudgetKey(const std::string& authorization, const std::string& ip) {
+  return authorization.empty() ? absl::StrCat("\n", ip) : authorization;
+}
+
 }  // namespace
 
 int WorkersPerKey(int max_workers_per_key, int worker_threads) {
@@ -119,7 +126,8 @@ struct HttpServer::Impl {
         acceptor(net::make_strand(ioc)),
         accept_retry(acceptor.get_executor()),
         conns(ConnectionLimitOptions{o.max_connections, o.max_connections_per_ip,
-                                     o.max_connections_per_key, o.max_in_flight_per_key}) {}
+                                     o.max_connections_per_key}),
+        budget(o.max_in_flight_per_key) {}
 
   RestResponse Serve(const RestRequest& r, std::string* route) const {
     return owner->Serve(r, route);
@@ -127,6 +135,9 @@ struct HttpServer::Impl {
   bool OnLoop(const RestRequest& r) const { return owner->OnLoop(r); }
   void Observe(const std::string& route, int status, Clock::time_point t0) const {
     owner->Observe(route, status, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  void ObserveRefusal(const std::string& method, const std::string& path, int status) const {
+    owner->ObserveRefusal(method, path, status);
   }
 
   uint64_t Register(const std::shared_ptr<SessionBase>& s) {
@@ -157,6 +168,8 @@ struct HttpServer::Impl {
   std::vector<std::thread> threads;
   std::unique_ptr<WorkerPool> workers;
   ConnectionLimits conns;
+  InFlightBudget budget;
+  std::atomic<int64_t> reads_over_budget{0};
   std::atomic<bool> stopping{false};
   bool stopped = false;
   std::mutex mu;
@@ -220,6 +233,7 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
   Session(HttpServer::Impl* impl, Stream stream, std::string ip, std::string peer)
       : impl_(impl), stream_(std::move(stream)), ip_(std::move(ip)), peer_(std::move(peer)) {}
   ~Session() override {
+    ReleaseSlot();
     impl_->conns.UnbindKey(key_);
     impl_->conns.CloseConnection(ip_);
     impl_->Unregister(id_);
@@ -241,7 +255,17 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
 
   void Stop() override {
     net::post(stream_.get_executor(), [self = this->shared_from_this()] {
-      if (!self->busy_) self->CloseNow();
+      if (self->park_ == Park::kReader) {
+        // Parked before its next request was read: out of its key's queue, then closed. When
+        // the cancel comes too late, OnSlot is on its way and closes it (the server is stopping).
+        if (self->impl_->budget.Cancel(self->ticket_)) {
+          self->park_ = Park::kNone;
+          self->ticket_ = 0;
+          self->CloseNow();
+        }
+        return;
+      }
+      if (!self->busy_) self->CloseNow();  // A parked request is busy: it runs, then closes.
     });
   }
 
@@ -253,15 +277,54 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
     if (impl_->stopping) return CloseNow();
     parser_.emplace();
     ConfigureParser(impl_->limits, &*parser_);
-    if (served_ == 0 || buffer_.size() > 0) return ReadHeader();
+    // A new connection: whose requests it carries is unknown until its first header is read.
+    if (served_ == 0) return ReadHeader();
+    if (buffer_.size() > 0) return NextRequestArrived();
     // Between two requests: idle until the next one's first bytes, then the header deadline.
     Tcp().expires_after(Seconds(impl_->options.keep_alive_timeout_s));
     stream_.async_read_some(buffer_.prepare(2048),
                             [self = this->shared_from_this()](beast::error_code ec, size_t n) {
                               if (ec) return self->CloseNow();
                               self->buffer_.commit(n);
-                              self->ReadHeader();
+                              self->NextRequestArrived();
                             });
+  }
+
+  // Called (from any thread) with a slot of `key` taken for this parked connection.
+  InFlightBudget::Waiter SlotWaiter(const std::string& key) {
+    return [self = this->shared_from_this(), key] {
+      net::post(self->stream_.get_executor(), [self, key] { self->OnSlot(key); });
+    };
+  }
+
+  // Backpressure: the next request of a kept-alive connection has begun to arrive; it is read
+  // only with an in-flight slot of the key of the previous request. With none free the
+  // connection is parked (no read, no timer, no answer) until one of that key's requests ends,
+  // so a key over its budget costs the loop nothing, however many connections it keeps ready.
+  void NextRequestArrived() {
+    const std::string key = budget_key_;
+    ticket_ = impl_->budget.Acquire(key, SlotWaiter(key));
+    if (ticket_ != 0) {
+      park_ = Park::kReader;
+      Tcp().expires_never();
+      return;
+    }
+    slot_key_ = key;
+    ReadHeader();
+  }
+
+  // On the loop: a slot of `key` was handed to this parked connection.
+  void OnSlot(const std::string& key) {
+    ticket_ = 0;
+    slot_key_ = key;
+    const Park park = std::exchange(park_, Park::kNone);
+    if (park == Park::kRequest) {
+      RestRequest request = *std::move(parked_);
+      parked_.reset();
+      return Submit(std::move(request), parked_t0_);
+    }
+    if (impl_->stopping) return CloseNow();
+    ReadHeader();
   }
 
   void ReadHeader() {
@@ -292,6 +355,13 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
           Refusal(429, "TOO_MANY_CONNECTIONS", "too many connections for this API key"));
     }
     key_ = std::move(key);
+    budget_key_ = BudgetKey(key_, ip_);
+    if (served_ > 0 && impl_->budget.max_per_key() > 0) {
+      // What the backpressure rules out, counted for the tests: a kept-alive request read while
+      // the other requests of its key held the whole budget.
+      const int others = impl_->budget.in_flight(budget_key_) - (slot_key_ == budget_key_ ? 1 : 0);
+      if (others >= impl_->budget.max_per_key()) ++impl_->reads_over_budget;
+    }
     if (parser_->is_done()) return OnRequest();
     if (WantsContinue(*parser_)) {
       auto cont =
@@ -328,25 +398,41 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
     head_ = req.method() == http::verb::head;
     absl::StatusOr<RestRequest> r = ToRestRequest(req, peer_);
     if (!r.ok()) {
+      ReleaseSlot();
       return Finish(ErrorResponse(WithErrorInfo(r.status(), "INVALID_QUERY_PARAMETER")),
                     "unmatched", t0);
     }
     if (impl_->OnLoop(*r)) {
+      ReleaseSlot();  // Loop handlers (health) need no slot and are never parked.
       std::string route;
       RestResponse out = impl_->Serve(*r, &route);
       return Finish(std::move(out), route, t0);
     }
-    if (!impl_->conns.BeginRequest(key_)) {
-      return Finish(Refusal(429, "TOO_MANY_REQUESTS_IN_FLIGHT",
-                            "too many requests in flight for this API key"),
-                    "unmatched", t0);
+    if (slot_key_ != budget_key_) {
+      // A new connection's first request (or one under another key): it needs its key's slot,
+      // and waits parked, already read, when the key has none free.
+      ReleaseSlot();
+      const std::string key = budget_key_;
+      ticket_ = impl_->budget.Acquire(key, SlotWaiter(key));
+      if (ticket_ != 0) {
+        park_ = Park::kRequest;
+        parked_.emplace(*std::move(r));
+        parked_t0_ = t0;
+        return;
+      }
+      slot_key_ = key;
     }
+    Submit(*std::move(r), t0);
+  }
+
+  // Holding a slot of budget_key_: the request goes to the worker pool.
+  void Submit(RestRequest request, Clock::time_point t0) {
     auto self = this->shared_from_this();
-    const std::string key = key_;
-    auto task = [self, key, t0, request = *std::move(r)] {
+    std::string method = request.method, path = request.path;
+    auto task = [self, t0, request = std::move(request)] {
       std::string route;
       RestResponse out = self->impl_->Serve(request, &route);
-      self->impl_->conns.EndRequest(key);
+      self->ReleaseSlot();  // Safe off the loop: while busy_ the loop leaves slot_key_ alone.
       if constexpr (!kTls) {
         // Plain HTTP: send the response from this worker when the socket takes it whole (the
         // usual case), sparing the client a wait for the loop thread; the loop then only reads
@@ -366,15 +452,22 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
                   self->Finish(std::move(out), route, t0);
                 });
     };
-    const WorkerPool::Submit queued = impl_->workers->TrySubmit(key_, std::move(task));
+    const WorkerPool::Submit queued = impl_->workers->TrySubmit(budget_key_, std::move(task));
     if (queued != WorkerPool::Submit::kQueued) {
-      impl_->conns.EndRequest(key_);
-      Finish(queued == WorkerPool::Submit::kKeyFull
-                 ? Refusal(429, "TOO_MANY_REQUESTS_IN_FLIGHT",
-                           "too many requests in flight for this API key")
-                 : Refusal(503, "SERVER_BUSY", "every REST worker is busy; retry later"),
-             "unmatched", t0);
+      ReleaseSlot();
+      RestResponse refusal =
+          queued == WorkerPool::Submit::kKeyFull
+              ? Refusal(429, "TOO_MANY_REQUESTS_IN_FLIGHT",
+                        "too many requests in flight for this API key")
+              : Refusal(503, "SERVER_BUSY", "every REST worker is busy; retry later");
+      impl_->ObserveRefusal(method, path, refusal.status);
+      Finish(std::move(refusal), "unmatched", t0);
     }
+  }
+
+  void ReleaseSlot() {
+    if (slot_key_.empty()) return;
+    impl_->budget.Release(std::exchange(slot_key_, std::string()));
   }
 
   // Sends the response to a completed request; then the next request or a close.
@@ -386,6 +479,7 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
 
   // A refusal before the request was complete: answer, then close (draining what still comes).
   void SendAndClose(RestResponse out) {
+    ReleaseSlot();
     busy_ = true;
     keep_ = false;
     head_ = false;
@@ -471,6 +565,7 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
   }
 
   void CloseNow() {
+    ReleaseSlot();
     beast::error_code ec;
     Tcp().socket().shutdown(tcp::socket::shutdown_both, ec);
     Tcp().socket().close(ec);
@@ -481,7 +576,14 @@ class Session : public SessionBase, public std::enable_shared_from_this<Session<
   const std::string ip_, peer_;
   beast::flat_buffer buffer_;
   std::optional<BeastParser> parser_;
-  std::string key_;  // Authorization value this connection is counted under.
+  std::string key_;         // Authorization value this connection is counted under.
+  std::string budget_key_;  // BudgetKey of the request being (or last) read.
+  std::string slot_key_;    // The key of the in-flight slot this connection holds; "" for none.
+  enum class Park { kNone, kReader, kRequest };
+  Park park_ = Park::kNone;  // kReader: next request not read; kRequest: read, not handled.
+  uint64_t ticket_ = 0;      // The parked connection's InFlightBudget ticket.
+  std::optional<RestRequest> parked_;
+  Clock::time_point parked_t0_;
   std::vector<char> sink_;
   size_t linger_left_ = 0;
   uint64_t id_ = 0;
@@ -551,6 +653,34 @@ void HttpServer::AddRawHandler(std::string method, std::string exact_path, RawHa
 }
 
 void HttpServer::SetObserver(RequestObserver observer) { observer_ = std::move(observer); }
+
+void HttpServer::SetRefusalObserver(RefusalObserver observer) {
+  refusal_observer_ = std::move(observer);
+}
+
+HttpServerStats HttpServer::Stats() const {
+  HttpServerStats out;
+  if (impl_ == nullptr) return out;
+  out.parked_total = impl_->budget.waited_total();
+  out.parked_now = impl_->budget.waiting();
+  out.reads_over_budget = impl_->reads_over_budget.load();
+  return out;
+}
+
+void HttpServer::ObserveRefusal(const std::string& method, const std::string& path,
+                                int status) const {
+  if (!refusal_observer_) return;
+  std::string full;
+  if (router_ != nullptr && raw_handlers_.count(absl::StrCat(method, " ", path)) == 0) {
+    if (const google::protobuf::MethodDescriptor* m = router_->MethodFor(method, path)) {
+      full = absl::StrCat("/", m->service()->full_name(), "/", m->name());
+    }
+  }
+  try {
+    refusal_observer_(full, status);
+  } catch (...) {
+  }
+}
 
 RestResponse HttpServer::HandleForTest(const RestRequest& request, std::string* route) const {
   return Dispatch(request, route);

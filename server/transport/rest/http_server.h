@@ -24,9 +24,19 @@
 //   keep_alive_max_count requests (keep_alive false: one).
 // - Limits (0 = none): max_connections in total (503 then close) and max_connections_per_ip (429
 //   then close; on HTTPS the connection is just closed), checked at accept;
-//   max_connections_per_key connections and max_in_flight_per_key requests per Authorization
-//   value (429). Request reading rules and their refusals (413 as soon as a Content-Length is too
-//   big, 431, duplicate Authorization 400, bodiless POST = empty body): http_request_reader.h.
+//   max_connections_per_key connections per Authorization value (429 then close). Request
+//   reading rules and their refusals (413 as soon as a Content-Length is too big, 431, duplicate
+//   Authorization 400, bodiless POST = empty body): http_request_reader.h.
+// - Backpressure (in_flight_budget.h): a request holds one of its key's max_in_flight_per_key
+//   slots (the key: the Authorization value, or the client address when there is none) from
+//   the arrival of its first bytes on a kept-alive connection (on a new connection: from the end
+//   of its header) until its handler returns. A connection whose key has no free slot is parked
+//   instead of refused: a kept-alive one before its next request is read (its bytes wait in the
+//   socket), a new one with its first request read. A parked connection costs no read, timer or
+//   answer; when one of its key's requests ends, the oldest parked connection of that key gets
+//   the slot. So a flooding key has at most max_in_flight_per_key connections being read or
+//   handled, and a key with nothing in flight is never parked. Handlers on the loop (health)
+//   need no slot; health on a parked connection waits with it.
 // - Raw handlers (exact method + raw path, e.g. GET /metrics) are tried first, then the Router.
 //   HEAD is routed as GET (the body is dropped, Content-Length kept). Every error response has
 //   an AIP-193 JSON body; exceptions from handlers become 500 with an AIP-193 body.
@@ -45,6 +55,7 @@
 #define HITCHHIKE_SERVER_TRANSPORT_REST_HTTP_SERVER_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -73,7 +84,7 @@ struct HttpServerOptions {
   int max_connections = 16384;        // In total.
   int max_connections_per_ip = 1024;  // Per client address.
   int max_connections_per_key = 512;  // Per Authorization header value.
-  int max_in_flight_per_key = 64;     // Requests per Authorization value being handled or queued.
+  int max_in_flight_per_key = 16;     // Requests read, queued or handled per key; beyond: parked.
   // Workers one Authorization value may occupy at once; -1: WorkersPerKey's default, 0: no cap.
   int max_workers_per_key = -1;
   // Both set: HTTPS with these PEM files; both empty: plain HTTP.
@@ -89,6 +100,16 @@ int WorkersPerKey(int max_workers_per_key, int worker_threads);
 using RawHandler = std::function<RestResponse(const RestRequest&)>;
 using RequestObserver =
     std::function<void(const std::string& route, int http_status, double duration_s)>;
+// Called for each request refused before its handler ran because the worker pool would not queue
+// it (429 / 503), with the RPC the request was for ("/pkg.Service/Method" from the Router; "" for
+// raw handlers and paths no route matches).
+using RefusalObserver = std::function<void(const std::string& full_method, int http_status)>;
+
+struct HttpServerStats {
+  int64_t parked_total = 0;       // Connections parked so far (InFlightBudget::waited_total).
+  int parked_now = 0;             // Connections parked now.
+  int64_t reads_over_budget = 0;  // Kept-alive requests read while their key had no free slot.
+};
 
 // Where a raw handler runs: on a worker (may block) or on the event loop (must be cheap and never
 // block; served even when every worker is busy, and exempt from the per-key in-flight limit).
@@ -105,12 +126,14 @@ class HttpServer {
   void AddRawHandler(std::string method, std::string exact_path, RawHandler handler,
                      RawHandlerMode mode = RawHandlerMode::kWorker);
   void SetObserver(RequestObserver observer);
+  void SetRefusalObserver(RefusalObserver observer);
 
   // InvalidArgument for bad options or unreadable TLS files, Unavailable when the address cannot
   // be bound, FailedPrecondition when already started.
   absl::Status Start();
   int port() const { return port_; }
   void Shutdown();
+  HttpServerStats Stats() const;  // Zeros before Start.
 
   // The request as the Router sees it (exposed for tests and raw handlers).
   RestResponse HandleForTest(const RestRequest& request, std::string* route) const;
@@ -127,11 +150,13 @@ class HttpServer {
   RestResponse Serve(const RestRequest& request, std::string* route) const;
   bool OnLoop(const RestRequest& request) const;
   void Observe(const std::string& route, int status, double duration_s) const;
+  void ObserveRefusal(const std::string& method, const std::string& path, int status) const;
 
   HttpServerOptions options_;
   const Router* router_;
   std::map<std::string, Raw> raw_handlers_;  // Key: "<METHOD> <path>".
   RequestObserver observer_;
+  RefusalObserver refusal_observer_;
   std::unique_ptr<Impl> impl_;
   int port_ = -1;
 };

@@ -246,6 +246,17 @@ RestResponse Router::HandleUnsafe(const RestRequest& request, std::string* route
   return Dispatch(*match, vars, request);
 }
 
+const pb::MethodDescriptor* Router::MethodFor(const std::string& http_method,
+                                              const std::string& path) const {
+  absl::StatusOr<SplitPath> split = SplitRequestPath(path);
+  if (!split.ok()) return nullptr;
+  for (const auto& b : bindings_) {
+    if (b->http_method != http_method) continue;
+    if (MatchPathTemplate(b->tmpl, *split).has_value()) return b->route->method;
+  }
+  return nullptr;
+}
+
 RestResponse Router::Dispatch(const Binding& b,
                               const std::vector<std::pair<std::string, std::string>>& vars,
                               const RestRequest& request) const {

@@ -73,6 +73,11 @@ class Router {
   // matched binding, or "unmatched" (404, 405, unparsable path).
   RestResponse Handle(const RestRequest& request, std::string* route = nullptr) const;
 
+  // The RPC a request with this HTTP method and path would be routed to (the route Handle would
+  // take), or null when none matches. Reads no body; safe to call from many threads at once.
+  const google::protobuf::MethodDescriptor* MethodFor(const std::string& http_method,
+                                                      const std::string& path) const;
+
   struct RouteInfo {
     std::string http_method;
     std::string path_template;
