@@ -12,6 +12,7 @@
 #include <future>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "hitchhike/v1/forecast.pb.h"
 #include "server/ingest/netcdf/netcdf_currents.h"
@@ -234,15 +235,28 @@ TEST_F(ImportTest, TheForecastOfAServedValueIsPinnedAndSurvivesRetention) {
 // delivered) after the mission's value has moved on to a newer cycle: retention keeps them, and
 // they show pinned, until the what-if is done.
 TEST_F(ImportTest, TheForecastsOfARunningWhatIfArePinnedAndSurviveRetention) {
-  std::promise<void> release;
-  std::shared_future<void> released = release.get_future().share();
-  std::atomic<bool> running{false};
+  // The what-if is held until let go; whatever fails below, it is let go before the backend
+  // shuts down (the gate outlives this test body if the worker still needs it).
+  struct Gate {
+    std::promise<void> release;
+    std::shared_future<void> released = release.get_future().share();
+    std::atomic<bool> running{false};
+    std::atomic<bool> done{false};
+    void LetGo() {
+      if (!done.exchange(true)) release.set_value();
+    }
+  };
+  auto gate = std::make_shared<Gate>();
+  struct LetGoAtExit {
+    std::shared_ptr<Gate> gate;
+    ~LetGoAtExit() { gate->LetGo(); }
+  } let_go_at_exit{gate};
   BackendOptions o;
   o.retention.max_cycles_per_source = 1;
-  o.whatif.run = [&](const WhatIfPlan&, const std::atomic<bool>*,
-                     const WhatIfProgress&) -> absl::StatusOr<v1::WhatIfResult> {
-    running = true;
-    released.wait();
+  o.whatif.run = [gate](const WhatIfPlan&, const std::atomic<bool>*,
+                        const WhatIfProgress&) -> absl::StatusOr<v1::WhatIfResult> {
+    gate->running = true;
+    gate->released.wait();
     return v1::WhatIfResult();
   };
   Open(o);
@@ -266,7 +280,7 @@ TEST_F(ImportTest, TheForecastsOfARunningWhatIfArePinnedAndSurviveRetention) {
   v1::Operation whatif;
   const Caller acme{"k1", "acme", false};
   ASSERT_TRUE(api_->CreateWhatIf(acme, w, &whatif).ok());
-  ASSERT_TRUE(test::WaitUntil([&] { return running.load(); }, "the what-if running"));
+  ASSERT_TRUE(test::WaitUntil([&] { return gate->running.load(); }, "the what-if running"));
   // A newer cycle of the same source that covers the mission: the mission's value moves to it,
   // and retention (1 cycle per source) would then drop cycle a, the what-if's truth.
   ASSERT_TRUE(Import("b.nc", test::ForecastBytes(dir_, kT0 + 86400), &op).ok());
@@ -281,7 +295,7 @@ TEST_F(ImportTest, TheForecastsOfARunningWhatIfArePinnedAndSurviveRetention) {
   ASSERT_EQ(list.forecasts_size(), 2);
   for (const v1::Forecast& f : list.forecasts()) EXPECT_TRUE(f.pinned()) << f.forecast_id();
   // Once the what-if is done nothing needs cycle a: the next ingest's retention removes it.
-  release.set_value();
+  gate->LetGo();
   v1::GetOperationRequest g;
   g.set_name(whatif.name());
   v1::Operation got;
