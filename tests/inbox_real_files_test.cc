@@ -33,7 +33,8 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 #define NC_OK(x) ASSERT_EQ((x), NC_NOERR) << nc_strerror(x)
 
 // The reader of RunInbox (server/tools/local/data_commands.cc).
-absl::StatusOr<std::pair<Forecast, std::string>> RealReader(const std::vector<std::string>& paths) {
+absl::StatusOr<std::pair<Forecast, std::string>> RealReader(const std::vector<std::string>& paths,
+                                                            const ReadOptions& = {}) {
   auto fc = ReadForecast(paths, ReadOptions{});
   if (!fc.ok()) return fc.status();
   auto hash = storage::HashFiles(paths);

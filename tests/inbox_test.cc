@@ -47,7 +47,8 @@ std::string ReadAll(const std::string& path) {
 
 // Fake reader: a file whose text starts with "good" is one time step (its issue hour is the
 // number after "good"); anything else is rejected as unreadable.
-absl::StatusOr<std::pair<Forecast, std::string>> FakeReader(const std::vector<std::string>& paths) {
+absl::StatusOr<std::pair<Forecast, std::string>> FakeReader(const std::vector<std::string>& paths,
+                                                            const ReadOptions& = {}) {
   const LonLatGrid grid = *LonLatGrid::FromBounds(-80, -60, 20, 40, 6, 6);
   std::vector<double> times;
   double issue = 0;
@@ -224,8 +225,8 @@ TEST(InboxTest, CatalogFailureLeavesTheFileInTheInbox) {
   Write(dir + "/inbox/y.nc", "good1");
   // A reader that produces a forecast the catalog cannot take: disk-full style errors must not
   // move the file to failed/, invalid forecasts must.
-  auto full_disk =
-      [](const std::vector<std::string>&) -> absl::StatusOr<std::pair<Forecast, std::string>> {
+  auto full_disk = [](const std::vector<std::string>&,
+                      const ReadOptions&) -> absl::StatusOr<std::pair<Forecast, std::string>> {
     return absl::ResourceExhaustedError("reader scratch space full");
   };
   auto items = ProcessInbox(dir, *cat, full_disk, {.min_age_s = 0});

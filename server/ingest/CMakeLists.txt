@@ -10,6 +10,7 @@ add_library(hh_ingest
   nc_decode.cc
   grid_reader.cc
   reader.cc
+  reader_options.cc
   regrid.cc
   hycom_reader.cc
   cmems_reader.cc

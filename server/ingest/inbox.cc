@@ -10,10 +10,12 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <set>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "server/ingest/errors.h"
+#include "server/ingest/reader_options.h"
 #include "storage/fs_util.h"
 #include "storage/hash.h"
 
@@ -40,6 +42,13 @@ ForecastReader MakeForecastReader(ReadOptions options) {
     }
     auto hash = HashFiles(hashed);
     if (!hash.ok()) return hash.status();
+    // Other options read the same files into another forecast: they are part of its content.
+    // Default options keep the files' hash (the ids of earlier ingests stay valid).
+    const std::string fingerprint = ReadOptionsFingerprint(options);
+    if (!fingerprint.empty()) {
+      const std::string text = absl::StrCat(*hash, "\n", fingerprint);
+      *hash = storage::HashToHex(storage::Xxh64(text.data(), text.size()));
+    }
     return std::make_pair(*std::move(fc), *std::move(hash));
   };
 }
@@ -131,12 +140,73 @@ absl::StatusOr<std::vector<std::string>> EntryFiles(const std::string& path, dou
   return files;
 }
 
+constexpr char kOptionsSuffix[] = ".options.json";
+
+absl::StatusOr<std::string> ReadSmallFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return ErrnoError(absl::StrCat("cannot stat ", path));
+  if (st.st_size > (1 << 16)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, " is over 64 KiB"));
+  }
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return ErrnoError(absl::StrCat("cannot read ", path));
+  std::string out(static_cast<size_t>(st.st_size), '\0');
+  const size_t got = std::fread(out.data(), 1, out.size(), f);
+  std::fclose(f);
+  out.resize(got);
+  return out;
+}
+
+// The options of entry `name` (path `entry`, a directory when `is_dir`) from its options file
+// (`options_path`, existing): file options resolve to regular files inside the directory, which
+// go into *extra. Errors name the options file.
+absl::Status LoadEntryOptions(const std::string& options_path, const std::string& name,
+                              const std::string& entry, bool is_dir, ReadOptions* out,
+                              std::vector<std::string>* extra) {
+  const std::string shown = OptionsFileName(name);
+  absl::StatusOr<std::string> text = ReadSmallFile(options_path);
+  if (!text.ok()) return text.status();
+  absl::StatusOr<ReaderOptionValues> values = ParseOptionsJson(*text);
+  if (!values.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(shown, ": ", values.status().message()));
+  }
+  ReaderOptionContext ctx;
+  ctx.prefix = absl::StrCat(shown, ": ");
+  ctx.resolve = [&](const std::string& file) -> absl::StatusOr<std::string> {
+    if (!is_dir) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "names the file '", file, "', but ", name,
+          " is a single file: put the cycle's files in a directory DATA/inbox/CYCLE/ and its "
+          "options in DATA/inbox/CYCLE.options.json"));
+    }
+    if (file.empty() || file.find('/') != std::string::npos || file == "." || file == ".." ||
+        InProgressName(file)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("'", file, "' must be the plain name of a file in ", name, "/"));
+    }
+    const std::string path = absl::StrCat(entry, "/", file);
+    struct stat st;
+    if (::lstat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+      return absl::NotFoundError(absl::StrCat("no regular file '", file, "' in ", name, "/"));
+    }
+    return path;
+  };
+  ctx.exists = [&](const std::string& file) { return is_dir && ctx.resolve(file).ok(); };
+  if (absl::Status s = ApplyReaderOptions(*values, ctx, out); !s.ok()) return s;
+  for (const std::string* f : {&out->v_file, &out->mesh_file, &out->mask_file}) {
+    if (!f->empty()) extra->push_back(*f);
+  }
+  return absl::OkStatus();
+}
+
 bool IsCatalogFailure(const absl::Status& s) {
   return s.code() == absl::StatusCode::kResourceExhausted ||
          s.code() == absl::StatusCode::kInternal || s.code() == absl::StatusCode::kUnavailable;
 }
 
 }  // namespace
+
+std::string OptionsFileName(const std::string& name) { return name + kOptionsSuffix; }
 
 absl::StatusOr<std::string> MoveToFailed(const std::string& data_dir, const std::string& from,
                                          const std::string& name, const absl::Status& why) {
@@ -226,7 +296,7 @@ absl::StatusOr<std::string> ResolveInboxPath(const std::string& data_dir, const 
 }
 
 absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir, Catalog& catalog,
-                                                    const ForecastReader& reader,
+                                                    const InboxReader& reader,
                                                     const InboxOptions& options) {
   absl::StatusOr<std::string> abs_dir = AbsolutePath(data_dir);
   if (!abs_dir.ok()) return abs_dir.status();
@@ -242,20 +312,40 @@ absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
   std::vector<std::string> names = *std::move(listed);
   std::sort(names.begin(), names.end());
 
+  const std::set<std::string> present(names.begin(), names.end());
+
   std::vector<InboxItem> items;
   for (const std::string& name : names) {
     InboxItem item;
     item.name = name;
+    if (absl::EndsWith(name, kOptionsSuffix)) {
+      const std::string owner = name.substr(0, name.size() - std::strlen(kOptionsSuffix));
+      if (present.contains(owner)) continue;  // read, and moved, with its entry
+      item.status = absl::FailedPreconditionError(absl::StrCat(
+          "options file without its entry ", Quoted(owner), ": left in place until it arrives"));
+      items.push_back(std::move(item));  // kDeferred
+      continue;
+    }
     absl::StatusOr<std::string> path = ResolveInboxPath(data, name);
+    const std::string options_path = absl::StrCat(inbox, "/", OptionsFileName(name));
+    struct stat ost;
+    const bool has_options =
+        !InProgressName(name) && ::lstat(options_path.c_str(), &ost) == 0 && S_ISREG(ost.st_mode);
+    // Moves the options file (if any) beside the entry's new place `to`.
+    const auto move_options = [&](const std::string& to) -> absl::Status {
+      if (!has_options) return absl::OkStatus();
+      return MoveTo(options_path, to + kOptionsSuffix);
+    };
     const auto reject = [&](const absl::Status& why) -> absl::Status {
       item.outcome = InboxOutcome::kRejected;
       item.status = why;
       const std::string from = path.ok() ? *path : absl::StrCat(inbox, "/", name);
       item.moved_to = FreeName(failed, name);
       if (absl::Status s = WriteReason(item.moved_to + ".reason", why); !s.ok()) return s;
-      return MoveTo(from, item.moved_to);
+      if (absl::Status s = MoveTo(from, item.moved_to); !s.ok()) return s;
+      return move_options(item.moved_to);
     };
-    if (InProgressName(name)) {
+    if (InProgressName(name) || present.contains(OptionsFileName(name) + ".part")) {
       items.push_back(std::move(item));  // kDeferred, OK: still being written
       continue;
     }
@@ -267,16 +357,36 @@ absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
     bool in_progress = false;
     absl::StatusOr<std::vector<std::string>> files =
         EntryFiles(*path, options.min_age_s, &in_progress);
+    if (has_options && NowS() - MtimeS(ost) < options.min_age_s) in_progress = true;
     if (in_progress) {
       items.push_back(std::move(item));
       continue;
+    }
+    ReadOptions entry_options;
+    if (files.ok() && has_options) {
+      std::vector<std::string> extra;
+      struct stat est;
+      const bool is_dir = ::lstat(path->c_str(), &est) == 0 && S_ISDIR(est.st_mode);
+      absl::Status loaded =
+          LoadEntryOptions(options_path, name, *path, is_dir, &entry_options, &extra);
+      if (!loaded.ok()) {
+        files = loaded;
+      } else {
+        std::erase_if(*files, [&extra](const std::string& f) {
+          return std::find(extra.begin(), extra.end(), f) != extra.end();
+        });
+        if (files->empty()) {
+          files = absl::InvalidArgumentError(
+              "the cycle directory holds only the files its options name (no forecast file)");
+        }
+      }
     }
     if (!files.ok()) {
       if (absl::Status s = reject(files.status()); !s.ok()) return s;
       items.push_back(std::move(item));
       continue;
     }
-    absl::StatusOr<std::pair<Forecast, std::string>> read = reader(*files);
+    absl::StatusOr<std::pair<Forecast, std::string>> read = reader(*files, entry_options);
     if (!read.ok()) {
       if (absl::Status s = reject(read.status()); !s.ok()) return s;
       items.push_back(std::move(item));
@@ -296,13 +406,14 @@ absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
     item.forecast_id = ingested->id;
     item.moved_to = FreeName(archive, name);
     if (absl::Status s = MoveTo(*path, item.moved_to); !s.ok()) return s;
+    if (absl::Status s = move_options(item.moved_to); !s.ok()) return s;
     items.push_back(std::move(item));
   }
   return items;
 }
 
 absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
-                                                    const ForecastReader& reader,
+                                                    const InboxReader& reader,
                                                     const InboxOptions& options) {
   absl::StatusOr<std::unique_ptr<Catalog>> catalog = Catalog::Open(data_dir);
   if (!catalog.ok()) return catalog.status();

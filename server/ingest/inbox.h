@@ -13,6 +13,17 @@
 //   fails (e.g. disk full) the entry stays in the inbox and is reported as kDeferred with that
 //   status, to be retried. Name clashes in archive/ and failed/ get a ".1", ".2", ... suffix.
 //   Nothing is deleted and nothing is skipped silently: every entry appears in the report.
+// - Reader options (docs/data.md "Reader options"): an entry NAME may have an options file
+//   NAME.options.json beside it in DATA/inbox/, a flat JSON object of reader options by their CLI
+//   names ({"vector-frame": "grid", "zero-is-water": true}; reader_options.h parses and checks
+//   them). It is not an entry itself: it goes with NAME to archive/ or failed/ (as
+//   <moved_to>.options.json), its mtime counts in NAME's quiet time, NAME is deferred while
+//   NAME.options.json.part exists, and one without its NAME is reported as kDeferred (with an
+//   explaining status) and left in place. Bad JSON or a bad option rejects NAME with the option
+//   named. File options (v-file, mesh, mask FILE) name a regular file inside a directory entry
+//   (a plain name, no '/'); those files are not time steps. In a single-file entry they are
+//   refused (put the cycle in a directory). The reader gets the options (defaults without a
+//   file); MakeForecastReader puts them in the content hash.
 // - The reason file is written (and synced) before the entry is moved, so a crash never leaves a
 //   failed entry without its reason; a crash after ingest but before the move leaves the entry in
 //   the inbox, and the next run archives it as a duplicate.
@@ -41,6 +52,13 @@ using ForecastReader = std::function<absl::StatusOr<std::pair<Forecast, std::str
 // paths and the options' v_file, mesh_file and mask_file).
 ForecastReader MakeForecastReader(ReadOptions options = {});
 
+// Reads one inbox entry with its options (`entry`: from NAME.options.json, else the defaults).
+using InboxReader = std::function<absl::StatusOr<std::pair<Forecast, std::string>>(
+    const std::vector<std::string>& paths, const ReadOptions& entry)>;
+
+// The name of the options file of inbox entry `name`.
+std::string OptionsFileName(const std::string& name);
+
 struct InboxOptions {
   double min_age_s = 10;  // entries modified more recently than this are deferred
 };
@@ -60,13 +78,13 @@ struct InboxItem {
 // order. Fails only if the inbox cannot be listed or an entry cannot be moved.
 absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
                                                     storage::Catalog& catalog,
-                                                    const ForecastReader& reader,
+                                                    const InboxReader& reader,
                                                     const InboxOptions& options = {});
 
 // Convenience for one-shot tools: opens the Catalog of `data_dir` (so FailedPrecondition while
 // another process holds it), processes the inbox and closes the catalog again.
 absl::StatusOr<std::vector<InboxItem>> ProcessInbox(const std::string& data_dir,
-                                                    const ForecastReader& reader,
+                                                    const InboxReader& reader,
                                                     const InboxOptions& options = {});
 
 // Moves `from` to DATA/failed/<name> (a free name as above) with its .reason file written and

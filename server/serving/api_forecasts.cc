@@ -1,4 +1,5 @@
 // Api (api.h): the forecast RPCs (list, get, import) and the operation RPCs.
+#include <algorithm>
 #include <set>
 #include <string>
 
@@ -61,12 +62,28 @@ absl::Status Api::ImportForecast(const Caller& c, const v1::ImportForecastReques
   req.source = r.source();
   req.u_var = r.u_var();
   req.v_var = r.v_var();
+  for (const auto& [name, value] : r.reader_options()) req.reader_options.emplace_back(name, value);
+  std::sort(req.reader_options.begin(), req.reader_options.end());  // a map has no order
+  int64_t extra_bytes = 0;
+  for (const v1::ImportFile& f : r.extra_files()) {
+    if (f.content().empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("extra file ", ingest::Quoted(f.filename()), " is empty"));
+    }
+    extra_bytes += static_cast<int64_t>(f.content().size());
+    req.extra_files.emplace_back(f.filename(), &f.content());
+  }
+  if (extra_bytes > limits_.max_import_bytes) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("extra_files have %d bytes, more than --max-import-bytes %d", extra_bytes,
+                        limits_.max_import_bytes));
+  }
   if (r.input_case() == v1::ImportForecastRequest::kContent) {
     if (r.content().empty()) return absl::InvalidArgumentError("content is empty");
-    if (static_cast<int64_t>(r.content().size()) > limits_.max_import_bytes) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("content has %d bytes, more than --max-import-bytes %d",
-                          r.content().size(), limits_.max_import_bytes));
+    if (static_cast<int64_t>(r.content().size()) + extra_bytes > limits_.max_import_bytes) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "content has %d bytes (and extra_files %d), more than --max-import-bytes %d",
+          r.content().size(), extra_bytes, limits_.max_import_bytes));
     }
     req.filename = r.filename().empty() ? "upload.nc" : r.filename();
     if (absl::Status s = ingest::CheckUploadFileName(req.filename); !s.ok()) return s;

@@ -13,6 +13,7 @@
 #include "server/ingest/inbox.h"
 #include "server/ingest/limits.h"
 #include "server/ingest/reader.h"
+#include "server/ingest/reader_options.h"
 #include "server/serving/names.h"
 #include "server/serving/scheduler.h"
 #include "storage/fs_util.h"
@@ -309,10 +310,18 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
                                                            const std::string& source,
                                                            const std::string& u_var,
                                                            const std::string& v_var) {
-  ReadOptions ro = IngestReadOptions();
+  ReadOptions ro;
   if (!source.empty()) ro.source = source;
   ro.u_var = u_var;
   ro.v_var = v_var;
+  return IngestFiles(paths, std::move(ro));
+}
+
+absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std::string>& paths,
+                                                           ReadOptions ro) {
+  const ReadOptions limits = IngestReadOptions();
+  ro.max_decoded_bytes = limits.max_decoded_bytes;
+  ro.deadline = limits.deadline;
   auto read = ingest::MakeForecastReader(ro)(paths);
   if (!read.ok()) return read.status();
   absl::StatusOr<storage::IngestResult> r;
@@ -327,8 +336,13 @@ absl::StatusOr<storage::IngestResult> Backend::IngestFiles(const std::vector<std
 
 absl::Status Backend::PollInbox(double min_age_s) {
   // A fresh deadline for every entry.
-  const ingest::ForecastReader reader = [this](const std::vector<std::string>& paths) {
-    return ingest::MakeForecastReader(IngestReadOptions())(paths);
+  const ingest::InboxReader reader = [this](const std::vector<std::string>& paths,
+                                            const ReadOptions& entry) {
+    ReadOptions ro = entry;  // the entry's NAME.options.json, else the defaults
+    const ReadOptions limits = IngestReadOptions();
+    ro.max_decoded_bytes = limits.max_decoded_bytes;
+    ro.deadline = limits.deadline;
+    return ingest::MakeForecastReader(ro)(paths);
   };
   absl::StatusOr<std::vector<ingest::InboxItem>> items;
   {
@@ -382,6 +396,45 @@ void Backend::ImportStepHook(ImportStep step) const {
   if (options_.import_step) options_.import_step(step);
 }
 
+absl::StatusOr<ReadOptions> Backend::ImportReadOptions(const PendingImport& p) const {
+  ingest::ReaderOptionValues values;
+  if (!p.source.empty()) values.emplace_back("source", p.source);
+  if (!p.u_var.empty()) values.emplace_back("u-var", p.u_var);
+  if (!p.v_var.empty()) values.emplace_back("v-var", p.v_var);
+  for (const auto& kv : p.reader_options) values.push_back(kv);
+  ingest::ReaderOptionContext ctx;
+  ctx.prefix = "reader option ";
+  ctx.resolve = [&](const std::string& name) -> absl::StatusOr<std::string> {
+    for (const auto& [filename, path] : p.extra) {
+      if (filename == name) return path;
+    }
+    if (p.staged) {
+      return absl::NotFoundError(absl::StrCat("names ", ingest::Quoted(name),
+                                              ", which is not one of the import's extra_files"));
+    }
+    absl::StatusOr<std::string> in_inbox = ingest::ResolveInboxPath(options_.data_dir, name);
+    if (!in_inbox.ok()) return in_inbox.status();
+    struct stat st;
+    if (::stat(in_inbox->c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+      return absl::NotFoundError(absl::StrCat("names ", ingest::Quoted(name),
+                                              ", which is neither one of the import's "
+                                              "extra_files nor a file in DATA/inbox/"));
+    }
+    return *in_inbox;
+  };
+  ctx.exists = [&](const std::string& name) { return ctx.resolve(name).ok(); };
+  ReadOptions ro;
+  if (absl::Status s = ingest::ApplyReaderOptions(values, ctx, &ro); !s.ok()) return s;
+  for (const auto& [filename, path] : p.extra) {
+    if (path != ro.v_file && path != ro.mesh_file && path != ro.mask_file && !filename.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("extra file ", ingest::Quoted(filename),
+                       " is not named by a file option (v-file, mesh or mask in reader_options)"));
+    }
+  }
+  return ro;
+}
+
 absl::StatusOr<std::string> Backend::Import(ImportRequest r) {
   static std::atomic<uint64_t> counter{0};
   PendingImport p;
@@ -395,13 +448,46 @@ absl::StatusOr<std::string> Backend::Import(ImportRequest r) {
   p.source = r.source;
   p.u_var = r.u_var;
   p.v_var = r.v_var;
+  if (r.inbox_path.empty() && r.content == nullptr) {
+    return absl::InvalidArgumentError("give content or inbox_file");
+  }
+  p.reader_options = r.reader_options;
+  p.staged = r.inbox_path.empty();
+  for (const auto& [filename, content] : r.extra_files) {
+    if (absl::Status s = ingest::CheckUploadFileName(filename); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("extra_files: ", s.message()));
+    }
+    for (const auto& [other, path] : p.extra) {
+      if (other == filename) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("extra_files: ", ingest::Quoted(filename), " is given twice"));
+      }
+    }
+    if (filename == r.filename) {
+      return absl::InvalidArgumentError(absl::StrCat("extra_files: ", ingest::Quoted(filename),
+                                                     " is also the name of the forecast file"));
+    }
+    p.extra.emplace_back(filename, journal_->ExtraUploadPath(p.id, filename));
+  }
+  if (absl::StatusOr<ReadOptions> ro = ImportReadOptions(p); !ro.ok()) return ro.status();
+  p.staged = false;
   p.create_unix_s = Now();
+  for (size_t e = 0; e < r.extra_files.size(); ++e) {
+    if (absl::Status s = journal_->StageUpload(p.extra[e].second, *r.extra_files[e].second);
+        !s.ok()) {
+      for (size_t k = 0; k <= e; ++k) ::unlink(p.extra[k].second.c_str());
+      return absl::UnavailableError(absl::StrCat("cannot stage an extra file: ", s.message()));
+    }
+  }
+  const auto unstage_extra = [&p] {
+    for (const auto& [filename, path] : p.extra) ::unlink(path.c_str());
+  };
   if (r.inbox_path.empty()) {
-    if (r.content == nullptr) return absl::InvalidArgumentError("give content or inbox_file");
     p.path = journal_->UploadPath(p.id, p.filename);
     p.staged = true;
     if (absl::Status s = journal_->StageUpload(p.path, *r.content); !s.ok()) {
       ::unlink(p.path.c_str());
+      unstage_extra();
       return absl::UnavailableError(absl::StrCat("cannot stage the upload: ", s.message()));
     }
     ImportStepHook(ImportStep::kStaged);
@@ -410,6 +496,7 @@ absl::StatusOr<std::string> Backend::Import(ImportRequest r) {
   }
   if (absl::Status s = journal_->PutPending(p); !s.ok()) {
     if (p.staged) ::unlink(p.path.c_str());
+    unstage_extra();
     return absl::UnavailableError(absl::StrCat("cannot record the import: ", s.message()));
   }
   ImportStepHook(ImportStep::kAccepted);
@@ -443,7 +530,9 @@ absl::Status Backend::RunImport(PendingImport p) {
   ++p.attempts;
   (void)journal_->PutPending(p);  // best effort: a lost count only allows one more attempt
   ImportStepHook(ImportStep::kStarted);
-  absl::StatusOr<storage::IngestResult> res = IngestFiles({p.path}, p.source, p.u_var, p.v_var);
+  absl::StatusOr<ReadOptions> ro = ImportReadOptions(p);  // checked when accepted
+  absl::StatusOr<storage::IngestResult> res =
+      ro.ok() ? IngestFiles({p.path}, *std::move(ro)) : ro.status();
   ImportStepHook(ImportStep::kIngested);
   absl::StatusOr<ImportForecastResponse> resp = ImportForecastResponse();
   if (res.ok()) {
@@ -469,6 +558,18 @@ void Backend::FinishImport(const PendingImport& p, const Operation& op, const ab
 }
 
 void Backend::DisposeUpload(const PendingImport& p, const absl::Status& why) const {
+  // Extra uploads go with their import: deleted on success, else into DATA/failed/ too.
+  for (const auto& [filename, path] : p.extra) {
+    struct stat st;
+    if (::lstat(path.c_str(), &st) != 0) continue;  // disposed of already
+    if (why.ok()) {
+      ::unlink(path.c_str());
+    } else {
+      const std::string name =
+          filename.empty() ? std::filesystem::path(path).filename().string() : filename;
+      (void)ingest::MoveToFailed(options_.data_dir, path, name, why);
+    }
+  }
   if (!p.staged) return;
   if (why.ok()) {
     ::unlink(p.path.c_str());

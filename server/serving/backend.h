@@ -32,6 +32,10 @@
 //   for goes to DATA/failed/ with a reason. A failed (or cancelled) upload always ends in
 //   DATA/failed/<filename> with <filename>.reason; a succeeded one is deleted. Finished import
 //   operations are kept (bounded as above) and answered after a restart.
+// - Imports and inbox entries take reader options (ImportRequest::reader_options, the entry's
+//   NAME.options.json: ingest/reader_options.h, ingest/inbox.h); Import refuses unknown or bad
+//   ones with InvalidArgument naming the option before it stages anything, and extra files no
+//   option names. Extra uploads are staged and disposed of with the upload.
 // - Every ingest (Import, IngestFiles, PollInbox) reads with ReadOptions::max_decoded_bytes (the
 //   declared sizes are checked before any read, TOO_LARGE) and a deadline of ingest_deadline_s
 //   (DEADLINE_EXCEEDED); a failed ingest leaves the catalog as it was.
@@ -99,6 +103,10 @@ struct ImportRequest {
   const std::string* content = nullptr;  // the uploaded bytes (not owned); or inbox_path
   std::string inbox_path;                // absolute path of a file in DATA/inbox/
   std::string source, u_var, v_var;
+  // Reader options by name (ingest/reader_options.h), and the extra files their file options
+  // name (filename, bytes not owned). Import checks them all before it stages anything.
+  std::vector<std::pair<std::string, std::string>> reader_options;
+  std::vector<std::pair<std::string, const std::string*>> extra_files;
 };
 
 struct BackendOptions {
@@ -183,6 +191,9 @@ class Backend {
                                                     const std::string& source,
                                                     const std::string& u_var,
                                                     const std::string& v_var);
+  // The same with any reader options (their limits and deadline are the backend's).
+  absl::StatusOr<storage::IngestResult> IngestFiles(const std::vector<std::string>& paths,
+                                                    ReadOptions read);
   // Processes DATA/inbox/ once (the server calls it on a timer).
   absl::Status PollInbox(double min_age_s);
   // Schedules a solve of every mission on its newest covering forecast.
@@ -225,6 +236,10 @@ class Backend {
   // deleted anything. Runs after every ingest and every succeeded solve.
   void ApplyRetention(const std::string& also_keep);
   ReadOptions IngestReadOptions() const;
+  // The reader options of an import (its fields and reader_options; file options resolved to
+  // its extra uploads, or for an inbox import to files in DATA/inbox/). InvalidArgument naming
+  // the option.
+  absl::StatusOr<ReadOptions> ImportReadOptions(const PendingImport& p) const;
   void ImportStepHook(ImportStep step) const;
   absl::Status SubmitImportJob(const PendingImport& p);
   absl::Status RunImport(PendingImport p);

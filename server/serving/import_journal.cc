@@ -28,6 +28,7 @@ namespace {
 constexpr char kPending[] = ".pending";
 constexpr char kDone[] = ".done";
 constexpr char kUpload[] = ".upload";
+constexpr char kExtra[] = ".extra";
 
 absl::StatusOr<std::string> ReadAll(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -47,6 +48,14 @@ std::string ToJson(const PendingImport& p) {
   f["source"].set_string_value(p.source);
   f["u_var"].set_string_value(p.u_var);
   f["v_var"].set_string_value(p.v_var);
+  auto& opts = *f["reader_options"].mutable_struct_value()->mutable_fields();
+  for (const auto& [k, v] : p.reader_options) opts[k].set_string_value(v);
+  auto& extra = *f["extra"].mutable_list_value();
+  for (const auto& [name, path] : p.extra) {
+    auto& e = *extra.add_values()->mutable_struct_value()->mutable_fields();
+    e["filename"].set_string_value(name);
+    e["path"].set_string_value(path);
+  }
   f["create_unix_s"].set_number_value(p.create_unix_s);
   f["attempts"].set_number_value(p.attempts);
   std::string out;
@@ -77,6 +86,22 @@ absl::StatusOr<PendingImport> FromJson(const std::string& json, const std::strin
   p.source = str("source");
   p.u_var = str("u_var");
   p.v_var = str("v_var");
+  if (auto it = f.find("reader_options"); it != f.end()) {
+    for (const auto& [k, v] : it->second.struct_value().fields()) {
+      p.reader_options.emplace_back(k, v.string_value());
+    }
+    std::sort(p.reader_options.begin(), p.reader_options.end());
+  }
+  if (auto it = f.find("extra"); it != f.end()) {
+    for (const auto& v : it->second.list_value().values()) {
+      const auto& e = v.struct_value().fields();
+      const auto get = [&e](const char* k) {
+        auto j = e.find(k);
+        return j == e.end() ? std::string() : j->second.string_value();
+      };
+      p.extra.emplace_back(get("filename"), get("path"));
+    }
+  }
   p.create_unix_s = num("create_unix_s");
   p.attempts = static_cast<int>(num("attempts"));
   if (!absl::StartsWith(p.id, "operations/import-") || p.path.empty()) {
@@ -114,6 +139,11 @@ std::string ImportJournal::UploadPath(const std::string& id, const std::string& 
   return absl::StrCat(PathOf(id, kUpload), ".", filename.substr(0, 200));
 }
 
+std::string ImportJournal::ExtraUploadPath(const std::string& id,
+                                           const std::string& filename) const {
+  return absl::StrCat(PathOf(id, kExtra), ".", filename.substr(0, 200));
+}
+
 absl::Status ImportJournal::WriteDurably(const std::string& path, const std::string& bytes) const {
   if (absl::Status s = storage::WriteFileAtomically(path, bytes); !s.ok()) return s;
   return storage::FsyncPath(dir_, /*directory=*/true);
@@ -146,7 +176,8 @@ absl::StatusOr<Recovery> ImportJournal::Recover() const {
   auto names = storage::ListDirectory(dir_);
   if (!names.ok()) return names.status();
   std::set<std::string> pending, done;
-  std::map<std::string, std::string> uploads;  // stem -> file name in dir_
+  std::map<std::string, std::string> uploads;              // stem -> file name in dir_
+  std::map<std::string, std::vector<std::string>> extras;  // stem -> extra upload names
   for (const std::string& n : *names) {
     const std::string path = absl::StrCat(dir_, "/", n);
     // Stems hold no '.': "<stem>.pending", "<stem>.done", "<stem>.upload.<filename>".
@@ -161,6 +192,8 @@ absl::StatusOr<Recovery> ImportJournal::Recover() const {
       done.insert(stem);
     } else if (absl::StartsWith(kind, absl::StrCat(kUpload, "."))) {
       uploads[stem] = n;
+    } else if (absl::StartsWith(kind, absl::StrCat(kExtra, "."))) {
+      extras[stem].push_back(n);
     }
   }
   Recovery r;
@@ -180,25 +213,35 @@ absl::StatusOr<Recovery> ImportJournal::Recover() const {
       r.pending.push_back(*std::move(p));
     }
   }
-  for (const auto& [stem, name] : uploads) {
+  std::set<std::string> stems;  // with an upload or extra uploads and no pending record
+  for (const auto& [stem, name] : uploads) stems.insert(stem);
+  for (const auto& [stem, names_of] : extras) stems.insert(stem);
+  for (const std::string& stem : stems) {
     if (pending.count(stem)) continue;
-    const std::string path = absl::StrCat(dir_, "/", name);
+    const auto up = uploads.find(stem);
+    const std::string path = up == uploads.end() ? "" : absl::StrCat(dir_, "/", up->second);
+    std::vector<std::string> extra_paths;
+    if (auto ex = extras.find(stem); ex != extras.end()) {
+      for (const std::string& n : ex->second) extra_paths.push_back(absl::StrCat(dir_, "/", n));
+    }
     if (done.count(stem)) {
-      // Finished and the pending record removed: only the disposal of the upload was left.
+      // Finished and the pending record removed: only the disposal of the uploads was left.
       auto bytes = ReadAll(absl::StrCat(dir_, "/", stem, kDone));
       Operation op;
       if (bytes.ok() && op.ParseFromString(*bytes)) {
         PendingImport p;
         p.id = "operations/" + stem;
         p.path = path;
-        p.staged = true;
+        p.staged = !path.empty();
+        for (const std::string& e : extra_paths) p.extra.emplace_back("", e);
         hitchhike::v1::ImportForecastMetadata md;
         if (op.metadata().UnpackTo(&md)) p.filename = md.filename();
         r.finished_unclean.emplace_back(std::move(p), std::move(op));
         continue;
       }
     }
-    r.orphan_uploads.push_back(path);
+    if (!path.empty()) r.orphan_uploads.push_back(path);
+    for (const std::string& e : extra_paths) r.orphan_uploads.push_back(e);
   }
   return r;
 }

@@ -7,6 +7,8 @@
 //                   returned to the client, removed once the import is finished;
 //   <stem>.upload.<filename>  the uploaded bytes (content imports; the file name cut to 200
 //                   bytes), written before <stem>.pending;
+//   <stem>.extra.<filename>  an uploaded extra file (ImportForecastRequest.extra_files: a V,
+//                   mesh or mask file named by a reader option), written before <stem>.pending;
 //   <stem>.done     the finished Operation (binary hitchhike.v1.Operation), written before the
 //                   upload is disposed of and the pending record removed.
 // where <stem> is the operation id without "operations/" (e.g. "import-1766043000-4242-0").
@@ -39,6 +41,10 @@ struct PendingImport {
   std::string path;      // the file to ingest: the staged upload, or a file in DATA/inbox/
   bool staged = false;   // path is this journal's UploadPath
   std::string source, u_var, v_var;
+  // Reader options as given (reader_options.h names), checked when the import was accepted; file
+  // options name an extra upload by its filename, or (inbox imports) a file in DATA/inbox/.
+  std::vector<std::pair<std::string, std::string>> reader_options;
+  std::vector<std::pair<std::string, std::string>> extra;  // (filename, staged path)
   double create_unix_s = 0;
   int attempts = 0;  // times the import job started (persisted before each start)
 };
@@ -48,7 +54,8 @@ struct Recovery {
   std::vector<PendingImport> pending;  // accepted, not finished: run again (or fail)
   // Finished, but the upload was not yet disposed of (or the pending record not removed).
   std::vector<std::pair<PendingImport, hitchhike::v1::Operation>> finished_unclean;
-  // Uploads with no pending record: the client never got an operation for them.
+  // Uploads (and extra uploads) with no pending record: the client never got an operation for
+  // them.
   std::vector<std::string> orphan_uploads;  // absolute paths
 };
 
@@ -59,6 +66,8 @@ class ImportJournal {
   const std::string& dir() const { return dir_; }
   // The staged upload path of an operation id and its (checked, plain) file name.
   std::string UploadPath(const std::string& id, const std::string& filename) const;
+  // The staged path of an extra upload of an operation id.
+  std::string ExtraUploadPath(const std::string& id, const std::string& filename) const;
   // Writes the upload durably at `path` (an UploadPath).
   absl::Status StageUpload(const std::string& path, const std::string& content);
   // True if a pending or finished record of `id` exists (ids must not be reused).

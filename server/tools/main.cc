@@ -82,12 +82,7 @@ int main(int argc, char** argv) {
   CLI::App* in = app.add_subcommand("ingest", "read, validate and catalogue forecast files");
   in->add_option("files", ingest.files, "NetCDF files of one forecast cycle")->required();
   in->add_option("--data-dir", ingest.data_dir, "data directory")->required();
-  in->add_option("--source", ingest.source, "hycom|cmems|cf (default: detect)");
-  in->add_option("--issued", ingest.issued, "issue time, RFC 3339, if the files lack one");
-  hh::cli::AddReaderFlags(in, &ingest.reader);
-  in->add_option("--grid-deg", ingest.grid_deg,
-                 "regrid spacing (degrees) for curvilinear, projected and POP grids "
-                 "(default: the native spacing); regular lon/lat files keep their grid");
+  hh::cli::AddReaderFlags(in, &ingest.reader, "", /*ingest=*/true);
   in->add_flag("--json", ingest.json, "print JSON");
 
   hh::cli::ForecastsArgs fca;

@@ -74,20 +74,7 @@ absl::StatusOr<std::unique_ptr<storage::Catalog>> OpenCatalog(const std::string&
 int RunIngest(const IngestArgs& a) {
   absl::StatusOr<ReadOptions> ro = ToReadOptions(a.reader);
   if (!ro.ok()) return Fail(ro.status());
-  ReadOptions opt = *std::move(ro);
-  opt.source = a.source;
-  if (!(a.grid_deg >= 0 && a.grid_deg <= 10)) {
-    return Fail(absl::InvalidArgumentError("--grid-deg must be in [0, 10] (0: native spacing)"));
-  }
-  opt.regrid_deg = a.grid_deg;
-  if (!a.issued.empty()) {
-    auto t = ParseRfc3339(a.issued);
-    if (!t.ok()) return Fail(t.status());
-    opt.issued_unix_s = *t;
-  }
-  if (a.source != "auto" && a.source != "hycom" && a.source != "cmems" && a.source != "cf") {
-    return Fail(absl::InvalidArgumentError("--source must be hycom, cmems or cf"));
-  }
+  const ReadOptions opt = *std::move(ro);
   auto catalog = OpenCatalog(a.data_dir);
   if (!catalog.ok()) return Fail(catalog.status());
   auto read = ingest::MakeForecastReader(opt)(a.files);
@@ -197,7 +184,10 @@ int RunBathymetryImport(const BathymetryImportArgs& a) {
 int RunInbox(const InboxArgs& a) {
   auto catalog = OpenCatalog(a.data_dir);
   if (!catalog.ok()) return Fail(catalog.status());
-  const ingest::ForecastReader reader = ingest::MakeForecastReader();
+  const ingest::InboxReader reader = [](const std::vector<std::string>& paths,
+                                        const ReadOptions& entry) {
+    return ingest::MakeForecastReader(entry)(paths);  // NAME.options.json, else the defaults
+  };
   auto items =
       ingest::ProcessInbox(a.data_dir, **catalog, reader, ingest::InboxOptions{a.min_age_s});
   if (!items.ok()) return Fail(items.status());

@@ -17,10 +17,7 @@ namespace hh::cli {
 struct IngestArgs {
   std::vector<std::string> files;
   std::string data_dir;
-  std::string source = "auto";  // hycom|cmems|cf|auto
-  std::string issued;           // RFC 3339, optional
-  ReaderFlags reader;
-  double grid_deg = 0;  // regrid spacing for curvilinear/projected grids; 0 = native
+  ReaderFlags reader;  // with --source, --issued and --grid-deg
   bool json = false;
 };
 int RunIngest(const IngestArgs& a);

@@ -165,6 +165,10 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
     forecasts->add_option("--source", st.import_source, "import: hycom|cmems|cf (default detect)");
     forecasts->add_option("--u-var", st.import_u_var, "import: eastward current variable");
     forecasts->add_option("--v-var", st.import_v_var, "import: northward current variable");
+    forecasts->add_option("--option", st.import_options,
+                          "import: reader option NAME=VALUE (repeatable; the ingest flag names "
+                          "without --, e.g. vector-frame=grid; with --file, v-file/mesh/mask "
+                          "naming local files upload them)");
     forecasts->add_flag("--wait", st.import_wait, "import: wait for the operation to finish");
     forecasts->add_option("--timeout-s", st.import_timeout_s, "--wait limit (default 1800)");
     forecasts->add_option("--poll-interval-s", st.poll_interval_s, "--wait poll (default 2)");

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -41,6 +42,9 @@ struct ClientCommandsState {
 
   CLI::App* forecasts = nullptr;
   std::string import_file, import_inbox_file, import_source, import_u_var, import_v_var;
+  // --option NAME=VALUE (reader options, docs/data.md); a file option naming a local file with
+  // --file uploads it as an extra file.
+  std::vector<std::string> import_options;
   bool import_wait = false;
   double import_timeout_s = 1800;
   double poll_interval_s = 2;

@@ -251,6 +251,35 @@ int RunForecastsImport(const ClientCommandsState& st, const ForecastsArgs& fca) 
   } else {
     req.set_inbox_file(st.import_inbox_file);
   }
+  for (const std::string& kv : st.import_options) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return FailMsg("--option " + kv + ": give NAME=VALUE (e.g. vector-frame=grid)");
+    }
+    const std::string name = kv.substr(0, eq);
+    std::string value = kv.substr(eq + 1);
+    const bool file_option = name == "v-file" || name == "mesh" || name == "mask";
+    if (file_option && !file.empty()) {
+      // A local file (mask: the FILE of FILE:VAR) goes up with the import, named by its base name.
+      const size_t colon = name == "mask" ? value.rfind(':') : std::string::npos;
+      const std::string path = colon == std::string::npos ? value : value.substr(0, colon);
+      if (std::filesystem::is_regular_file(path)) {
+        const std::string base = std::filesystem::path(path).filename().string();
+        bool have = false;
+        for (const v1::ImportFile& f : req.extra_files()) have = have || f.filename() == base;
+        if (!have) {
+          absl::StatusOr<std::string> bytes = ReadFile(path);
+          if (!bytes.ok()) return Fail(bytes.status());
+          v1::ImportFile* f = req.add_extra_files();
+          f->set_filename(base);
+          f->set_content(*std::move(bytes));
+        }
+        value = colon == std::string::npos ? base : base + value.substr(colon);
+      }
+    }
+    if (req.reader_options().contains(name)) return FailMsg("--option " + name + " given twice");
+    (*req.mutable_reader_options())[name] = value;
+  }
   req.set_source(st.import_source);
   req.set_u_var(st.import_u_var);
   req.set_v_var(st.import_v_var);
