@@ -58,6 +58,7 @@ struct MappedSpec {
   std::string x_std = "projection_x_coordinate", y_std = "projection_y_coordinate";
   double to_projection = 1;  // file units -> the projection's units (1000 for km)
   std::string u_std = "sea_water_x_velocity", v_std = "sea_water_y_velocity";
+  std::string u_name = "u", v_name = "v";
   // Land: true where the node is land (written as NaN).
   std::function<bool(double lon, double lat)> land = [](double, double) { return false; };
 };
@@ -78,8 +79,9 @@ inline std::string WriteMappedFile(const std::string& name, const MappedSpec& s)
   Var crs = MakeVar("crs", {}, s.mapping_text);
   crs.type = NC_INT;
   f.vars.push_back(crs);
-  Var uv[2] = {MakeVar("u", {"time", "y", "x"}, {{"units", "m s-1"}, {"grid_mapping", "crs"}}),
-               MakeVar("v", {"time", "y", "x"}, {{"units", "m s-1"}, {"grid_mapping", "crs"}})};
+  Var uv[2] = {
+      MakeVar(s.u_name, {"time", "y", "x"}, {{"units", "m s-1"}, {"grid_mapping", "crs"}}),
+      MakeVar(s.v_name, {"time", "y", "x"}, {{"units", "m s-1"}, {"grid_mapping", "crs"}})};
   uv[0].nan_fill = uv[1].nan_fill = true;
   if (!s.u_std.empty()) uv[0].text["standard_name"] = s.u_std;
   if (!s.v_std.empty()) uv[1].text["standard_name"] = s.v_std;

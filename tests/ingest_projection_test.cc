@@ -7,6 +7,7 @@
 
 #include "gtest/gtest.h"
 #include "server/ingest/errors.h"
+#include "server/ingest/grid_reader.h"
 #include "server/ingest/projection.h"
 #include "server/ingest/reader.h"
 #include "tests/cli_util.h"
@@ -188,6 +189,42 @@ TEST(IngestProjectionTest, PolarStereographicEastwardEverywhereWithLand) {
   // Native spacing: 50 km is 0.45 deg of latitude; the default is no coarser.
   EXPECT_LE(f->flow.grid().dlat_deg, 0.46);
   EXPECT_GT(f->flow.grid().dlat_deg, 0.2);
+}
+
+TEST(IngestProjectionTest, ComponentsWithoutStandardNameAreJudgedByTheirNamesOrRefused) {
+  // u/v say nothing: refused naming --vector-frame; with it, read east.
+  test::MappedSpec s = PolarSpec();
+  s.u_std = s.v_std = "";
+  const std::string plain = test::WriteMappedFile("polar_nostd", s);
+  absl::StatusOr<Forecast> refused = ReadForecast({plain}, {});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(IngestReasonName(refused.status()), "UNSUPPORTED");
+  EXPECT_NE(refused.status().message().find("polar_stereographic grid_mapping have no "
+                                            "standard_name"),
+            std::string::npos)
+      << refused.status();
+  EXPECT_NE(refused.status().message().find("--vector-frame grid"), std::string::npos);
+  ReadOptions grid;
+  grid.vector_frame = "grid";
+  absl::StatusOr<Forecast> with_flag = ReadForecast({plain}, grid);
+  ASSERT_TRUE(with_flag.ok()) << with_flag.status();
+  EXPECT_GT(test::ExpectEastward(*with_flag, 0), 1000);
+  // x_/y_ names on a grid_mapping grid are along the projection's axes: read east, noted.
+  s.u_name = "x_velocity";
+  s.v_name = "y_velocity";
+  ReadOptions names;  // names the readers do not know, given with --u-var/--v-var
+  names.u_var = s.u_name;
+  names.v_var = s.v_name;
+  absl::StatusOr<Forecast> named =
+      ReadForecast({test::WriteMappedFile("polar_xy_names", s)}, names);
+  ASSERT_TRUE(named.ok()) << named.status();
+  EXPECT_GT(test::ExpectEastward(*named, 0), 1000);
+  EXPECT_EQ(test::Meta(*named, "ingest.vector_frame_rule"),
+            "grid-relative, from the names 'x_velocity'/'y_velocity' (no standard_name; override: "
+            "--vector-frame)");
+  EXPECT_EQ(ingest::FrameFromVariableNames("u_east", "v_north"), ingest::VectorFrame::kEastNorth);
+  EXPECT_EQ(ingest::FrameFromVariableNames("U_XI", "V_ETA"), ingest::VectorFrame::kGrid);
+  EXPECT_EQ(ingest::FrameFromVariableNames("uo", "vo"), ingest::VectorFrame::kUnknown);
 }
 
 TEST(IngestProjectionTest, RotatedPoleEastward) {

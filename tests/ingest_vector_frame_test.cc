@@ -164,6 +164,24 @@ TEST(IngestLayoutsTest, ProjectedXYInKmBesideLonLatReadsEastward) {
   EXPECT_GT(ExpectEastward(*r), 50);
 }
 
+TEST(IngestLayoutsTest, ProjectedXYBesideLonLatWithADecreasingYAxisReadsEastward) {
+  // As above, stored north to south: row j holds y = -200 - 50 j km. CF's y_ component points
+  // to increasing y (up the projection), which is against the j index here: without honouring
+  // that, v comes out mirrored (the flow 2 x (axis angle) off east).
+  const auto flipped = [](double j, double i) { return Polar(16 - j, i); };
+  File f = EastwardOnGrid(flipped, 17, 17, "x_sea_water_velocity", "y_sea_water_velocity");
+  // EastwardOnGrid writes v as the component 90 deg counter-clockwise of the i axis: +y here.
+  Var x = MakeVar("x", {"x"}, {{"units", "km"}, {"axis", "X"}});
+  Var y = MakeVar("y", {"y"}, {{"units", "km"}, {"axis", "Y"}});
+  for (int i = 0; i < 17; ++i) x.values.push_back(-400 + 50 * i);
+  for (int j = 0; j < 17; ++j) y.values.push_back(-1000 + 50 * (16 - j));
+  f.vars.push_back(x);
+  f.vars.push_back(y);
+  absl::StatusOr<Forecast> r = ReadForecast({Write("polar_xy_down", f)}, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(ExpectEastward(*r), 50);
+}
+
 TEST(IngestLayoutsTest, GridRelativeOnALonLatGridIsEastNorthInAnyStorageOrder) {
   // x_/y_ components on a 1-D lon/lat grid stored north to south: CF's y component is positive
   // towards increasing latitude, so 0.2 north stays 0.2 north (no mirroring).

@@ -328,9 +328,17 @@ absl::StatusOr<Forecast> ReadCurvilinear(int ncid, const std::string& path, int 
     if (!a.ok()) return a.status();
     field.angle_rad = std::move(*a);
   }
-  if (coords != nullptr && frame == VectorFrame::kGrid) {  // x_/y_ point to increasing x/y
-    if (coords->flip_x) uscale = -uscale;
-    if (coords->flip_y) vscale = -vscale;
+  if (frame == VectorFrame::kGrid) {  // x_/y_ point to increasing x/y
+    // Computed coordinates know their axes; a file's own 2-D lon/lat may sit beside 1-D
+    // projected X/Y axes (OpenDrift's polar stereographic files), which may decrease too.
+    const bool flip_x = coords != nullptr
+                            ? coords->flip_x
+                            : cgrid == nullptr && DecreasingProjectedAxis(ncid, cdims[1]);
+    const bool flip_y = coords != nullptr
+                            ? coords->flip_y
+                            : cgrid == nullptr && DecreasingProjectedAxis(ncid, cdims[0]);
+    if (flip_x) uscale = -uscale;
+    if (flip_y) vscale = -vscale;
   }
   absl::StatusOr<std::vector<double>> times =
       ReadValidTimes(ncid, dims, pos_time, path, uname, options);

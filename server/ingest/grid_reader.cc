@@ -397,6 +397,33 @@ absl::Status CheckDeclaredSize(int ncid, const std::string& path, const std::str
 
 }  // namespace
 
+VectorFrame FrameFromVariableNames(const std::string& u_name, const std::string& v_name) {
+  const auto tokens = [](const std::string& name) {
+    std::vector<std::string> out;
+    for (absl::string_view t : absl::StrSplit(absl::AsciiStrToLower(name), '_')) {
+      out.emplace_back(t);
+    }
+    return out;
+  };
+  const auto has = [](const std::vector<std::string>& ts, std::initializer_list<const char*> any) {
+    for (const std::string& t : ts) {
+      for (const char* a : any) {
+        if (t == a) return true;
+      }
+    }
+    return false;
+  };
+  const std::vector<std::string> u = tokens(u_name), v = tokens(v_name);
+  if (has(u, {"eastward", "east", "e"}) && has(v, {"northward", "north", "n"})) {
+    return VectorFrame::kEastNorth;
+  }
+  if ((has(u, {"x"}) && has(v, {"y"})) || (has(u, {"xi"}) && has(v, {"eta"})) ||
+      (has(u, {"grid"}) && has(v, {"grid"}))) {
+    return VectorFrame::kGrid;
+  }
+  return VectorFrame::kUnknown;
+}
+
 absl::StatusOr<Forecast> ReadWithLookups(int ncid, const std::string& path, const VelocityLookup& u,
                                          const VelocityLookup& v, const std::string& source,
                                          const ReadOptions& options) {
@@ -494,6 +521,27 @@ absl::StatusOr<Forecast> ReadGridded(int ncid, const std::string& path, int uid,
       absl::StatusOr<std::optional<Coords2d>> computed = ComputedCoords(ncid, path, uid);
       if (!computed.ok()) return computed.status();
       if (*computed) {
+        if (frame == VectorFrame::kUnknown && !(*computed)->mapping.empty()) {
+          // No standard_name on a grid_mapping grid: the names may say; else refuse.
+          frame = FrameFromVariableNames(uname, vname);
+          if (frame == VectorFrame::kUnknown) {
+            return IngestError(
+                IngestReason::kUnsupported,
+                absl::StrCat(path, ": '", uname, "' and '", vname, "' on the ",
+                             (*computed)->mapping,
+                             " grid_mapping have no standard_name, and their names do not say "
+                             "whether they are along the projection's x/y axes or east/north: "
+                             "pass --vector-frame grid (along x/y, usual for model output on a "
+                             "projection) or --vector-frame east-north, or set their "
+                             "standard_name (sea_water_x_/y_velocity or "
+                             "eastward_/northward_sea_water_velocity)"));
+          }
+          (*computed)->meta.emplace_back(
+              "ingest.vector_frame_rule",
+              absl::StrCat(frame == VectorFrame::kGrid ? "grid-relative" : "east/north",
+                           ", from the names '", uname, "'/'", vname,
+                           "' (no standard_name; override: --vector-frame)"));
+        }
         return ReadCurvilinear(ncid, path, uid, vid, dims, *uscale, *vscale, frame, source, options,
                                nullptr, &**computed);
       }

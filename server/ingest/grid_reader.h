@@ -97,6 +97,12 @@ enum class VectorFrame { kEastNorth, kGrid, kUnknown };
 // From a standard_name: grid_eastward_/grid_northward_ or an x / y word (x_sea_water_velocity,
 // sea_water_x_velocity) is kGrid; eastward / northward is kEastNorth; otherwise kUnknown.
 VectorFrame FrameFromStandardName(const std::string& standard_name);
+// The frame the names of components without standard_name say, by '_'-separated tokens in any
+// case: eastward/east/e in u and northward/north/n in v are east/north ("u_east", "v_north");
+// x in u and y in v, xi and eta, or grid in both are grid-relative ("x_velocity", "u_x",
+// "u_xi", "u_grid"); else kUnknown (plain "u"/"v", "uo"/"vo" say nothing). Used on grid_mapping
+// grids only.
+VectorFrame FrameFromVariableNames(const std::string& u_name, const std::string& v_name);
 
 // Land stored as exact zeros: over nt steps of n nodes each (u and v laid out step by step, NaN =
 // land), sets to NaN every node whose u and v are both exactly 0 at every step. Returns how many

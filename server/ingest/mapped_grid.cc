@@ -164,6 +164,16 @@ absl::Status Unsupported(const std::string& path, const std::string& what) {
 
 }  // namespace
 
+bool DecreasingProjectedAxis(int ncid, int dimid) {
+  const int id = CoordVar(ncid, dimid);
+  if (id < 0 || AxisOf(ncid, dimid) == 0) return false;
+  const size_t n = DimLen(ncid, dimid);
+  if (n < 2) return false;
+  std::vector<double> v(n);
+  if (nc_get_var_double(ncid, id, v.data()) != NC_NOERR) return false;
+  return v.back() < v.front();
+}
+
 absl::StatusOr<std::optional<Coords2d>> ComputedCoords(int ncid, const std::string& path, int uid) {
   std::string mapping_name;
   const int mid = MappingVar(ncid, uid, &mapping_name);
@@ -228,6 +238,7 @@ absl::StatusOr<std::optional<Coords2d>> ComputedCoords(int ncid, const std::stri
   }
   Coords2d c;
   c.dims = {ydim, xdim};
+  c.mapping = params.name;
   c.flip_x = axis[0].back() < axis[0].front();
   c.flip_y = axis[1].back() < axis[1].front();
   c.lon.resize(nx * ny);

@@ -31,10 +31,17 @@ struct Coords2d {
   std::vector<int> dims;         // {y dimension, x dimension} of u
   std::vector<double> lon, lat;  // degrees, ny * nx, lon[j * nx + i]; NaN: no position
   bool flip_x = false, flip_y = false;
+  std::string mapping;  // grid_mapping_name ("" for POP coordinates)
   std::vector<std::pair<std::string, std::string>> meta;  // e.g. "ingest.grid_mapping"
 };
 
 absl::StatusOr<std::optional<Coords2d>> ComputedCoords(int ncid, const std::string& path, int uid);
+
+// True when dimension `dimid` has a 1-D projected or rotated axis (the axes ComputedCoords
+// reads: projection_x/y_coordinate, grid_longitude/latitude, axis X/Y, or x/y/rlon/rlat/xc/yc)
+// whose values decrease along the index. For files with such axes beside their own 2-D lon/lat:
+// CF x_/y_ components point to increasing x/y there too.
+bool DecreasingProjectedAxis(int ncid, int dimid);
 
 }  // namespace hh::ingest
 
