@@ -4,6 +4,7 @@
 // speed, land where the masks say).
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -162,6 +163,15 @@ TEST(IngestCGridTest, NemoRefusalsNameTheFix) {
   absl::StatusOr<Forecast> two = ReadForecast({p.u, later.u}, o);
   ASSERT_FALSE(two.ok());
   EXPECT_NE(two.status().message().find("one U file"), std::string::npos) << two.status();
+  // ... names the exact commands that join them.
+  EXPECT_NE(two.status().message().find("`ncrcat " + p.u + " " + later.u + " grid_U_joined.nc`"),
+            std::string::npos)
+      << two.status();
+  EXPECT_NE(two.status().message().find("`hitchhike ingest grid_U_joined.nc --v-file "
+                                        "grid_V_joined.nc --mesh " +
+                                        p.mesh),
+            std::string::npos)
+      << two.status();
 }
 
 // ---- ROMS / CROCO ----
@@ -243,6 +253,39 @@ TEST(IngestCGridTest, RomsMaskOnTheWrongPointsIsRefused) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(IngestReasonName(r.status()), "GRID_MISMATCH");
   EXPECT_NE(r.status().message().find("mask_u"), std::string::npos) << r.status();
+}
+
+TEST(IngestCGridTest, RomsFacePositionsAreCheckedAgainstTheCGridConvention) {
+  RotatedGrid g;
+  const auto with_faces = [&g](double u_di, double v_dj) {
+    File f = MakeRoms(g, 1, 1.0, 0, 0, 0);
+    const int ny = g.ny, nx = g.nx;
+    f.vars.push_back(Field2("lon_u", {"eta_u", "xi_u"}, ny, nx - 1, 1,
+                            [&](int, int j, int i) { return g.At(j, i + u_di).first; }));
+    f.vars.push_back(Field2("lat_u", {"eta_u", "xi_u"}, ny, nx - 1, 1,
+                            [&](int, int j, int i) { return g.At(j, i + u_di).second; }));
+    f.vars.push_back(Field2("lon_v", {"eta_v", "xi_v"}, ny - 1, nx, 1,
+                            [&](int, int j, int i) { return g.At(j + v_dj, i).first; }));
+    f.vars.push_back(Field2("lat_v", {"eta_v", "xi_v"}, ny - 1, nx, 1,
+                            [&](int, int j, int i) { return g.At(j + v_dj, i).second; }));
+    return f;
+  };
+  // Halfway between rho(j, i) and rho(j, i + 1) (u), rho(j + 1, i) (v): read as before.
+  absl::StatusOr<Forecast> good = ReadForecast({Write("roms_faces", with_faces(0.5, 0.5))}, {});
+  ASSERT_TRUE(good.ok()) << good.status();
+  EXPECT_GT(CheckFlow(*good, g, 1.0, 0.0).flow, 20);
+  // u on the west faces (a file written with the other convention), or v on the rho points.
+  for (const auto& [u_di, v_dj, named] :
+       {std::tuple{-0.5, 0.5, "'lon_u'/'lat_u'"}, std::tuple{0.5, 0.0, "'lon_v'/'lat_v'"}}) {
+    absl::StatusOr<Forecast> r =
+        ReadForecast({Write("roms_faces_bad", with_faces(u_di, v_dj))}, {});
+    ASSERT_FALSE(r.ok()) << named;
+    EXPECT_EQ(IngestReasonName(r.status()), "GRID_MISMATCH");
+    EXPECT_NE(r.status().message().find(std::string(named) + " do not follow the ROMS/CROCO "
+                                                             "C-grid"),
+              std::string::npos)
+        << r.status();
+  }
 }
 
 // ---- --mask FILE[:VAR] ----

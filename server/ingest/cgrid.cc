@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "server/ingest/curvilinear.h"
 #include "server/ingest/errors.h"
 #include "server/ingest/file_check.h"
@@ -223,6 +224,68 @@ absl::StatusOr<int> Side(const Array2& flon, const Array2& flat, const Array2& t
                                   "the mesh_mask or coordinates file of this configuration?"));
 }
 
+// ROMS/CROCO face coordinates (lon_u/lat_u or lon_v/lat_v, when the file has them) must follow
+// the C-grid convention the reader assumes: face (j, i) halfway between rho(j, i) and
+// rho(j + dj, i + di). Refused (GRID_MISMATCH) when their shape is not the face array's or when
+// more than 10 % of the faces between two valid rho points are off the midpoint by more than a
+// quarter of the distance between those rho points.
+absl::Status CheckRomsFaces(int ncid, const std::string& path, const Array2& rlon,
+                            const Array2& rlat, const char* lon_name, const char* lat_name, int dj,
+                            int di) {
+  absl::StatusOr<Array2> flon = ReadLast2(ncid, lon_name, path);
+  if (!flon.ok()) return flon.status();
+  absl::StatusOr<Array2> flat = ReadLast2(ncid, lat_name, path);
+  if (!flat.ok()) return flat.status();
+  if (flon->empty() || flat->empty()) return absl::OkStatus();
+  const size_t fny = rlon.ny - dj, fnx = rlon.nx - di;
+  for (const Array2* a : {&*flon, &*flat}) {
+    if (a->ny != fny || a->nx != fnx) {
+      return ShapeError(absl::StrCat(path, ": '", VarName(ncid, a->varid), "'"), *a, fny, fnx,
+                        "ROMS/CROCO face coordinates must be on their own points (u: Ny x "
+                        "(Nx - 1), v: (Ny - 1) x Nx of lon_rho)");
+    }
+  }
+  size_t checked = 0, off = 0, first = 0;
+  double want_lon = 0, want_lat = 0;
+  for (size_t j = 0; j < fny; ++j) {
+    for (size_t i = 0; i < fnx; ++i) {
+      const size_t a = j * rlon.nx + i, b = (j + dj) * rlon.nx + (i + di), q = j * fnx + i;
+      const double lo0 = rlon.values[a], la0 = rlat.values[a];
+      const double dlon = std::remainder(rlon.values[b] - lo0, 360.0);
+      const double dlat = rlat.values[b] - la0;
+      const double c = std::cos((la0 + 0.5 * dlat) * kDegToRad);
+      const double cell = std::hypot(dlon * c, dlat);
+      if (!std::isfinite(cell) || cell <= 0 || !std::isfinite(flon->values[q]) ||
+          !std::isfinite(flat->values[q])) {
+        continue;
+      }
+      const double mlon = lo0 + 0.5 * dlon, mlat = la0 + 0.5 * dlat;
+      const double e =
+          std::hypot(std::remainder(flon->values[q] - mlon, 360.0) * c, flat->values[q] - mlat);
+      ++checked;
+      if (e > 0.25 * cell) {
+        if (off++ == 0) {
+          first = q;
+          want_lon = mlon;
+          want_lat = mlat;
+        }
+      }
+    }
+  }
+  if (checked == 0 || off * 10 <= checked) return absl::OkStatus();
+  const char* face = di == 1 ? "u" : "v";
+  return IngestError(
+      IngestReason::kGridMismatch,
+      absl::StrFormat("%s: '%s'/'%s' do not follow the ROMS/CROCO C-grid (%s(j, i) halfway "
+                      "between rho(j, i) and rho(%s)): %d of %d %s points are off, the first "
+                      "%s(%d, %d) at (%.5f, %.5f) instead of (%.5f, %.5f); the file's %s points "
+                      "do not fit lon_rho/lat_rho: interpolate u and v onto the rho points "
+                      "first, or fix %s/%s",
+                      path, lon_name, lat_name, face, di == 1 ? "j, i + 1" : "j + 1, i", off,
+                      checked, face, face, first / fnx, first % fnx, flon->values[first],
+                      flat->values[first], want_lon, want_lat, face, lon_name, lat_name));
+}
+
 absl::StatusOr<int> OpenOrSame(const std::string& path, const std::string& same_as, int same_id,
                                std::vector<std::unique_ptr<netcdf_util::NcCloser>>* closers) {
   if (path == same_as) return same_id;
@@ -274,6 +337,12 @@ absl::StatusOr<Forecast> ReadRomsCGrid(int ncid, const std::string& path, int ui
   absl::StatusOr<Array2> lat = ReadLast2(ncid, "lat_rho", path);
   if (!lat.ok()) return lat.status();
   const size_t ny = lon->ny, nx = lon->nx;
+  if (absl::Status s = CheckRomsFaces(ncid, path, *lon, *lat, "lon_u", "lat_u", 0, 1); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = CheckRomsFaces(ncid, path, *lon, *lat, "lon_v", "lat_v", 1, 0); !s.ok()) {
+    return s;
+  }
   Array2 masks[3];
   const char* const kMasks[3] = {"mask_rho", "mask_u", "mask_v"};
   const size_t shape[3][2] = {{ny, nx}, {fu->ny, fu->nx}, {fv->ny, fv->nx}};
@@ -339,11 +408,19 @@ absl::StatusOr<Forecast> ReadRomsCGrid(int ncid, const std::string& path, int ui
 absl::StatusOr<Forecast> ReadNemoCGrid(const std::vector<std::string>& paths,
                                        const ReadOptions& options) {
   if (paths.size() != 1) {
-    return IngestError(IngestReason::kUnsupported,
-                       absl::StrFormat("--v-file/--mesh go with one U file, got %d files: ingest "
-                                       "each U file with its own --v-file, or join the U files "
-                                       "(and the V files) along time first (ncrcat)",
-                                       paths.size()));
+    // Several U files per cycle: kept refused (pairing U and V files by time is the user's
+    // knowledge), with the commands that join them.
+    std::vector<std::string> shown;
+    for (size_t k = 0; k < paths.size() && k < 6; ++k) shown.push_back(paths[k]);
+    if (paths.size() > 6) shown.push_back("...");
+    const std::string mesh = options.mesh_file.empty() ? "" : " --mesh " + options.mesh_file;
+    return IngestError(
+        IngestReason::kUnsupported,
+        absl::StrFormat("--v-file/--mesh go with one U file, got %d files: join the U files along "
+                        "time first, `ncrcat %s grid_U_joined.nc`, the V files the same way "
+                        "(`ncrcat V_FILE... grid_V_joined.nc`, in the same order), then "
+                        "`hitchhike ingest grid_U_joined.nc --v-file grid_V_joined.nc%s ...`",
+                        paths.size(), absl::StrJoin(shown, " "), mesh));
   }
   const std::string& upath = paths[0];
   const std::string vpath = options.v_file.empty() ? upath : options.v_file;
