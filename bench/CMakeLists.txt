@@ -8,6 +8,12 @@ if(TARGET hh_storage AND TARGET hh_ingest)
     HH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
 
+# Ingest speed, curvilinear against regular (issue 12; docs/performance.md).
+if(TARGET hh_ingest)
+  add_executable(ingest_bench ingest_bench.cc)
+  target_link_libraries(ingest_bench PRIVATE hh_ingest)
+endif()
+
 # Metrics registry hot path (issue 4 §2: /metrics must cost nothing per request).
 add_executable(metrics_bench metrics_bench.cc)
 target_link_libraries(metrics_bench PRIVATE hh_metrics benchmark::benchmark_main)

@@ -80,47 +80,39 @@ V3 Unit(double lon_deg, double lat_deg) {
   return {std::cos(la) * std::cos(lo), std::cos(la) * std::sin(lo), std::sin(la)};
 }
 
-// The direction (radians counter-clockwise from east) of the grid's i axis (di = 1) or j axis
-// (dj = 1) at node (j, i): central differences of the 3-D node positions, second-order
-// one-sided at edges or next to invalid nodes, projected on the local east/north plane. NaN
-// where no neighbour along that axis is valid.
-double AxisAngle(const std::vector<double>& lon, const std::vector<double>& lat,
-                 const std::vector<uint8_t>& valid, int ny, int nx, int j, int i, int dj, int di) {
+// The grid's i axis (di = 1) or j axis (dj = 1) at node (j, i) as a 3-D vector: central
+// differences of the nodes' unit vectors `unit`, second-order one-sided at edges or next to
+// invalid nodes. False where no neighbour along that axis is valid.
+bool AxisVector(const std::vector<V3>& unit, const std::vector<uint8_t>& valid, int ny, int nx,
+                int j, int i, int dj, int di, V3* d) {
   auto at = [&](int k) -> std::optional<V3> {
     const int jj = j + k * dj, ii = i + k * di;
     if (jj < 0 || jj >= ny || ii < 0 || ii >= nx) return std::nullopt;
     const size_t q = static_cast<size_t>(jj) * nx + ii;
     if (!valid[q]) return std::nullopt;
-    return Unit(lon[q], lat[q]);
+    return unit[q];
   };
   const std::optional<V3> p0 = at(0), pm = at(-1), pp = at(1);
-  V3 d{0, 0, 0};
   if (pm && pp) {
-    d = {pp->x - pm->x, pp->y - pm->y, pp->z - pm->z};
+    *d = {pp->x - pm->x, pp->y - pm->y, pp->z - pm->z};
   } else if (pp) {
     if (const std::optional<V3> p2 = at(2)) {
-      d = {-3 * p0->x + 4 * pp->x - p2->x, -3 * p0->y + 4 * pp->y - p2->y,
-           -3 * p0->z + 4 * pp->z - p2->z};
+      *d = {-3 * p0->x + 4 * pp->x - p2->x, -3 * p0->y + 4 * pp->y - p2->y,
+            -3 * p0->z + 4 * pp->z - p2->z};
     } else {
-      d = {pp->x - p0->x, pp->y - p0->y, pp->z - p0->z};
+      *d = {pp->x - p0->x, pp->y - p0->y, pp->z - p0->z};
     }
   } else if (pm) {
     if (const std::optional<V3> m2 = at(-2)) {
-      d = {3 * p0->x - 4 * pm->x + m2->x, 3 * p0->y - 4 * pm->y + m2->y,
-           3 * p0->z - 4 * pm->z + m2->z};
+      *d = {3 * p0->x - 4 * pm->x + m2->x, 3 * p0->y - 4 * pm->y + m2->y,
+            3 * p0->z - 4 * pm->z + m2->z};
     } else {
-      d = {p0->x - pm->x, p0->y - pm->y, p0->z - pm->z};
+      *d = {p0->x - pm->x, p0->y - pm->y, p0->z - pm->z};
     }
   } else {
-    return std::numeric_limits<double>::quiet_NaN();
+    return false;
   }
-  const size_t q = static_cast<size_t>(j) * nx + i;
-  const double lo = lon[q] * kDegToRad, la = lat[q] * kDegToRad;
-  const double de = -std::sin(lo) * d.x + std::cos(lo) * d.y;
-  const double dn =
-      -std::sin(la) * std::cos(lo) * d.x - std::sin(la) * std::sin(lo) * d.y + std::cos(la) * d.z;
-  if (de == 0 && dn == 0) return std::numeric_limits<double>::quiet_NaN();
-  return std::atan2(dn, de);
+  return true;
 }
 
 // A 2-D variable named `angle` (any case) on the coordinates' dimensions, or -1.
@@ -157,16 +149,32 @@ Rotation GridRotation(const std::vector<double>& angle_rad, const std::vector<do
     }
     return r;
   }
+  // The i axis' direction from east, projected on each node's east/north plane; the grid is
+  // left-handed where the j axis lies clockwise of it. The nodes' unit vectors are computed once
+  // (the trigonometry was most of an ORCA-size ingest).
+  std::vector<V3> unit(n);
+  for (size_t q = 0; q < n; ++q) unit[q] = valid[q] ? Unit(lon[q], lat[q]) : V3{0, 0, 0};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const size_t q = static_cast<size_t>(j) * nx + i;
-      const double ai = valid[q] ? AxisAngle(lon, lat, valid, ny, nx, j, i, 0, 1)
-                                 : std::numeric_limits<double>::quiet_NaN();
-      const double aj = valid[q] ? AxisAngle(lon, lat, valid, ny, nx, j, i, 1, 0)
-                                 : std::numeric_limits<double>::quiet_NaN();
-      r.cos[q] = std::cos(ai);
-      r.sin[q] = std::sin(ai);
-      if (std::isfinite(aj) && std::sin(aj - ai) < 0) r.hand[q] = -1.0;
+      r.cos[q] = r.sin[q] = nan;
+      V3 di{0, 0, 0}, dj{0, 0, 0};
+      if (!valid[q] || !AxisVector(unit, valid, ny, nx, j, i, 0, 1, &di)) continue;
+      double sin_lo = 0, cos_lo = 0, sin_la = 0, cos_la = 0;
+      sincos(lon[q] * kDegToRad, &sin_lo, &cos_lo);
+      sincos(lat[q] * kDegToRad, &sin_la, &cos_la);
+      const auto east = [&](const V3& d) { return -sin_lo * d.x + cos_lo * d.y; };
+      const auto north = [&](const V3& d) {
+        return -sin_la * cos_lo * d.x - sin_la * sin_lo * d.y + cos_la * d.z;
+      };
+      const double ie = east(di), in = north(di), norm = std::hypot(ie, in);
+      if (norm == 0) continue;
+      r.cos[q] = ie / norm;
+      r.sin[q] = in / norm;
+      if (AxisVector(unit, valid, ny, nx, j, i, 1, 0, &dj) && ie * north(dj) - in * east(dj) < 0) {
+        r.hand[q] = -1.0;
+      }
     }
   }
   return r;
