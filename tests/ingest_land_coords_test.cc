@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -235,6 +236,23 @@ TEST_F(IngestLayoutsCliTest, IngestRecordsZeroLandAndTakesZeroIsWater) {
   EXPECT_NE(js.out.find("\"steady\": false"), std::string::npos) << js.out;
   test::RunResult w = RunOk({"ingest", file, "--data-dir", Path("d2"), "--zero-is-water"});
   EXPECT_EQ(w.err.find("zero_land"), std::string::npos) << w.err;
+  // The same bytes with another reader flag are another forecast in the same catalogue (the
+  // options are part of the content hash); the same flag again is the same one.
+  test::RunResult w1 = RunOk({"ingest", file, "--data-dir", Path("d1"), "--zero-is-water"});
+  EXPECT_NE(w1.out.substr(0, w1.out.find(' ')), id) << w1.out;
+  EXPECT_NE(w1.out.find("ingested"), std::string::npos) << w1.out;
+  test::RunResult w2 = RunOk({"ingest", file, "--data-dir", Path("d1"), "--zero-is-water"});
+  EXPECT_NE(w2.out.find("already catalogued"), std::string::npos) << w2.out;
+  // Bad flag values exit 2 naming the flag (the shared option parser, reader_options.h).
+  for (const auto& [flag, value, message] :
+       {std::tuple<std::string, std::string, std::string>{"--vector-frame", "sideways",
+                                                          "error: --vector-frame: must be auto"},
+        {"--grid-deg", "20", "error: --grid-deg: must be a number in [0, 10]"},
+        {"--valid-time", "noon", "error: --valid-time: "}}) {
+    test::RunResult b = Run({"ingest", file, "--data-dir", Path("d4"), flag, value});
+    EXPECT_TRUE(b.exited && b.exit_code == 2) << b.err;
+    EXPECT_NE(b.err.find(message), std::string::npos) << b.err;
+  }
 
   const std::string still = Path("all_zero.nc");
   WriteFile(still,
