@@ -203,6 +203,17 @@ TEST(IngestErrorsTest, MissingVariable) {
   ReadOptions o;
   o.u_var = "nope";
   EXPECT_EQ(Reason({Write("explicit", t)}, o), "MISSING_VARIABLE");
+  // --source cmems on a file with uo but no vo names vo, not the other pair (utotal).
+  Spec c;
+  c.u_name = "uo";
+  c.omit_v = true;
+  ReadOptions cmems;
+  cmems.source = "cmems";
+  absl::StatusOr<Forecast> r = ReadForecast({Write("uo_only", c)}, cmems);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(IngestReasonName(r.status()), "MISSING_VARIABLE");
+  EXPECT_NE(r.status().message().find("looked for vo"), std::string::npos) << r.status();
+  EXPECT_EQ(r.status().message().find("utotal"), std::string::npos) << r.status();
 }
 
 TEST(IngestErrorsTest, TimeOrder) {

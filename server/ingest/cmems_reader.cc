@@ -23,9 +23,16 @@ class CmemsReaderImpl : public ForecastReader {
                              .standard_name_words = {},
                              .names = {"vo", "vtotal"},
                              .direction = "northward"};
-    if (!ingest::HasVar(ncid, "uo") || !ingest::HasVar(ncid, "vo")) {
+    // One pair: uo/vo when both are there, else utotal/vtotal when both are, else the pair of
+    // which one half is there (so that a refusal names the missing half, not the other pair).
+    const bool uo = ingest::HasVar(ncid, "uo"), vo = ingest::HasVar(ncid, "vo");
+    const bool ut = ingest::HasVar(ncid, "utotal"), vt = ingest::HasVar(ncid, "vtotal");
+    if (!(uo && vo) && ((ut && vt) || (!uo && !vo))) {
       u.names = {"utotal"};
       v.names = {"vtotal"};
+    } else if (!(uo && vo)) {
+      u.names = {"uo"};
+      v.names = {"vo"};
     }
     return ingest::ReadWithLookups(ncid, path, u, v, name(), options);
   }
