@@ -285,7 +285,9 @@ TEST_F(CliDataTest, EverySampleGetsItsOwnIdSourceAndIssuedFlags) {
   EXPECT_TRUE(std::regex_search(lines[0], std::regex("^error: [A-Z_]+: "))) << lines[0];
   EXPECT_TRUE(ListEntries(d2).empty());
 
-  // --issued replaces the issue part of the id (fresh dir: same content would be a duplicate).
+  // --issued replaces the issue part of the id. Reader options are part of the content hash
+  // (docs/data.md "Reader options"), so the hash part differs too and the same bytes with
+  // another --issued are another forecast, not a duplicate that keeps the old issue time.
   const auto [plain_id, p1] = Ingest({kRtofs}, Path("data3"));
   const auto [issued_id, p2] =
       Ingest({kRtofs}, Path("data4"), {"--issued", "2024-10-27T00:00:00Z"});
@@ -293,8 +295,11 @@ TEST_F(CliDataTest, EverySampleGetsItsOwnIdSourceAndIssuedFlags) {
   EXPECT_FALSE(p2);
   EXPECT_EQ(issued_id.rfind("fc-hycom-20241027T0000Z-", 0), 0u) << issued_id;
   EXPECT_NE(issued_id, plain_id);
-  // The hash part is the same content hash.
-  EXPECT_EQ(issued_id.substr(issued_id.rfind('-')), plain_id.substr(plain_id.rfind('-')));
+  EXPECT_NE(issued_id.substr(issued_id.rfind('-')), plain_id.substr(plain_id.rfind('-')));
+  const auto [issued_again, p3] =
+      Ingest({kRtofs}, Path("data3"), {"--issued", "2024-10-27T00:00:00Z"});
+  EXPECT_FALSE(p3) << "taken for the plain ingest already in data3";
+  EXPECT_EQ(issued_again, issued_id);
   const std::vector<std::string> rows4 = ListEntries(Path("data4"));
   ASSERT_EQ(rows4.size(), 1u);
   EXPECT_EQ(Str(rows4[0], "issue_time"), "2024-10-27T00:00:00Z");
