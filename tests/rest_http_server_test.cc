@@ -518,8 +518,10 @@ TEST_F(SaturationTest, AKeptAliveConnectionOfAKeyOverItsBudgetIsNotRead) {
     fds_.push_back(kept);
     ASSERT_TRUE(test::RawSend(kept, get));
     ASSERT_EQ(test::RawRead(kept, 5).status, 200);  // The key had a free slot.
+    // Counted before the send: the handler may enter before this thread reads blocked_ again.
+    const int blocked_before = blocked_.load();
     const int blocker = Send("/v1/block", key);
-    ASSERT_NO_FATAL_FAILURE(WaitBlocked(blocked_.load() + 1));
+    ASSERT_NO_FATAL_FAILURE(WaitBlocked(blocked_before + 1));
     ASSERT_TRUE(test::RawSend(kept, get));  // Its key's one slot is taken by the blocker.
     const HttpServerStats parked =
         WaitStats([&](const HttpServerStats& s) { return s.parked_total == before + 1; });

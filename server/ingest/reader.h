@@ -89,7 +89,7 @@ struct ReadOptions {
   // The ingest fails with DEADLINE_EXCEEDED past this time, by the clock `now` (empty:
   // absl::Now; a test may pass its own).
   absl::Time deadline = absl::InfiniteFuture();
-  std::function<absl::Time()> now;
+  std::function<absl::Time()> now = nullptr;
   // Values one NetCDF read of a velocity slice may ask for at most (the deadline is checked
   // between reads; 8 MiB of doubles by default); 0 = the whole slice in one read.
   size_t max_cells_per_read = size_t{1} << 20;
