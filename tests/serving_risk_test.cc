@@ -216,6 +216,74 @@ TEST_F(StrandingRiskTest, VesselSchedulesCarryTheRiskLevelOverSbd) {
   EXPECT_EQ(wire::DecodeHeadingSchedule(quiet.sbd_message())->risk, wire::RiskLevel::kNotAssessed);
 }
 
+// BatchGetStrandingRisk: every vessel of the operator when none is listed, in name order, each
+// with its own answer or its own error; a listed vessel of another operator, a duplicate or too
+// many names refuse the whole call.
+TEST_F(StrandingRiskTest, BatchAnswersEveryVesselOrSaysWhyNot) {
+  for (const std::string id : {"b", "a", "c"}) {
+    v1::RegisterVesselRequest reg;
+    reg.set_parent("operators/acme");
+    reg.set_vessel_id(id);
+    reg.set_mission(kMission);
+    v1::Vessel v;
+    ASSERT_TRUE(rig_.api->RegisterVessel(acme_, reg, &v).ok());
+    if (id == "c") continue;  // no fix: its entry says so
+    v1::ReportPositionRequest rep;
+    rep.set_name("operators/acme/vessels/" + id);
+    rep.mutable_position()->set_lon_deg(kStartLon);
+    rep.mutable_position()->set_lat_deg(kStartLat);
+    *rep.mutable_time() = FromUnixSeconds(kT0 + 1800);
+    v1::ReportPositionResponse rr;
+    ASSERT_TRUE(rig_.api->ReportPosition(acme_, rep, &rr).ok());
+  }
+  v1::BatchStrandingRiskRequest r;
+  r.set_parent("operators/acme");
+  r.set_policy(v1::StrandingRiskRequest::FLOATING);
+  r.set_horizon_hours(48);
+  v1::BatchStrandingRiskResponse out;
+  ASSERT_TRUE(rig_.api->BatchGetStrandingRisk(acme_, r, &out).ok());
+  ASSERT_EQ(out.results_size(), 3);
+  EXPECT_EQ(out.results(0).vessel(), "operators/acme/vessels/a");
+  EXPECT_EQ(out.results(1).vessel(), "operators/acme/vessels/b");
+  EXPECT_EQ(out.results(2).vessel(), "operators/acme/vessels/c");
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(out.results(k).has_risk()) << out.results(k).error_message();
+    EXPECT_EQ(out.results(k).error_code(), 0);
+    EXPECT_EQ(out.results(k).risk().policy(), "floating");
+    EXPECT_DOUBLE_EQ(out.results(k).risk().horizon_hours(), 48);
+  }
+  // The same start as a single call: the same answer.
+  v1::StrandingRiskRequest one;
+  one.set_vessel("operators/acme/vessels/a");
+  one.set_policy(v1::StrandingRiskRequest::FLOATING);
+  one.set_horizon_hours(48);
+  v1::StrandingRisk single;
+  ASSERT_TRUE(rig_.api->GetStrandingRisk(acme_, one, &single).ok());
+  EXPECT_EQ(single.probability(), out.results(0).risk().probability());
+  EXPECT_FALSE(out.results(2).has_risk());
+  EXPECT_EQ(out.results(2).error_code(), static_cast<int>(absl::StatusCode::kFailedPrecondition));
+  EXPECT_NE(out.results(2).error_message().find("no position"), std::string::npos);
+
+  v1::BatchStrandingRiskRequest listed = r;
+  listed.add_vessels("operators/acme/vessels/b");
+  v1::BatchStrandingRiskResponse just_b;
+  ASSERT_TRUE(rig_.api->BatchGetStrandingRisk(acme_, listed, &just_b).ok());
+  ASSERT_EQ(just_b.results_size(), 1);
+  EXPECT_EQ(just_b.results(0).vessel(), "operators/acme/vessels/b");
+  listed.add_vessels("operators/acme/vessels/b");
+  EXPECT_EQ(rig_.api->BatchGetStrandingRisk(acme_, listed, &just_b).code(),
+            absl::StatusCode::kInvalidArgument);
+  v1::BatchStrandingRiskRequest foreign = r;
+  foreign.add_vessels("operators/other/vessels/x");
+  EXPECT_EQ(rig_.api->BatchGetStrandingRisk(acme_, foreign, &just_b).code(),
+            absl::StatusCode::kPermissionDenied);
+  v1::BatchStrandingRiskRequest many = r;
+  for (int k = 0; k < 101; ++k) many.add_vessels("operators/acme/vessels/v" + std::to_string(k));
+  const absl::Status too_many = rig_.api->BatchGetStrandingRisk(acme_, many, &just_b);
+  EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(too_many.message().find("--max-risk-batch"), std::string::npos);
+}
+
 TEST(RiskCache, KeepsTheMostRecentlyUsedAnswers) {
   RiskCache cache(2);
   v1::StrandingRisk a, b, c;

@@ -219,6 +219,17 @@ inline std::vector<CrossTenantCase> CrossTenantCases(const TenancyNames& n) {
     add("PlanningService", "GetStrandingRisk", "the victim's mission", r);
   }
   {
+    auto r = std::make_shared<v1::BatchStrandingRiskRequest>();
+    r->set_parent(vp);
+    add("PlanningService", "BatchGetStrandingRisk", "parent of the victim, every vessel", r);
+  }
+  {
+    auto r = std::make_shared<v1::BatchStrandingRiskRequest>();
+    r->set_parent(ap);
+    r->add_vessels(vv);
+    add("PlanningService", "BatchGetStrandingRisk", "attacker's own parent, victim's vessel", r);
+  }
+  {
     auto r = std::make_shared<v1::CreateWhatIfRequest>();
     r->set_mission(vm);
     add("PlanningService", "CreateWhatIf", "the victim's mission", r);

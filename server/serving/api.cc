@@ -117,6 +117,7 @@ Api::Api(Backend* backend, ApiLimits limits)
   methods_[ps + "ComputeHeading"] = Bind(this, &Api::ComputeHeading);
   methods_[ps + "GetTimeToReach"] = Bind(this, &Api::GetTimeToReach);
   methods_[ps + "GetStrandingRisk"] = Bind(this, &Api::GetStrandingRisk);
+  methods_[ps + "BatchGetStrandingRisk"] = Bind(this, &Api::BatchGetStrandingRisk);
   methods_[ps + "ExportValue"] = Bind(this, &Api::ExportValue);
   methods_[ps + "GetHeadingSchedule"] = Bind(this, &Api::GetHeadingSchedule);
   methods_[ps + "CreateWhatIf"] = Bind(this, &Api::CreateWhatIf);

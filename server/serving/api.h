@@ -66,6 +66,8 @@ struct ApiLimits {
   // catalogue's forecast-against-analysis history).
   int max_risk_members = 256;
   double risk_error_rmse_mps = 0.2;
+  // Most vessels in one BatchGetStrandingRisk.
+  int max_risk_batch = 100;
   // Stranding-risk answers kept for repeated polls (RiskCache; 0: none).
   int risk_cache_entries = 4096;
 };
@@ -136,6 +138,10 @@ class Api {
   // Stranding risk of a vessel or of a mission's position (api_risk.cc).
   absl::Status GetStrandingRisk(const Caller& c, const hitchhike::v1::StrandingRiskRequest& r,
                                 hitchhike::v1::StrandingRisk* out);
+  // The same for many vessels of one operator; one vessel's failure is its entry's error.
+  absl::Status BatchGetStrandingRisk(const Caller& c,
+                                     const hitchhike::v1::BatchStrandingRiskRequest& r,
+                                     hitchhike::v1::BatchStrandingRiskResponse* out);
   // A what-if operation on a mission the caller owns (whatif.h; per-operator and queue limits
   // give RESOURCE_EXHAUSTED).
   absl::Status CreateWhatIf(const Caller& c, const hitchhike::v1::CreateWhatIfRequest& r,

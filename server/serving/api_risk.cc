@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -138,6 +140,49 @@ absl::Status Api::GetStrandingRisk(const Caller& c, const v1::StrandingRiskReque
   if (!risk.ok()) return risk.status();
   *out = *std::move(risk);
   *out->mutable_provenance() = MakeProvenance(**mv, *snap, backend_->Now());
+  return absl::OkStatus();
+}
+
+absl::Status Api::BatchGetStrandingRisk(const Caller& c, const v1::BatchStrandingRiskRequest& r,
+                                        v1::BatchStrandingRiskResponse* out) {
+  if (absl::Status s = CheckOwner(c, "parent", r.parent(), ""); !s.ok()) return s;
+  std::vector<std::string> vessels(r.vessels().begin(), r.vessels().end());
+  if (vessels.empty()) {
+    for (const v1::Vessel& v : backend_->snapshot()->ListVessels(c.operator_id)) {
+      vessels.push_back(v.name());
+    }
+  }
+  if (static_cast<int>(vessels.size()) > limits_.max_risk_batch) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%d vessels, at most %d per call (--max-risk-batch): list them in several calls",
+        vessels.size(), limits_.max_risk_batch));
+  }
+  // Every name first: one of another operator (or outside parent) refuses the whole call.
+  std::set<std::string> seen;
+  for (const std::string& v : vessels) {
+    if (absl::Status s = CheckOwner(c, "vessels", v, "vessels"); !s.ok()) return s;
+    if (!seen.insert(v).second) {
+      return absl::InvalidArgumentError("vessels: " + v + " is listed twice");
+    }
+  }
+  for (const std::string& v : vessels) {
+    v1::VesselStrandingRisk* e = out->add_results();
+    e->set_vessel(v);
+    absl::Status s = CheckDeadline(c);
+    if (s.ok()) {
+      v1::StrandingRiskRequest one;
+      one.set_vessel(v);
+      one.set_policy(r.policy());
+      one.set_horizon_hours(r.horizon_hours());
+      one.set_members(r.members());
+      s = GetStrandingRisk(c, one, e->mutable_risk());
+    }
+    if (!s.ok()) {
+      e->clear_risk();
+      e->set_error_code(static_cast<int>(s.code()));
+      e->set_error_message(std::string(s.message()));
+    }
+  }
   return absl::OkStatus();
 }
 

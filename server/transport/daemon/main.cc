@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
   app.add_option("--risk-error-rmse-mps", o.limits.risk_error_rmse_mps,
                  "forecast-error RMSE of the stranding-risk ensembles")
       ->check(CLI::Range(0.0, 5.0));
+  app.add_option("--max-risk-batch", o.limits.max_risk_batch,
+                 "most vessels in one BatchGetStrandingRisk")
+      ->check(CLI::Range(1, 10000));
   app.add_option("--risk-cache-entries", o.limits.risk_cache_entries,
                  "stranding-risk answers kept for repeated polls (0 = none)")
       ->check(CLI::Range(0, 1 << 20));
