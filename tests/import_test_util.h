@@ -1,5 +1,6 @@
-// Helpers of the import tests (serving_import_test, serving_import_crash_test): a small valid
-// forecast as the bytes of a CF NetCDF upload, and the sorted names in a directory.
+// Helpers of the import tests (serving_import_test, serving_import_crash_test,
+// serving_import_options_test): a small valid forecast as the bytes of a CF NetCDF upload, the
+// sorted names in a directory, and an operation once done.
 #ifndef HITCHHIKE_TESTS_IMPORT_TEST_UTIL_H_
 #define HITCHHIKE_TESTS_IMPORT_TEST_UTIL_H_
 
@@ -10,9 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "hitchhike/v1/operations.pb.h"
 #include "server/ingest/netcdf/netcdf_currents.h"
 #include "server/planning/flow/analytic.h"
+#include "server/serving/api.h"
 #include "tests/cli_util.h"
+#include "tests/wait_util.h"
 
 namespace hh::test {
 
@@ -26,6 +30,17 @@ inline std::string ForecastBytes(const std::string& dir, double t0, double lon0 
   const std::string path = dir + "/src.nc";
   EXPECT_TRUE(WriteCfCurrents(*flow, path).ok());
   return ReadWhole(path);
+}
+
+// The operation `name` once done (fails the test after the wait timeout).
+inline hitchhike::v1::Operation WaitDone(serving::Api& api, const serving::Caller& caller,
+                                         const std::string& name) {
+  hitchhike::v1::Operation op;
+  hitchhike::v1::GetOperationRequest g;
+  g.set_name(name);
+  EXPECT_TRUE(WaitUntil([&] { return api.GetOperation(caller, g, &op).ok() && op.done(); },
+                        name + " done"));
+  return op;
 }
 
 // The file names in `dir`, sorted; empty when it does not exist.

@@ -59,6 +59,18 @@ class FairShareE2eTest : public ServerE2eTest {
     FAIL() << "victim/m1 not READY: " << m.ShortDebugString() << "\n" << server_->Log();
   }
 
+  // A daemon with `flags`, the GOFS forecast, and a READY mission m1 for the flooder (the
+  // fixture's key) and for the victim.
+  void StartWithMissions(const std::vector<std::string>& flags) {
+    ASSERT_NO_FATAL_FAILURE(StartServer(flags));
+    ASSERT_NO_FATAL_FAILURE(ImportGofs());
+    ASSERT_NO_FATAL_FAILURE(CreateMission());
+    RestResult created = Rest("POST", "/v1/operators/victim/missions", victim_, kMissionBody);
+    ASSERT_EQ(created.status, 200) << created.body;
+    WaitReady();
+    ASSERT_NO_FATAL_FAILURE(WaitVictimReady());
+  }
+
   v1::ComputeHeadingRequest HeadingRequest(const std::string& mission) {
     v1::ComputeHeadingRequest req;
     req.set_mission(mission);
@@ -145,16 +157,10 @@ class RestFlood {
 };
 
 TEST_F(FairShareE2eTest, AFloodingKeyIsLimitedAndTheVictimIsAlwaysServed) {
-  ASSERT_NO_FATAL_FAILURE(StartServer(
+  ASSERT_NO_FATAL_FAILURE(StartWithMissions(
       {"--http-threads", "2", "--http-max-queued", "8", "--http-max-in-flight-per-key", "0",
        "--grpc-threads", "2", "--grpc-max-queued", "8", "--grpc-max-queued-per-key", "0",
        "--max-in-flight-per-key", "0", "--rate-query-per-s", "0", "--grpc-inline-per-key", "0"}));
-  ASSERT_NO_FATAL_FAILURE(ImportGofs());
-  ASSERT_NO_FATAL_FAILURE(CreateMission());
-  RestResult created = Rest("POST", "/v1/operators/victim/missions", victim_, kMissionBody);
-  ASSERT_EQ(created.status, 200) << created.body;
-  WaitReady();
-  ASSERT_NO_FATAL_FAILURE(WaitVictimReady());
 
   // REST flooder: kRestConnections keep-alive connections, each sending the next request as soon
   // as the previous one is answered.
@@ -294,15 +300,9 @@ TEST_F(FairShareE2eTest, AFloodingKeyIsLimitedAndTheVictimIsAlwaysServed) {
 // the server: connections parked (> 0) and kept-alive requests read while their key had no free
 // slot (0).
 TEST_F(FairShareE2eTest, AFloodingKeysConnectionsBeyondItsBudgetAreNotRead) {
-  ASSERT_NO_FATAL_FAILURE(
-      StartServer({"--http-threads", "2", "--http-max-queued", "64", "--http-max-in-flight-per-key",
-                   "4", "--max-in-flight-per-key", "0", "--rate-query-per-s", "0"}));
-  ASSERT_NO_FATAL_FAILURE(ImportGofs());
-  ASSERT_NO_FATAL_FAILURE(CreateMission());
-  RestResult created = Rest("POST", "/v1/operators/victim/missions", victim_, kMissionBody);
-  ASSERT_EQ(created.status, 200) << created.body;
-  WaitReady();
-  ASSERT_NO_FATAL_FAILURE(WaitVictimReady());
+  ASSERT_NO_FATAL_FAILURE(StartWithMissions(
+      {"--http-threads", "2", "--http-max-queued", "64", "--http-max-in-flight-per-key", "4",
+       "--max-in-flight-per-key", "0", "--rate-query-per-s", "0"}));
 
   Tally flood;
   RestFlood flooder(server_->http_port(), acme_, /*connections=*/24, &flood);

@@ -59,14 +59,7 @@ class ImportOptionsTest : public ::testing::Test {
     if (absl::Status s = api_->ImportForecast(admin_, r, &op); !s.ok()) return s;
     return Done(op.name());
   }
-  v1::Operation Done(const std::string& name) {
-    v1::Operation op;
-    v1::GetOperationRequest g;
-    g.set_name(name);
-    EXPECT_TRUE(test::WaitUntil(
-        [&] { return api_->GetOperation(admin_, g, &op).ok() && op.done(); }, name + " done"));
-    return op;
-  }
+  v1::Operation Done(const std::string& name) { return test::WaitDone(*api_, admin_, name); }
   // The forecast an operation imported, as stored.
   test::ReadDirection Direction(const v1::Operation& op, std::string* id = nullptr) {
     v1::ImportForecastResponse resp;

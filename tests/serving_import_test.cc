@@ -58,14 +58,7 @@ class ImportTest : public ::testing::Test {
     return api_->ImportForecast(admin_, r, op);
   }
   // The operation once done (fails the test after the wait timeout).
-  v1::Operation Done(const std::string& name) {
-    v1::Operation op;
-    v1::GetOperationRequest g;
-    g.set_name(name);
-    EXPECT_TRUE(test::WaitUntil(
-        [&] { return api_->GetOperation(admin_, g, &op).ok() && op.done(); }, name + " done"));
-    return op;
-  }
+  v1::Operation Done(const std::string& name) { return test::WaitDone(*api_, admin_, name); }
   std::string data() const { return dir_ + "/data"; }
 
   std::string dir_;
