@@ -139,15 +139,24 @@ TEST_F(SlowClientsTest, IdleKeepAliveConnectionsDoNotDelayANewRequest) {
 
 TEST_F(SlowClientsTest, PerIpConnectionLimitRefusesWith429) {
   ASSERT_NO_FATAL_FAILURE(StartServer({"--http-max-connections-per-ip", "20"}));
-  for (int i = 0; i < 20; ++i) {
+  // Twenty accepted (and counted) connections, each answering a request. The readiness probe's
+  // connection may still be counted for a moment after the probe closed it (the server sees the
+  // close on its loop), so a refusal among these twenty is retried until a deadline.
+  const auto open_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (fds_.size() < 20) {
     const int fd = RawConnect(server_->http_port());
     ASSERT_GE(fd, 0);
-    fds_.push_back(fd);
-  }
-  // Make sure all 20 are accepted (and counted): each answers a request.
-  for (int fd : fds_) {
     ASSERT_TRUE(RawSend(fd, "GET /v1/health HTTP/1.1\r\nHost: t\r\n\r\n"));
-    ASSERT_EQ(RawRead(fd, 10).status, 200);
+    const int status = RawRead(fd, 10).status;
+    if (status == 200) {
+      fds_.push_back(fd);
+      continue;
+    }
+    ::close(fd);
+    ASSERT_EQ(status, 429);
+    ASSERT_LT(std::chrono::steady_clock::now(), open_deadline)
+        << "still refused with " << fds_.size();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   RawResponse refused = RawRoundTrip(server_->http_port(), kHealth);
   EXPECT_EQ(refused.status, 429) << refused.head;
