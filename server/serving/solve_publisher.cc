@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -11,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "server/ingest/bathy/data_dir_obstacles.h"
 #include "server/ingest/bathy/distance.h"
+#include "server/planning/flow/planning_grid.h"
 #include "server/planning/hj/avoid.h"
 #include "server/planning/hj/mission_solve.h"
 #include "server/planning/hj/reach_problem.h"
@@ -38,25 +38,19 @@ namespace {
 absl::StatusOr<ValueFunction> InevitableSet(const FlowField& f, const ValueFunction& vf,
                                             double u_max_mps, double t0, double horizon_s,
                                             const SolverOptions& base) {
-  const LonLatGrid &b = vf.grid(), &fg = f.grid();
-  const int i0 = std::max(0, static_cast<int>(std::floor(fg.FracLon(b.lon0_deg) + 1e-6)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(fg.FracLat(b.lat0_deg) + 1e-6)));
-  const int i1 =
-      std::min(fg.nlon - 1, static_cast<int>(std::ceil(fg.FracLon(b.lon_max_deg()) - 1e-6)));
-  const int j1 =
-      std::min(fg.nlat - 1, static_cast<int>(std::ceil(fg.FracLat(b.lat_max_deg()) - 1e-6)));
-  if (i1 <= i0 || j1 <= j0) return absl::OutOfRangeError("the value box is outside the forecast");
-  auto grid = LonLatGrid::Create(fg.lon_deg(i0), fg.lat_deg(j0), fg.dlon_deg, fg.dlat_deg,
-                                 i1 - i0 + 1, j1 - j0 + 1);
-  if (!grid.ok()) return grid.status();
-  auto cut = RegridFlow(f, *grid);
+  // The value box is already on the forecast's nodes: cut it there, unrefined.
+  const TargetDisk& tg = vf.meta().target;
+  auto cut = PlanningFlowFor(
+      f, tg.lon_deg, tg.lat_deg, tg.radius_m, u_max_mps, horizon_s,
+      PlanningGridOptions{.min_target_cells = 1e-9, .operating_area = vf.grid().Box()});
   if (!cut.ok()) return cut.status();
   SolverOptions o = base;
   o.scheme = SpatialScheme::kFirstOrder;
   o.time_scheme = TimeScheme::kRk1;
   o.output_interval_s = 3 * 3600.0;
   o.progress = nullptr;
-  return SolveAvoid(*cut, AvoidClearanceM(*cut, DistanceToObstacleKm(*grid, cut->land_mask())),
+  const FlowField& box = cut->flow;
+  return SolveAvoid(box, AvoidClearanceM(box, DistanceToObstacleKm(box.grid(), box.land_mask())),
                     u_max_mps, t0, horizon_s, o);
 }
 
