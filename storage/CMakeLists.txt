@@ -7,6 +7,7 @@ add_library(hh_storage
   blob.cc
   forecast_blob.cc
   value_blob.cc
+  risk_map_blob.cc
   sqlite_util.cc
   catalog.cc
   sqlite_catalog.cc

@@ -10,8 +10,8 @@
 //   (F arrays of T*nlat*nlon float32, each laid out (time, lat, lon) like FlowField; field f
 //   starts at fields_offset + f*T*nlat*nlon*4), mask (nlat*nlon uint8, 1 = land/obstacle), meta
 //   (a list of (key, value) strings, each u32 length + bytes; keys may repeat).
-// - Forecasts are kind 1 with F = 2 (u, v in m/s); value functions will be kind 2 with F = 1
-//   (J slices) and the obstacle mask.
+// - Forecasts are kind 1 with F = 2 (u, v in m/s); value functions are kind 2 with F = 1 (J
+//   slices) and the obstacle mask; regional risk maps are kind 3 (storage/risk_map_blob.h).
 // - MappedBlob::Open maps the file read-only and verifies magic, version, header checksum,
 //   section bounds and (unless told not to) the payload checksum. Any mismatch is a DataLoss
 //   error naming the file; an unknown version is also DataLoss (never guessed at). The arrays
@@ -40,7 +40,7 @@ inline constexpr uint32_t kBlobFormatVersion = 1;
 inline constexpr size_t kBlobHeaderSize = 192;
 inline constexpr size_t kBlobAlignment = 64;
 
-enum class BlobKind : uint32_t { kForecast = 1, kValueFunction = 2 };
+enum class BlobKind : uint32_t { kForecast = 1, kValueFunction = 2, kRiskMap = 3 };
 enum class BlobDtype : uint32_t { kFloat32 = 1 };
 
 using BlobMeta = std::vector<std::pair<std::string, std::string>>;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
@@ -69,6 +70,27 @@ absl::Status WriteFileAtomically(const std::string& path, const std::string& con
     return s;
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> PublishFileDurably(
+    const std::string& dir, const std::string& file,
+    const std::function<absl::Status(const std::string& tmp_path)>& write) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return absl::InternalError("cannot create " + dir + ": " + ec.message());
+  absl::StatusOr<std::string> abs_dir = AbsolutePath(dir);
+  if (!abs_dir.ok()) return abs_dir.status();
+  const std::string path = *abs_dir + "/" + file;
+  const std::string tmp = path + ".tmp";
+  absl::Status s = write(tmp);
+  if (s.ok()) s = FsyncPath(tmp, /*directory=*/false);
+  if (s.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) s = ErrnoError("rename " + tmp);
+  if (!s.ok()) {
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  if (absl::Status d = FsyncPath(*abs_dir, /*directory=*/true); !d.ok()) return d;
+  return path;
 }
 
 absl::Status MakeDir(const std::string& path) {

@@ -1,10 +1,7 @@
 #include "storage/value_blob.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -96,22 +93,8 @@ absl::StatusOr<ValueFunction> ValueFromBlob(std::shared_ptr<const MappedBlob> bl
 absl::StatusOr<std::string> PublishValueBlob(const std::string& dir, const std::string& file,
                                              const ValueFunction& vf, const BlobMeta& extra,
                                              const WriteFault& fault) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) return absl::InternalError("cannot create " + dir + ": " + ec.message());
-  absl::StatusOr<std::string> abs_dir = AbsolutePath(dir);
-  if (!abs_dir.ok()) return abs_dir.status();
-  const std::string path = *abs_dir + "/" + file;
-  const std::string tmp = path + ".tmp";
-  absl::Status s = WriteValueBlob(tmp, vf, extra, fault);
-  if (s.ok()) s = FsyncPath(tmp, /*directory=*/false);
-  if (s.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) s = ErrnoError("rename " + tmp);
-  if (!s.ok()) {
-    ::unlink(tmp.c_str());
-    return s;
-  }
-  if (absl::Status d = FsyncPath(*abs_dir, /*directory=*/true); !d.ok()) return d;
-  return path;
+  return PublishFileDurably(
+      dir, file, [&](const std::string& tmp) { return WriteValueBlob(tmp, vf, extra, fault); });
 }
 
 absl::StatusOr<ValueFunction> LoadValueBlob(const std::string& path) {

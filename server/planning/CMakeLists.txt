@@ -20,6 +20,7 @@ add_library(hh_planning
   hj/forward_reach.cc
   hj/value_function.cc
   hj/heading.cc
+  risk/risk_map.cc
 )
 target_include_directories(hh_planning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_planning PUBLIC absl::function_ref absl::status absl::statusor
