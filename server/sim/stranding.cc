@@ -118,13 +118,10 @@ std::optional<NearestObstacle> FindNearestObstacle(const FlowField& flow, double
       best, NormalizeBearingDeg(InitialBearingDeg(lon_deg, lat_deg, g.lon_deg(bi), g.lat_deg(bj)))};
 }
 
-absl::StatusOr<StrandingRisk> EstimateStrandingRisk(const FlowField& forecast,
-                                                    const ThrustPolicy& policy,
-                                                    const ErrorModel& errors, double lon_deg,
-                                                    double lat_deg, double t0_unix_s,
-                                                    const StrandingOptions& o,
-                                                    const std::function<bool()>& cancelled) {
-  if (o.members < 1) return absl::InvalidArgumentError("members must be >= 1");
+namespace {
+
+absl::Status CheckTrackArgs(const FlowField& forecast, double lon_deg, double lat_deg,
+                            double t0_unix_s, const StrandingOptions& o) {
   if (!(o.horizon_s > 0) || !std::isfinite(o.horizon_s)) {
     return absl::InvalidArgumentError("the horizon must be > 0");
   }
@@ -134,6 +131,33 @@ absl::StatusOr<StrandingRisk> EstimateStrandingRisk(const FlowField& forecast,
   if (!std::isfinite(lon_deg) || !std::isfinite(lat_deg) || !std::isfinite(t0_unix_s) ||
       !forecast.grid().Contains(lon_deg, lat_deg)) {
     return absl::InvalidArgumentError("the start lies outside the forecast's grid");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::optional<double>> ForecastTimeToStrand(const FlowField& forecast,
+                                                           const ThrustPolicy& policy,
+                                                           double lon_deg, double lat_deg,
+                                                           double t0_unix_s,
+                                                           const StrandingOptions& o) {
+  if (absl::Status s = CheckTrackArgs(forecast, lon_deg, lat_deg, t0_unix_s, o); !s.ok()) {
+    return s;
+  }
+  if (forecast.IsLandAt(lon_deg, lat_deg)) return std::optional<double>(0.0);
+  return RunTrack(forecast, policy, nullptr, 0, lon_deg, lat_deg, t0_unix_s, o).time_to_strand_s;
+}
+
+absl::StatusOr<StrandingRisk> EstimateStrandingRisk(const FlowField& forecast,
+                                                    const ThrustPolicy& policy,
+                                                    const ErrorModel& errors, double lon_deg,
+                                                    double lat_deg, double t0_unix_s,
+                                                    const StrandingOptions& o,
+                                                    const std::function<bool()>& cancelled) {
+  if (o.members < 1) return absl::InvalidArgumentError("members must be >= 1");
+  if (absl::Status s = CheckTrackArgs(forecast, lon_deg, lat_deg, t0_unix_s, o); !s.ok()) {
+    return s;
   }
   StrandingRisk r;
   r.members = o.members;
@@ -152,8 +176,9 @@ absl::StatusOr<StrandingRisk> EstimateStrandingRisk(const FlowField& forecast,
   }
   r.forecast_time_to_strand_s =
       RunTrack(forecast, policy, nullptr, 0, lon_deg, lat_deg, t0_unix_s, o).time_to_strand_s;
-  std::vector<double> tts;
+  std::vector<double>& tts = r.member_time_to_strand_s;
   tts.reserve(o.members);
+  r.member_left_domain.reserve(o.members);
   for (int k = 1; k <= o.members; ++k) {
     if (cancelled && cancelled()) return absl::CancelledError("the stranding risk was cancelled");
     const TrackEnd e =
@@ -161,6 +186,7 @@ absl::StatusOr<StrandingRisk> EstimateStrandingRisk(const FlowField& forecast,
     if (e.left_domain) ++r.left_domain;
     if (e.time_to_strand_s) ++r.stranded;
     tts.push_back(e.time_to_strand_s.value_or(kInf));
+    r.member_left_domain.push_back(e.left_domain);
   }
   r.probability = static_cast<double>(r.stranded) / o.members;
   r.probability_ci95 = *WilsonInterval(r.stranded, o.members);

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "server/planning/flow/flow_field.h"
@@ -65,6 +66,10 @@ struct StrandingRisk {
   std::optional<double> time_to_strand_p10_s, time_to_strand_p50_s, time_to_strand_p90_s;
   std::optional<double> nearest_obstacle_m;
   double nearest_obstacle_bearing_deg = 0;
+  // Member k's time to strand at [k - 1] (+inf when it does not strand; empty when already
+  // stranded), and whether it left the domain: the regional map counts them per horizon.
+  std::vector<double> member_time_to_strand_s;
+  std::vector<bool> member_left_domain;
 };
 
 // InvalidArgument for members < 1, horizon_s <= 0, dt_s outside [1, 3600], a start outside the
@@ -73,6 +78,15 @@ absl::StatusOr<StrandingRisk> EstimateStrandingRisk(
     const FlowField& forecast, const ThrustPolicy& policy, const ErrorModel& errors, double lon_deg,
     double lat_deg, double t0_unix_s, const StrandingOptions& options,
     const std::function<bool()>& cancelled = nullptr);
+
+// The unperturbed track alone (EstimateStrandingRisk's forecast_time_to_strand_s, by the same
+// steps): its time to strand, nullopt when it does not strand within the horizon; 0 on an
+// obstacle. Same argument checks; `members` is not used.
+absl::StatusOr<std::optional<double>> ForecastTimeToStrand(const FlowField& forecast,
+                                                           const ThrustPolicy& policy,
+                                                           double lon_deg, double lat_deg,
+                                                           double t0_unix_s,
+                                                           const StrandingOptions& options);
 
 struct NearestObstacle {
   double distance_m = 0;
