@@ -173,6 +173,13 @@ absl::StatusOr<v1::ExportValueResponse> Client::ExportValue(const v1::ExportValu
   });
 }
 
+absl::StatusOr<v1::ExportRiskMapResponse> Client::ExportRiskMap(
+    const v1::ExportRiskMapRequest& req) {
+  return Call<v1::ExportRiskMapResponse>([&](grpc::ClientContext* c, v1::ExportRiskMapResponse* r) {
+    return planning_->ExportRiskMap(c, req, r);
+  });
+}
+
 absl::StatusOr<v1::Operation> Client::CreateWhatIf(const v1::CreateWhatIfRequest& req) {
   return Call<v1::Operation>(
       [&](grpc::ClientContext* c, v1::Operation* r) { return planning_->CreateWhatIf(c, req, r); });

@@ -73,6 +73,8 @@ class Client {
       const hitchhike::v1::HeadingScheduleRequest& request);
   absl::StatusOr<hitchhike::v1::ExportValueResponse> ExportValue(
       const hitchhike::v1::ExportValueRequest& request);
+  absl::StatusOr<hitchhike::v1::ExportRiskMapResponse> ExportRiskMap(
+      const hitchhike::v1::ExportRiskMapRequest& request);
   // A what-if operation (metadata WhatIfMetadata, response WhatIfResult).
   absl::StatusOr<hitchhike::v1::Operation> CreateWhatIf(
       const hitchhike::v1::CreateWhatIfRequest& request);

@@ -142,9 +142,12 @@ TEST_F(PipelineTest, ErrorsLeaveBounded) {
 TEST(ErrorsTest, EchoValueCutsAtAUtf8BoundaryAndBoundForClientsKeepsPayloads) {
   EXPECT_EQ(EchoValue("short"), "short");
   const std::string e = EchoValue(std::string(300, 'a'));
-  EXPECT_EQ(e, std::string(256, 'a') + "... (300 bytes)");
+  // absl::StrCat, not std::string + const char*: GCC 12's -Warray-bounds misfires on the inlined
+  // operator+ (see tests/cli_util.h).
+  EXPECT_EQ(e, absl::StrCat(std::string(256, 'a'), "... (300 bytes)"));
   // "é" is 2 bytes: 255 'a' + "é" would split at byte 256.
-  const std::string u = EchoValue(std::string(255, 'a') + "\xc3\xa9" + std::string(10, 'b'));
+  const std::string u =
+      EchoValue(absl::StrCat(std::string(255, 'a'), "\xc3\xa9", std::string(10, 'b')));
   EXPECT_EQ(u.substr(0, 255), std::string(255, 'a'));
   EXPECT_EQ(u.substr(255, 3), "...");
   absl::Status s =

@@ -197,6 +197,11 @@ inline std::vector<CrossTenantCase> CrossTenantCases(const TenancyNames& n) {
     add("PlanningService", "ExportValue", "the victim's mission", r);
   }
   {
+    auto r = std::make_shared<v1::ExportRiskMapRequest>();
+    r->set_mission(vm);
+    add("PlanningService", "ExportRiskMap", "the victim's mission", r);
+  }
+  {
     auto r = std::make_shared<v1::HeadingScheduleRequest>();
     r->set_vessel(vv);
     add("PlanningService", "GetHeadingSchedule", "the victim's vessel", r);

@@ -29,6 +29,8 @@ add_library(hh_serving
   api_queries.cc
   api_whatif.cc
   api_risk.cc
+  api_risk_map.cc
+  contours.cc
   pipeline.cc
   whatif.cc
 )

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <fstream>
+#include <sstream>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -60,6 +62,24 @@ std::string StagingPath(const std::string& data_dir, const std::string& name) {
   const std::string dir = data_dir + "/uploads";
   ::mkdir(dir.c_str(), 0755);
   return absl::StrFormat("%s/%d-%d-%s", dir, ::getpid(), n.fetch_add(1), name);
+}
+
+absl::StatusOr<std::string> ExportViaFile(
+    const std::string& data_dir, const std::string& name,
+    const std::function<absl::Status(const std::string&)>& write) {
+  const std::string path = StagingPath(data_dir, name);
+  absl::Status s = write(path);
+  std::string bytes;
+  if (s.ok()) {
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    bytes = ss.str();
+    if (!f) s = absl::InternalError("cannot read back the export " + path);
+  }
+  ::unlink(path.c_str());
+  if (!s.ok()) return s;
+  return bytes;
 }
 
 absl::Status PermissionDenied(const std::string& name) {
@@ -119,6 +139,7 @@ Api::Api(Backend* backend, ApiLimits limits)
   methods_[ps + "GetStrandingRisk"] = Bind(this, &Api::GetStrandingRisk);
   methods_[ps + "BatchGetStrandingRisk"] = Bind(this, &Api::BatchGetStrandingRisk);
   methods_[ps + "ExportValue"] = Bind(this, &Api::ExportValue);
+  methods_[ps + "ExportRiskMap"] = Bind(this, &Api::ExportRiskMap);
   methods_[ps + "GetHeadingSchedule"] = Bind(this, &Api::GetHeadingSchedule);
   methods_[ps + "CreateWhatIf"] = Bind(this, &Api::CreateWhatIf);
   const std::string os = "/hitchhike.v1.OperationsService/";

@@ -133,6 +133,9 @@ class Api {
                               hitchhike::v1::TimeToReachResponse* out);
   absl::Status ExportValue(const Caller& c, const hitchhike::v1::ExportValueRequest& r,
                            hitchhike::v1::ExportValueResponse* out);
+  // The mission's regional stranding-risk map (api_risk_map.cc).
+  absl::Status ExportRiskMap(const Caller& c, const hitchhike::v1::ExportRiskMapRequest& r,
+                             hitchhike::v1::ExportRiskMapResponse* out);
   absl::Status GetHeadingSchedule(const Caller& c, const hitchhike::v1::HeadingScheduleRequest& r,
                                   hitchhike::v1::HeadingSchedule* out);
   // Stranding risk of a vessel or of a mission's position (api_risk.cc).
@@ -196,6 +199,10 @@ class Api {
   absl::StatusOr<hitchhike::v1::StrandingRisk> RiskFrom(const Caller& c, const Start& start,
                                                         const MissionValue& mv, bool floating,
                                                         double hours, int members);
+  // A floating answer from mv's regional risk map (api_risk_map.cc); NOT_FOUND, saying why, when
+  // the map is missing or does not cover the start, its time or the horizon.
+  absl::StatusOr<hitchhike::v1::StrandingRisk> RiskFromMap(const Start& start,
+                                                           const MissionValue& mv, double hours);
   // INVALID_ARGUMENT for a fix time at or before the unix epoch or more than
   // limits_.max_fix_future_s ahead of now.
   absl::Status CheckFixTime(const std::string& what, double t_unix_s) const;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,12 @@ absl::Status Paginate(const std::vector<T>& all, int page_size, const std::strin
 
 // A fresh file name in DATA/uploads/ (created if needed) for staging uploads and exports.
 std::string StagingPath(const std::string& data_dir, const std::string& name);
+
+// An export written by a file writer (NetCDF): `write` writes a StagingPath file, whose bytes
+// are returned; the file is removed either way.
+absl::StatusOr<std::string> ExportViaFile(
+    const std::string& data_dir, const std::string& name,
+    const std::function<absl::Status(const std::string&)>& write);
 
 // The one PERMISSION_DENIED of a resource of another operator (same whether it exists or not).
 absl::Status PermissionDenied(const std::string& name);

@@ -1,11 +1,7 @@
 // Api (api.h): the planning queries (heading, time to reach, export, SBD heading schedules)
 // and the provenance they carry.
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -24,8 +20,8 @@ namespace hh::serving {
 
 namespace v1 = hitchhike::v1;
 using api_internal::CheckPosition;
+using api_internal::ExportViaFile;
 using api_internal::Finite;
-using api_internal::StagingPath;
 
 // ---- Planning ----
 
@@ -211,16 +207,10 @@ absl::Status Api::ExportValue(const Caller& c, const v1::ExportValueRequest& r,
     out->set_data(*std::move(json));
   } else if (r.format() == v1::ExportValueRequest::NETCDF ||
              r.format() == v1::ExportValueRequest::FORMAT_UNSPECIFIED) {
-    const std::string path = StagingPath(backend_->options().data_dir, "export.nc");
-    absl::Status s = WriteValueNetcdf(vf, path);
-    if (s.ok()) {
-      std::ifstream f(path, std::ios::binary);
-      std::stringstream ss;
-      ss << f.rdbuf();
-      out->set_data(ss.str());
-    }
-    ::unlink(path.c_str());
-    if (!s.ok()) return s;
+    auto bytes = ExportViaFile(backend_->options().data_dir, "export.nc",
+                               [&](const std::string& path) { return WriteValueNetcdf(vf, path); });
+    if (!bytes.ok()) return bytes.status();
+    out->set_data(*std::move(bytes));
     out->set_content_type("application/x-netcdf");
   } else {
     return absl::InvalidArgumentError("format must be NETCDF or GEOJSON");

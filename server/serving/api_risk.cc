@@ -16,6 +16,7 @@
 #include "server/planning/hj/avoid.h"
 #include "server/serving/api.h"
 #include "server/serving/api_internal.h"
+#include "server/sim/error_calibration.h"
 #include "server/sim/stranding.h"
 
 namespace hh::serving {
@@ -49,12 +50,21 @@ v1::StrandingRisk::Level LevelOf(const v1::StrandingRisk& r) {
 absl::StatusOr<v1::StrandingRisk> Api::RiskFrom(const Caller& c, const Start& start,
                                                 const MissionValue& mv, bool floating, double hours,
                                                 int members) {
-  const double rmse_mps = limits_.risk_error_rmse_mps;
   const std::string policy_name = floating ? "floating" : "closed-loop";
+  // The error model: calibrated on the catalogue when the forecast's source has history, with
+  // the RMSE growing with lead as measured; else the flag's RMSE.
+  const sim::ErrorCalibration* calib = backend_->snapshot()->CalibrationFor(mv.forecast_id);
+  const double lead0_s = start.t_unix_s - mv.forecast_issue_unix_s;
+  const double rmse_mps =
+      calib ? calib->RmsOver(lead0_s, hours * 3600) : limits_.risk_error_rmse_mps;
+  const std::string model =
+      calib ? absl::StrCat("fourier-modes, ", calib->Describe())
+            : absl::StrFormat(
+                  "fourier-modes rmse=%g m/s (default: not calibrated on the catalogue)", rmse_mps);
   const std::string key =
-      absl::StrFormat("%s|%d|%s|%s|%.17g|%.17g|%.17g|%s|%.17g|%d|%.17g", mv.mission, mv.version,
+      absl::StrFormat("%s|%d|%s|%s|%.17g|%.17g|%.17g|%s|%.17g|%d|%.17g|%s", mv.mission, mv.version,
                       mv.forecast_id, start.vessel, start.lon_deg, start.lat_deg, start.t_unix_s,
-                      policy_name, hours, members, rmse_mps);
+                      policy_name, hours, members, rmse_mps, model);
   if (std::optional<v1::StrandingRisk> hit = risk_cache_->Get(key)) {
     hit->set_cached(true);
     return *std::move(hit);
@@ -65,7 +75,11 @@ absl::StatusOr<v1::StrandingRisk> Api::RiskFrom(const Caller& c, const Start& st
   const sim::ThrustPolicy policy =
       floating ? sim::ThrustPolicy() : sim::ValueFunctionPolicy(vf, vf.meta().u_max_mps);
   const sim::ErrorModel errors =
-      sim::FourierErrorModel(rmse_mps, seed, start.lon_deg, start.lat_deg, start.t_unix_s, members);
+      calib ? sim::LeadScaledErrorModel([c = *calib](double lead_s) { return c.RmseAt(lead_s); },
+                                        mv.forecast_issue_unix_s, seed, start.lon_deg,
+                                        start.lat_deg, start.t_unix_s, members)
+            : sim::FourierErrorModel(rmse_mps, seed, start.lon_deg, start.lat_deg, start.t_unix_s,
+                                     members);
   int polled = 0;
   absl::StatusOr<sim::StrandingRisk> risk = sim::EstimateStrandingRisk(
       *mv.flow, policy, errors, start.lon_deg, start.lat_deg, start.t_unix_s,
@@ -93,10 +107,10 @@ absl::StatusOr<v1::StrandingRisk> Api::RiskFrom(const Caller& c, const Start& st
   out.set_members(risk->members);
   out.set_stranded_members(risk->stranded);
   out.set_left_domain_members(risk->left_domain);
-  out.set_error_model(absl::StrFormat(
-      "fourier-modes rmse=%g m/s (default: not calibrated on the catalogue)", rmse_mps));
+  out.set_error_model(model);
   out.set_error_rmse_mps(rmse_mps);
   out.set_policy(policy_name);
+  out.set_source("ensemble");
   out.set_horizon_hours(hours);
   if (mv.avoid) {
     out.set_inevitable(Inevitable(*mv.avoid, start.lon_deg, start.lat_deg, start.t_unix_s));
@@ -129,6 +143,35 @@ absl::Status Api::GetStrandingRisk(const Caller& c, const v1::StrandingRiskReque
   }
   auto mv = TrackableValueOf(c, *snap, *start);
   if (!mv.ok()) return mv.status();
+  const v1::StrandingRiskRequest::Source source = r.source();
+  if (source != v1::StrandingRiskRequest::SOURCE_UNSPECIFIED &&
+      source != v1::StrandingRiskRequest::ENSEMBLE &&
+      source != v1::StrandingRiskRequest::REGIONAL_MAP) {
+    return absl::InvalidArgumentError("source must be ENSEMBLE or REGIONAL_MAP");
+  }
+  if (source == v1::StrandingRiskRequest::REGIONAL_MAP && !floating) {
+    return absl::InvalidArgumentError(
+        "source REGIONAL_MAP answers the FLOATING policy only (the maps are passive drifts)");
+  }
+  // A floating answer from the mission's regional map: its horizons may reach past the forecast
+  // (the map's drifts hold the last slice, and the answer's provenance names the forecast).
+  if (floating && (source == v1::StrandingRiskRequest::REGIONAL_MAP ||
+                   (source == v1::StrandingRiskRequest::SOURCE_UNSPECIFIED && r.members() == 0))) {
+    auto from_map = RiskFromMap(*start, **mv, hours);
+    if (from_map.ok()) {
+      *out = *std::move(from_map);
+      if ((*mv)->avoid) {
+        out->set_inevitable(
+            Inevitable(*(*mv)->avoid, start->lon_deg, start->lat_deg, start->t_unix_s));
+      }
+      out->set_risk_level(LevelOf(*out));
+      *out->mutable_provenance() = MakeProvenance(**mv, *snap, backend_->Now());
+      return absl::OkStatus();
+    }
+    if (source == v1::StrandingRiskRequest::REGIONAL_MAP) {
+      return absl::FailedPreconditionError(from_map.status().message());
+    }
+  }
   // The forecast's reach: the value function's span (a steady field's solve horizon included).
   const double reach_h = ((*mv)->vf.t_end() - start->t_unix_s) / 3600.0;
   if (hours > reach_h + 1e-6) {

@@ -134,6 +134,7 @@ absl::StatusOr<std::unique_ptr<Backend>> Backend::Open(BackendOptions options) {
                             .obstacles_min_depth_m = o.obstacles_min_depth_m,
                             .steady_horizon_s = o.steady_horizon_s,
                             .keep_value_versions = o.keep_value_versions,
+                            .risk_map = o.risk_map,
                             .after_blob_written = o.after_blob_written,
                             .now = o.now},
       b->catalog_.get(), b->registry_.get(), b->fleet_.get(), &b->log_);
@@ -431,6 +432,11 @@ void Backend::ApplyRetention(const std::string& also_keep) {
 
 void Backend::AfterIngest(const std::string& forecast_id) {
   ApplyRetention(forecast_id);  // the new forecast is about to be solved on
+  // The new forecast may pair with earlier ones of its source: calibrate before its solves
+  // (Recalibrate publishes).
+  if (const storage::ForecastEntry* e = catalog_->snapshot()->Get(forecast_id)) {
+    (void)publisher_->Recalibrate(e->source);  // a failure keeps the previous calibration
+  }
   publisher_->Publish();
   std::vector<Mission> todo;
   auto cat = catalog_->snapshot();

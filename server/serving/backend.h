@@ -130,6 +130,8 @@ struct BackendOptions {
   double steady_horizon_s = 120 * 3600.0;
   // Value versions kept on disk per mission (the published one included).
   int keep_value_versions = 3;
+  // Regional stranding-risk maps after each solve (solve_publisher.h); off (members 0) unless set.
+  RiskMapSettings risk_map;
   storage::RetentionPolicy retention;
   // Test hook: called in a solve job after the blob is written and before it is recorded; an
   // error fails the job there (as a crash would: nothing is recorded or published).

@@ -65,6 +65,13 @@ Mission ComposeMission(Mission m, const MissionValue* v, const std::string* err,
   return m;
 }
 
+const sim::ErrorCalibration* ServingSnapshot::CalibrationFor(const std::string& forecast_id) const {
+  const storage::ForecastEntry* e = catalog ? catalog->Get(forecast_id) : nullptr;
+  if (e == nullptr) return nullptr;
+  auto it = error_calibrations->find(e->source);
+  return it == error_calibrations->end() ? nullptr : &it->second;
+}
+
 std::optional<Mission> ServingSnapshot::GetMission(const std::string& name,
                                                    double now_unix_s) const {
   const std::shared_ptr<const Mission> stored = fleet->missions.Get(name);

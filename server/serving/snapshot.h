@@ -31,7 +31,9 @@
 #include "hitchhike/v1/zone.pb.h"
 #include "server/planning/flow/flow_field.h"
 #include "server/planning/hj/value_function.h"
+#include "server/planning/risk/risk_map.h"
 #include "server/serving/immutable_maps.h"
+#include "server/sim/error_calibration.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {
@@ -50,6 +52,9 @@ struct MissionValue {
   // The inevitable set of vf's forecast, obstacles and horizon (planning/hj/avoid.h); null when
   // none was stored with this version.
   std::shared_ptr<const ValueFunction> avoid;
+  // The regional stranding-risk map over vf's box (planning/risk/risk_map.h), computed after the
+  // value was published; null until then, or when maps are off.
+  std::shared_ptr<const RiskMap> risk_map;
 };
 
 // Copying one copies four pointers (immutable_maps.h); a change replaces only the map it changes.
@@ -68,6 +73,13 @@ struct ServingSnapshot {
   // Issue time of the newest catalogued forecast (0 when none).
   double newest_issue_unix_s = 0;
   std::shared_ptr<const FleetSnapshot> fleet = std::make_shared<const FleetSnapshot>();
+  // Forecast-error calibrations by source (sim/error_calibration.h), for the risk ensembles; a
+  // source without one uses the flag's RMSE.
+  std::shared_ptr<const std::map<std::string, sim::ErrorCalibration>> error_calibrations =
+      std::make_shared<const std::map<std::string, sim::ErrorCalibration>>();
+
+  // The calibration of `forecast_id`'s source, or nullptr.
+  const sim::ErrorCalibration* CalibrationFor(const std::string& forecast_id) const;
 
   // `name` is the full resource name; `now_unix_s` fills the provenance's age_s.
   std::optional<hitchhike::v1::Mission> GetMission(const std::string& name,

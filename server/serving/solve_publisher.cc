@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -16,6 +17,9 @@
 #include "server/planning/hj/reach_problem.h"
 #include "server/serving/names.h"
 #include "server/serving/obstacles.h"
+#include "server/sim/regional_risk.h"
+#include "storage/hash.h"
+#include "storage/risk_map_blob.h"
 #include "storage/value_blob.h"
 
 namespace hh::serving {
@@ -54,15 +58,20 @@ absl::StatusOr<ValueFunction> InevitableSet(const FlowField& f, const ValueFunct
                     u_max_mps, t0, horizon_s, o);
 }
 
-// The inevitable set's blob beside the value blob: "v000001-F.hhb" -> "v000001-F.avoid.hhb".
-std::string AvoidBlobPath(const std::string& value_path) {
+// A blob beside the value blob: "v000001-F.hhb" -> "v000001-F.<part>.hhb" (the inevitable set
+// is "avoid", the risk map "risk").
+std::string SideBlobPath(const std::string& value_path, const std::string& part) {
   const std::string ext = ".hhb";
   if (value_path.size() < ext.size() ||
       value_path.compare(value_path.size() - ext.size(), ext.size(), ext) != 0) {
-    return value_path + ".avoid";
+    return value_path + "." + part;
   }
-  return value_path.substr(0, value_path.size() - ext.size()) + ".avoid.hhb";
+  return value_path.substr(0, value_path.size() - ext.size()) + "." + part + ".hhb";
 }
+std::string AvoidBlobPath(const std::string& value_path) {
+  return SideBlobPath(value_path, "avoid");
+}
+std::string RiskBlobPath(const std::string& value_path) { return SideBlobPath(value_path, "risk"); }
 
 }  // namespace
 
@@ -95,8 +104,14 @@ absl::Status SolvePublisher::Load() {
     if (auto avoid = storage::LoadValueBlob(AvoidBlobPath(r.path)); avoid.ok()) {
       mv->avoid = std::make_shared<const ValueFunction>(*std::move(avoid));
     }
+    if (auto map = storage::LoadRiskMapBlob(RiskBlobPath(r.path)); map.ok()) {
+      mv->risk_map = std::make_shared<const RiskMap>(*std::move(map));
+    }
     loaded[r.mission] = std::move(mv);
   }
+  std::set<std::string> sources;
+  for (const storage::ForecastEntry& e : catalog_->snapshot()->entries()) sources.insert(e.source);
+  for (const std::string& src : sources) (void)Recalibrate(src);  // a failure keeps none
   // Forecast flows for track prediction, through FlowFor (obstacles as in a solve, one load per
   // forecast); a forecast removed by retention leaves `flow` empty.
   for (auto& [name, mv] : loaded) {
@@ -164,6 +179,10 @@ void SolvePublisher::Publish() {
   }
   s->values = composed_.values;
   s->newest_issue_unix_s = composed_.newest_issue_unix_s;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    s->error_calibrations = calibrations_;
+  }
   auto fleet = std::make_shared<FleetSnapshot>();
   fleet->missions = composed_.missions;
   fleet->mission_operator = stored->mission_operator;
@@ -172,6 +191,38 @@ void SolvePublisher::Publish() {
   fleet->zones = stored->zones;
   s->fleet = std::move(fleet);
   snapshot_.Publish(std::move(s));
+}
+
+absl::Status SolvePublisher::Recalibrate(const std::string& source) {
+  const std::shared_ptr<const storage::CatalogSnapshot> cat = catalog_->snapshot();
+  std::vector<sim::CalibrationForecast> forecasts;
+  for (const storage::ForecastEntry& e : cat->entries()) {
+    if (e.source != source || e.steady()) continue;
+    forecasts.push_back(
+        sim::CalibrationForecast{.id = e.id,
+                                 .issue_unix_s = e.issue_unix_s,
+                                 .load = [this, id = e.id]() -> absl::StatusOr<FlowField> {
+                                   auto fc = catalog_->LoadForecast(id);
+                                   if (!fc.ok()) return fc.status();
+                                   return std::move(fc->flow);
+                                 },
+                                 .valid_start_unix_s = e.valid_start_unix_s,
+                                 .valid_end_unix_s = e.valid_end_unix_s});
+  }
+  auto c = sim::CalibrateForecastError(source, std::move(forecasts));
+  if (!c.ok()) return c.status();
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    auto next = std::make_shared<std::map<std::string, sim::ErrorCalibration>>(*calibrations_);
+    if (*c) {
+      (*next)[source] = **std::move(c);
+    } else {
+      next->erase(source);
+    }
+    calibrations_ = std::move(next);
+  }
+  Publish();
+  return absl::OkStatus();
 }
 
 absl::StatusOr<MissionObstacles> SolvePublisher::ObstaclesOf(const Mission& m) const {
@@ -327,15 +378,95 @@ absl::Status SolvePublisher::RunSolve(const std::string& name, const std::string
   }
   if (replaced) Publish();
   last_solve_s_.store(options_.now() - t_begin);
+  // The value is served already: a failed map is the mission's error, not the job's.
+  absl::Status map_status = absl::OkStatus();
+  if (replaced && options_.risk_map.members > 0) {
+    map_status = AddRiskMap(dir, file, f, mv, ctx);
+    if (!absl::IsCancelled(map_status)) map_status = absl::OkStatus();
+  }
   // Retention of old versions: their mappings stay valid for readers (unlink keeps them).
   if (auto old = registry_->OldValues(name, std::max(1, options_.keep_value_versions)); old.ok()) {
     for (const ValueRecord& r : *old) {
       if (registry_->DeleteValue(r.mission, r.version).ok()) {
         ::unlink(r.path.c_str());
         ::unlink(AvoidBlobPath(r.path).c_str());
+        ::unlink(RiskBlobPath(r.path).c_str());
       }
     }
   }
+  return map_status;
+}
+
+absl::Status SolvePublisher::AddRiskMap(const std::string& dir, const std::string& value_file,
+                                        const FlowField& flow,
+                                        const std::shared_ptr<const MissionValue>& mv,
+                                        const JobContext& ctx) {
+  const double t_begin = options_.now();
+  const RiskMapSettings& rs = options_.risk_map;
+  const ValueFunction& vf = mv->vf;
+  std::optional<sim::ErrorCalibration> calib;
+  if (const storage::ForecastEntry* e = catalog_->snapshot()->Get(mv->forecast_id)) {
+    std::lock_guard<std::mutex> l(mu_);
+    if (auto it = calibrations_->find(e->source); it != calibrations_->end()) calib = it->second;
+  }
+  std::mutex progress_mu;
+  sim::RegionalRiskOptions ro{
+      .spacing_deg = rs.spacing_deg,
+      .horizons_s = rs.horizons_s,
+      .members = rs.members,
+      .dt_s = rs.dt_s,
+      .start_step_s = rs.start_step_s,
+      .error_rmse_mps = rs.error_rmse_mps,
+      .error_model =
+          calib ? absl::StrCat("fourier-modes, ", calib->Describe())
+                : absl::StrFormat(
+                      "fourier-modes rmse=%g m/s (default: not calibrated on the catalogue)",
+                      rs.error_rmse_mps),
+      .rmse_at = calib ? std::function<double(double)>(
+                             [c = *calib](double lead_s) { return c.RmseAt(lead_s); })
+                       : nullptr,
+      .issue_unix_s = mv->forecast_issue_unix_s,
+      .seed = storage::Xxh64(mv->mission.data(), mv->mission.size(),
+                             storage::Xxh64(mv->forecast_id.data(), mv->forecast_id.size())),
+      .threads = std::max(1, options_.solver.threads),
+      .cancelled = [&ctx] { return ctx.cancel->load(); },
+      .progress =
+          [&](double fr) {
+            std::lock_guard<std::mutex> l(progress_mu);
+            ctx.progress(0.95 + 0.05 * fr);
+          },
+  };
+  // Starts over the span within the value and the forecast; a steady field has one.
+  const double t_last =
+      flow.steady() ? vf.t_start()
+                    : std::min({vf.t_start() + rs.span_s, vf.t_end(), flow.times_unix_s().back()});
+  auto map = sim::ComputeRiskMap(flow, vf.grid().Box(), vf.t_start(), t_last, ro);
+  if (!map.ok()) {
+    if (absl::IsCancelled(map.status())) return map.status();
+    log_->SetError(mv->mission, "risk map: " + std::string(map.status().message()));
+    return map.status();
+  }
+  auto path = storage::PublishRiskMapBlob(
+      dir, RiskBlobPath(value_file), *map,
+      {{"mission", mv->mission}, {"value_version", absl::StrCat(mv->version)}});
+  if (!path.ok()) {
+    log_->SetError(mv->mission, "risk map: " + std::string(path.status().message()));
+    return path.status();
+  }
+  auto with_map = std::make_shared<MissionValue>(*mv);
+  with_map->risk_map = std::make_shared<const RiskMap>(*std::move(map));
+  bool swapped = false;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    // Only onto the value it was computed for: a newer solve or a delete wins.
+    if (auto cur = values_.find(mv->mission); cur != values_.end() && cur->second == mv) {
+      cur->second = std::move(with_map);
+      ++values_generation_;
+      swapped = true;
+    }
+  }
+  if (swapped) Publish();
+  last_risk_map_s_.store(options_.now() - t_begin);
   return absl::OkStatus();
 }
 

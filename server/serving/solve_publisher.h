@@ -12,6 +12,14 @@
 //   publishes. A failed, cancelled or killed solve publishes nothing; an older forecast's solve
 //   never replaces a value function from a newer one; versions beyond keep_value_versions are
 //   deleted.
+// - Then, when risk maps are on (RiskMapSettings::members > 0), the same job computes the
+//   mission's regional stranding-risk map (sim/regional_risk.h: floating drifts from a coarse
+//   grid over the value's box, starts over RiskMapSettings::span_s from the value's start, within
+//   the forecast), stores it
+//   beside the value blob (vN-F.risk.hhb, storage/risk_map_blob.h) and publishes the value again
+//   with it. The value is served meanwhile; a failed map leaves it served without one and sets
+//   the mission's error. Load() maps a stored map with its value; a value whose map was lost
+//   (a crash between the two) has none until its next solve.
 // - Publish() composes a new ServingSnapshot from the newest state of every source (the fleet
 //   store's view, the operation log's mission errors, the values and the catalog) and swaps it
 //   in. Publishes are serialized and each reads its sources after taking the publish lock, so
@@ -31,6 +39,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -41,9 +50,23 @@
 #include "server/serving/operation_log.h"
 #include "server/serving/registry.h"
 #include "server/serving/snapshot.h"
+#include "server/sim/error_calibration.h"
 #include "storage/catalog.h"
 
 namespace hh::serving {
+
+// The regional stranding-risk maps computed after each solve (see above).
+struct RiskMapSettings {
+  int members = 0;  // 0: no maps
+  double spacing_deg = 0.25;
+  std::vector<double> horizons_s = {3 * 86400.0, 5 * 86400.0, 10 * 86400.0};
+  double dt_s = 3600;
+  // Drift starts from the value's start every start_step_s over span_s (default: that time and a
+  // day later, which covers the day until the next daily forecast).
+  double start_step_s = 86400;
+  double span_s = 86400;
+  double error_rmse_mps = 0.2;
+};
 
 struct SolvePublisherOptions {
   std::string data_dir;
@@ -51,6 +74,7 @@ struct SolvePublisherOptions {
   double obstacles_min_depth_m = -1;
   double steady_horizon_s = 120 * 3600.0;  // see BackendOptions
   int keep_value_versions = 3;
+  RiskMapSettings risk_map;
   std::function<absl::Status()> after_blob_written;  // see BackendOptions
   std::function<double()> now;
 };
@@ -74,6 +98,12 @@ class SolvePublisher {
 
   // The mission's published value (nullptr when none).
   std::shared_ptr<const MissionValue> Value(const std::string& mission) const;
+  // Calibrates the forecast error of `source` on its catalogued forecasts (sim/error_calibration.h)
+  // and publishes it; Load() does it for every source. Called after an ingest, on the ingest's
+  // thread. A failure keeps the previous calibration and is returned.
+  absl::Status Recalibrate(const std::string& source);
+  // Seconds spent on the last risk map (0 before the first).
+  double last_risk_map_s() const { return last_risk_map_s_.load(); }
   // Drops a deleted mission's value (call after the fleet store deleted it).
   void Forget(const std::string& mission);
 
@@ -90,6 +120,12 @@ class SolvePublisher {
   OperationLog* const log_;
   SnapshotHolder snapshot_;
   std::atomic<double> last_solve_s_{0};
+  std::atomic<double> last_risk_map_s_{0};
+
+  // The risk map step of RunSolve for the value `mv` just published from `flow`.
+  absl::Status AddRiskMap(const std::string& dir, const std::string& value_file,
+                          const FlowField& flow, const std::shared_ptr<const MissionValue>& mv,
+                          const JobContext& ctx);
 
   std::mutex publish_mu_;  // serializes Publish(); taken before mu_, which is taken before the
                            // operation log's lock
@@ -111,6 +147,8 @@ class SolvePublisher {
   // By forecast id + "|" + MissionObstacles::Key().
   std::map<std::string, std::weak_ptr<const FlowField>> flows_;
   std::map<std::string, int64_t> max_version_;  // mission -> highest version recorded
+  std::shared_ptr<const std::map<std::string, sim::ErrorCalibration>> calibrations_ =
+      std::make_shared<const std::map<std::string, sim::ErrorCalibration>>();
 };
 
 }  // namespace hh::serving

@@ -87,6 +87,9 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
   st.risk->add_option("--policy", st.risk_policy, "closed-loop (default) or floating");
   st.risk->add_option("--horizon-hours", st.risk_horizon_hours, "horizon (default 72)");
   st.risk->add_option("--members", st.risk_members, "ensemble members (default 64)");
+  st.risk->add_option("--source", st.risk_source,
+                      "floating: auto (the regional map when it covers the query, default), "
+                      "ensemble or map");
   json(st.risk);
 
   CLI::App* missions = app.add_subcommand("missions", "missions on the server");
@@ -165,6 +168,19 @@ ClientCommands RegisterClientCommands(CLI::App& app, CLI::App* forecasts) {
   st.export_value->add_option("--isochrone-hours", st.isochrone_hours, "geojson (default 6)");
   json(st.export_value);
 
+  st.risk_map = app.add_subcommand("risk-map", "export a mission's regional stranding-risk map");
+  st.risk_map->add_option("--mission", st.risk_map_mission, "operators/OP/missions/M")->required();
+  st.risk_map->add_option("--format", st.risk_map_format, "netcdf|geojson")->required();
+  st.risk_map->add_option("--out", st.risk_map_out, "output file")->required();
+  st.risk_map->add_option("--time", st.risk_map_time, "geojson: drift start, RFC 3339");
+  st.risk_map->add_option("--horizon-hours", st.risk_map_horizon_hours,
+                          "geojson: one of the map's horizons (default 72)");
+  st.risk_map
+      ->add_option("--levels", st.risk_map_levels,
+                   "geojson: probability levels (default 0.01,0.05,0.2,0.5)")
+      ->delimiter(',');
+  json(st.risk_map);
+
   st.forecasts = forecasts;
   if (forecasts != nullptr) {
     forecasts->add_option("--file", st.import_file, "import: upload this NetCDF file");
@@ -201,6 +217,7 @@ std::optional<int> RunClientCommands(const ClientCommands& commands,
   if (st.vessels_delete->parsed()) return RunVesselsDelete(st);
   if (st.vessels_retract->parsed()) return RunVesselsRetract(st);
   if (st.export_value->parsed()) return RunExport(st);
+  if (st.risk_map->parsed()) return RunRiskMap(st);
   if (st.forecasts != nullptr && st.forecasts->parsed()) {
     if (forecasts.action == "import") return RunForecastsImport(st, forecasts);
     const bool have_server =

@@ -1,6 +1,6 @@
 // Internal to server/tools/remote: the bound flag values of the client subcommands and the
 // helpers their files share (parsing flags into API messages, one-line text output, connecting).
-// The commands themselves: query_commands.cc (heading, ttr, schedule, export),
+// The commands themselves: query_commands.cc (heading, ttr, schedule, export, risk-map),
 // resource_commands.cc (missions, vessels, forecasts), client_commands.cc (registration).
 #ifndef HITCHHIKE_SERVER_TOOLS_REMOTE_COMMANDS_INTERNAL_H_
 #define HITCHHIKE_SERVER_TOOLS_REMOTE_COMMANDS_INTERNAL_H_
@@ -65,7 +65,7 @@ struct ClientCommandsState {
 
   CLI::App* risk = nullptr;
   PointArgs risk_point;
-  std::string risk_vessel, risk_policy = "closed-loop";
+  std::string risk_vessel, risk_policy = "closed-loop", risk_source = "auto";
   double risk_horizon_hours = 0;
   int risk_members = 0;
 
@@ -98,6 +98,11 @@ struct ClientCommandsState {
   CLI::App* export_value = nullptr;
   std::string export_mission, export_format, export_out, export_time;
   double isochrone_hours = 0;
+
+  CLI::App* risk_map = nullptr;
+  std::string risk_map_mission, risk_map_format, risk_map_out, risk_map_time;
+  double risk_map_horizon_hours = 0;
+  std::vector<double> risk_map_levels;
 };
 
 // ---- Parsing (client_util.cc) ----
@@ -136,6 +141,7 @@ int RunTtr(const ClientCommandsState& st);
 int RunSchedule(const ClientCommandsState& st);
 int RunRisk(const ClientCommandsState& st);
 int RunExport(const ClientCommandsState& st);
+int RunRiskMap(const ClientCommandsState& st);
 int RunMissionsCreate(const ClientCommandsState& st);
 int RunMissionsList(const ClientCommandsState& st);
 int RunMissionsGet(const ClientCommandsState& st);

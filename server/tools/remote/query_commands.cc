@@ -130,6 +130,13 @@ int RunRisk(const ClientCommandsState& st) {
   }
   req.set_horizon_hours(st.risk_horizon_hours);
   req.set_members(st.risk_members);
+  if (st.risk_source == "ensemble") {
+    req.set_source(v1::StrandingRiskRequest::ENSEMBLE);
+  } else if (st.risk_source == "map") {
+    req.set_source(v1::StrandingRiskRequest::REGIONAL_MAP);
+  } else if (st.risk_source != "auto") {
+    return FailMsg("--source must be auto, ensemble or map");
+  }
   return WithClient(st, [&](client::Client& c) {
     absl::StatusOr<v1::StrandingRisk> r = c.GetStrandingRisk(req);
     if (!r.ok()) return FailRpc(r.status());
@@ -153,6 +160,11 @@ int RunRisk(const ClientCommandsState& st) {
     if (r->has_nearest_obstacle_km()) {
       std::printf("nearest obstacle: %.1f km at %.0f deg\n", r->nearest_obstacle_km(),
                   r->nearest_obstacle_bearing_deg());
+    }
+    if (r->source() == "regional-map") {
+      std::printf("from the regional risk map (cell %.3f, %.3f; start %s)\n",
+                  r->risk_map_cell().lon_deg(), r->risk_map_cell().lat_deg(),
+                  TimeText(r->risk_map_start()).c_str());
     }
     std::printf("errors: %s\n%s\n", r->error_model().c_str(),
                 ProvenanceText(r->provenance()).c_str());
@@ -253,6 +265,42 @@ int RunExport(const ClientCommandsState& st) {
     }
     std::printf("wrote %zu bytes (%s) to %s\n%s\n", bytes, r->content_type().c_str(),
                 st.export_out.c_str(), ProvenanceText(r->provenance()).c_str());
+    return 0;
+  });
+}
+
+int RunRiskMap(const ClientCommandsState& st) {
+  v1::ExportRiskMapRequest req;
+  req.set_mission(st.risk_map_mission);
+  if (st.risk_map_format == "netcdf") {
+    req.set_format(v1::ExportRiskMapRequest::NETCDF);
+  } else if (st.risk_map_format == "geojson") {
+    req.set_format(v1::ExportRiskMapRequest::GEOJSON);
+  } else {
+    return FailMsg("--format must be netcdf or geojson");
+  }
+  if (!st.risk_map_time.empty()) {
+    if (absl::Status s = ParseTime("--time", st.risk_map_time, req.mutable_time()); !s.ok()) {
+      return Fail(s);
+    }
+  }
+  if (!(st.risk_map_horizon_hours >= 0)) return FailMsg("--horizon-hours must be >= 0");
+  req.set_horizon_hours(st.risk_map_horizon_hours);
+  for (double l : st.risk_map_levels) req.add_levels(l);
+  return WithClient(st, [&](client::Client& c) {
+    absl::StatusOr<v1::ExportRiskMapResponse> r = c.ExportRiskMap(req);
+    if (!r.ok()) return FailRpc(r.status());
+    if (absl::Status s = WriteFile(st.risk_map_out, r->data()); !s.ok()) return Fail(s);
+    const size_t bytes = r->data().size();
+    if (st.json) {
+      r->clear_data();  // written to --out
+      return PrintJson(*r);
+    }
+    std::printf(
+        "wrote %zu bytes (%s) to %s\n%d starts, %d horizons, %d members, %.3g deg cells\n%s\n",
+        bytes, r->content_type().c_str(), st.risk_map_out.c_str(), r->map().starts_size(),
+        r->map().horizon_hours_size(), r->map().members(), r->map().spacing_deg(),
+        ProvenanceText(r->provenance()).c_str());
     return 0;
   });
 }

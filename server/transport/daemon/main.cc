@@ -9,6 +9,9 @@
 #include <string>
 #include <utility>
 
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "server/planning/hj/solver_presets.h"
 #include "server/transport/daemon/log.h"
 #include "server/transport/daemon/server.h"
@@ -107,6 +110,27 @@ int main(int argc, char** argv) {
   app.add_option("--risk-cache-entries", o.limits.risk_cache_entries,
                  "stranding-risk answers kept for repeated polls (0 = none)")
       ->check(CLI::Range(0, 1 << 20));
+  app.add_option("--risk-map-members", o.backend.risk_map.members,
+                 "members of the regional stranding-risk map computed after each solve (0 = no "
+                 "maps; default 32)")
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--risk-map-spacing-deg", o.backend.risk_map.spacing_deg,
+                 "cell spacing of the regional risk maps (default 0.25)")
+      ->check(CLI::Range(0.01, 10.0));
+  std::string risk_map_days = "3,5,10";
+  app.add_option("--risk-map-horizons-days", risk_map_days,
+                 "horizons of the regional risk maps, increasing (default 3,5,10)");
+  app.add_option("--risk-map-dt-s", o.backend.risk_map.dt_s,
+                 "RK4 step of the risk maps' drifts (default 3600)")
+      ->check(CLI::Range(60.0, 3600.0));
+  app.add_option("--risk-map-start-step-hours", o.backend.risk_map.start_step_s,
+                 "spacing of the risk maps' drift start times (default 24)")
+      ->check(CLI::Range(1.0, 240.0))
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
+  app.add_option("--risk-map-span-hours", o.backend.risk_map.span_s,
+                 "drift starts of a risk map from the value's start over this span (default 24)")
+      ->check(CLI::Range(0.0, 960.0))
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
   app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
   app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
   app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");
@@ -146,6 +170,7 @@ int main(int argc, char** argv) {
   o.rates.max_in_flight = 16;
   o.backend.ingest_deadline_s = 600;
   o.backend.whatif.nice = 15;  // below solves: a what-if never delays heading queries
+  o.backend.risk_map.members = 32;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -162,6 +187,25 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.backend.solver = *std::move(solver);
+  o.backend.risk_map.horizons_s.clear();
+  for (absl::string_view d : absl::StrSplit(risk_map_days, ',', absl::SkipWhitespace())) {
+    double days = 0;
+    if (!absl::SimpleAtod(d, &days) || !(days > 0) || days > 60 ||
+        (!o.backend.risk_map.horizons_s.empty() &&
+         !(days * 86400 > o.backend.risk_map.horizons_s.back()))) {
+      std::fprintf(stderr,
+                   "error: --risk-map-horizons-days must be increasing days in (0, 60], got %s\n",
+                   risk_map_days.c_str());
+      return 2;
+    }
+    o.backend.risk_map.horizons_s.push_back(days * 86400);
+  }
+  if (o.backend.risk_map.horizons_s.empty()) {
+    std::fprintf(stderr, "error: --risk-map-horizons-days needs at least one horizon\n");
+    return 2;
+  }
+  // The maps' error model is the ensembles'.
+  o.backend.risk_map.error_rmse_mps = o.limits.risk_error_rmse_mps;
   if (o.tls_cert.empty() != o.tls_key.empty()) {
     std::fprintf(stderr, "error: --tls-cert and --tls-key go together\n");
     return 2;
