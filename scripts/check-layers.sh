@@ -13,6 +13,7 @@ RANKS = [
     ("server/planning/common/", 0.0, "planning/common"),
     ("server/planning/geo/", 0.1, "planning/geo"),
     ("server/planning/flow/", 0.2, "planning/flow"),
+    ("server/planning/growth/", 0.25, "planning/growth"),
     ("server/planning/hj/", 0.3, "planning/hj"),
     ("client/", 0.5, "client"),
     ("storage/", 1.0, "storage"),

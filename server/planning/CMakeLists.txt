@@ -1,5 +1,5 @@
 # Planning (the bottom stage): lon/lat grids and the sphere, flow fields and planning grids, the
-# HJ solvers, value functions and headings. No I/O beyond the standard library.
+# HJ solvers, value functions and headings, the seaweed growth model (growth/). No I/O beyond the standard library.
 add_library(hh_planning
   common/thread_pool.cc
   common/time_util.cc
@@ -10,6 +10,11 @@ add_library(hh_planning
   flow/flow_field.cc
   flow/analytic.cc
   flow/planning_grid.cc
+  flow/scalar_field.cc
+  growth/solar.cc
+  growth/ngr.cc
+  growth/climatology.cc
+  growth/growth_field.cc
   hj/schemes.cc
   hj/reach_problem.cc
   hj/local_reach.cc
@@ -20,6 +25,7 @@ add_library(hh_planning
   hj/forward_reach.cc
   hj/value_function.cc
   hj/heading.cc
+  hj/growth_solve.cc
 )
 target_include_directories(hh_planning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_planning PUBLIC absl::function_ref absl::status absl::statusor

@@ -583,6 +583,7 @@ absl::StatusOr<ValueFunction> Solver::Run(SolveStats* stats) {
     double dt = a > 0 ? o_.cfl / a : (t - t_stop);
     a = AlphaMax(t, t - dt);
     if (a > 0) dt = std::min(dt, o_.cfl / a);
+    if (o_.max_step_s > 0) dt = std::min(dt, o_.max_step_s);
     if (o_.exact_output_times) {
       const double t_next = out_times[next_out];
       if (t - dt < t_next + 1e-6 * dt) dt = t - t_next;

@@ -3,11 +3,11 @@
 //
 // Method (docs/numerics.md): local Lax-Friedrichs numerical Hamiltonian with first-order, ENO2,
 // WENO3 or WENO5 one-sided derivatives, TVD Runge-Kutta 1/2/3 in time, and an adaptive step
-// dt = cfl / max_x[(|v_e|+u_max)/dx_e + (|v_n|+u_max)/dy_n]. The last step lands on t_start;
-// intermediate output slices are interpolated between steps unless exact_output_times is set. Work
-// is split over latitude rows; the result is bit-identical for any thread count. Domain edges and
-// obstacle neighbours use linear extrapolation of the free side (one-sided stencils), so obstacle
-// values never enter a free node's update.
+// dt = cfl / max_x[(|v_e|+u_max)/dx_e + (|v_n|+u_max)/dy_n], at most max_step_s when set. The last
+// step lands on t_start; intermediate output slices are interpolated between steps unless
+// exact_output_times is set. Work is split over latitude rows; the result is bit-identical for any
+// thread count. Domain edges and obstacle neighbours use linear extrapolation of the free side
+// (one-sided stencils), so obstacle values never enter a free node's update.
 #ifndef HITCHHIKE_SERVER_PLANNING_HJ_SOLVER_H_
 #define HITCHHIKE_SERVER_PLANNING_HJ_SOLVER_H_
 
@@ -44,6 +44,10 @@ struct SolverOptions {
   // allows, so that a short TTR is not smeared by the jump to a long one (docs/numerics.md, "TTR
   // across jumps").
   bool nested_ttr_caps = true;
+  // Optional (> 0): no time step longer than this, whatever the CFL allows. A running cost that
+  // varies faster than the currents (the growth model's diurnal light) needs steps short against
+  // its own time scale: RK3 integrates it by Simpson's rule over each step.
+  double max_step_s = 0;
   // Guards against runaway solves (both return ResourceExhausted).
   int max_steps = 1000000;
   double max_output_bytes = 16e9;
