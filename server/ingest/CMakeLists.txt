@@ -1,6 +1,6 @@
 # Ingest: NetCDF I/O (netcdf/: currents in, value functions in and out), bathymetry and obstacles
 # (bathy/), the forecast readers for HYCOM/RTOFS, Copernicus Marine and generic CF files (this
-# folder), and the inbox workflow that reads and catalogues dropped files (inbox.h).
+# folder), the biogeochemistry reader for the growth model (bgc_reader.h), and the inbox workflow that reads and catalogues dropped files (inbox.h).
 add_subdirectory(netcdf)
 add_subdirectory(bathy)
 
@@ -23,5 +23,6 @@ add_library(hh_ingest
   nc_dims.cc
   inbox.cc
   limits.cc
+  bgc_reader.cc
 )
 target_link_libraries(hh_ingest PUBLIC hh_planning hh_netcdf_io hh_storage hh_netcdf)
