@@ -42,3 +42,10 @@ endif()
 # Stranding-risk latency: 64 members x 72 h on a GoM-size grid, closed loop and floating.
 add_executable(risk_bench risk_bench.cc)
 target_link_libraries(risk_bench PRIVATE hh_planning hh_sim benchmark::benchmark)
+
+# Growth value functions (issue 15 §3): the coarse 60 x 40 deg / 1/6 deg / 90-day solve and the
+# fine 10 deg / 1/12 deg / 5-day solve on 2 threads, and their memory (docs/performance.md).
+if(TARGET hh_synth)
+  add_executable(growth_bench growth_bench.cc)
+  target_link_libraries(growth_bench PRIVATE hh_planning hh_synth benchmark::benchmark)
+endif()
