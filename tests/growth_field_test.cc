@@ -196,6 +196,14 @@ TEST(GrowthField, BadInput) {
   o.t_end_unix_s = o.t_start_unix_s;
   EXPECT_EQ(GrowthField::Build(g, {&t, nullptr, nullptr, nullptr}, o).status().code(),
             absl::StatusCode::kInvalidArgument);
+  // An irradiance field that misses a water node.
+  std::vector<float> light(g.size(), 200.0f);
+  light[g.index(4, 4)] = NAN;
+  auto holey = ScalarField::Create(g, {kT0}, light, "irradiance", "W m-2", "holey");
+  ASSERT_TRUE(holey.ok());
+  auto no_light = GrowthField::Build(g, {&t, nullptr, nullptr, &*holey}, Options());
+  ASSERT_FALSE(no_light.ok());
+  EXPECT_NE(no_light.status().message().find("irradiance 'holey' has no data"), std::string::npos);
   o = Options();
   o.species.t_opt_c = 30;  // above T_max
   EXPECT_EQ(GrowthField::Build(g, {&t, nullptr, nullptr, nullptr}, o).status().code(),

@@ -405,6 +405,31 @@ TEST(GrowthSolve, BadInput) {
   auto short_flow = SampleFlow(ZeroFlow(), g, {kT0, kT0 + 3600});
   EXPECT_NE(MakeGrowthProblem(*short_flow, *gf, ps).status().message().find("do not cover"),
             std::string::npos);
+  // A growth field built for a shorter span than the horizon.
+  GrowthProblemSpec longer = ps;
+  longer.t_end_unix_s = kT0 + 40 * kDay;
+  EXPECT_NE(MakeGrowthProblem(*flow, *gf, longer).status().message().find("growth field spans"),
+            std::string::npos);
+  // Land from the flow needs no data: a NaN temperature on a land node builds with
+  // GrowthFieldFor, and fails without the land mask.
+  std::vector<float> u(g.size(), 0.1f), v(g.size(), 0.0f);
+  u[g.index(5, 5)] = NAN;
+  auto coast = FlowField::Create(g, {kT0}, u, v);
+  ASSERT_TRUE(coast.ok());
+  const ScalarField hole = Field(
+      g, {kT0},
+      [&](double lon, double lat, double) {
+        return std::abs(lon - g.lon_deg(5)) < 1e-9 && std::abs(lat - g.lat_deg(5)) < 1e-9 ? NAN
+                                                                                          : 22.5f;
+      },
+      "thetao");
+  GrowthFieldOptions go;
+  go.species = *growth::SpeciesPreset("tropical");
+  go.t_start_unix_s = kT0;
+  go.t_end_unix_s = kT0 + kDay;
+  go.fill_cells = 0;
+  EXPECT_TRUE(GrowthFieldFor(*coast, {&hole, &n, &p, nullptr}, go).ok());
+  EXPECT_FALSE(GrowthField::Build(g, {&hole, &n, &p, nullptr}, go).ok());
   // Unknown species.
   EXPECT_EQ(growth::SpeciesPreset("nori").status().code(), absl::StatusCode::kInvalidArgument);
   // A farm outside the growth region.

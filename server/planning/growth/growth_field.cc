@@ -81,6 +81,17 @@ absl::StatusOr<std::shared_ptr<const GrowthField>> GrowthField::Build(const LonL
     auto r = OnGrid(*in.irradiance_wpm2, grid);
     if (!r.ok()) return r.status();
     g->irradiance_ = *r;
+    for (int k = 0; k < g->irradiance_->num_times(); ++k) {
+      const float* v = g->irradiance_->slice(k);
+      for (size_t c = 0; c < grid.size(); ++c) {
+        if (g->land_[c] || std::isfinite(v[c])) continue;
+        const int i = static_cast<int>(c % grid.nlon), j = static_cast<int>(c / grid.nlon);
+        return absl::FailedPreconditionError(absl::StrFormat(
+            "growth field: irradiance '%s' has no data at water node (%.4f, %.4f), time %.0f",
+            in.irradiance_wpm2->source_id(), grid.lon_deg(i), grid.lat_deg(j),
+            g->irradiance_->times_unix_s()[k]));
+      }
+    }
   }
 
   // Slow times: the span's ends and every input time strictly inside it.
@@ -97,6 +108,8 @@ absl::StatusOr<std::shared_ptr<const GrowthField>> GrowthField::Build(const LonL
   times.erase(std::unique(times.begin(), times.end()), times.end());
   if (all_steady) times = {o.t_start_unix_s};
   g->times_ = times;
+  g->t_start_ = o.t_start_unix_s;
+  g->t_end_ = o.t_end_unix_s;
 
   const size_t n = grid.size(), nt = times.size();
   g->gain_.assign(n * nt, 0.0f);

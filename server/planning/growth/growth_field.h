@@ -5,7 +5,8 @@
 // - Built from gridded temperature (required), nitrate and phosphate (optional: without them the
 //   zonal climatology of climatology.h is used and provenance() says so; or an error when
 //   allow_climatology is false) and an optional irradiance field that replaces the clear-sky
-//   model. Inputs on any grid are resampled onto the planning grid (scalar_field.h).
+//   model. Inputs on any grid are resampled onto the planning grid (scalar_field.h). The
+//   irradiance field must have data at every water node and time (else an error naming one).
 // - Memory: only the slow factors are cached, per node and per "slow time" (every input time
 //   inside [t_start, t_end], plus the two ends; one slice if every input is steady):
 //   gain = mu_max * f_T * f_NP and respiration, two float32 each. Light changes hourly and is
@@ -77,6 +78,9 @@ class GrowthField {
   const GrowthProvenance& provenance() const { return provenance_; }
   const SpeciesParams& species() const { return species_; }
   const std::vector<double>& slow_times_unix_s() const { return times_; }
+  // The span it was built for (options.t_start_unix_s, t_end_unix_s).
+  double t_start_unix_s() const { return t_start_; }
+  double t_end_unix_s() const { return t_end_; }
   size_t bytes() const;
 
   // NGR in s^-1 at every node at time t (l[c], c = grid index; land 0). With a pool, rows are
@@ -109,6 +113,7 @@ class GrowthField {
   SpeciesParams species_;
   LightModel light_ = LightModel::kClearSky;
   std::vector<double> times_;
+  double t_start_ = 0, t_end_ = 0;
   std::vector<float> gain_, resp_;  // (slow time, node), per day
   std::vector<uint8_t> land_;
   std::vector<double> sin_lat_, cos_lat_;

@@ -33,6 +33,12 @@ absl::StatusOr<HjProblem> MakeGrowthProblem(const FlowField& flow,
         absl::StrFormat("currents '%s' do not cover the growth horizon [%.0f, %.0f]",
                         flow.source_id(), spec.t_start_unix_s, spec.t_end_unix_s));
   }
+  if (spec.t_start_unix_s < growth.t_start_unix_s() - 1e-6 ||
+      spec.t_end_unix_s > growth.t_end_unix_s() + 1e-6) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the growth field spans [%.0f, %.0f], not the growth horizon [%.0f, %.0f]",
+        growth.t_start_unix_s(), growth.t_end_unix_s(), spec.t_start_unix_s, spec.t_end_unix_s));
+  }
   if (!spec.terminal_value.empty() && spec.terminal_value.size() != g.size()) {
     return absl::InvalidArgumentError("terminal value does not match the grid");
   }
@@ -55,6 +61,12 @@ absl::StatusOr<HjProblem> MakeGrowthProblem(const FlowField& flow,
   p.discount_tau_s = spec.discount_tau_s;
   p.running_cost_at = growth.RunningCost(cost_threads);
   return p;
+}
+
+absl::StatusOr<std::shared_ptr<const growth::GrowthField>> GrowthFieldFor(
+    const FlowField& flow, const growth::GrowthInputs& inputs, growth::GrowthFieldOptions options) {
+  options.land = flow.land_mask();
+  return growth::GrowthField::Build(flow.grid(), inputs, options);
 }
 
 absl::StatusOr<ValueFunction> SolveGrowth(const FlowField& flow, const growth::GrowthField& growth,

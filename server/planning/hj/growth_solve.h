@@ -28,6 +28,7 @@
 #define HITCHHIKE_SERVER_PLANNING_HJ_GROWTH_SOLVE_H_
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,10 +51,15 @@ struct GrowthProblemSpec {
   std::vector<double> terminal_value;  // J_T per node of the flow's grid; empty: 0
 };
 
+// The growth field of a solve on `flow`'s grid, its land taken from the flow (land needs no
+// input data): GrowthField::Build with options.land = flow.land_mask().
+absl::StatusOr<std::shared_ptr<const growth::GrowthField>> GrowthFieldFor(
+    const FlowField& flow, const growth::GrowthInputs& inputs, growth::GrowthFieldOptions options);
+
 // The running-cost problem (kind "running-cost", kMaximize) on the flow's grid: obstacles = the
 // flow's land, l = growth.RunningCost(cost_threads). Fails when the growth field is not on the
-// flow's grid, the flow does not cover [t_start, t_end], u_max < 0, tau <= 0, or the terminal
-// value has the wrong size or a non-finite water node.
+// flow's grid or its span does not cover [t_start, t_end], the flow does not cover it, u_max < 0,
+// tau <= 0, or the terminal value has the wrong size or a non-finite water node.
 absl::StatusOr<HjProblem> MakeGrowthProblem(const FlowField& flow,
                                             const growth::GrowthField& growth,
                                             const GrowthProblemSpec& spec, int cost_threads = 1);
