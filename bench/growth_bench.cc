@@ -5,7 +5,8 @@
 // - BM_FineGrowth/<u_max cm/s>: the fine level, a 10 deg box at 1/12 deg (121 x 121) over 5 days
 //   on a 3-hourly eddy forecast (peak 1.5 m/s), clear-sky hourly light (steps <= 900 s),
 //   terminal value from a coarse solve interpolated (included in the time);
-// both on 2 threads. Counters: steps, the growth field's and the value's bytes, peak RSS of the
+// both on 2 threads; BM_FillPerSecond: one running-cost fill on the coarse grid, one thread.
+// Counters: steps, the growth field's and the value's bytes, peak RSS of the
 // process (setup included).
 // Run: build/bench/growth_bench --benchmark_filter=Fine --benchmark_repetitions=5
 //        --benchmark_report_aggregates_only=true
@@ -144,6 +145,28 @@ void BM_FineGrowth(benchmark::State& state) {
   state.counters["peak_rss_mb"] = PeakRssMb();
 }
 
+// One running-cost fill (what the solver asks for at every RK stage) on the coarse grid: the
+// light computed per node on the fly. Arg: 0 clear sky (diurnal), 1 daily mean.
+void BM_FillPerSecond(benchmark::State& state) {
+  const LonLatBox region{-60, 0, -10, 30};
+  const LonLatGrid g = *GrowthGrid(region, 1.0 / 6);
+  const auto light =
+      state.range(0) == 0 ? growth::LightModel::kClearSky : growth::LightModel::kClearSkyDailyMean;
+  auto field = Field(region, kT0, kT0 + 90 * kDay, light, g);
+  std::vector<double> l(g.size());
+  double t = kT0;
+  for (auto _ : state) {
+    field->FillPerSecond(t, l.data());
+    t += 1800;
+    benchmark::DoNotOptimize(l.data());
+  }
+  state.counters["ns_per_node"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(g.size()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(state.range(0) == 0 ? "clear sky" : "daily mean");
+}
+
+BENCHMARK(BM_FillPerSecond)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CoarseGrowth)
     ->Arg(10)
     ->Arg(50)
