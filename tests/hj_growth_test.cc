@@ -358,6 +358,17 @@ TEST(GrowthSolve, CoarseToFineEqualsOneFineSolve) {
   auto early = QueryGrowth(*fine, &*coarse, 0.1, 0.1, kT0 + 3600);
   ASSERT_TRUE(early.ok());
   EXPECT_EQ(early->level, "fine");
+  // Outside the window during the forecast: the coarse value at T_FC, said so.
+  auto outside = QueryGrowth(*fine, &*coarse, 2.5, 2.5, kT0 + 3600);
+  ASSERT_TRUE(outside.ok()) << outside.status();
+  EXPECT_EQ(outside->level, "coarse");
+  EXPECT_NE(outside->note.find("outside the fine window"), std::string::npos);
+  EXPECT_DOUBLE_EQ(outside->value, coarse->ValueAt(2.5, 2.5, t_fc));
+  // Outside everything.
+  EXPECT_EQ(QueryGrowth(*fine, &*coarse, 10, 10, kT0).status().code(),
+            absl::StatusCode::kOutOfRange);
+  EXPECT_EQ(QueryGrowth(*fine, &*coarse, 0, 0, harvest + kDay).status().code(),
+            absl::StatusCode::kOutOfRange);
 }
 
 TEST(GrowthSolve, BadInput) {

@@ -11,6 +11,7 @@ add_library(hh_planning
   flow/analytic.cc
   flow/planning_grid.cc
   flow/scalar_field.cc
+  flow/time_mean.cc
   growth/solar.cc
   growth/ngr.cc
   growth/climatology.cc

@@ -230,13 +230,24 @@ absl::StatusOr<ValueFunction> SolveFineGrowth(const FlowField& forecast,
 absl::StatusOr<GrowthAnswer> QueryGrowth(const ValueFunction& fine, const ValueFunction* coarse,
                                          double lon, double lat, double t) {
   const ValueFunction* vf = nullptr;
-  std::string level;
+  std::string level, held;
+  double tq = t;
   if (fine.CheckQuery(lon, lat, t).ok()) {
     vf = &fine;
     level = "fine";
   } else if (coarse != nullptr && coarse->CheckQuery(lon, lat, t).ok()) {
     vf = coarse;
     level = "coarse";
+  } else if (coarse != nullptr && t >= fine.t_start() - 1e-6 && t < coarse->t_start() &&
+             coarse->CheckQuery(lon, lat, coarse->t_start()).ok()) {
+    // Outside the fine window during the forecast: the coarse value at its start (T_FC).
+    vf = coarse;
+    level = "coarse";
+    tq = coarse->t_start();
+    held = absl::StrFormat(
+        "outside the fine window: heading and value from the coarse value at the forecast end "
+        "(%.0f s ahead), which leaves out the growth before it",
+        tq - t);
   } else {
     return absl::OutOfRangeError(absl::StrFormat(
         "(%.4f, %.4f) at %.0f is outside the growth values (fine [%.0f, %.0f]%s)", lon, lat, t,
@@ -244,7 +255,7 @@ absl::StatusOr<GrowthAnswer> QueryGrowth(const ValueFunction& fine, const ValueF
         coarse ? absl::StrFormat(", coarse [%.0f, %.0f]", coarse->t_start(), coarse->t_end())
                : ""));
   }
-  absl::StatusOr<PointAnswer> a = QueryPoint(*vf, lon, lat, t);
+  absl::StatusOr<PointAnswer> a = QueryPoint(*vf, lon, lat, tq);
   if (!a.ok()) return a.status();
   GrowthAnswer g;
   g.value = a->value;
@@ -252,7 +263,7 @@ absl::StatusOr<GrowthAnswer> QueryGrowth(const ValueFunction& fine, const ValueF
   g.heading_deg = a->heading_deg;
   g.thrust_fraction = a->thrust_fraction;
   g.level = level;
-  g.note = a->note;
+  g.note = held.empty() ? a->note : a->note.empty() ? held : held + "; " + a->note;
   return g;
 }
 

@@ -128,7 +128,9 @@ struct GrowthAnswer {
 
 // The growth-optimal heading u* = +u_max * grad J / |grad J| (heading.h, maximisation) and the
 // value at (lon, lat, t): from `fine` while t is inside its span and the point inside its grid,
-// else from `coarse` (may be null). OutOfRange when neither covers the point and time.
+// else from `coarse` (may be null); a point outside the fine window before the coarse value's
+// start (T_FC) is answered from the coarse value at T_FC, and `note` says so (the value then
+// leaves out the growth until T_FC). OutOfRange when neither covers the point and time.
 absl::StatusOr<GrowthAnswer> QueryGrowth(const ValueFunction& fine, const ValueFunction* coarse,
                                          double lon_deg, double lat_deg, double t_unix_s);
 
