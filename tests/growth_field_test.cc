@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "server/planning/flow/scalar_field.h"
 #include "server/planning/growth/climatology.h"
@@ -88,6 +89,17 @@ TEST(GrowthField, ClearSkyMatchesThePointModel) {
   std::vector<double> l3(g.size());
   (*f)->RunningCost(2)(kT0 + 12 * 3600, l3.data());
   EXPECT_EQ(l, l3);
+  // Copies of one callback called from two threads at once (two solves of a copied problem).
+  const auto cost = (*f)->RunningCost(2);
+  std::vector<double> a(g.size()), b(g.size());
+  std::thread other([&] {
+    for (int k = 0; k < 200; ++k) cost(kT0 + 12 * 3600, b.data());
+  });
+  const auto copy = cost;
+  for (int k = 0; k < 200; ++k) copy(kT0 + 12 * 3600, a.data());
+  other.join();
+  EXPECT_EQ(a, l);
+  EXPECT_EQ(b, l);
 }
 
 TEST(GrowthField, DailyMeanLightIsTheDayAverage) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "absl/strings/str_format.h"
 #include "server/planning/growth/climatology.h"
@@ -369,9 +370,19 @@ double GrowthField::NgrPerDayAt(double lon, double lat, double t) const {
 
 std::function<void(double, double*)> GrowthField::RunningCost(int threads) const {
   std::shared_ptr<const GrowthField> me = self();
-  std::shared_ptr<ThreadPool> pool =
-      threads > 1 ? std::make_shared<ThreadPool>(threads) : std::shared_ptr<ThreadPool>();
-  return [me, pool](double t, double* l) { me->FillPerSecond(t, l, pool.get()); };
+  if (threads <= 1) return [me](double t, double* l) { me->FillPerSecond(t, l); };
+  // The pool runs one ParallelFor at a time: copies of the callback used by concurrent solves
+  // (a copied HjProblem) take turns, and one that finds it busy fills on its own thread.
+  struct Shared {
+    explicit Shared(int n) : pool(n) {}
+    ThreadPool pool;
+    std::mutex mu;
+  };
+  auto shared = std::make_shared<Shared>(threads);
+  return [me, shared](double t, double* l) {
+    std::unique_lock<std::mutex> lock(shared->mu, std::try_to_lock);
+    me->FillPerSecond(t, l, lock.owns_lock() ? &shared->pool : nullptr);
+  };
 }
 
 }  // namespace hh::growth

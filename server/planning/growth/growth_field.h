@@ -99,7 +99,8 @@ class GrowthField {
   // about 0.05 % of the day's growth (0.5 % at 47 min); 0 (no limit) for daily-mean light.
   double max_step_s() const;
 
-  // For HjProblem::running_cost_at: FillPerSecond on `threads` threads of its own.
+  // For HjProblem::running_cost_at: FillPerSecond on `threads` threads of its own (copies of the
+  // callback share them; safe to call from concurrent solves).
   std::function<void(double, double*)> RunningCost(int threads) const;
 
  private:
