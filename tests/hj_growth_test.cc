@@ -258,6 +258,67 @@ TEST(GrowthSolve, CirclesOfGrowthInStillWater) {
   EXPECT_NEAR(vf->ValueAt(lon, lat, kT0), -c.r * span, 1e-3 * c.g_in * span);
 }
 
+// Closed loop: a vessel that follows the growth-optimal heading in a current realises the value
+// it was promised: the log mass gained along its track (NGR integrated along it) equals J at the
+// start, and beats floating.
+TEST(GrowthSolve, FollowingTheHeadingRealisesTheValue) {
+  const LonLatGrid g = *LonLatGrid::Create(-1.5, -1.5, 0.025, 0.025, 121, 121);
+  const double span = 2 * kDay, u_max = 0.5;
+  const ScalarField t = Const(g, 22.5f, "thetao"), p = Const(g, 0.1f, "po4");
+  const ScalarField light = Const(g, kFiOne, "light");
+  // A smooth nutrient blob at (0.3, 0): NO3 from 0 to 6 mmol m-3.
+  const ScalarField n = Field(
+      g, {kT0},
+      [](double lon, double lat, double) {
+        const double d = GreatCircleDistanceM(lon, lat, 0.3, 0) / 60e3;
+        return static_cast<float>(6 * std::exp(-d * d));
+      },
+      "no3");
+  auto gf = Build(g, t, n, p, &light, span);
+  const AnalyticFlow current = UniformFlow(0.25, 0.1);
+  auto flow = SampleFlow(current, g, {kT0});
+  GrowthProblemSpec spec;
+  spec.u_max_mps = u_max;
+  spec.t_start_unix_s = kT0;
+  spec.t_end_unix_s = kT0 + span;
+  SolverOptions o;
+  o.threads = 2;
+  o.output_interval_s = 1800;
+  auto vf = SolveGrowth(*flow, *gf, spec, o);
+  ASSERT_TRUE(vf.ok()) << vf.status();
+  auto run = [&](bool thrust) {
+    double lon = -0.6, lat = -0.4, gained = 0;
+    const double dt = 300;
+    for (double tt = kT0; tt < kT0 + span - 1; tt += dt) {
+      double ue = 0, un = 0;
+      if (thrust) {
+        auto a = QueryGrowth(*vf, nullptr, lon, lat, tt);
+        EXPECT_TRUE(a.ok()) << a.status();
+        if (a.ok() && a->heading_deg) {
+          ue = u_max * std::sin(*a->heading_deg * kDegToRad);
+          un = u_max * std::cos(*a->heading_deg * kDegToRad);
+        }
+      }
+      // Midpoint rule for the position and the growth.
+      const double m_per_deg_e = kEarthRadiusM * kDegToRad * std::cos(lat * kDegToRad);
+      const double mlon = lon + 0.5 * dt * (0.25 + ue) / m_per_deg_e;
+      const double mlat = lat + 0.5 * dt * (0.1 + un) / (kEarthRadiusM * kDegToRad);
+      gained += gf->NgrPerDayAt(mlon, mlat, tt + 0.5 * dt) / 86400 * dt;
+      lon += dt * (0.25 + ue) / m_per_deg_e;
+      lat += dt * (0.1 + un) / (kEarthRadiusM * kDegToRad);
+    }
+    return gained;
+  };
+  const double promised = vf->ValueAt(-0.6, -0.4, kT0);
+  const double followed = run(true), floating = run(false);
+  std::printf("promised %.5f, followed %.5f, floating %.5f\n", promised, followed, floating);
+  // Within 2 % of the value's range over the track, and far better than drifting past the blob.
+  const double range = promised - floating;
+  EXPECT_GT(range, 0.2 * std::abs(promised));
+  EXPECT_NEAR(followed, promised, 0.02 * range);
+  EXPECT_GT(followed, floating + 0.9 * range);
+}
+
 TEST(GrowthSolve, DiscountStationaryInside) {
   const double radius = 60e3, span = 4 * kDay, tau = 1296000;  // the tau = 15 days
   Circle c = CircleOfGrowth(radius, span);

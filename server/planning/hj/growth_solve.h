@@ -22,8 +22,10 @@
 // domain (the values beyond are taken equal to the edge node's: no information enters from
 // outside) and linear extrapolation of the interior where it points in (solver.h). A vessel is
 // thus kept inside the window: the value neither gains growth from outside the window nor loses
-// any it could earn inside it. A spatially uniform growth field gives exactly
-// c + int l dt at every node, edge nodes included (tests/hj_growth_test.cc).
+// any it could earn inside it. A constant NGR g gives J = g (T - t) exactly at every node, edge
+// nodes included, and a spatially uniform, time-varying NGR the same value at every node (its
+// time integral, to the accuracy of RK3's quadrature) (tests/hj_growth_test.cc). Steps are capped
+// to resolve a diurnal light cycle (SolveGrowth).
 #ifndef HITCHHIKE_SERVER_PLANNING_HJ_GROWTH_SOLVE_H_
 #define HITCHHIKE_SERVER_PLANNING_HJ_GROWTH_SOLVE_H_
 
