@@ -123,11 +123,15 @@ void WriteFile(const ValueFunction& vf, const std::string& file) {
   NcVar value = f.addVar("value", ncFloat, dims3);
   value.setChunking(NcVar::nc_CHUNKED, chunks);
   value.setFill(true, kNanF);
+  const bool growth = m.kind == "running-cost" && m.objective == Objective::kMaximize;
   value.putAtt("long_name", m.kind == "reach"
                                 ? "value function J (reachable where J <= 0; time to reach is "
                                   "t_end + J - t)"
-                                : "value function J");
-  value.putAtt("units", "s");
+                            : growth ? "growth value J, maximised (without discount the log of "
+                                       "the expected mass ratio: final mass = mass * exp(J))"
+                                     : "value function J");
+  // Growth values are a log mass ratio (dimensionless); the others are seconds.
+  value.putAtt("units", growth ? "1" : "s");
   NcVar ttr = f.addVar("ttr_s", ncFloat, dims3);
   ttr.setChunking(NcVar::nc_CHUNKED, chunks);
   ttr.setFill(true, kNanF);
