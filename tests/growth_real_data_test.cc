@@ -16,6 +16,7 @@
 #include "server/planning/growth/growth_field.h"
 #include "server/planning/hj/growth_solve.h"
 #include "server/sim/synth/synth_bgc.h"
+#include "tests/test_util.h"
 
 namespace hh {
 namespace {
@@ -62,7 +63,8 @@ TEST(GrowthRealData, CoarseSolveOnTheOneDegreeFiveDayMeans) {
   ASSERT_EQ(global->num_times(), 6);
   // The tropical and subtropical Atlantic, 60 x 40 deg, between the 1 deg nodes (x.4583).
   const LonLatBox region{-60, 0, -10, 30};
-  const LonLatGrid g = *GrowthGrid(region, 1.0 / 6);
+  // 1/6 deg (1/3 deg in the sanitizer builds, 8x cheaper: the path is the same).
+  const LonLatGrid g = *GrowthGrid(region, test::kSanitized ? 1.0 / 3 : 1.0 / 6);
   absl::StatusOr<FlowField> flow = RegridFlow(*global, g);
   ASSERT_TRUE(flow.ok()) << flow.status();
   EXPECT_GT(flow->land_fraction(), 0.02);  // Africa and South America
