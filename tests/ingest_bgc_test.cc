@@ -291,6 +291,30 @@ TEST(BgcReader, ReadsTheSyntheticOceansFilesBack) {
   EXPECT_LT(t.Sample(-15, 20, t.times_unix_s()[0]), 28);
 }
 
+TEST(BgcReader, ReadsWriteSyntheticBgcsDirectory) {
+  const std::string dir = test::TestTempDir();
+  SynthBgcOptions o;
+  o.steps = 3;
+  auto rel = WriteSyntheticBgc(o, dir);
+  ASSERT_TRUE(rel.ok()) << rel.status();
+  ASSERT_EQ(rel->size(), 6u);
+  EXPECT_EQ((*rel)[0], "bgc/cmems_synth_phy_202401.nc");
+  EXPECT_EQ((*rel)[5], "bgc/cmems_synth_bgc_202403.nc");
+  std::vector<std::string> paths;
+  for (const std::string& r : *rel) paths.push_back(dir + "/" + r);
+  auto f = ReadBgcFields(paths);
+  ASSERT_TRUE(f.ok()) << f.status();
+  const SynthBgc s = *SynthesizeBgc(o);
+  ASSERT_EQ(f->nitrate_mmolpm3->times_unix_s(), s.nitrate_mmolpm3.times_unix_s());
+  ASSERT_EQ(f->temperature_c->num_times(), 3);
+  for (int k = 0; k < 3; ++k) {
+    for (size_t c = 0; c < s.nitrate_mmolpm3.grid().size(); ++c) {
+      ASSERT_EQ(f->nitrate_mmolpm3->slice(k)[c], s.nitrate_mmolpm3.slice(k)[c]);
+      ASSERT_NEAR(f->temperature_c->slice(k)[c], s.temperature_c.slice(k)[c], 4e-4);
+    }
+  }
+}
+
 TEST(BgcReader, DailyFilesConcatenateAndDuplicatesAreRefused) {
   const std::string dir = test::TestTempDir();
   SynthBgcOptions o;

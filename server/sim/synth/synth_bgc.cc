@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "absl/time/civil_time.h"
 #include "absl/time/time.h"
+#include "server/planning/common/time_util.h"
 #include "server/planning/geo/lonlat_grid.h"
 #include "server/planning/geo/sphere.h"
 #include "server/planning/growth/climatology.h"
@@ -304,6 +307,49 @@ absl::Status WriteCmemsBgcFiles(const SynthBgc& bgc, const std::string& phy_path
   s = WriteBgc(bgc.nitrate_mmolpm3, bgc.phosphate_mmolpm3, bgc_path, title);
   if (!s.ok()) std::remove(bgc_path.c_str());
   return s;
+}
+
+namespace {
+
+ScalarField Step(const ScalarField& f, int k) {
+  std::vector<float> v(f.slice(k), f.slice(k) + f.grid().size());
+  return *ScalarField::Create(f.grid(), {f.times_unix_s()[k]}, std::move(v), f.name(), f.units(),
+                              f.source_id());
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<std::string>> WriteSyntheticBgc(const SynthBgcOptions& options,
+                                                           const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  absl::StatusOr<SynthBgc> bgc = SynthesizeBgc(options);
+  if (!bgc.ok()) return bgc.status();
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "bgc", ec);
+  if (ec)
+    return absl::InternalError(absl::StrCat("cannot create ", out_dir, "/bgc: ", ec.message()));
+  std::vector<std::string> rel;
+  for (int k = 0; k < bgc->temperature_c.num_times(); ++k) {
+    const double t = bgc->temperature_c.times_unix_s()[k];
+    const std::string stamp = FormatRfc3339(t).substr(0, options.monthly ? 7 : 10);
+    const std::string tag = absl::StrReplaceAll(stamp, {{"-", ""}});
+    SynthBgc one;
+    one.temperature_c = Step(bgc->temperature_c, k);
+    one.nitrate_mmolpm3 = Step(bgc->nitrate_mmolpm3, k);
+    one.phosphate_mmolpm3 = Step(bgc->phosphate_mmolpm3, k);
+    const std::string phy = absl::StrCat("bgc/cmems_synth_phy_", tag, ".nc");
+    const std::string bio = absl::StrCat("bgc/cmems_synth_bgc_", tag, ".nc");
+    const std::string title = absl::StrFormat("Hitchhike synthetic ocean BGC, seed %d, %s",
+                                              options.seed, FormatRfc3339(t));
+    if (absl::Status s = WriteCmemsBgcFiles(one, (fs::path(out_dir) / phy).string(),
+                                            (fs::path(out_dir) / bio).string(), title);
+        !s.ok()) {
+      return s;
+    }
+    rel.push_back(phy);
+    rel.push_back(bio);
+  }
+  return rel;
 }
 
 }  // namespace hh

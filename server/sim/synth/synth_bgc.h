@@ -64,6 +64,12 @@ absl::StatusOr<SynthBgc> SynthesizeBgc(const SynthBgcOptions& options);
 absl::Status WriteCmemsBgcFiles(const SynthBgc& bgc, const std::string& phy_path,
                                 const std::string& bgc_path, const std::string& title);
 
+// SynthesizeBgc, then one physics and one biogeochemistry file per time step under out_dir/bgc/:
+// cmems_synth_phy_<YYYYMM>.nc and cmems_synth_bgc_<YYYYMM>.nc (monthly) or ..._<YYYYMMDD>.nc
+// (daily). Returns the paths relative to out_dir in time order, each step's phy file first.
+absl::StatusOr<std::vector<std::string>> WriteSyntheticBgc(const SynthBgcOptions& options,
+                                                           const std::string& out_dir);
+
 }  // namespace hh
 
 #endif  // HITCHHIKE_SERVER_SIM_SYNTH_SYNTH_BGC_H_
