@@ -13,6 +13,7 @@ RANKS = [
     ("server/planning/common/", 0.0, "planning/common"),
     ("server/planning/geo/", 0.1, "planning/geo"),
     ("server/planning/flow/", 0.2, "planning/flow"),
+    ("server/planning/growth/", 0.25, "planning/growth"),
     ("server/planning/hj/", 0.3, "planning/hj"),
     ("server/planning/risk/", 0.2, "planning/risk"),
     ("client/", 0.5, "client"),
