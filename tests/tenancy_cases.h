@@ -26,6 +26,7 @@
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "hitchhike/v1/forecast.pb.h"
+#include "hitchhike/v1/map.pb.h"
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
@@ -63,6 +64,7 @@ inline std::map<std::string, std::string> TenancyExempt() {
   return {
       {"/hitchhike.v1.ForecastService/ListForecasts", "forecasts are shared by every operator"},
       {"/hitchhike.v1.ForecastService/GetForecast", "forecasts are shared by every operator"},
+      {"/hitchhike.v1.SessionService/GetCaller", "names no resource: the caller's own key"},
       {"/hitchhike.v1.ForecastService/ImportForecast",
        "names no tenant resource; admin-only (tested in serving_api_test)"},
   };
@@ -289,6 +291,17 @@ inline std::vector<CrossTenantCase> CrossTenantCases(const TenancyNames& n) {
     auto r = std::make_shared<v1::CancelOperationRequest>();
     r->set_name(n.victim_operation);
     add("OperationsService", "CancelOperation", "a solve operation of the victim's mission", r);
+  }
+  // MapService (map.proto).
+  {
+    auto r = std::make_shared<v1::LandOutlineRequest>();
+    r->set_mission(vm);
+    add("MapService", "GetLandOutline", "the victim's mission", r);
+  }
+  {
+    auto r = std::make_shared<v1::CurrentFieldRequest>();
+    r->set_mission(vm);
+    add("MapService", "GetCurrentField", "the victim's mission", r);
   }
   return out;
 }

@@ -29,6 +29,8 @@ add_library(hh_serving
   api_queries.cc
   api_whatif.cc
   api_risk.cc
+  api_map.cc
+  map_layers.cc
   pipeline.cc
   whatif.cc
 )

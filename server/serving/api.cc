@@ -121,6 +121,10 @@ Api::Api(Backend* backend, ApiLimits limits)
   methods_[ps + "ExportValue"] = Bind(this, &Api::ExportValue);
   methods_[ps + "GetHeadingSchedule"] = Bind(this, &Api::GetHeadingSchedule);
   methods_[ps + "CreateWhatIf"] = Bind(this, &Api::CreateWhatIf);
+  const std::string maps = "/hitchhike.v1.MapService/";
+  methods_[maps + "GetLandOutline"] = Bind(this, &Api::GetLandOutline);
+  methods_[maps + "GetCurrentField"] = Bind(this, &Api::GetCurrentField);
+  methods_["/hitchhike.v1.SessionService/GetCaller"] = Bind(this, &Api::GetCaller);
   const std::string os = "/hitchhike.v1.OperationsService/";
   methods_[os + "GetOperation"] = Bind(this, &Api::GetOperation);
   methods_[os + "ListOperations"] = Bind(this, &Api::ListOperations);

@@ -33,9 +33,11 @@
 #include "absl/status/status.h"
 #include "google/protobuf/message.h"
 #include "hitchhike/v1/forecast.pb.h"
+#include "hitchhike/v1/map.pb.h"
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
+#include "hitchhike/v1/session.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
 #include "hitchhike/v1/zone.pb.h"
 #include "server/serving/backend.h"
@@ -70,6 +72,9 @@ struct ApiLimits {
   int max_risk_batch = 100;
   // Stranding-risk answers kept for repeated polls (RiskCache; 0: none).
   int risk_cache_entries = 4096;
+  // MapService: most polygons in a land outline, most points in a strided current field.
+  int max_land_polygons = 20000;
+  int max_current_points = 20000;
 };
 
 class Api {
@@ -146,6 +151,18 @@ class Api {
   // give RESOURCE_EXHAUSTED).
   absl::Status CreateWhatIf(const Caller& c, const hitchhike::v1::CreateWhatIfRequest& r,
                             hitchhike::v1::Operation* out);
+
+  // Map layers of a mission (api_map.cc): its obstacle outline as GeoJSON, and its forecast
+  // currents block-averaged on the server (map_layers.h). Limits: ApiLimits::max_land_polygons
+  // and max_current_points (INVALID_ARGUMENT beyond); times outside the forecast: OUT_OF_RANGE.
+  absl::Status GetLandOutline(const Caller& c, const hitchhike::v1::LandOutlineRequest& r,
+                              hitchhike::v1::LandOutline* out);
+  absl::Status GetCurrentField(const Caller& c, const hitchhike::v1::CurrentFieldRequest& r,
+                               hitchhike::v1::CurrentField* out);
+
+  // The caller's operator and key id, the server's clock and staleness rule (api_map.cc).
+  absl::Status GetCaller(const Caller& c, const hitchhike::v1::GetCallerRequest& r,
+                         hitchhike::v1::CallerInfo* out);
 
   absl::Status GetOperation(const Caller& c, const hitchhike::v1::GetOperationRequest& r,
                             hitchhike::v1::Operation* out);

@@ -1,7 +1,7 @@
 // Internal to server/serving: what the files of Api (api.h) share. Api's methods are split by RPC
 // family: api.cc (method table, tenancy, deadlines), api_forecasts.cc (forecasts, imports,
 // operations), api_fleet.cc (missions, vessels), api_queries.cc (heading, TTR, export,
-// schedules), api_zones.cc (forbidden zones) and api_whatif.cc (what-ifs).
+// schedules), api_zones.cc (forbidden zones), api_whatif.cc (what-ifs) and api_map.cc (map layers).
 #ifndef HITCHHIKE_SERVER_SERVING_API_INTERNAL_H_
 #define HITCHHIKE_SERVER_SERVING_API_INTERNAL_H_
 
