@@ -12,7 +12,7 @@ add_library(hh_rest router.cc path_template.cc field_binding.cc json_strict.cc e
                     http_request_reader.cc worker_pool.cc connection_limits.cc in_flight_budget.cc
                     http_server.cc)
 target_link_libraries(hh_rest PUBLIC hh_planning hh_proto_json hh_errors hh_api hh_googleapis
-                      protobuf::libprotobuf absl::cord Boost::headers OpenSSL::SSL
+                      protobuf::libprotobuf absl::cord absl::hash absl::str_format Boost::headers OpenSSL::SSL
                       OpenSSL::Crypto Threads::Threads)
 if(HH_SANITIZE)
   # Beast's composed operations, instantiated for plain and TLS streams, take clang's inliner

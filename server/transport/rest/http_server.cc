@@ -27,7 +27,13 @@
 #include <utility>
 #include <vector>
 
+#include "absl/hash/hash.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "server/serving/errors.h"
 #include "server/transport/rest/connection_limits.h"
 #include "server/transport/rest/http_beast.h"
@@ -726,12 +732,85 @@ RestResponse HttpServer::Dispatch(const RestRequest& request, std::string* route
   }
 }
 
+namespace {
+
+const std::string* Header(const RestRequest& r, absl::string_view name) {
+  for (const auto& [k, v] : r.headers) {
+    if (k == name) return &v;
+  }
+  return nullptr;
+}
+
+// True when an If-None-Match value lists `etag` (weak comparison, as RFC 9110 asks) or is "*".
+bool MatchesEtag(absl::string_view if_none_match, absl::string_view etag) {
+  if (absl::StripAsciiWhitespace(if_none_match) == "*") return true;
+  absl::string_view bare = absl::StripPrefix(etag, "W/");
+  for (absl::string_view one : absl::StrSplit(if_none_match, ',')) {
+    one = absl::StripPrefix(absl::StripAsciiWhitespace(one), "W/");
+    if (one == bare) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 RestResponse HttpServer::Serve(const RestRequest& request, std::string* route) const {
   RestResponse out;
-  try {
-    out = Dispatch(request, route);
-  } catch (...) {
-    out = Internal("internal error");
+  const std::string* origin = Header(request, "origin");
+  const bool cors = !options_.cors_origin.empty() && origin != nullptr &&
+                    (options_.cors_origin == "*" || *origin == options_.cors_origin);
+  if (cors && request.method == "OPTIONS" &&
+      Header(request, "access-control-request-method") != nullptr) {
+    *route = "OPTIONS preflight";
+    out.status = 204;
+    out.content_type = "text/plain";
+    out.headers = {{"Access-Control-Allow-Methods", "GET, HEAD, POST, PATCH, DELETE"},
+                   {"Access-Control-Allow-Headers", "authorization, content-type, if-none-match"},
+                   {"Access-Control-Max-Age", "600"}};
+  } else {
+    try {
+      out = Dispatch(request, route);
+    } catch (...) {
+      out = Internal("internal error");
+    }
+  }
+  if (cors) {
+    out.headers.emplace_back("Access-Control-Allow-Origin",
+                             options_.cors_origin == "*" ? "*" : *origin);
+    out.headers.emplace_back("Access-Control-Expose-Headers", "ETag, Retry-After");
+    bool varied = false;  // One Vary field: Beast keeps only the last of a repeated name.
+    for (auto& [k, v] : out.headers) {
+      if (absl::EqualsIgnoreCase(k, "vary")) {
+        absl::StrAppend(&v, ", Origin");
+        varied = true;
+      }
+    }
+    if (!varied) out.headers.emplace_back("Vary", "Origin");
+  }
+  out.headers.emplace_back("X-Content-Type-Options", "nosniff");
+  if (request.method == "GET" && out.status == 200) {
+    std::string etag;
+    for (const auto& [k, v] : out.headers) {
+      if (absl::EqualsIgnoreCase(k, "etag")) etag = v;
+    }
+    if (etag.empty()) {
+      etag = absl::StrFormat("\"%016x\"",
+                             absl::Hash<std::pair<absl::string_view, absl::string_view>>{}(
+                                 {out.content_type, out.body}));
+      out.headers.emplace_back("ETag", etag);
+    }
+    const std::string* inm = Header(request, "if-none-match");
+    if (inm != nullptr && MatchesEtag(*inm, etag)) {
+      out.status = 304;
+      out.body.clear();
+      // A 304 repeats the validators and caching headers only.
+      std::vector<std::pair<std::string, std::string>> kept;
+      for (auto& h : out.headers) {
+        if (!absl::EqualsIgnoreCase(h.first, "content-encoding")) kept.push_back(std::move(h));
+      }
+      out.headers = std::move(kept);
+      return out;
+    }
   }
   if (out.status >= 400 && out.body.empty()) {
     // A raw handler's bare error: same AIP-193 shape as everything else.

@@ -40,6 +40,16 @@
 // - Raw handlers (exact method + raw path, e.g. GET /metrics) are tried first, then the Router.
 //   HEAD is routed as GET (the body is dropped, Content-Length kept). Every error response has
 //   an AIP-193 JSON body; exceptions from handlers become 500 with an AIP-193 body.
+// - Conditional GETs: a 200 answer to GET (and HEAD) without an ETag of its own gets a strong
+//   ETag of its body (a 64-bit hash, valid for the life of the process); a request whose
+//   If-None-Match lists it (or "*") gets 304 with no body. Every answer carries
+//   X-Content-Type-Options: nosniff.
+// - CORS is off unless cors_origin is set ("*" or one exact origin such as
+//   "https://ops.example.org"): then a request whose Origin matches gets
+//   Access-Control-Allow-Origin (and Vary: Origin), and a preflight (OPTIONS with
+//   Access-Control-Request-Method) is answered 204 with the allowed methods and headers
+//   (authorization, content-type, if-none-match). Without it, no CORS header is ever sent and a
+//   preflight gets what any OPTIONS gets (405 or 404).
 // - The observer, when set, is called once per answered request, after the response is built and
 //   before it is sent, with the route ("<METHOD> <template>", "<METHOD> <raw path>" for raw
 //   handlers, or "unmatched"), the HTTP status and the handling time in seconds. Requests refused
@@ -90,6 +100,8 @@ struct HttpServerOptions {
   // Both set: HTTPS with these PEM files; both empty: plain HTTP.
   std::string tls_cert_path;
   std::string tls_key_path;
+  // See "CORS" above; empty: off.
+  std::string cors_origin;
 };
 
 // The per-key worker cap for max_workers_per_key: < 0 (the default) gives 1 for one worker and
