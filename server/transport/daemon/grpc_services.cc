@@ -12,9 +12,11 @@
 #include "grpcpp/support/proto_buffer_reader.h"
 #include "grpcpp/support/server_callback.h"
 #include "hitchhike/v1/forecast.pb.h"
+#include "hitchhike/v1/map.pb.h"
 #include "hitchhike/v1/mission.pb.h"
 #include "hitchhike/v1/operations.pb.h"
 #include "hitchhike/v1/planning.pb.h"
+#include "hitchhike/v1/session.pb.h"
 #include "hitchhike/v1/vessel.pb.h"
 #include "hitchhike/v1/zone.pb.h"
 #include "server/serving/errors.h"
@@ -179,7 +181,8 @@ GrpcServices::GrpcServices(Ptr p, rest::WorkerPool* pool, int inline_per_key) {
   for (const pb::FileDescriptor* f :
        {v1::Forecast::descriptor()->file(), v1::Mission::descriptor()->file(),
         v1::Vessel::descriptor()->file(), v1::HeadingAnswer::descriptor()->file(),
-        v1::Operation::descriptor()->file(), v1::Zone::descriptor()->file()}) {
+        v1::Operation::descriptor()->file(), v1::Zone::descriptor()->file(),
+        v1::LandOutline::descriptor()->file(), v1::CallerInfo::descriptor()->file()}) {
     for (int i = 0; i < f->service_count(); ++i) {
       services_.push_back(
           std::make_unique<RawService>(p, pool, inline_slots_.get(), f->service(i)));

@@ -107,6 +107,17 @@ int main(int argc, char** argv) {
   app.add_option("--risk-cache-entries", o.limits.risk_cache_entries,
                  "stranding-risk answers kept for repeated polls (0 = none)")
       ->check(CLI::Range(0, 1 << 20));
+  app.add_option("--max-land-polygons", o.limits.max_land_polygons,
+                 "most polygons in a land outline (GET .../missions/*:land)");
+  app.add_option("--max-current-points", o.limits.max_current_points,
+                 "most points in a strided current field (GET .../missions/*:currents)");
+  app.add_option("--cors-origin", o.cors_origin,
+                 "allow cross-origin REST calls from this origin (e.g. https://ops.example.org, or "
+                 "*; empty = no CORS, the default)");
+  app.add_flag("--no-dashboard", o.no_dashboard, "do not serve the dashboard page at /");
+  app.add_option("--dashboard-tile-url", o.dashboard_tile_url,
+                 "base-map tile URL template for the dashboard ({z}/{x}/{y}; empty = none, the "
+                 "page draws land from the forecast)");
   app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
   app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
   app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");

@@ -13,11 +13,14 @@
 #include "grpcpp/health_check_service_interface.h"
 #include "hitchhike/v1/common.pb.h"
 #include "hitchhike/v1/forecast.grpc.pb.h"
+#include "hitchhike/v1/map.grpc.pb.h"
 #include "hitchhike/v1/mission.grpc.pb.h"
 #include "hitchhike/v1/operations.grpc.pb.h"
 #include "hitchhike/v1/planning.grpc.pb.h"
+#include "hitchhike/v1/session.grpc.pb.h"
 #include "hitchhike/v1/vessel.grpc.pb.h"
 #include "hitchhike/v1/zone.grpc.pb.h"
+#include "server/transport/daemon/dashboard.h"
 #include "server/transport/daemon/log.h"
 #include "storage/fs_util.h"
 
@@ -88,9 +91,10 @@ absl::Status Daemon::Start() {
 
   // REST routes come from the google.api.http annotations of every service.
   const auto* pool = google::protobuf::DescriptorPool::generated_pool();
-  for (const char* svc : {"hitchhike.v1.ForecastService", "hitchhike.v1.MissionService",
-                          "hitchhike.v1.VesselService", "hitchhike.v1.PlanningService",
-                          "hitchhike.v1.OperationsService", "hitchhike.v1.ZoneService"}) {
+  for (const char* svc :
+       {"hitchhike.v1.ForecastService", "hitchhike.v1.MissionService", "hitchhike.v1.VesselService",
+        "hitchhike.v1.PlanningService", "hitchhike.v1.OperationsService",
+        "hitchhike.v1.ZoneService", "hitchhike.v1.MapService"}) {
     const google::protobuf::ServiceDescriptor* sd = pool->FindServiceByName(svc);
     if (sd == nullptr) return absl::InternalError(absl::StrCat("service ", svc, " not linked"));
     absl::Status s = router_.AddServiceMethods(
@@ -130,7 +134,14 @@ absl::Status Daemon::Start() {
   ho.max_request_body_bytes = options_.max_request_bytes;
   ho.tls_cert_path = options_.tls_cert;
   ho.tls_key_path = options_.tls_key;
+  ho.cors_origin = options_.cors_origin;
   http_ = std::make_unique<rest::HttpServer>(ho, &router_);
+  if (!options_.no_dashboard) {
+    if (absl::Status s = AddDashboard(http_.get(), {.tile_url = options_.dashboard_tile_url});
+        !s.ok()) {
+      return s;
+    }
+  }
   // Health reads two atomics: answered on the event loop, so it never waits for a worker.
   http_->AddRawHandler(
       "GET", "/v1/health", [this](const rest::RestRequest&) { return Health(); },

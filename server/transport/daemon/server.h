@@ -6,6 +6,8 @@
 // Contract:
 // - GET /v1/health: 200 {"status":"SERVING"} once the snapshots are loaded, 503
 //   {"status":"NOT_SERVING"} before and while draining. grpc.health.v1 reports the same.
+// - GET / (and the dashboard's files, dashboard.h): the operator dashboard, unless
+//   no_dashboard; a bad dashboard_tile_url stops the start with INVALID_ARGUMENT.
 // - GET /metrics: Prometheus text (requests, latencies, solves, snapshot age, queue depth).
 // - Shutdown(): health goes NOT_SERVING, new requests are refused, in-flight ones get up to
 //   drain_timeout_s to finish, background work stops; running solves are cancelled and rerun at
@@ -72,6 +74,11 @@ struct DaemonOptions {
   // ".part" names are deferred whatever their age). docs/data.md gives the same 10 s.
   double inbox_min_age_s = 10;
   double drain_timeout_s = 25;
+  // REST: CORS for this origin ("*" or one exact origin; empty = off) and the dashboard at /
+  // (dashboard.h) with its optional base-map tile URL.
+  std::string cors_origin;
+  bool no_dashboard = false;
+  std::string dashboard_tile_url;
 };
 
 class Daemon {
