@@ -6,7 +6,9 @@
 #   1b. the same gRPC load at concurrency 16/64 with a what-if running (CreateWhatIf: classic HJ,
 #      8 starts x 8 ensemble members near m1), p99 next to the baseline; each what-if is cancelled
 #      after its load run
-#   2. REST computeHeading via wrk -t2 at 16/64 connections
+#   2. REST computeHeading via wrk -t2 at 16/64 connections, then again with the polling of
+#      DASHBOARDS (10) open dashboards running (scripts/dashboard_poller.py, DASH_VESSELS (200)
+#      vessels on m1; DASHBOARDS=0 skips it)
 #   2b. flooder plus victim (issue 13): operator acme floods (wrk -t2 -c200 REST and load_gen
 #      c64 gRPC, together) while operator "victim" runs ComputeHeading on its own mission at
 #      concurrency 1, over gRPC (load_gen) and then REST (wrk -t1 -c1); the victim's p99 is
@@ -52,8 +54,9 @@ done
 command -v wrk >/dev/null || { echo "bench_server: wrk is not installed" >&2; exit 2; }
 
 TMP=$(mktemp -d /tmp/hh-bench.XXXXXX)
-SERVER_PID= LG_PID=
+SERVER_PID= LG_PID= POLL_PID=
 cleanup() {
+  if [[ -n $POLL_PID ]]; then kill "$POLL_PID" 2>/dev/null || true; wait "$POLL_PID" 2>/dev/null || true; fi
   if [[ -n $LG_PID ]]; then kill "$LG_PID" 2>/dev/null || true; wait "$LG_PID" 2>/dev/null || true; fi
   if [[ -n $SERVER_PID ]]; then kill "$SERVER_PID" 2>/dev/null || true; wait "$SERVER_PID" 2>/dev/null || true; fi
   if [[ -z ${KEEP_TMP:-} ]]; then rm -rf "$TMP"; else echo "kept $TMP"; fi
@@ -203,6 +206,32 @@ for c in 16 64; do
   wrk -t2 -c$c -d"${DURATION_S}s" --latency -s "$TMP/heading.lua" "$URL" |
     grep -E "Latency|50%|90%|99%|Requests/sec|requests in|Non-2xx|Socket errors" || true
 done
+if [[ ${DASHBOARDS:-10} -gt 0 ]]; then
+  # The same REST load with the polling of open dashboards running (issue 17): DASH_VESSELS
+  # vessels with a fix on m1, and scripts/dashboard_poller.py doing what client/web/js/app.js
+  # does per dashboard (missions + vessels every 5 s with If-None-Match, zones every 60 s, batch
+  # stranding risk every 300 s, each at a random phase).
+  echo "== REST computeHeading with ${DASHBOARDS:-10} dashboards polling (${DASH_VESSELS:-200} vessels)"
+  for i in $(seq 1 "${DASH_VESSELS:-200}"); do
+    api -XPOST "localhost:$P/v1/operators/acme/vessels?vessel_id=d$i" \
+      -d "{\"mission\":\"$M\"}" >/dev/null
+    api -XPOST "localhost:$P/v1/operators/acme/vessels/d$i:reportPosition" -d "{\"position\":\
+{\"lon_deg\":$(echo "$LON + ($i % 20 - 10) * 0.04" | bc),\"lat_deg\":\
+$(echo "$LAT + ($i / 20 - 5) * 0.04" | bc)},\"time\":\"$TIME\"}" >/dev/null
+  done
+  python3 "$ROOT/scripts/dashboard_poller.py" --port "$P" --key "$KEY" --operator acme \
+    --dashboards "${DASHBOARDS:-10}" >"$TMP/poller.txt" &
+  POLL_PID=$!
+  sleep 5  # every dashboard has made its first poll
+  for c in 16 64; do
+    echo "-- wrk -t2 -c$c, dashboards polling"
+    wrk -t2 -c$c -d"${WARMUP_S}s" -s "$TMP/heading.lua" "$URL" >/dev/null
+    wrk -t2 -c$c -d"${DURATION_S}s" --latency -s "$TMP/heading.lua" "$URL" |
+      grep -E "Latency|50%|90%|99%|Requests/sec|requests in|Non-2xx|Socket errors" || true
+  done
+  kill -TERM "$POLL_PID"; wait "$POLL_PID" || true; POLL_PID=
+  echo "-- the dashboards' own calls: $(cat "$TMP/poller.txt")"
+fi
 echo "-- one REST answer:"
 api -XPOST "$URL" -d "{\"position\":{\"lon_deg\":$LON,\"lat_deg\":$LAT},\"time\":\"$TIME\"}" |
   head -c 400; echo

@@ -2,7 +2,8 @@
 # README command (a): installs what is missing, builds, and runs the planning server `hitchhiked`
 # on the embedded demo region: a synthetic Gulf of Mexico ocean (server/sim/synth, issue 3) issued
 # today at 00Z, on the real ETOPO5 land mask from ../shared/data, with one demo mission. Prints
-# the demo API key and a curl line that returns a heading; Ctrl-C stops the server (it drains).
+# the demo API key, a curl line that returns a heading and the dashboard's URL; Ctrl-C stops the
+# server (it drains).
 #
 # Environment: HH_DEMO_DIR (data dir, default build/demo-data, recreated), HH_DEMO_GRPC
 # (default 127.0.0.1:50051), HH_DEMO_HTTP (default 127.0.0.1:8080).
@@ -46,6 +47,16 @@ $H --server "$GRPC" --api-key "$KEY" missions create --operator demo --id easter
   --target=-86.5,25.5 --target-radius-m 25000 --u-max 0.3 --wait >/dev/null
 
 now=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+# Three demo vessels on the mission, each with a position fix now (the dashboard's fleet).
+for v in "v1 -87.3 25.9" "v2 -88.0 26.4" "v3 -85.6 24.8"; do
+  read -r id lon lat <<<"$v"
+  curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels?vessel_id=$id" \
+    -H "authorization: Bearer $KEY" -d '{"mission": "operators/demo/missions/eastern-gulf"}' \
+    >/dev/null
+  curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels/$id:reportPosition" \
+    -H "authorization: Bearer $KEY" \
+    -d "{\"position\": {\"lon_deg\": $lon, \"lat_deg\": $lat}, \"time\": \"$now\"}" >/dev/null
+done
 cat <<MSG
 hitchhiked is serving the demo (gRPC $GRPC, REST http://$HTTP; log: $DATA/hitchhiked.log).
 Demo API key (operator "demo"): $KEY
@@ -57,6 +68,11 @@ Heading for a vessel at 87.3 W, 25.9 N now:
 The same over gRPC:
   $H --server $GRPC --api-key $KEY heading --mission operators/demo/missions/eastern-gulf \\
     --lon -87.3 --lat 25.9 --time $now --json
+
+The operator dashboard (open it in a browser on this machine, then paste the demo key above
+into its sign-in box; the key is never put in a URL):
+  http://$HTTP/
+  API key: $KEY
 
 Press Ctrl-C to stop the server.
 MSG

@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libsqlite3-dev sqlite3 python3-xarray python3-netcdf4
   libcpp-httplib-dev libboost-dev golang-github-gogo-googleapis-dev libssl-dev openssl wrk clang libclang-rt-14-dev lld curl
+  libjs-leaflet nodejs chromium chromium-driver python3-selenium
 )
 
 missing=()

@@ -135,6 +135,23 @@ add_test(NAME CfFilesOpenInXarray
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cf_xarray_check.py
                  $<TARGET_FILE:hitchhike> ${CMAKE_CURRENT_BINARY_DIR}/xarray_check)
 
+# The operator dashboard (client/web/, issue 17) in headless Chromium against a real hitchhiked
+# (Debian's chromium, chromium-driver, python3-selenium; see setup.sh). Screenshots of every view
+# go to build/artifacts/dashboard/. Skipped (77) in a sanitizer tree: its solves and Chromium's
+# start take minutes there, and the page's logic is the same.
+set(HH_DASHBOARD_SKIP "")
+if(HH_SANITIZE)
+  set(HH_DASHBOARD_SKIP "--skip=sanitizer tree: the browser test runs in the Release tree")
+endif()
+add_test(NAME DashboardInBrowser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_browser_test.py
+                 --hitchhiked $<TARGET_FILE:hitchhiked> --hitchhike $<TARGET_FILE:hitchhike>
+                 --artifacts ${PROJECT_BINARY_DIR}/artifacts/dashboard
+                 --bathymetry ${PROJECT_SOURCE_DIR}/../shared/data/bathymetry/etopo5_gulf-of-mexico.nc
+                 ${HH_DASHBOARD_SKIP})
+set_tests_properties(DashboardInBrowser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240
+                     ENVIRONMENT "TMPDIR=${HH_TEST_TMPDIR}" RUN_SERIAL TRUE)
+
 # libFuzzer targets (issue 4 §8): built only with clang and -DHH_FUZZ=ON (see .ci/run).
 if(HH_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)

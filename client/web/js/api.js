@@ -57,6 +57,7 @@ export class Api {
     this.key = key;
     this.fetch = fetchFn || ((...a) => fetch(...a));
     this.etags = new Map();  // url -> {etag, body}
+    this.lists = new Map();  // path -> {pages, out}
     this.calls = 0;
     this.notModified = 0;
   }
@@ -115,15 +116,23 @@ export class Api {
     return this.request('POST', path, {body: body || {}});
   }
 
-  // Every item of a paginated list (AIP-158), at most `limit`.
+  // Every item of a paginated list (AIP-158), at most `limit`. When every page came back
+  // unchanged (304), the very same array as last time: callers may compare by identity.
   async listAll(path, field, limit = 5000) {
     const out = [];
+    const pages = [];
     let token = '';
     do {
       const page = await this.get(path, {page_size: 1000, page_token: token});
+      pages.push(page);
       for (const x of (page && page[field]) || []) out.push(x);
       token = (page && page.next_page_token) || '';
     } while (token && out.length < limit);
+    const last = this.lists.get(path);
+    if (last && last.pages.length === pages.length && last.pages.every((p, i) => p === pages[i])) {
+      return last.out;
+    }
+    this.lists.set(path, {pages, out});
     return out;
   }
 }

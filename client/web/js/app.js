@@ -272,7 +272,8 @@ function renderVesselTable() {
     const tr = el('tr', {'data-vessel': v.name},
         el('td', {}, select),
         el('td', {text: shortName(v.mission)}),
-        el('td', {text: has ? f.formatAge((t - fixMs) / 1000) : 'no fix'}),
+        el('td', {'data-age': has ? String(fixMs) : '',
+          text: has ? f.formatAge((t - fixMs) / 1000) : 'no fix'}),
         el('td', {text: has && !v.plan_note ? f.formatHeading(v.heading_deg) : '–'}),
         el('td', {text: has && !v.plan_note ? f.formatPercent(v.thrust_fraction) : '–'}),
         el('td', {text: has && !v.plan_note ? f.formatEta(vesselPlan(v), t, tz()) :
@@ -282,6 +283,14 @@ function renderVesselTable() {
     tbody.appendChild(tr);
   }
   $('fleet-count').textContent = `(${state.vessels.length})`;
+}
+
+function updateAges() {
+  const t = now();
+  for (const td of document.querySelectorAll('#vessels td[data-age]')) {
+    const fixMs = Number(td.dataset.age);
+    if (td.dataset.age !== '') td.textContent = f.formatAge((t - fixMs) / 1000);
+  }
 }
 
 function renderVesselsOnMap() {
@@ -388,8 +397,14 @@ async function pollFleet() {
     renderMissionList();
     renderTargets();
   }
-  renderVesselTable();
-  renderVesselsOnMap();
+  // A 304 gives back the very same list: then only the ages move (and focus stays put).
+  if (vessels !== state.drawnVessels) {
+    state.drawnVessels = vessels;
+    renderVesselTable();
+    renderVesselsOnMap();
+  } else {
+    updateAges();
+  }
   if (!state.firstFleet) {
     state.firstFleet = true;
     fitFleet();

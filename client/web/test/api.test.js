@@ -59,3 +59,24 @@ test('the key is stored in the given (session) storage and removed on sign-out',
   assert.equal(storedKey(storage), '');
   assert.equal(m.size, 0);
 });
+
+test('an unchanged list (every page 304) is the very same array, a changed one a new array',
+    async () => {
+      let version = 1;
+      const fetchFn = async (url, init) => {
+        const etag = `"v${version}"`;
+        if (init.headers['if-none-match'] === etag) {
+          return {status: 304, ok: false, headers: new Map(), text: async () => ''};
+        }
+        return {status: 200, ok: true, headers: new Map([['etag', etag]]),
+          text: async () => JSON.stringify({missions: [{name: `m${version}`}]})};
+      };
+      const api = new Api('k', fetchFn);
+      const a = await api.listAll('/v1/operators/a/missions', 'missions');
+      const b = await api.listAll('/v1/operators/a/missions', 'missions');
+      assert.equal(a, b);
+      version = 2;
+      const c = await api.listAll('/v1/operators/a/missions', 'missions');
+      assert.notEqual(c, a);
+      assert.deepEqual(c, [{name: 'm2'}]);
+    });
