@@ -213,13 +213,13 @@ if [[ ${DASHBOARDS:-10} -gt 0 ]]; then
   # stranding risk every 300 s, each at a random phase).
   echo "== REST computeHeading with ${DASHBOARDS:-10} dashboards polling (${DASH_VESSELS:-200} vessels)"
   for i in $(seq 1 "${DASH_VESSELS:-200}"); do
-    api -XPOST "localhost:$P/v1/operators/acme/vessels?vessel_id=d$i" \
-      -d "{\"mission\":\"$M\"}" >/dev/null
+    api -XPOST "localhost:$P/v1/operators/acme/vessels" \
+      -d "{\"vessel_id\":\"d$i\",\"mission\":\"$M\"}" >/dev/null
     api -XPOST "localhost:$P/v1/operators/acme/vessels/d$i:reportPosition" -d "{\"position\":\
 {\"lon_deg\":$(echo "$LON + ($i % 20 - 10) * 0.04" | bc),\"lat_deg\":\
 $(echo "$LAT + ($i / 20 - 5) * 0.04" | bc)},\"time\":\"$TIME\"}" >/dev/null
   done
-  python3 "$ROOT/scripts/dashboard_poller.py" --port "$P" --key "$KEY" --operator acme \
+  /usr/bin/python3 "$ROOT/scripts/dashboard_poller.py" --port "$P" --key "$KEY" --operator acme \
     --dashboards "${DASHBOARDS:-10}" >"$TMP/poller.txt" &
   POLL_PID=$!
   sleep 5  # every dashboard has made its first poll

@@ -50,9 +50,8 @@ now=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 # Three demo vessels on the mission, each with a position fix now (the dashboard's fleet).
 for v in "v1 -87.3 25.9" "v2 -88.0 26.4" "v3 -85.6 24.8"; do
   read -r id lon lat <<<"$v"
-  curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels?vessel_id=$id" \
-    -H "authorization: Bearer $KEY" -d '{"mission": "operators/demo/missions/eastern-gulf"}' \
-    >/dev/null
+  curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels" -H "authorization: Bearer $KEY" \
+    -d "{\"vessel_id\": \"$id\", \"mission\": \"operators/demo/missions/eastern-gulf\"}" >/dev/null
   curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels/$id:reportPosition" \
     -H "authorization: Bearer $KEY" \
     -d "{\"position\": {\"lon_deg\": $lon, \"lat_deg\": $lat}, \"time\": \"$now\"}" >/dev/null

@@ -150,7 +150,7 @@ add_test(NAME DashboardInBrowser
                  --bathymetry ${PROJECT_SOURCE_DIR}/../shared/data/bathymetry/etopo5_gulf-of-mexico.nc
                  ${HH_DASHBOARD_SKIP})
 set_tests_properties(DashboardInBrowser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240
-                     ENVIRONMENT "TMPDIR=${HH_TEST_TMPDIR}" RUN_SERIAL TRUE)
+                     ENVIRONMENT "TMPDIR=${HH_TEST_TMPDIR}")
 
 # libFuzzer targets (issue 4 §8): built only with clang and -DHH_FUZZ=ON (see .ci/run).
 if(HH_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)

@@ -17,6 +17,7 @@ Exit codes: 0 pass, 1 fail, 77 skipped (ctest SKIP_RETURN_CODE), e.g. in a sanit
 import argparse
 import datetime as dt
 import json
+import math
 import os
 import shutil
 import signal
@@ -155,6 +156,7 @@ def populate(rest, keys, lon0, lat0, lon1, lat1, missions_per_op=2, vessels_per_
     clon, clat = (lon0 + lon1) / 2, (lat0 + lat1) / 2
     for oi, op in enumerate(("alpha", "beta")):
         k = keys[op]
+        n_missions = missions_per_op if op == "alpha" else min(2, missions_per_op)
         missions, vessels = [], []
         zones = []
         if op == "alpha" and with_zone:
@@ -165,24 +167,23 @@ def populate(rest, keys, lon0, lat0, lon1, lat1, missions_per_op=2, vessels_per_
                       {"display_name": XSS_NAME,
                        "geometry": {"type": "Polygon", "coordinates": [z]}}, key=k)
             zones = [f"operators/{op}/zones/reef"]
-        for mi in range(missions_per_op):
+        for mi in range(n_missions):
             mid = f"{op[0]}m{mi + 1}"
             # Targets on a small circle around the centre, different per operator.
-            frac = (mi + 0.5) / missions_per_op
+            frac = (mi + 0.5) / n_missions
             tlon = clon + 0.5 * (frac - 0.5) + (0.3 if oi else 0)
             tlat = clat + 0.3 * (frac - 0.5) + (0.2 if oi else -0.1)
-            body = {"target": {"lon_deg": tlon, "lat_deg": tlat}, "target_radius_m": 15000,
-                    "u_max_mps": 0.5}
+            body = {"mission_id": mid, "target": {"lon_deg": tlon, "lat_deg": tlat},
+                    "target_radius_m": 15000, "u_max_mps": 0.5}
             if zones and mi == 0:
                 body["zones"] = zones
-            m = rest.json("POST", f"/v1/operators/{op}/missions?mission_id={mid}", body, key=k)
+            m = rest.json("POST", f"/v1/operators/{op}/missions", body, key=k)
             missions.append(m["name"])
             for vi in range(vessels_per_mission):
                 vid = f"{op[0]}v{mi + 1}-{vi + 1}"
-                v = rest.json("POST", f"/v1/operators/{op}/vessels?vessel_id={vid}",
-                              {"mission": m["name"]}, key=k)
+                v = rest.json("POST", f"/v1/operators/{op}/vessels",
+                              {"vessel_id": vid, "mission": m["name"]}, key=k)
                 ang = 2 * 3.14159 * (vi + 1) / (vessels_per_mission + 1)
-                import math
                 plon = tlon + 0.6 * math.cos(ang + mi)
                 plat = tlat + 0.4 * math.sin(ang + mi)
                 rest.json("POST", f"/v1/{v['name']}:reportPosition",
@@ -268,6 +269,11 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
     check("refused" in err, f"a wrong key shows an error: {err!r}")
     check(driver.execute_script("return sessionStorage.length") == 0,
           "a refused key is not stored")
+    # The browser logs the refused call itself (401 of /v1/caller) as an error: that one, and
+    # only that one, is expected here. Reading the log empties it.
+    expected = console_errors(driver)
+    check(all("/v1/caller" in e and "401" in e for e in expected),
+          f"only the refused sign-in call in the console: {expected}")
     shot("signin-wrong-key")
 
     # Sign in as alpha.
@@ -323,11 +329,16 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
     shot("mission")
     slider = driver.find_element(By.ID, "iso-slider")
     lo, hi, val = (float(slider.get_attribute(a)) for a in ("min", "max", "value"))
-    # Keyboard: the slider is reachable and moves by its 1 h step per key press.
-    slider.send_keys(Keys.END if val < hi - 7200 else Keys.HOME)
+    # Keyboard: the slider is reachable and moves by its 1 h step per key press: 12 h on.
+    slider.send_keys(*([Keys.ARROW_RIGHT if val < hi - 12 * 3600 else Keys.ARROW_LEFT] * 12))
     sig1 = wait_for(driver, f"const s = document.body.dataset.isoSig; return s !== '{sig0}' && s",
                     what="isochrones after the slider moved")
-    check(sig1 != sig0, f"moving the slider ({lo:.0f}..{hi:.0f}) changed the isochrones")
+    moved = float(slider.get_attribute("value"))
+    check(sig1 != sig0 and abs(moved - val) == 12 * 3600,
+          f"moving the slider 12 h ({val:.0f} -> {moved:.0f} in {lo:.0f}..{hi:.0f}) changed the"
+          " isochrones")
+    n_iso2 = driver.execute_script("return Number(document.body.dataset.isoCount)")
+    check(n_iso2 > 0, f"{n_iso2} isochrones 12 h later")
     shot("mission-slider")
 
     # Currents.
@@ -341,8 +352,6 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
 
     # What-if: pick two starts on the map, run, watch the progress reach 100 %, tracks drawn.
     driver.find_element(By.ID, "tab-whatif").click()
-    driver.find_element(By.ID, "wi-hours").clear()
-    driver.find_element(By.ID, "wi-hours").send_keys("24")
     driver.find_element(By.ID, "wi-pick").click()
     # Click near the first vessel's marker (it is in the water and on the grid).
     marker = driver.find_elements(By.CSS_SELECTOR, "path.vessel-marker")[0]

@@ -259,6 +259,16 @@ function riskBadgeNode(name) {
   return span;
 }
 
+// The table shows the countdown; the full ETA (with its UTC time) is the cell's title and in the
+// vessel's detail.
+function etaCell(v, has, t) {
+  if (!has || v.plan_note) {
+    return el('td', {text: has ? v.plan_note || '–' : '–', title: v.plan_note || ''});
+  }
+  const full = f.formatEta(vesselPlan(v), t, tz());
+  return el('td', {text: full.split(' · ')[0], title: full});
+}
+
 function renderVesselTable() {
   const tbody = $('vessels').querySelector('tbody');
   clear(tbody);
@@ -276,8 +286,7 @@ function renderVesselTable() {
           text: has ? f.formatAge((t - fixMs) / 1000) : 'no fix'}),
         el('td', {text: has && !v.plan_note ? f.formatHeading(v.heading_deg) : '–'}),
         el('td', {text: has && !v.plan_note ? f.formatPercent(v.thrust_fraction) : '–'}),
-        el('td', {text: has && !v.plan_note ? f.formatEta(vesselPlan(v), t, tz()) :
-                                              (v.plan_note || '–')}),
+        etaCell(v, has, t),
         el('td', {}, riskBadgeNode(v.name)));
     if (v.name === state.selectedVessel) tr.className = 'selected';
     tbody.appendChild(tr);
@@ -306,8 +315,14 @@ function renderVesselsOnMap() {
       radius: selected ? 8 : 6, color: selected ? '#000' : '#fff', weight: 2, fillColor: colour,
       fillOpacity: 1, className: 'vessel-marker',
     });
-    m.bindTooltip(tooltipNode(shortName(v.name), `heading ${f.formatHeading(v.heading_deg)}`,
-        `thrust ${f.formatPercent(v.thrust_fraction)}`));
+    const fixMs = f.parseRfc3339(v.last_position_time);
+    m.bindTooltip(v.plan_note ?
+        tooltipNode(shortName(v.name), `mission ${shortName(v.mission)}`, v.plan_note) :
+        tooltipNode(shortName(v.name), `mission ${shortName(v.mission)}`,
+            `fix ${f.formatAge((now() - fixMs) / 1000)}`,
+            `heading ${f.formatHeading(v.heading_deg)}, thrust ${f.formatPercent(v.thrust_fraction)}`,
+            `TTR ${v.reachable ? f.formatDuration(v.ttr_s) : 'unreachable'} from the fix`,
+            `ETA ${f.formatEta(vesselPlan(v), now(), tz())}`));
     m.on('click', () => selectVessel(v.name));
     g.addLayer(m);
     if (!v.plan_note && Number.isFinite(v.heading_deg)) {

@@ -94,7 +94,7 @@ absl::Status Daemon::Start() {
   for (const char* svc :
        {"hitchhike.v1.ForecastService", "hitchhike.v1.MissionService", "hitchhike.v1.VesselService",
         "hitchhike.v1.PlanningService", "hitchhike.v1.OperationsService",
-        "hitchhike.v1.ZoneService", "hitchhike.v1.MapService"}) {
+        "hitchhike.v1.ZoneService", "hitchhike.v1.MapService", "hitchhike.v1.SessionService"}) {
     const google::protobuf::ServiceDescriptor* sd = pool->FindServiceByName(svc);
     if (sd == nullptr) return absl::InternalError(absl::StrCat("service ", svc, " not linked"));
     absl::Status s = router_.AddServiceMethods(
