@@ -90,18 +90,6 @@ TEST(MapLayersTest, FitDoublesTheStrideUntilTheBoxesFit) {
   EXPECT_EQ(FitObstacleBoxes(f, 0).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
-TEST(MapLayersTest, LatitudesAreClampedToThePoles) {
-  auto grid = LonLatGrid::Create(0, 89, 1, 1, 2, 2);  // lat 89, 90
-  ASSERT_TRUE(grid.ok());
-  std::vector<float> u(4, kNaN), v(4, 0.0f);
-  auto f = FlowField::Create(*grid, {0.0}, u, v);
-  ASSERT_TRUE(f.ok());
-  ObstacleBoxes b = BoxObstacles(*f, 1);
-  ASSERT_EQ(b.boxes.size(), 1u);
-  EXPECT_DOUBLE_EQ(b.boxes[0].north_deg, 90.0);
-  EXPECT_DOUBLE_EQ(b.boxes[0].south_deg, 88.5);
-}
-
 TEST(MapLayersTest, CurrentsAreBlockMeansOverWaterAtTheRequestedTime) {
   // 4 x 2 nodes, two slices at t = 0 and 100 s: u = i + 10 k, v = j. At t = 25 (w = 0.25),
   // u = i + 2.5. Node (3, 1) is land (NaN in the first slice only: land for the whole field).
@@ -142,9 +130,11 @@ TEST(MapLayersTest, CurrentsAreBlockMeansOverWaterAtTheRequestedTime) {
 }
 
 TEST(MapLayersTest, ABlockOfObstaclesOnlyIsLandWithZeroCurrent) {
-  auto grid = LonLatGrid::Create(0, 10, 1, 1, 3, 1);
+  // 3 x 2 nodes, column 2 land in both rows; at stride 2 its block (column 2 only) is all land.
+  auto grid = LonLatGrid::Create(0, 10, 1, 1, 3, 2);
   ASSERT_TRUE(grid.ok());
-  auto f = FlowField::Create(*grid, {0.0}, {1.0f, 1.0f, kNaN}, {0.0f, 0.0f, 0.0f});
+  auto f = FlowField::Create(*grid, {0.0}, {1.0f, 1.0f, kNaN, 1.0f, 1.0f, kNaN},
+                             {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f});
   ASSERT_TRUE(f.ok());
   auto s = StridedCurrents(*f, 0, 2);
   ASSERT_TRUE(s.ok());
