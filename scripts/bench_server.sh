@@ -8,7 +8,7 @@
 #      after its load run
 #   2. REST computeHeading via wrk -t2 at 16/64 connections, then again with the polling of
 #      DASHBOARDS (10) open dashboards running (scripts/dashboard_poller.py, DASH_VESSELS (200)
-#      vessels on m1; DASHBOARDS=0 skips it)
+#      vessels on m1, risk every DASH_RISK_S (300) s, 0 = never; DASHBOARDS=0 skips it)
 #   2b. flooder plus victim (issue 13): operator acme floods (wrk -t2 -c200 REST and load_gen
 #      c64 gRPC, together) while operator "victim" runs ComputeHeading on its own mission at
 #      concurrency 1, over gRPC (load_gen) and then REST (wrk -t1 -c1); the victim's p99 is
@@ -23,6 +23,7 @@
 #   4. VmRSS of the server with 50 READY GoM missions (a water lattice) and the size of values/
 # Mission m1: target (-86.5, 25.5), radius 25 km, u_max 0.3 m/s (the demo mission); queries at
 # (-87.3, 25.9) +- 0.01 deg jitter, 2024-01-02T06:00Z. The server runs --rate-query-per-s 0
+# --rate-vessel-per-s 0 (until 2b)
 # --solve-threads 2 and the default --http-threads (64), with --max-in-flight-per-key 0 until 2b. Everything lives in a temp dir that is
 # removed (and the server stopped) on exit. Load generators share the machine's cores with the
 # server. Takes about 2-3 minutes.
@@ -56,7 +57,7 @@ command -v wrk >/dev/null || { echo "bench_server: wrk is not installed" >&2; ex
 TMP=$(mktemp -d /tmp/hh-bench.XXXXXX)
 SERVER_PID= LG_PID= POLL_PID=
 cleanup() {
-  if [[ -n $POLL_PID ]]; then kill "$POLL_PID" 2>/dev/null || true; wait "$POLL_PID" 2>/dev/null || true; fi
+  if [[ -n $POLL_PID ]]; then kill -CONT "$POLL_PID" 2>/dev/null || true; kill "$POLL_PID" 2>/dev/null || true; wait "$POLL_PID" 2>/dev/null || true; fi
   if [[ -n $LG_PID ]]; then kill "$LG_PID" 2>/dev/null || true; wait "$LG_PID" 2>/dev/null || true; fi
   if [[ -n $SERVER_PID ]]; then kill "$SERVER_PID" 2>/dev/null || true; wait "$SERVER_PID" 2>/dev/null || true; fi
   if [[ -z ${KEEP_TMP:-} ]]; then rm -rf "$TMP"; else echo "kept $TMP"; fi
@@ -92,7 +93,8 @@ start_server() {  # extra hitchhiked flags
   echo "server pid $SERVER_PID grpc :$G http :$P (--rate-query-per-s ${RATE_QUERY:-0} $*);" \
     "$(nproc) cores shared by server and load generators"
 }
-start_server --max-in-flight-per-key 0
+# No vessel-poll rate (1/s by default): section 2 reports DASH_VESSELS fixes at once.
+start_server --max-in-flight-per-key 0 --rate-vessel-per-s 0
 
 rss() { awk '/VmRSS/ {print $2 " " $3}' "/proc/$SERVER_PID/status"; }
 hh() { "$H" --server "127.0.0.1:$G" --api-key "$KEY" "$@"; }
@@ -209,8 +211,8 @@ done
 if [[ ${DASHBOARDS:-10} -gt 0 ]]; then
   # The same REST load with the polling of open dashboards running (issue 17): DASH_VESSELS
   # vessels with a fix on m1, and scripts/dashboard_poller.py doing what client/web/js/app.js
-  # does per dashboard (missions + vessels every 5 s with If-None-Match, zones every 60 s, batch
-  # stranding risk every 300 s, each at a random phase).
+  # does per dashboard (at sign-in, then missions + vessels every 5 s with If-None-Match, zones
+  # every 60 s, batch stranding risk every 300 s).
   echo "== REST computeHeading with ${DASHBOARDS:-10} dashboards polling (${DASH_VESSELS:-200} vessels)"
   for i in $(seq 1 "${DASH_VESSELS:-200}"); do
     api -XPOST "localhost:$P/v1/operators/acme/vessels" \
@@ -219,15 +221,31 @@ if [[ ${DASHBOARDS:-10} -gt 0 ]]; then
 {\"lon_deg\":$(echo "$LON + ($i % 20 - 10) * 0.04" | bc),\"lat_deg\":\
 $(echo "$LAT + ($i / 20 - 5) * 0.04" | bc)},\"time\":\"$TIME\"}" >/dev/null
   done
+  echo "vessels with a fix: $(api "localhost:$P/v1/operators/acme/vessels?page_size=1000" |
+    grep -o '"last_position_time"' | wc -l)"
+  t0=$(now)
   /usr/bin/python3 "$ROOT/scripts/dashboard_poller.py" --port "$P" --key "$KEY" --operator acme \
-    --dashboards "${DASHBOARDS:-10}" >"$TMP/poller.txt" &
+    --dashboards "${DASHBOARDS:-10}" --risk-period-s "${DASH_RISK_S:-300}" \
+    --ready-file "$TMP/poller.ready" >"$TMP/poller.txt" &
   POLL_PID=$!
-  sleep 5  # every dashboard has made its first poll
-  for c in 16 64; do
-    echo "-- wrk -t2 -c$c, dashboards polling"
-    wrk -t2 -c$c -d"${WARMUP_S}s" -s "$TMP/heading.lua" "$URL" >/dev/null
-    wrk -t2 -c$c -d"${DURATION_S}s" --latency -s "$TMP/heading.lua" "$URL" |
-      grep -E "Latency|50%|90%|99%|Requests/sec|requests in|Non-2xx|Socket errors" || true
+  # Measure the dashboards open, not opening: wait until each has made its sign-in round (the
+  # first batch stranding risk of 200 vessels is the expensive part; later ones are cached).
+  for _ in $(seq 1200); do [[ -s $TMP/poller.ready ]] && break; sleep 0.1; done
+  echo "dashboards signed in (lists and risk) after $(since "$t0") s"
+  # Alternating rounds on the same server: the poller paused (SIGSTOP) or polling (SIGCONT), so
+  # that the machine's drift does not pass for the dashboards' cost.
+  wrk_line() {  # $1 = connections: "QPS p50 p99"
+    wrk -t2 -c"$1" -d"${DURATION_S}s" --latency -s "$TMP/heading.lua" "$URL" | awk '
+      /Requests\/sec/ {q=$2} / 50%/ {p50=$2} / 99%/ {p99=$2} END {print q, p50, p99}'
+  }
+  for r in $(seq 1 "${DASH_ROUNDS:-3}"); do
+    for mode in paused polling; do
+      if [[ $mode == paused ]]; then kill -STOP "$POLL_PID"; else kill -CONT "$POLL_PID"; fi
+      for c in 16 64; do
+        wrk -t2 -c$c -d"${WARMUP_S}s" -s "$TMP/heading.lua" "$URL" >/dev/null
+        echo "round $r dashboards $mode wrk -c$c: QPS p50 p99 = $(wrk_line $c)"
+      done
+    done
   done
   kill -TERM "$POLL_PID"; wait "$POLL_PID" || true; POLL_PID=
   echo "-- the dashboards' own calls: $(cat "$TMP/poller.txt")"
