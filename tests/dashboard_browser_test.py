@@ -372,6 +372,20 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
                       ".length", what="what-if list")
     check(listed >= 1, f"{listed} what-if(s) listed")
     shot("whatif")
+    # A long what-if (2 starts x 32 members, the default limits) is listed with "cancel", and
+    # cancelling it works.
+    members = driver.find_element(By.ID, "wi-members")
+    members.clear()
+    members.send_keys("32")
+    driver.find_element(By.ID, "wi-run").click()
+    wait_for(driver, "return [...document.querySelectorAll('#wi-list li button')]"
+             ".some(b => b.textContent === 'cancel')", what="a cancel button")
+    driver.execute_script("[...document.querySelectorAll('#wi-list li button')]"
+                          ".find(b => b.textContent === 'cancel').click()")
+    state = wait_for(driver, "const li = [...document.querySelectorAll('#wi-list li')]"
+                     ".find(l => l.textContent.includes('CANCELLED')); return li && li.textContent",
+                     timeout_s=30, what="a cancelled what-if in the list")
+    check("CANCELLED" in state, f"the what-if was cancelled from the page: {state!r}")
 
     errs = console_errors(driver)
     check(not errs, f"no console errors: {errs}")
@@ -442,7 +456,10 @@ def main():
     lon0, lat0, lon1, lat1 = (float(x) for x in args.region.split(","))
     try:
         data, keys = setup_data(args, tmp, day0)
-        server = Server(args.hitchhiked, data)
+        # Bench mode reports 200 fixes at once: above the default vessel-poll rate of one key.
+        server = Server(args.hitchhiked, data,
+                        ["--rate-vessel-per-s", "1000", "--rate-vessel-burst", "1000"]
+                        if args.perf else [])
         base = f"http://127.0.0.1:{server.http}"
         rest = Rest(base, "")
         if args.perf:
@@ -491,7 +508,9 @@ def main():
             cert, key = os.path.join(tmp, "cert.pem"), os.path.join(tmp, "key.pem")
             run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", key,
                  "-out", cert, "-days", "1", "-subj", "/CN=127.0.0.1"])
-            server = Server(args.hitchhiked, data, ["--tls-cert", cert, "--tls-key", key])
+            # Over TLS, and with every forecast stale (older than 0.36 s): the page must say so.
+            server = Server(args.hitchhiked, data, ["--tls-cert", cert, "--tls-key", key,
+                                                    "--stale-after-hours", "0.0001"])
             tls_base = f"https://127.0.0.1:{server.http}"
             driver.get(tls_base + "/")
             wait_for(driver, "return !document.getElementById('signin').hidden", what="TLS page")
@@ -504,6 +523,20 @@ def main():
             driver.save_screenshot(os.path.join(args.artifacts, "tls.png"))
             errs = console_errors(driver)
             check(not errs, f"no console errors over TLS: {errs}")
+            banner = wait_for(driver, "const b = document.getElementById('banner');"
+                              "return !b.hidden && b.textContent.includes('Stale forecast') &&"
+                              " b.textContent", what="stale-forecast banner")
+            check("Stale forecast" in banner, f"a stale forecast is shown: {banner!r}")
+            driver.save_screenshot(os.path.join(args.artifacts, "stale.png"))
+            # The server goes away: the page says so and keeps trying.
+            server.stop()
+            banner = wait_for(driver, "const b = document.getElementById('banner');"
+                              "return b.textContent.includes('Cannot reach the server') &&"
+                              " b.textContent", timeout_s=20, what="server-down banner")
+            check("Cannot reach" in banner, f"a server that is down is shown: {banner!r}")
+            check(driver.execute_script("return document.getElementById('conn').textContent")
+                  == "offline", "the connection badge says offline")
+            driver.save_screenshot(os.path.join(args.artifacts, "server-down.png"))
     except Exception as e:  # noqa: BLE001
         print(f"FAIL: {type(e).__name__}: {e}")
         failures.append(str(e))

@@ -230,7 +230,10 @@ TEST_F(MapE2eTest, PageConditionalGetsAndNoCorsByDefault) {
   EXPECT_EQ(plain.Header("Content-Encoding"), "<none>");
   EXPECT_GT(plain.body.size(), gz.body.size());
   EXPECT_EQ(Call(port, "GET", "/vendor/leaflet/leaflet.min.js", {}).status, 200);
-  EXPECT_EQ(Call(port, "GET", "/config.json", {}).body, R"({"tile_url":"","api_prefix":"/v1"})");
+  google::protobuf::Struct config;
+  ASSERT_TRUE(ParseJson(Call(port, "GET", "/config.json", {}).body, &config));
+  EXPECT_EQ(config.fields().at("tile_url").string_value(), "");
+  EXPECT_EQ(config.fields().at("api_prefix").string_value(), "/v1");
   EXPECT_EQ(Call(port, "GET", "/nope.js", {}).status, 404);
 
   // The API: a GET answer carries an ETag and revalidates to 304 with no body.
@@ -247,6 +250,32 @@ TEST_F(MapE2eTest, PageConditionalGetsAndNoCorsByDefault) {
   Http changed = Get("/v1/operators/acme/missions", {{"If-None-Match", api_etag}});
   EXPECT_EQ(changed.status, 200);
   EXPECT_NE(changed.Header("ETag"), api_etag);
+
+  // JSON of 1 KiB or more goes gzipped to a client that accepts it, under its own validator.
+  for (const char* id : {"m2", "m3", "m4"}) {
+    std::string body = kMissionBody;
+    body.replace(body.find("\"m1\""), 4, absl::StrCat("\"", id, "\""));
+    ASSERT_EQ(Rest("POST", "/v1/operators/acme/missions", acme_, body).status, 200) << id;
+  }
+  Http plain_list = Get("/v1/operators/acme/missions");
+  ASSERT_GE(plain_list.body.size(), 1024u) << plain_list.body;
+  EXPECT_EQ(plain_list.Header("Vary"), "Accept-Encoding");
+  Http gz_list = Get("/v1/operators/acme/missions", {{"Accept-Encoding", "gzip"}});
+  ASSERT_EQ(gz_list.status, 200);
+  EXPECT_EQ(gz_list.Header("Content-Encoding"), "gzip");
+  ASSERT_GE(gz_list.body.size(), 2u);
+  EXPECT_EQ(static_cast<unsigned char>(gz_list.body[0]), 0x1f);
+  EXPECT_LT(gz_list.body.size(), plain_list.body.size());
+  const std::string gz_tag = gz_list.Header("ETag");
+  EXPECT_EQ(gz_tag,
+            plain_list.Header("ETag").substr(0, plain_list.Header("ETag").size() - 1) + "-gz\"");
+  EXPECT_EQ(
+      Get("/v1/operators/acme/missions", {{"Accept-Encoding", "gzip"}, {"If-None-Match", gz_tag}})
+          .status,
+      304);
+  EXPECT_EQ(Get("/v1/operators/acme/missions", {{"If-None-Match", gz_tag}}).status, 304);
+  // Small answers stay plain.
+  EXPECT_EQ(Get("/v1/caller", {{"Accept-Encoding", "gzip"}}).Header("Content-Encoding"), "<none>");
 
   // No CORS unless configured.
   Http cross = Get("/v1/operators/acme/missions", {{"Origin", "https://evil.example"}});

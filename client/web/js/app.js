@@ -281,13 +281,13 @@ function renderVesselTable() {
     select.addEventListener('click', () => selectVessel(v.name));
     const tr = el('tr', {'data-vessel': v.name},
         el('td', {}, select),
-        el('td', {text: shortName(v.mission)}),
+        el('td', {}, riskBadgeNode(v.name)),
         el('td', {'data-age': has ? String(fixMs) : '',
           text: has ? f.formatAge((t - fixMs) / 1000) : 'no fix'}),
         el('td', {text: has && !v.plan_note ? f.formatHeading(v.heading_deg) : '–'}),
         el('td', {text: has && !v.plan_note ? f.formatPercent(v.thrust_fraction) : '–'}),
         etaCell(v, has, t),
-        el('td', {}, riskBadgeNode(v.name)));
+        el('td', {text: shortName(v.mission)}));
     if (v.name === state.selectedVessel) tr.className = 'selected';
     tbody.appendChild(tr);
   }
@@ -918,7 +918,10 @@ function showWhatIfResult(op) {
   const box = $('wi-summary');
   clear(box);
   if (op.error) {
-    box.appendChild(el('p', {class: 'error', text: `What-if failed: ${op.error.message}`}));
+    const cancelled = (op.metadata && op.metadata.state === 'CANCELLED') || op.error.code === 1;
+    box.appendChild(el('p', {class: cancelled ? 'muted' : 'error',
+      text: cancelled ? `What-if ${shortName(op.name)} was cancelled.` :
+                        `What-if failed: ${op.error.message}`}));
     return;
   }
   const r = op.response || {};

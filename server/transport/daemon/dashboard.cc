@@ -10,6 +10,7 @@
 #include "absl/strings/strip.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
+#include "server/transport/rest/gzip_body.h"
 
 namespace hh::daemon {
 namespace {
@@ -19,26 +20,6 @@ const std::string* Header(const rest::RestRequest& r, absl::string_view name) {
     if (k == name) return &v;
   }
   return nullptr;
-}
-
-// True when Accept-Encoding names gzip (or *) without q=0.
-bool AcceptsGzip(const rest::RestRequest& r) {
-  const std::string* ae = Header(r, "accept-encoding");
-  if (ae == nullptr) return false;
-  for (absl::string_view part : absl::StrSplit(*ae, ',')) {
-    std::vector<absl::string_view> f = absl::StrSplit(part, ';');
-    const absl::string_view coding = absl::StripAsciiWhitespace(f[0]);
-    if (!absl::EqualsIgnoreCase(coding, "gzip") && coding != "*") continue;
-    bool zero = false;
-    for (size_t i = 1; i < f.size(); ++i) {
-      absl::string_view p = absl::StripAsciiWhitespace(f[i]);
-      if (absl::ConsumePrefix(&p, "q=") || absl::ConsumePrefix(&p, "Q=")) {
-        zero = p == "0" || p == "0.0" || p == "0.00" || p == "0.000";
-      }
-    }
-    if (!zero) return true;
-  }
-  return false;
 }
 
 bool EtagListed(absl::string_view inm, absl::string_view etag) {
@@ -100,7 +81,7 @@ rest::RestResponse ServeAsset(const WebAsset& asset, const rest::RestRequest& re
     out.status = 304;
     return out;
   }
-  if (asset.gzip != nullptr && AcceptsGzip(request)) {
+  if (asset.gzip != nullptr && rest::AcceptsGzip(request)) {
     out.headers.emplace_back("Content-Encoding", "gzip");
     out.body.assign(reinterpret_cast<const char*>(asset.gzip), asset.gzip_size);
   } else {

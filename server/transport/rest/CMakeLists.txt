@@ -7,13 +7,14 @@
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_library(hh_rest router.cc path_template.cc field_binding.cc json_strict.cc error_response.cc
                     http_request_reader.cc worker_pool.cc connection_limits.cc in_flight_budget.cc
-                    http_server.cc)
+                    gzip_body.cc http_server.cc)
 target_link_libraries(hh_rest PUBLIC hh_planning hh_proto_json hh_errors hh_api hh_googleapis
                       protobuf::libprotobuf absl::cord absl::hash absl::str_format Boost::headers OpenSSL::SSL
-                      OpenSSL::Crypto Threads::Threads)
+                      OpenSSL::Crypto ZLIB::ZLIB Threads::Threads)
 if(HH_SANITIZE)
   # Beast's composed operations, instantiated for plain and TLS streams, take clang's inliner
   # 150 s of CPU under ASan at -O1 (38 s at -O0), the longest compile in the CI by far. The

@@ -36,6 +36,7 @@
 #include "absl/strings/strip.h"
 #include "server/serving/errors.h"
 #include "server/transport/rest/connection_limits.h"
+#include "server/transport/rest/gzip_body.h"
 #include "server/transport/rest/http_beast.h"
 #include "server/transport/rest/http_request_reader.h"
 #include "server/transport/rest/in_flight_budget.h"
@@ -793,14 +794,18 @@ RestResponse HttpServer::Serve(const RestRequest& request, std::string* route) c
     for (const auto& [k, v] : out.headers) {
       if (absl::EqualsIgnoreCase(k, "etag")) etag = v;
     }
+    // Our own validator, and the one of the gzipped representation of the same body.
+    std::string gz_etag;
     if (etag.empty()) {
-      etag = absl::StrFormat("\"%016x\"",
-                             absl::Hash<std::pair<absl::string_view, absl::string_view>>{}(
-                                 {out.content_type, out.body}));
+      const size_t h = absl::Hash<std::pair<absl::string_view, absl::string_view>>{}(
+          {out.content_type, out.body});
+      etag = absl::StrFormat("\"%016x\"", h);
+      gz_etag = absl::StrFormat("\"%016x-gz\"", h);
       out.headers.emplace_back("ETag", etag);
     }
     const std::string* inm = Header(request, "if-none-match");
-    if (inm != nullptr && MatchesEtag(*inm, etag)) {
+    if (inm != nullptr &&
+        (MatchesEtag(*inm, etag) || (!gz_etag.empty() && MatchesEtag(*inm, gz_etag)))) {
       out.status = 304;
       out.body.clear();
       // A 304 repeats the validators and caching headers only.
@@ -810,6 +815,31 @@ RestResponse HttpServer::Serve(const RestRequest& request, std::string* route) c
       }
       out.headers = std::move(kept);
       return out;
+    }
+    // JSON answers of 1 KiB or more go gzipped to clients that accept it (level 1: ~4x smaller
+    // for list answers at a fraction of a millisecond per 100 kB).
+    const bool encoded = std::any_of(out.headers.begin(), out.headers.end(), [](const auto& h) {
+      return absl::EqualsIgnoreCase(h.first, "content-encoding");
+    });
+    if (!gz_etag.empty() && !encoded && out.body.size() >= 1024 &&
+        absl::StartsWith(out.content_type, "application/json")) {
+      bool varied = false;
+      for (auto& [k, v] : out.headers) {
+        if (absl::EqualsIgnoreCase(k, "vary")) {
+          absl::StrAppend(&v, ", Accept-Encoding");
+          varied = true;
+        }
+      }
+      if (!varied) out.headers.emplace_back("Vary", "Accept-Encoding");
+      if (AcceptsGzip(request)) {
+        if (absl::StatusOr<std::string> gz = Gzip(out.body, 1); gz.ok()) {
+          out.body = *std::move(gz);
+          out.headers.emplace_back("Content-Encoding", "gzip");
+          for (auto& [k, v] : out.headers) {
+            if (absl::EqualsIgnoreCase(k, "etag")) v = gz_etag;
+          }
+        }
+      }
     }
   }
   if (out.status >= 400 && out.body.empty()) {

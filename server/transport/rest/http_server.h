@@ -42,8 +42,10 @@
 //   an AIP-193 JSON body; exceptions from handlers become 500 with an AIP-193 body.
 // - Conditional GETs: a 200 answer to GET (and HEAD) without an ETag of its own gets a strong
 //   ETag of its body (a 64-bit hash, valid for the life of the process); a request whose
-//   If-None-Match lists it (or "*") gets 304 with no body. Every answer carries
-//   X-Content-Type-Options: nosniff.
+//   If-None-Match lists it (or "*") gets 304 with no body. Such a JSON answer of 1 KiB or more is
+//   sent gzipped (Content-Encoding: gzip, its ETag suffixed "-gz"; either tag revalidates) when
+//   the request accepts gzip (gzip_body.h), with Vary: Accept-Encoding either way. Every answer
+//   carries X-Content-Type-Options: nosniff.
 // - CORS is off unless cors_origin is set ("*" or one exact origin such as
 //   "https://ops.example.org"): then a request whose Origin matches gets
 //   Access-Control-Allow-Origin (and Vary: Origin), and a preflight (OPTIONS with
