@@ -307,7 +307,8 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
 
     # A vessel's heading equals `hitchhike heading --vessel`'s.
     v1 = fleet["alpha"]["vessels"][0]
-    driver.find_element(By.CSS_SELECTOR, f"button[data-vessel='{v1}']").click()
+    # Clicked in the page (one step: the table may be redrawn by a poll between find and click).
+    driver.execute_script(f"document.querySelector(\"button[data-vessel='{v1}']\").click()")
     page_heading = wait_for(driver, "const e = document.querySelector("
                             "'#vessel-detail [data-field=heading]'); return e && e.textContent",
                             what="vessel heading")
@@ -316,6 +317,12 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
     want = f"{cli['heading_deg'] % 360:.1f}°"
     check(page_heading == want, f"vessel heading on the page {page_heading} == CLI {want}")
     shot("vessel")
+    # A smaller copy for docs/dashboard.png (Chromium scales it: 60 %).
+    import base64
+    small = driver.execute_cdp_cmd("Page.captureScreenshot", {
+        "format": "png", "clip": {"x": 0, "y": 0, "width": 1280, "height": 760, "scale": 0.6}})
+    with open(os.path.join(art, "docs-vessel.png"), "wb") as f:
+        f.write(base64.b64decode(small["data"]))
 
     # Mission panel: isochrones follow the start-time slider.
     driver.find_element(By.ID, "tab-mission").click()

@@ -405,16 +405,18 @@ async function pollFleet() {
   ]);
   setConnection(true);
   setBanner('conn', '');
-  const missionsChanged = JSON.stringify(missions) !== JSON.stringify(state.missions);
+  const missionsChanged = stableKey(missions) !== stableKey(state.missions);
   state.missions = missions;
   state.vessels = vessels;
   if (missionsChanged) {
     renderMissionList();
     renderTargets();
   }
-  // A 304 gives back the very same list: then only the ages move (and focus stays put).
-  if (vessels !== state.drawnVessels) {
-    state.drawnVessels = vessels;
+  // Unchanged but for the provenance's age (computed at every read): only the ages move, and the
+  // table keeps its rows (and the keyboard focus).
+  const key = stableKey(vessels);
+  if (key !== state.drawnVessels) {
+    state.drawnVessels = key;
     renderVesselTable();
     renderVesselsOnMap();
   } else {
@@ -432,6 +434,10 @@ async function pollFleet() {
     safely('risk', pollRisk)();
   }
   if (state.selectedVessel) renderVesselDetailFromList();
+}
+
+function stableKey(x) {
+  return JSON.stringify(x, (k, v) => (k === 'age_s' ? undefined : v));
 }
 
 async function pollZones() {
