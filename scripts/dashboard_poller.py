@@ -11,6 +11,7 @@ Usage: dashboard_poller.py --port P --key KEY --operator OP [--dashboards 10] [-
        [--risk-period-s 300] [--ready-file PATH]
 """
 import argparse
+import gzip
 import http.client
 import json
 import random
@@ -29,7 +30,8 @@ def dashboard(args, seed):
     rnd = random.Random(seed)
     conn = http.client.HTTPConnection("127.0.0.1", args.port, timeout=30)
     etags = {}
-    auth = {"authorization": f"Bearer {args.key}"}
+    # As a browser: gzip accepted (the server gzips JSON answers of 1 KiB or more).
+    auth = {"authorization": f"Bearer {args.key}", "accept-encoding": "gzip, deflate, br"}
     op = f"operators/{args.operator}"
     # As the page: everything at sign-in (here within the first second), then periodically.
     t0 = time.time()
@@ -78,6 +80,8 @@ def dashboard(args, seed):
             return etags[path][1]
         if r.status != 200:
             return None
+        if r.getheader("content-encoding") == "gzip":
+            data = gzip.decompress(data)
         parsed = json.loads(data) if data else {}
         if method == "GET" and r.getheader("etag"):
             etags[path] = (r.getheader("etag"), parsed)
