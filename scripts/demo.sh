@@ -51,10 +51,11 @@ now=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 for v in "v1 -87.3 25.9" "v2 -88.0 26.4" "v3 -85.6 24.8"; do
   read -r id lon lat <<<"$v"
   curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels" -H "authorization: Bearer $KEY" \
-    -d "{\"vessel_id\": \"$id\", \"mission\": \"operators/demo/missions/eastern-gulf\"}" >/dev/null
+    -d "{\"vessel_id\": \"$id\", \"mission\": \"operators/demo/missions/eastern-gulf\"}" >/dev/null &&
   curl -sf -X POST "http://$HTTP/v1/operators/demo/vessels/$id:reportPosition" \
     -H "authorization: Bearer $KEY" \
-    -d "{\"position\": {\"lon_deg\": $lon, \"lat_deg\": $lat}, \"time\": \"$now\"}" >/dev/null
+    -d "{\"position\": {\"lon_deg\": $lon, \"lat_deg\": $lat}, \"time\": \"$now\"}" >/dev/null ||
+    echo "demo: vessel $id was not added (see $DATA/hitchhiked.log)" >&2
 done
 cat <<MSG
 hitchhiked is serving the demo (gRPC $GRPC, REST http://$HTTP; log: $DATA/hitchhiked.log).

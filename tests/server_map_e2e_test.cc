@@ -310,6 +310,19 @@ TEST_F(MapE2eTest, CorsOriginFlagAndNoDashboardFlag) {
   EXPECT_FALSE(p.Start(Path("D2"), Path("bad-tile.log"), {"--dashboard-tile-url", "ftp://x/{z}"},
                        &error, 20));
   EXPECT_NE(error.find("dashboard-tile-url"), std::string::npos) << error;
+  // A tile server: the page learns its URL, and only its origin joins img-src.
+  ServerProcess tiles;
+  ASSERT_TRUE(tiles.Start(Path("D3"), Path("tiles.log"),
+                          {"--dashboard-tile-url", "https://tiles.example.org/osm/{z}/{x}/{y}.png"},
+                          &error, 20))
+      << error;
+  google::protobuf::Struct config;
+  ASSERT_TRUE(ParseJson(Call(tiles.http_port(), "GET", "/config.json", {}).body, &config));
+  EXPECT_EQ(config.fields().at("tile_url").string_value(),
+            "https://tiles.example.org/osm/{z}/{x}/{y}.png");
+  const std::string csp = Call(tiles.http_port(), "GET", "/", {}).Header("Content-Security-Policy");
+  EXPECT_NE(csp.find("img-src 'self' data: https://tiles.example.org;"), std::string::npos) << csp;
+  EXPECT_NE(csp.find("connect-src 'self';"), std::string::npos) << csp;
 }
 
 }  // namespace
