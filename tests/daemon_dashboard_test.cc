@@ -111,8 +111,10 @@ const WebAsset* Find(const std::string& path) {
 }
 
 TEST(DashboardTest, TheEmbeddedPageIsCompleteAndWithinItsWeightBudget) {
-  for (const char* p : {"/index.html", "/style.css", "/js/app.js", "/js/api.js", "/js/format.js",
-                        "/vendor/leaflet/leaflet.min.js", "/vendor/leaflet/leaflet.css"}) {
+  for (const char* p :
+       {"/index.html", "/style.css", "/js/app.js", "/js/api.js", "/js/format.js", "/js/core.js",
+        "/js/fleet.js", "/js/mission.js", "/js/currents.js", "/js/whatif.js",
+        "/vendor/leaflet/leaflet.min.js", "/vendor/leaflet/leaflet.css"}) {
     EXPECT_NE(Find(p), nullptr) << p;
   }
   ASSERT_NE(Find("/index.html"), nullptr);
