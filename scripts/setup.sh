@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package Hitchhike needs to build, test and benchmark.
 # Idempotent and non-interactive: safe to run on every invocation of the README commands.
+# Usage: scripts/setup.sh [--test]
 set -euo pipefail
 
 PACKAGES=(
@@ -10,7 +11,13 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libsqlite3-dev sqlite3 python3-xarray python3-netcdf4
   libcpp-httplib-dev libboost-dev golang-github-gogo-googleapis-dev libssl-dev openssl wrk clang libclang-rt-14-dev lld curl
+  libjs-leaflet
 )
+# The test suite's extras (scripts/test.sh passes --test): Node for the dashboard's unit tests,
+# headless Chromium and Selenium for its browser test. Not needed to build or run the server.
+if [[ "${1:-}" == "--test" ]]; then
+  PACKAGES+=(nodejs chromium chromium-driver python3-selenium)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -31,6 +31,8 @@ add_library(hh_serving
   api_risk.cc
   api_risk_map.cc
   contours.cc
+  api_map.cc
+  map_layers.cc
   pipeline.cc
   whatif.cc
 )

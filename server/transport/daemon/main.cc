@@ -131,6 +131,17 @@ int main(int argc, char** argv) {
                  "drift starts of a risk map from the value's start over this span (default 24)")
       ->check(CLI::Range(0.0, 960.0))
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 3600); });
+  app.add_option("--max-land-polygons", o.limits.max_land_polygons,
+                 "most polygons in a land outline (GET .../missions/*:land)");
+  app.add_option("--max-current-points", o.limits.max_current_points,
+                 "most points in a strided current field (GET .../missions/*:currents)");
+  app.add_option("--cors-origin", o.cors_origin,
+                 "allow cross-origin REST calls from this origin (e.g. https://ops.example.org, or "
+                 "*; empty = no CORS, the default)");
+  app.add_flag("--no-dashboard", o.no_dashboard, "do not serve the dashboard page at /");
+  app.add_option("--dashboard-tile-url", o.dashboard_tile_url,
+                 "base-map tile URL template for the dashboard ({z}/{x}/{y}; empty = none, the "
+                 "page draws land from the forecast)");
   app.add_option("--rate-query-per-s", o.rates.query.rate_per_s, "query rate per key (0 = none)");
   app.add_option("--rate-query-burst", o.rates.query.burst, "query burst per key");
   app.add_option("--rate-vessel-per-s", o.rates.vessel_poll.rate_per_s, "vessel-poll rate per key");
