@@ -357,6 +357,28 @@ def browser_checks(args, driver, base, rest, keys, fleet, server):
     check(land > 0, f"land/obstacle outline with {land} polygons (the zone at least)")
     shot("currents")
 
+    # The regional risk overlay: the server computes the map after the solve (it may still be
+    # running: the page then says so, and asking again later draws it).
+    toggle = driver.find_element(By.ID, "show-risk-map")
+    note = ""
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        driver.execute_script("delete document.body.dataset.riskMapSegments")
+        if toggle.is_selected():
+            toggle.click()
+        toggle.click()
+        wait_for(driver, "return document.body.dataset.riskMapSegments !== undefined",
+                 what="the risk overlay's answer")
+        note = driver.find_element(By.ID, "risk-map-note").text
+        if "members" in note:
+            break
+        time.sleep(1)
+    check("members" in note, f"the risk overlay drew the mission's map: {note!r}")
+    segments = driver.execute_script("return Number(document.body.dataset.riskMapSegments)")
+    drawn = driver.execute_script("return document.querySelectorAll('path.risk-contour').length")
+    check(segments == 0 or drawn > 0, f"{segments} risk contour segments, {drawn} paths drawn")
+    shot("risk-map")
+
     # What-if: pick two starts on the map, run, watch the progress reach 100 %, tracks drawn.
     driver.find_element(By.ID, "tab-whatif").click()
     driver.find_element(By.ID, "wi-pick").click()

@@ -7,6 +7,7 @@ import {loadCurrents, onCurSlider} from './currents.js';
 import {pollFleet, pollRisk, pollZones} from './fleet.js';
 import * as f from './format.js';
 import {loadIsochrones, onIsoSlider, selectMission} from './mission.js';
+import {loadRiskMap} from './riskmap.js';
 import {addStart, listWhatIfs, renderStarts, runWhatIf, setPicking} from './whatif.js';
 
 const POLL_FLEET_MS = 5000;
@@ -85,7 +86,7 @@ function initMap() {
       interactive: false,
     }).addTo(map),
     zones: L.layerGroup().addTo(map),
-    riskMap: L.layerGroup(),  // the regional risk overlay slots in here
+    riskMap: L.layerGroup(),  // the regional risk overlay (riskmap.js), off until asked for
     currents: L.layerGroup().addTo(map),
     currentsRenderer: canvas,
     iso: L.layerGroup().addTo(map),
@@ -161,14 +162,23 @@ function wire() {
       }
     });
   }
-  $('mission-select').addEventListener('change', (ev) => selectMission(ev.target.value));
+  $('mission-select').addEventListener('change', (ev) => {
+    selectMission(ev.target.value);
+    if ($('show-risk-map').checked) safely('riskmap', loadRiskMap)();
+  });
   $('iso-slider').addEventListener('input', onIsoSlider);
   $('iso-interval').addEventListener('change', () => safely('iso', loadIsochrones)());
   $('cur-slider').addEventListener('input', onCurSlider);
   $('cur-points').addEventListener('change', () => safely('currents', loadCurrents)());
   $('show-land').addEventListener('change', (ev) => toggleLayer('land', ev.target.checked));
   $('show-currents').addEventListener('change', (ev) => toggleLayer('currents', ev.target.checked));
-  $('show-risk-map').addEventListener('change', (ev) => toggleLayer('riskMap', ev.target.checked));
+  $('show-risk-map').addEventListener('change', (ev) => {
+    toggleLayer('riskMap', ev.target.checked);
+    if (ev.target.checked) safely('riskmap', loadRiskMap)();
+  });
+  $('risk-map-hours').addEventListener('change', () => {
+    if ($('show-risk-map').checked) safely('riskmap', loadRiskMap)();
+  });
   $('wi-pick').addEventListener('click', () => setPicking(!state.picking));
   $('wi-clear').addEventListener('click', () => {
     state.starts = [];

@@ -196,6 +196,15 @@ export function riskBadge(level) {
   return RISK_LEVELS[level] || {label: 'not assessed', colour: '#808080'};
 }
 
+// Colour of a stranding-probability contour: the risk badges' scale, by the level it is at or
+// above (0.5 and up high, 0.05 and up elevated, below that low); grey for no number.
+export function riskContourColour(p) {
+  if (!finite(p)) return '#808080';
+  if (p >= 0.5) return RISK_LEVELS.HIGH.colour;
+  if (p >= 0.05) return RISK_LEVELS.ELEVATED.colour;
+  return RISK_LEVELS.LOW.colour;
+}
+
 // Arrow of a current (u east, v north, m/s) at (lon, lat): the segment [start, tip] and the two
 // barbs, in lon/lat degrees, for a length of `degPerMps` degrees of latitude per m/s.
 export function arrowLines(lon, lat, u, v, degPerMps) {

@@ -151,3 +151,13 @@ test('API errors: 401 is an auth error, 5xx a server one, the AIP-193 message is
   assert.equal(errorFromResponse(503, null).message, 'HTTP 503');
   assert.equal(errorFromResponse(403, {error: {message: 'permission denied'}}).kind, 'client');
 });
+
+test('risk contours take the badges\' colours by level', () => {
+  assert.equal(f.riskContourColour(0.5), f.RISK_LEVELS.HIGH.colour);
+  assert.equal(f.riskContourColour(0.2), f.RISK_LEVELS.ELEVATED.colour);
+  assert.equal(f.riskContourColour(0.05), f.RISK_LEVELS.ELEVATED.colour);
+  assert.equal(f.riskContourColour(0.01), f.RISK_LEVELS.LOW.colour);
+  assert.equal(f.riskContourColour(NaN), '#808080');
+  assert.equal(f.formatPercent(0.01), '1 %');
+  assert.equal(f.formatPercent(0.2), '20 %');
+});
