@@ -20,10 +20,22 @@ add_library(hh_planning
   hj/forward_reach.cc
   hj/value_function.cc
   hj/heading.cc
+  fleet/fleet_input.cc
+  fleet/graph_metrics.cc
+  fleet/flocking.cc
+  fleet/reactive.cc
 )
 target_include_directories(hh_planning PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hh_planning PUBLIC absl::function_ref absl::status absl::statusor
                       absl::strings absl::str_format absl::time Threads::Threads)
+# fleet/graph_metrics: the Laplacian's eigenvalues (headers do not expose Eigen).
+target_link_libraries(hh_planning PRIVATE Eigen3::Eigen)
+# GCC 12 with -march=native reports a spurious maybe-uninitialized inside its own AVX-512
+# intrinsics (avx512fintrin.h) as inlined into Eigen's solver; not ours and not real.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(fleet/graph_metrics.cc PROPERTIES COMPILE_OPTIONS
+                              -Wno-maybe-uninitialized)
+endif()
 
 # The one JSON print set-up for protos (common/proto_json.h), apart so that hh_planning needs no
 # protobuf: hh_rest, hh_eval and the CLI link it.
