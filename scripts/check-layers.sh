@@ -14,6 +14,7 @@ RANKS = [
     ("server/planning/geo/", 0.1, "planning/geo"),
     ("server/planning/flow/", 0.2, "planning/flow"),
     ("server/planning/hj/", 0.3, "planning/hj"),
+    ("server/planning/fleet/", 0.3, "planning/fleet"),
     ("client/", 0.5, "client"),
     ("storage/", 1.0, "storage"),
     ("server/ingest/netcdf/", 2.0, "ingest/netcdf"),
