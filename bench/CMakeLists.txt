@@ -42,3 +42,8 @@ endif()
 # Stranding-risk latency: 64 members x 72 h on a GoM-size grid, closed loop and floating.
 add_executable(risk_bench risk_bench.cc)
 target_link_libraries(risk_bench PRIVATE hh_planning hh_sim benchmark::benchmark)
+
+# One fleet coordination query (LISIC, reactive) at 30 / 300 / 1000 vessels, and its parts
+# (issue 16 §3; docs/performance.md, "Fleet coordination").
+add_executable(fleet_bench fleet_bench.cc)
+target_link_libraries(fleet_bench PRIVATE hh_planning benchmark::benchmark)
