@@ -19,89 +19,12 @@
 #include "server/planning/common/time_util.h"
 #include "server/planning/geo/sphere.h"
 #include "server/sim/eval/metrics.h"
+#include "server/sim/eval/run_journal.h"
 #include "server/sim/synth/forecast_error.h"
 #include "storage/fs_util.h"
 
 namespace hh::eval {
 namespace {
-
-namespace fs = std::filesystem;
-using google::protobuf::util::JsonParseOptions;
-
-std::string ToJsonLine(const google::protobuf::Message& m) {
-  std::string out;
-  (void)MessageToJson(m, &out);
-  return out;
-}
-
-bool FromJson(const std::string& json, google::protobuf::Message* m) {
-  JsonParseOptions o;
-  o.ignore_unknown_fields = false;
-  return google::protobuf::util::JsonStringToMessage(json, m, o).ok();
-}
-
-// options.json: written on the first run (*created = true); a resumed run must have the same
-// options.
-absl::Status CheckOrWriteOptions(const std::string& dir, const evalpb::RunOptions& options,
-                                 bool* created) {
-  *created = false;
-  const std::string path = dir + "/options.json";
-  if (fs::exists(path)) {
-    std::ifstream f(path);
-    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    evalpb::RunOptions stored;
-    if (!FromJson(text, &stored)) {
-      return absl::FailedPreconditionError(
-          absl::StrCat(path, " is not a run's options file; use a new --out directory"));
-    }
-    if (!google::protobuf::util::MessageDifferencer::Equals(stored, options)) {
-      return absl::FailedPreconditionError(
-          absl::StrCat(dir, " holds a run with different options (", path,
-                       "); resume it with the same options or use a new --out directory"));
-    }
-    return absl::OkStatus();
-  }
-  absl::Status s = storage::WriteFileAtomically(path, ToJsonLine(options) + "\n");
-  *created = s.ok();
-  return s;
-}
-
-// A run that fails before any mission is in its journal leaves nothing behind that would pin its
-// options: options.json (if this run wrote it), the empty journal and the directory (if this
-// run created it and it is empty now) are removed.
-class StartCleanup {
- public:
-  StartCleanup(std::string dir, bool created_dir)
-      : dir_(std::move(dir)), created_dir_(created_dir) {}
-  ~StartCleanup() {
-    if (!armed_) return;
-    std::error_code ec;
-    const std::string journal = dir_ + "/journal.jsonl";
-    if (fs::exists(journal, ec) && fs::file_size(journal, ec) > 0) return;
-    fs::remove(journal, ec);
-    if (created_options_) fs::remove(dir_ + "/options.json", ec);
-    if (created_dir_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
-  }
-  void set_created_options(bool created) { created_options_ = created; }
-  void Disarm() { armed_ = false; }
-
- private:
-  std::string dir_;
-  bool created_dir_;
-  bool created_options_ = false;
-  bool armed_ = true;
-};
-
-// Reads the journal's complete records and rewrites it without a torn last line.
-absl::StatusOr<std::map<int, evalpb::MissionRecord>> LoadJournal(const std::string& path,
-                                                                 int missions) {
-  if (!fs::exists(path)) return std::map<int, evalpb::MissionRecord>();
-  std::string kept;
-  auto out = ReadJournal(path, missions, &kept);
-  if (!out.ok()) return out.status();
-  if (absl::Status s = storage::WriteFileAtomically(path, kept); !s.ok()) return s;
-  return out;
-}
 
 evalpb::ControllerRun ToRun(const std::string& name, const sim::Result& r, const sim::Mission& m,
                             double track_interval_s) {
@@ -187,18 +110,7 @@ MissionResult ToResult(const evalpb::ControllerRun& r, double rmse) {
 
 absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::string& path,
                                                                  int missions, std::string* kept) {
-  std::ifstream f(path);
-  if (!f) return absl::NotFoundError(absl::StrCat("no journal at ", path));
-  std::map<int, evalpb::MissionRecord> out;
-  std::string line;
-  while (std::getline(f, line)) {
-    evalpb::MissionRecord r;
-    if (line.empty() || !FromJson(line, &r)) continue;  // a line torn by a kill
-    if (r.index() < 0 || r.index() >= missions || out.count(r.index())) continue;
-    out[r.index()] = r;
-    if (kept != nullptr) absl::StrAppend(kept, line, "\n");
-  }
-  return out;
+  return ReadJournalOf<evalpb::MissionRecord>(path, missions, kept);
 }
 
 absl::StatusOr<double> MissionForecastRmse(const FlowField& truth, sim::ForecastSource& forecasts,
@@ -393,66 +305,15 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   if (absl::Status s = CheckMissionGenOptions(*run.truth, run.generation); !s.ok()) return s;
   auto start_nodes = StartNodes(*run.truth, run.generation);
   if (!start_nodes.ok()) return start_nodes.status();
-  std::error_code ec;
-  const bool dir_existed = fs::exists(run.out_dir, ec);
-  fs::create_directories(run.out_dir, ec);
-  if (ec)
-    return absl::InternalError(absl::StrCat("cannot create ", run.out_dir, ": ", ec.message()));
-  StartCleanup cleanup(run.out_dir, !dir_existed);
-  bool created_options = false;
-  absl::Status options_status = CheckOrWriteOptions(run.out_dir, run.options, &created_options);
-  cleanup.set_created_options(created_options);
-  if (!options_status.ok()) return options_status;
-  const std::string journal_path = run.out_dir + "/journal.jsonl";
-  auto done = LoadJournal(journal_path, run.missions);
-  if (!done.ok()) return done.status();
-
-  std::vector<int> todo;
-  for (int i = 0; i < run.missions; ++i) {
-    if (!done->count(i)) todo.push_back(i);
-  }
-  std::ofstream journal(journal_path, std::ios::app);
-  if (!journal) return absl::InternalError(absl::StrCat("cannot append to ", journal_path));
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  Progress progress;
-  progress.done = progress.resumed = static_cast<int>(done->size());
-  progress.total = run.missions;
-  for (const auto& [i, rec] : *done) progress.skipped += rec.infeasible();
-  if (on_progress) on_progress(progress);
-  std::mutex mu;
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  absl::Status first_error;
-  auto worker = [&] {
-    for (;;) {
-      const size_t k = next.fetch_add(1);
-      if (k >= todo.size() || failed.load()) return;
-      auto rec = EvaluateMission(run, *start_nodes, todo[k]);
-      std::lock_guard<std::mutex> lock(mu);
-      if (!rec.ok()) {
-        if (!failed.exchange(true)) first_error = rec.status();
-        return;
-      }
-      journal << ToJsonLine(*rec) << "\n";
-      journal.flush();
-      progress.skipped += rec->infeasible();
-      (*done)[rec->index()] = *std::move(rec);
-      ++progress.done;
-      progress.elapsed_s = elapsed();
-      if (on_progress) on_progress(progress);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < run.threads; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
-  if (!first_error.ok()) return first_error;
-  if (!journal) return absl::InternalError(absl::StrCat("cannot write ", journal_path));
-  journal.close();
-  cleanup.Disarm();
+  JournaledRun jr;
+  jr.out_dir = run.out_dir;
+  jr.options = &run.options;
+  jr.missions = run.missions;
+  jr.threads = run.threads;
+  auto outcome = RunJournaled<evalpb::MissionRecord>(
+      jr, [&](int index) { return EvaluateMission(run, *start_nodes, index); }, on_progress);
+  if (!outcome.ok()) return outcome.status();
+  std::map<int, evalpb::MissionRecord>* done = &outcome->records;
 
   records->clear();
   evalpb::Results res;
@@ -468,8 +329,8 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   res.set_skipped_infeasible(res.skipped_missions_size());
   res.set_threads(run.threads);
   res.set_truth_steady(run.truth->steady());
-  res.set_wall_s(elapsed());
-  const int ran = static_cast<int>(todo.size());
+  res.set_wall_s(outcome->wall_s);
+  const int ran = outcome->ran;
   res.set_missions_per_minute(ran > 0 && res.wall_s() > 0 ? ran / (res.wall_s() / 60.0) : 0.0);
   double rmse_sum = 0;
   for (const auto& rec : *records) rmse_sum += rec.forecast_rmse_mps();

@@ -4,6 +4,7 @@
 // Contract:
 // - Mission i is generated and simulated independently of every other (missions.h), so results
 //   do not depend on the thread count or on how often the run was interrupted.
+// - The run directory (options.json, journal.jsonl, resumption) is run_journal.h's.
 // - DIR/options.json records the run's options. A run on a DIR whose options.json differs
 //   fails with FailedPrecondition (use a new --out); the same options resume it. The options
 //   (controllers, CheckMissionGenOptions, StartNodes) are checked before anything is written,
@@ -36,6 +37,7 @@
 #include "server/planning/flow/flow_field.h"
 #include "server/sim/controller_factory.h"
 #include "server/sim/eval/missions.h"
+#include "server/sim/eval/run_journal.h"
 #include "server/sim/simulator.h"
 
 namespace hh::eval {
@@ -53,14 +55,6 @@ struct NavigationRun {
   int threads = 1;
   std::string out_dir;
   double track_interval_s = 3600;  // track samples kept in records and GeoJSON
-};
-
-struct Progress {
-  int done = 0;  // missions finished, including those resumed from the journal
-  int total = 0;
-  int resumed = 0;  // found in the journal at start
-  int skipped = 0;  // of done: skipped as infeasible
-  double elapsed_s = 0;
 };
 
 // Runs (or resumes) the evaluation and returns the summary; the report files are written by
