@@ -53,4 +53,4 @@ endif()
 
 # hh_eval_proto: the records `hitchhike eval navigation` writes (journal, results.json).
 hh_proto_library(hh_eval_proto DIR ${CMAKE_CURRENT_SOURCE_DIR}
-                 PROTOS hitchhike/eval/v1/navigation.proto)
+                 PROTOS hitchhike/eval/v1/navigation.proto hitchhike/eval/v1/fleet.proto)
