@@ -10,6 +10,7 @@
 #include "server/tools/local/commands.h"
 #include "server/tools/local/data_commands.h"
 #include "server/tools/local/eval_commands.h"
+#include "server/tools/local/eval_fleet_commands.h"
 #include "server/tools/local/synth_commands.h"
 #include "server/tools/local/whatif_commands.h"
 #include "server/tools/remote/client_commands.h"
@@ -144,6 +145,8 @@ int main(int argc, char** argv) {
   hh::cli::EvalNavigationArgs ena;
   hh::cli::EvalPoolArgs epa;
   const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa);
+  hh::cli::EvalFleetArgs efa;
+  CLI::App* eval_fleet = hh::cli::AddEvalFleetCommand(*evalc.eval, &efa);
 
   const hh::cli::ClientCommands client = hh::cli::RegisterClientCommands(app, fc);
   hh::cli::RegisterWhatIfCommand(app);  // runs from its own callback (whatif_commands.h)
@@ -166,6 +169,7 @@ int main(int argc, char** argv) {
   if (ck->parsed()) return hh::cli::RunAdminCreateKey(ack);
   if (evalc.navigation->parsed()) return hh::cli::RunEvalNavigation(ena);
   if (evalc.pool->parsed()) return hh::cli::RunEvalPool(epa);
+  if (eval_fleet->parsed()) return hh::cli::RunEvalFleet(efa);
   if (std::optional<int> rc = hh::cli::RunClientCommands(client, fca)) return *rc;
   if (fc->parsed()) {
     if (fca.data_dir.empty()) return hh::cli::FailMsg("--data-dir is required");

@@ -42,7 +42,7 @@ std::string FleetMarkdownTable(const evalpb::FleetResults& r) {
       o.min_land_distance_km(), o.spacing_min_m() / 1000, o.spacing_max_m() / 1000,
       o.target_radius_deg(), o.lead_min_hours(), o.lead_max_hours(), o.lead_min_hours(),
       o.t_max_hours(), o.u_max_mps(), o.t_max_hours(), o.r_com_m(), o.r_coll_m(), o.epsilon_m(),
-      o.kappa(), std::isnan(o.rho()) ? "|u_perf|" : absl::StrFormat("%g", o.rho()));
+      o.kappa(), !o.has_rho() ? "|u_perf|" : absl::StrFormat("%g", o.rho()));
   if (r.skipped_infeasible() > 0) {
     absl::StrAppend(&out, absl::StrFormat("Missions: %d evaluated, skipped %d infeasible (no "
                                           "fleet could be placed: %s).\n\n",

@@ -23,10 +23,9 @@
 #include "storage/fs_util.h"
 
 namespace hh::cli {
-namespace {
 
-absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& flag, const std::string& text,
-                                                 size_t count) {
+absl::StatusOr<std::vector<double>> ParseNumberList(const std::string& flag,
+                                                    const std::string& text, size_t count) {
   std::vector<std::string> parts = absl::StrSplit(text, ',');
   std::vector<double> out;
   for (const std::string& p : parts) {
@@ -44,13 +43,33 @@ absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& flag, const 
   return out;
 }
 
-std::string Clock(double s) {
+std::string ClockText(double s) {
   if (!std::isfinite(s) || s < 0) return "--:--:--";
   const long t = std::lround(s);
   return absl::StrFormat("%02d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
 }
 
-}  // namespace
+absl::StatusOr<EvalSources> LoadEvalSources(const std::string& truth_text,
+                                            const std::string& forecast_text, double w0, double w1,
+                                            double t_max_s, int forecast_hour_utc,
+                                            double horizon_s) {
+  auto truth_spec = eval::ParseSourceSpec(truth_text);
+  if (!truth_spec.ok()) return truth_spec.status();
+  auto fc_spec = eval::ParseSourceSpec(forecast_text);
+  if (!fc_spec.ok()) return fc_spec.status();
+  // From the issue of the cycle the first start uses (daily at --forecast-hour-utc), so that a
+  // persistence forecast issued before the window finds its truth.
+  const double hour_s = forecast_hour_utc * 3600.0;
+  const double first_issue = std::floor((w0 - hour_s) / 86400.0) * 86400.0 + hour_s;
+  EvalSources out;
+  auto truth = eval::LoadTruth(*truth_spec, first_issue, w1 + t_max_s);
+  if (!truth.ok()) return truth.status();
+  out.truth = *truth;
+  auto forecasts = eval::OpenForecastSource(*fc_spec, out.truth, horizon_s);
+  if (!forecasts.ok()) return forecasts.status();
+  out.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
+  return out;
+}
 
 EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs* pool_args) {
   CLI::App* eval = app.add_subcommand("eval", "evaluate heading controllers in closed loop");
@@ -98,7 +117,7 @@ EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs*
   pool->add_option("runs", pool_args->runs, "run directories (each --out of eval navigation)")
       ->required();
   pool->add_option("--out", pool_args->out, "also write DIR/pooled.json and DIR/pooled.md");
-  return {nav, pool};
+  return {eval, nav, pool};
 }
 
 int RunEvalPool(const EvalPoolArgs& a) {
@@ -125,7 +144,7 @@ int RunEvalPool(const EvalPoolArgs& a) {
 }
 
 int RunEvalNavigation(const EvalNavigationArgs& a) {
-  auto region = ParseNumbers("--region", a.region, 4);
+  auto region = ParseNumberList("--region", a.region, 4);
   if (!region.ok()) return Fail(region.status());
   if (!((*region)[0] < (*region)[2]) || !((*region)[1] < (*region)[3])) {
     return FailMsg(
@@ -133,7 +152,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
                      "LAT1, got '",
                      a.region, "'"));
   }
-  auto leads = ParseNumbers("--lead-hours", a.lead_hours, 2);
+  auto leads = ParseNumberList("--lead-hours", a.lead_hours, 2);
   if (!leads.ok()) return Fail(leads.status());
   std::vector<std::string> window = absl::StrSplit(a.start_window, ',');
   if (window.size() != 2) {
@@ -170,19 +189,10 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   std::vector<std::string> controllers = absl::StrSplit(a.controllers, ',', absl::SkipEmpty());
   if (controllers.empty()) return FailMsg("--controllers is empty");
 
-  auto truth_spec = eval::ParseSourceSpec(a.truth);
-  if (!truth_spec.ok()) return Fail(truth_spec.status());
-  auto fc_spec = eval::ParseSourceSpec(a.forecast);
-  if (!fc_spec.ok()) return Fail(fc_spec.status());
   const double t_max_s = a.t_max_hours * 3600.0;
-  // From the issue of the cycle the first start uses (daily at --forecast-hour-utc), so that a
-  // persistence forecast issued before the window finds its truth.
-  const double hour_s = a.forecast_hour_utc * 3600.0;
-  const double first_issue = std::floor((*w0 - hour_s) / 86400.0) * 86400.0 + hour_s;
-  auto truth = eval::LoadTruth(*truth_spec, first_issue, *w1 + t_max_s);
-  if (!truth.ok()) return Fail(truth.status());
-  auto forecasts = eval::OpenForecastSource(*fc_spec, *truth, a.forecast_horizon_hours * 3600.0);
-  if (!forecasts.ok()) return Fail(forecasts.status());
+  auto sources = LoadEvalSources(a.truth, a.forecast, *w0, *w1, t_max_s, a.forecast_hour_utc,
+                                 a.forecast_horizon_hours * 3600.0);
+  if (!sources.ok()) return Fail(sources.status());
 
   eval::NavigationRun run;
   eval::evalpb::RunOptions& o = run.options;
@@ -211,8 +221,8 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   o.set_hindsight_min_target_cells(a.hindsight_min_target_cells);
   o.set_mission_draw(eval::MissionDrawName(*draw));
 
-  run.truth = *truth;
-  run.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
+  run.truth = sources->truth;
+  run.forecasts = sources->forecasts;
   eval::MissionGenOptions& g = run.generation;
   g.lon0_deg = o.lon0_deg();
   g.lat0_deg = o.lat0_deg();
@@ -254,7 +264,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
                  p.resumed ? absl::StrFormat(", %d resumed", p.resumed).c_str() : "",
                  p.skipped ? absl::StrFormat(", skipped %d infeasible", p.skipped).c_str() : "",
                  std::isfinite(rate) ? absl::StrFormat("%.1f", rate).c_str() : "-",
-                 Clock(eta).c_str());
+                 ClockText(eta).c_str());
   };
   auto results = eval::RunNavigation(run, &records, progress);
   if (!results.ok()) return Fail(results.status());

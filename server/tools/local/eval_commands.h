@@ -6,8 +6,13 @@
 #define HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/planning/flow/flow_field.h"
+#include "server/sim/simulator.h"
 
 namespace CLI {
 class App;
@@ -44,9 +49,26 @@ struct EvalPoolArgs {
 };
 
 struct EvalCommands {
+  CLI::App* eval = nullptr;        // `eval`, for more subcommands (eval_fleet_commands.h)
   CLI::App* navigation = nullptr;  // parsed() after app.parse()
   CLI::App* pool = nullptr;
 };
+
+// Shared by the eval commands: `count` comma-separated finite numbers (InvalidArgument naming
+// the flag otherwise), and a duration as HH:MM:SS ("--:--:--" when unknown).
+absl::StatusOr<std::vector<double>> ParseNumberList(const std::string& flag,
+                                                    const std::string& text, size_t count);
+std::string ClockText(double seconds);
+
+// The truth over [the issue of the first start's daily cycle, w1 + t_max] and the forecasts,
+// from --truth and --forecast texts (server/sim/eval/sources.h).
+struct EvalSources {
+  std::shared_ptr<const hh::FlowField> truth;
+  std::shared_ptr<hh::sim::ForecastSource> forecasts;
+};
+absl::StatusOr<EvalSources> LoadEvalSources(const std::string& truth, const std::string& forecast,
+                                            double w0_unix_s, double w1_unix_s, double t_max_s,
+                                            int forecast_hour_utc, double horizon_s);
 
 // Adds `eval navigation` and `eval pool` to app.
 EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* nav, EvalPoolArgs* pool);
