@@ -140,6 +140,44 @@ TEST(FleetSim, ArrivalsEndTheRunAndTheFlockCentreDistanceIsRecorded) {
   EXPECT_FALSE(r->disconnected);
 }
 
+TEST(FleetSim, AnArrivedVesselHoldsStationInTheFleet) {
+  // Vessel 0 starts 3.1 km north of vessel 1, both steering north at 0.2 m/s: 0 arrives about
+  // 4.3 h earlier and then stays where it entered the target while 1 keeps going.
+  Fleet f;
+  for (double lat_m : {3100.0, 0.0}) {
+    Mission m;
+    DestinationPoint(0, 0, 0, lat_m, &m.start_lon_deg, &m.start_lat_deg);
+    m.start_unix_s = kT0;
+    DestinationPoint(0, 0, 0, 10000, &m.target.lon_deg, &m.target.lat_deg);
+    m.target.radius_m = 1000;
+    m.u_max_mps = 0.2;
+    m.t_max_s = 30 * 3600;
+    f.missions.push_back(m);
+    f.owned.push_back(std::make_unique<ConstantController>(Control{0, 1}));
+    f.policies.push_back(f.owned.back().get());
+  }
+  auto r = RunFleet(f, Coordination::kUncoordinated);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->arrived, 2);
+  const Result& first = r->vessels[0];
+  EXPECT_NEAR(first.arrival_unix_s - kT0, 5900 / 0.2, 5.0);
+  EXPECT_NEAR(r->vessels[1].arrival_unix_s - kT0, 9000 / 0.2, 5.0);
+  int held = 0;
+  const TrackSample* entered = nullptr;
+  for (const TrackSample& s : first.track) {
+    if (s.t_unix_s < first.arrival_unix_s) continue;
+    if (entered == nullptr) entered = &s;
+    EXPECT_EQ(s.lat_deg, entered->lat_deg);
+    EXPECT_EQ(s.control.thrust_fraction, 0);
+    ++held;
+  }
+  EXPECT_GT(held, 20);  // 4 h of 600 s steps
+  // Vessel 1 ends in the target, within one step (120 m) past its edge.
+  const double end_m = r->vessels[1].track.back().lat_deg * kDegToRad * kEarthRadiusM;
+  EXPECT_GE(end_m, 9000 - 1);
+  EXPECT_LE(end_m, 9000 + 0.2 * 600 + 1);
+}
+
 TEST(FleetSim, BadFleetsAreRefused) {
   Fleet f = Ring(3, 2000, true, 5);
   f.missions[1].start_unix_s += 600;

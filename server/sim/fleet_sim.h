@@ -14,9 +14,12 @@
 // - Each step: the policies' controls are u_perf; the coordination turns the controls of the
 //   fleet's active vessels into theirs (positions are current: age 0). Active = not lost: a
 //   vessel that stranded or left the domain is out of the fleet from then on; a vessel that
-//   arrived keeps its policy (which steers it back at the target) and stays in the fleet, so
-//   that the others' connectivity is measured with it. The run ends when every vessel has
-//   arrived or is lost, or at start + t_max (a vessel lost after arriving keeps its success); each
+//   arrived holds station where it entered the target (it is not moved any more: station
+//   keeping is assumed, not simulated) and stays in the fleet with zero u_perf, so that the
+//   others' connectivity and collisions are measured with it (and LISIC's potentials pull the
+//   others towards it). Steering arrived vessels on at the target would pile them onto its
+//   centre and count collisions no navigation would make. The run ends when every vessel has
+//   arrived or is lost, or at start + t_max; each
 //   vessel's Result then ends with a sample at the run's end (status timeout when it neither
 //   arrived nor was lost).
 // - Metrics, at the start of every step and at the end, over the active vessels: the
