@@ -28,8 +28,13 @@ absl::Status CheckReactiveOptions(const ReactiveOptions& o) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<FleetAnswer> UncoordinatedHeadings(const std::vector<FleetVesselInput>& vessels,
-                                                  double r_com_m, double max_position_age_s) {
+namespace {
+
+// Every vessel on its own u_perf, stale ones flagged, the fleet metrics set; *fresh (optional)
+// gets the fresh vessels and their geometry.
+absl::StatusOr<FleetAnswer> PerformanceAnswers(const std::vector<FleetVesselInput>& vessels,
+                                               double r_com_m, double max_position_age_s,
+                                               FreshFleet* fresh_out) {
   if (absl::Status s = CheckFleetInput(vessels); !s.ok()) return s;
   if (!(r_com_m > 0) || !(max_position_age_s >= 0)) {
     return absl::InvalidArgumentError("R_com must be > 0 and max_position_age_s >= 0");
@@ -39,9 +44,17 @@ absl::StatusOr<FleetAnswer> UncoordinatedHeadings(const std::vector<FleetVesselI
     answer.vessels.push_back(PerformanceAnswer(v));
     answer.vessels.back().stale = v.position_age_s > max_position_age_s;
   }
-  const FreshFleet fresh = SelectFresh(vessels, max_position_age_s);
+  FreshFleet fresh = SelectFresh(vessels, max_position_age_s);
   if (absl::Status s = SetFleetMetrics(vessels, fresh, r_com_m, &answer); !s.ok()) return s;
+  if (fresh_out != nullptr) *fresh_out = std::move(fresh);
   return answer;
+}
+
+}  // namespace
+
+absl::StatusOr<FleetAnswer> UncoordinatedHeadings(const std::vector<FleetVesselInput>& vessels,
+                                                  double r_com_m, double max_position_age_s) {
+  return PerformanceAnswers(vessels, r_com_m, max_position_age_s, nullptr);
 }
 
 absl::StatusOr<FleetAnswer> ReactiveHeadings(const std::vector<FleetVesselInput>& vessels,
@@ -50,9 +63,9 @@ absl::StatusOr<FleetAnswer> ReactiveHeadings(const std::vector<FleetVesselInput>
   if (!(u_max_mps > 0) || !std::isfinite(u_max_mps)) {
     return absl::InvalidArgumentError(absl::StrCat("u_max ", u_max_mps, " m/s must be > 0"));
   }
-  auto answer = UncoordinatedHeadings(vessels, o.r_com_m, o.max_position_age_s);
+  FreshFleet fresh;
+  auto answer = PerformanceAnswers(vessels, o.r_com_m, o.max_position_age_s, &fresh);
   if (!answer.ok()) return answer.status();
-  const FreshFleet fresh = SelectFresh(vessels, o.max_position_age_s);
   const PairGeometry& g = fresh.geometry;
   const double r2 = o.r_com_m * o.r_com_m;
   auto sign = [&](double gx) {
