@@ -140,9 +140,10 @@ TEST(FleetSim, ArrivalsEndTheRunAndTheFlockCentreDistanceIsRecorded) {
   EXPECT_FALSE(r->disconnected);
 }
 
-TEST(FleetSim, AnArrivedVesselHoldsStationInTheFleet) {
+TEST(FleetSim, AnArrivedVesselFloatsInTheFleet) {
   // Vessel 0 starts 3.1 km north of vessel 1, both steering north at 0.2 m/s: 0 arrives about
-  // 4.3 h earlier and then stays where it entered the target while 1 keeps going.
+  // 4.3 h earlier, then has no performance thrust left and floats (in still water: stays where it
+  // entered the target) while 1 keeps going.
   Fleet f;
   for (double lat_m : {3100.0, 0.0}) {
     Mission m;

@@ -156,7 +156,7 @@ absl::StatusOr<FleetSimResult> SimulateFleet(const std::vector<Mission>& mission
     // u_perf of every active vessel, then the coordination.
     std::vector<fleet::FleetVesselInput> in;
     for (int k : *active) {
-      // A vessel in its target holds station there (no thrust, no drift; see the contract).
+      // A vessel that arrived has no performance control left (see the contract).
       Control c = v[k].arrived ? Control{} : policies[k]->Decide(v[k].s, missions[k]);
       if (!std::isfinite(c.heading_deg) || !std::isfinite(c.thrust_fraction)) c = Control{};
       c.thrust_fraction = std::clamp(c.thrust_fraction, 0.0, 1.0);
@@ -188,11 +188,6 @@ absl::StatusOr<FleetSimResult> SimulateFleet(const std::vector<Mission>& mission
     for (size_t q = 0; q < active->size(); ++q) {
       const int k = (*active)[q];
       const Mission& m = missions[k];
-      if (v[k].arrived) {
-        res.vessels[k].track.push_back({v[k].s.lon_deg, v[k].s.lat_deg, t, {}});
-        v[k].s.t_unix_s = t + h;
-        continue;
-      }
       const Control c{ans->vessels[q].heading_deg, ans->vessels[q].thrust_fraction};
       res.vessels[k].track.push_back({v[k].s.lon_deg, v[k].s.lat_deg, t, c});
       const Velocity thrust = ThrustMps(m.u_max_mps, c.thrust_fraction, c.heading_deg);

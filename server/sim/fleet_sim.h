@@ -14,12 +14,13 @@
 // - Each step: the policies' controls are u_perf; the coordination turns the controls of the
 //   fleet's active vessels into theirs (positions are current: age 0). Active = not lost: a
 //   vessel that stranded or left the domain is out of the fleet from then on; a vessel that
-//   arrived holds station where it entered the target (it is not moved any more: station
-//   keeping is assumed, not simulated) and stays in the fleet with zero u_perf, so that the
-//   others' connectivity and collisions are measured with it (and LISIC's potentials pull the
-//   others towards it). Steering arrived vessels on at the target would pile them onto its
-//   centre and count collisions no navigation would make. The run ends when every vessel has
-//   arrived or is lost, or at start + t_max; each
+//   arrived stays in the fleet with u_perf = 0 (its mission is done): it floats with the current
+//   under the coordination's control alone (uncoordinated: it drifts; LISIC: c1 u_safe), so that
+//   the others' connectivity and collisions are measured with it. Steering arrived vessels on at
+//   the target would pile them onto its centre, and freezing them there would leave fixed
+//   obstacles on the best way in: both count collisions no navigation would make. A vessel that
+//   strands after arriving leaves the fleet and keeps its success. The run ends when every vessel
+//   has arrived or is lost, or at start + t_max; each
 //   vessel's Result then ends with a sample at the run's end (status timeout when it neither
 //   arrived nor was lost).
 // - Metrics, at the start of every step and at the end, over the active vessels: the
