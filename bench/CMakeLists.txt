@@ -49,3 +49,7 @@ if(TARGET hh_synth)
   add_executable(growth_bench growth_bench.cc)
   target_link_libraries(growth_bench PRIVATE hh_planning hh_synth benchmark::benchmark)
 endif()
+# One fleet coordination query (LISIC, reactive) at 30 / 300 / 1000 vessels, and its parts
+# (issue 16 §3; docs/performance.md, "Fleet coordination").
+add_executable(fleet_bench fleet_bench.cc)
+target_link_libraries(fleet_bench PRIVATE hh_planning benchmark::benchmark)

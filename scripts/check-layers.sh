@@ -16,6 +16,7 @@ RANKS = [
     ("server/planning/growth/", 0.25, "planning/growth"),
     ("server/planning/hj/", 0.3, "planning/hj"),
     ("server/planning/risk/", 0.2, "planning/risk"),
+    ("server/planning/fleet/", 0.3, "planning/fleet"),
     ("client/", 0.5, "client"),
     ("storage/", 1.0, "storage"),
     ("server/ingest/netcdf/", 2.0, "ingest/netcdf"),
