@@ -219,35 +219,46 @@ TEST_F(RiskMapServingTest, ARestartMapsTheStoredMapAndInevitableSetAgain) {
   EXPECT_EQ(inevitable_at(kCoastLon - 0.2), std::optional<bool>(false));
 }
 
-TEST(RiskMapServingOff, WithoutMapsFloatingRunsTheEnsembleAndExportSaysWhy) {
-  const std::string dir = test::FreshTestDir("risk_map_off");
+// A Backend without maps on kU east over 90..86 W, 24..26 N for 96 h at 6-hourly steps, with
+// mission m1 solved.
+void OpenUniformWithMission(const std::string& dir, test_rig::Rig* rig) {
   auto grid = LonLatGrid::FromBounds(-90, -86, 24, 26, 41, 21);
-  auto flow = SampleFlow(UniformFlow(kU, 0), *grid, EvenTimes(kT0, 48 * 3600.0, 6 * 3600.0));
+  auto flow = SampleFlow(UniformFlow(kU, 0), *grid, EvenTimes(kT0, 96 * 3600.0, 6 * 3600.0));
   ASSERT_TRUE(flow.ok());
-  test_rig::Rig rig;
-  ASSERT_TRUE(test_rig::Open(dir, *flow, BackendOptions{}, &rig).ok());
-  const Caller acme{"k1", "acme", false};
+  ASSERT_TRUE(test_rig::Open(dir, *flow, BackendOptions{}, rig).ok());
   v1::Mission m;
-  ASSERT_TRUE(rig.api
-                  ->CreateMission(acme,
+  ASSERT_TRUE(rig->api
+                  ->CreateMission(Caller{"k1", "acme", false},
                                   test_rig::MissionRequest("operators/acme", "m1", -89.5, kLat,
                                                            15000, 0.5, v1::Mission::NAVIGATION),
                                   &m)
                   .ok());
-  rig.backend->WaitIdle();
+  rig->backend->WaitIdle();
+}
+
+// A floating query of m1 at 88 W, 25 N, `hours_after` past kT0, over 24 h.
+v1::StrandingRiskRequest FloatingQuery(double hours_after) {
+  v1::StrandingRiskRequest q;
+  q.set_mission(kMission);
+  q.mutable_position()->set_lon_deg(-88);
+  q.mutable_position()->set_lat_deg(kLat);
+  *q.mutable_time() = FromUnixSeconds(kT0 + hours_after * 3600);
+  q.set_policy(v1::StrandingRiskRequest::FLOATING);
+  q.set_horizon_hours(24);
+  return q;
+}
+
+TEST(RiskMapServingOff, WithoutMapsFloatingRunsTheEnsembleAndExportSaysWhy) {
+  test_rig::Rig rig;
+  ASSERT_NO_FATAL_FAILURE(OpenUniformWithMission(test::FreshTestDir("risk_map_off"), &rig));
+  const Caller acme{"k1", "acme", false};
   v1::ExportRiskMapRequest r;
   r.set_mission(kMission);
   v1::ExportRiskMapResponse out;
   const absl::Status s = rig.api->ExportRiskMap(acme, r, &out);
   EXPECT_EQ(s.code(), absl::StatusCode::kNotFound);
   EXPECT_NE(s.message().find("--risk-map-members"), std::string::npos);
-  v1::StrandingRiskRequest q;
-  q.set_mission(kMission);
-  q.mutable_position()->set_lon_deg(-88);
-  q.mutable_position()->set_lat_deg(kLat);
-  *q.mutable_time() = FromUnixSeconds(kT0 + 3600);
-  q.set_policy(v1::StrandingRiskRequest::FLOATING);
-  q.set_horizon_hours(24);
+  v1::StrandingRiskRequest q = FloatingQuery(1);
   v1::StrandingRisk risk;
   ASSERT_TRUE(rig.api->GetStrandingRisk(acme, q, &risk).ok());
   EXPECT_EQ(risk.source(), "ensemble");
@@ -260,32 +271,16 @@ TEST(RiskMapServingOff, WithoutMapsFloatingRunsTheEnsembleAndExportSaysWhy) {
 // model is calibrated on them (RMSE 0.1 m/s at a day's lead), not the flag's default.
 TEST(RiskCalibration, AnswersUseTheCatalogueCalibrationWhenASourceHasHistory) {
   const std::string dir = test::FreshTestDir("risk_calibration");
-  auto grid = LonLatGrid::FromBounds(-90, -86, 24, 26, 41, 21);
-  auto first = SampleFlow(UniformFlow(kU, 0), *grid, EvenTimes(kT0, 96 * 3600.0, 6 * 3600.0));
-  ASSERT_TRUE(first.ok());
   test_rig::Rig rig;
-  ASSERT_TRUE(test_rig::Open(dir, *first, BackendOptions{}, &rig).ok());
+  ASSERT_NO_FATAL_FAILURE(OpenUniformWithMission(dir, &rig));
   const Caller acme{"k1", "acme", false};
-  v1::Mission m;
-  ASSERT_TRUE(rig.api
-                  ->CreateMission(acme,
-                                  test_rig::MissionRequest("operators/acme", "m1", -89.5, kLat,
-                                                           15000, 0.5, v1::Mission::NAVIGATION),
-                                  &m)
-                  .ok());
-  rig.backend->WaitIdle();
-  v1::StrandingRiskRequest q;
-  q.set_mission(kMission);
-  q.mutable_position()->set_lon_deg(-88);
-  q.mutable_position()->set_lat_deg(kLat);
-  *q.mutable_time() = FromUnixSeconds(kT0 + 30 * 3600);
-  q.set_policy(v1::StrandingRiskRequest::FLOATING);
-  q.set_horizon_hours(24);
+  v1::StrandingRiskRequest q = FloatingQuery(30);
   v1::StrandingRisk before;
   ASSERT_TRUE(rig.api->GetStrandingRisk(acme, q, &before).ok());
   EXPECT_NE(before.error_model().find("not calibrated"), std::string::npos);
   EXPECT_DOUBLE_EQ(before.error_rmse_mps(), 0.2);
 
+  auto grid = LonLatGrid::FromBounds(-90, -86, 24, 26, 41, 21);
   auto second = SampleFlow(UniformFlow(kU + 0.1, 0), *grid,
                            EvenTimes(kT0 + 24 * 3600.0, 96 * 3600.0, 6 * 3600.0));
   ASSERT_TRUE(second.ok());
@@ -293,7 +288,6 @@ TEST(RiskCalibration, AnswersUseTheCatalogueCalibrationWhenASourceHasHistory) {
   ASSERT_TRUE(rig.backend->IngestFiles({dir + "/g.nc"}, "", "", "").ok());
   rig.backend->WaitIdle();
   v1::StrandingRisk after;
-  *q.mutable_time() = FromUnixSeconds(kT0 + 30 * 3600);
   ASSERT_TRUE(rig.api->GetStrandingRisk(acme, q, &after).ok());
   EXPECT_NE(after.error_model().find("calibrated on 1 forecast pairs"), std::string::npos)
       << after.error_model();
