@@ -28,34 +28,6 @@ bool InTarget(double lon, double lat, const TargetDisk& t) {
   return GreatCircleDistanceM(lon, lat, t.lon_deg, t.lat_deg) <= t.radius_m;
 }
 
-// The multi-time reachability solve shared by the HJ controllers: to the target on the cycle's
-// forecast, from max(issue, the forecast's start, now) to the forecast's end (a steady forecast,
-// one time step: to the mission's end). nullptr (and OK) when less than an hour is left to plan
-// on. Looked up in / added to `cache` when given.
-absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveMultiTime(const ForecastCycle& cycle,
-                                                                    const Mission& m,
-                                                                    double now_unix_s,
-                                                                    const SolverOptions& solver,
-                                                                    SolveCache* cache) {
-  const FlowField& f = *cycle.flow;
-  // Plan from the arrival (the simulator delivers a cycle at the first step at or after its
-  // issue time, which is also "now" for this solve).
-  const double t0 = std::max({cycle.issue_unix_s, f.times_unix_s().front(), now_unix_s});
-  const double t1 = f.steady() ? m.start_unix_s + m.t_max_s : f.times_unix_s().back();
-  if (t1 - t0 < 3600) return nullptr;
-  const std::string key = SolveCache::Key(cycle.id, t0, m.target, m.u_max_mps);
-  if (cache) {
-    if (auto hit = cache->Find(key)) return hit;
-  }
-  SolverOptions o = solver;
-  o.forecast_id = cycle.id;
-  auto vf = SolveReach(f, m.target, m.u_max_mps, t0, t1 - t0, o);
-  if (!vf.ok()) return vf.status();
-  auto out = std::make_shared<const ValueFunction>(*std::move(vf));
-  if (cache) cache->Put(key, out);
-  return out;
-}
-
 // The time-optimal path on the forecast: RK4 of dx/dt = v(x, t) + u*(x, t) with u* from the
 // value function's gradient (naive bearing where it gives none, no thrust inside the target),
 // from `from` until inside the target, off the forecast (grid or land) or at the horizon.
@@ -110,6 +82,30 @@ Waypoint PointAt(const std::vector<Waypoint>& path, double t) {
 
 }  // namespace
 
+absl::StatusOr<std::shared_ptr<const ValueFunction>> PlanMultiTime(const ForecastCycle& cycle,
+                                                                   const Mission& m,
+                                                                   double now_unix_s,
+                                                                   const SolverOptions& solver,
+                                                                   SolveCache* cache) {
+  const FlowField& f = *cycle.flow;
+  // Plan from the arrival (the simulator delivers a cycle at the first step at or after its
+  // issue time, which is also "now" for this solve).
+  const double t0 = std::max({cycle.issue_unix_s, f.times_unix_s().front(), now_unix_s});
+  const double t1 = f.steady() ? m.start_unix_s + m.t_max_s : f.times_unix_s().back();
+  if (t1 - t0 < 3600) return nullptr;
+  const std::string key = SolveCache::Key(cycle.id, t0, m.target, m.u_max_mps);
+  if (cache) {
+    if (auto hit = cache->Find(key)) return hit;
+  }
+  SolverOptions o = solver;
+  o.forecast_id = cycle.id;
+  auto vf = SolveReach(f, m.target, m.u_max_mps, t0, t1 - t0, o);
+  if (!vf.ok()) return vf.status();
+  auto out = std::make_shared<const ValueFunction>(*std::move(vf));
+  if (cache) cache->Put(key, out);
+  return out;
+}
+
 Control NaiveController::Decide(const VesselState& s, const Mission& m) {
   return Control{InitialBearingDeg(s.lon_deg, s.lat_deg, m.target.lon_deg, m.target.lat_deg), 1.0};
 }
@@ -123,7 +119,7 @@ Control GradientControl(const ValueFunction* vf, const VesselState& s, const Mis
 }
 
 absl::Status MtrController::OnForecast(const ForecastCycle& cycle, const Mission& m) {
-  auto vf = SolveMultiTime(cycle, m, now_unix_s_, solver_, cache_.get());
+  auto vf = PlanMultiTime(cycle, m, now_unix_s_, solver_, cache_.get());
   if (!vf.ok()) return vf.status();
   if (!*vf) return absl::OkStatus();  // too short to plan on; keep the previous plan
   vf_ = *std::move(vf);
@@ -152,7 +148,7 @@ std::optional<double> CrabHeadingDeg(double bearing_deg, double ce, double cn, d
 absl::Status WaypointController::OnForecast(const ForecastCycle& cycle, const Mission& m) {
   const VesselState from = last_ ? *last_ : StartState(m);
   flow_ = cycle.flow;
-  auto vf = SolveMultiTime(cycle, m, from.t_unix_s, solver_, cache_.get());
+  auto vf = PlanMultiTime(cycle, m, from.t_unix_s, solver_, cache_.get());
   if (!vf.ok()) return vf.status();
   if (!*vf) return absl::OkStatus();  // too short to plan on; keep the previous plan
   ++solves_;
@@ -177,7 +173,7 @@ absl::Status ClassicHjController::Plan(const VesselState& s, const Mission& m) {
   vf_.reset();
   spent_ = true;  // until a plan succeeds
   // (a) Earliest arrival on this forecast.
-  auto mt = SolveMultiTime(*cycle_, m, s.t_unix_s, solver_, cache_.get());
+  auto mt = PlanMultiTime(*cycle_, m, s.t_unix_s, solver_, cache_.get());
   if (!mt.ok()) return mt.status();
   if (!*mt) return absl::OkStatus();
   ++solves_;

@@ -84,6 +84,17 @@ class ConstantController : public Controller {
   Control control_;
 };
 
+// The multi-time reachability solve every HJ controller plans with on a forecast arrival: to the
+// mission's target on the cycle's forecast, from max(issue, the forecast's start, now) to the
+// forecast's end (a steady forecast: to the mission's end). nullptr (and OK) when less than an
+// hour is left to plan on. Looked up in / added to `cache` when given. The stranding risk of a
+// controller's policy (eval safety) reads the same value function.
+absl::StatusOr<std::shared_ptr<const ValueFunction>> PlanMultiTime(const ForecastCycle& cycle,
+                                                                   const Mission& m,
+                                                                   double now_unix_s,
+                                                                   const SolverOptions& solver,
+                                                                   SolveCache* cache);
+
 // The heading and thrust from a value function's gradient at the vessel (hj/heading.h); the
 // naive control where there is no value function or it gives no heading there.
 Control GradientControl(const ValueFunction* vf, const VesselState& s, const Mission& m);
