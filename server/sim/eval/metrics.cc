@@ -193,4 +193,50 @@ absl::StatusOr<RmseBinning> BinByForecastRmse(const std::vector<MissionResult>& 
   return out;
 }
 
+absl::StatusOr<std::vector<ReliabilityBinStats>> ReliabilityTable(
+    const std::vector<ReliabilityPoint>& points, int bins) {
+  if (bins < 1) return absl::InvalidArgumentError("reliability needs at least one bin");
+  const double nan = std::nan("");
+  std::vector<ReliabilityBinStats> out(bins);
+  std::vector<double> sum(bins, 0.0);
+  for (int k = 0; k < bins; ++k) {
+    out[k].lo = static_cast<double>(k) / bins;
+    out[k].hi = static_cast<double>(k + 1) / bins;
+  }
+  for (const ReliabilityPoint& p : points) {
+    if (!(p.predicted >= 0 && p.predicted <= 1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("a predicted probability must lie in [0, 1], got ", p.predicted));
+    }
+    const int k = std::min(bins - 1, static_cast<int>(std::floor(p.predicted * bins)));
+    ++out[k].count;
+    sum[k] += p.predicted;
+    out[k].observed += p.observed;
+  }
+  for (int k = 0; k < bins; ++k) {
+    ReliabilityBinStats& b = out[k];
+    if (b.count == 0) {
+      b.mean_predicted = b.observed_frequency = b.observed_ci95_lo = b.observed_ci95_hi = nan;
+      continue;
+    }
+    b.mean_predicted = sum[k] / b.count;
+    b.observed_frequency = static_cast<double>(b.observed) / b.count;
+    auto ci = WilsonInterval(b.observed, b.count);
+    if (!ci.ok()) return ci.status();
+    b.observed_ci95_lo = ci->lo;
+    b.observed_ci95_hi = ci->hi;
+  }
+  return out;
+}
+
+double BrierScore(const std::vector<ReliabilityPoint>& points) {
+  if (points.empty()) return std::nan("");
+  double s = 0;
+  for (const ReliabilityPoint& p : points) {
+    const double d = p.predicted - (p.observed ? 1.0 : 0.0);
+    s += d * d;
+  }
+  return s / static_cast<double>(points.size());
+}
+
 }  // namespace hh::eval

@@ -133,6 +133,29 @@ struct RmseBinning {
 absl::StatusOr<RmseBinning> BinByForecastRmse(const std::vector<MissionResult>& results,
                                               int bins = 20);
 
+// Reliability of a probability forecast (the stranding-risk query against what the truth did):
+// `bins` >= 1 equal-width bins over [0, 1]; bin k holds the predictions in [k/bins, (k+1)/bins),
+// the last one also 1. Per bin: count, mean prediction, observed events and their frequency with
+// its 95 % Wilson interval (NaN mean, frequency and interval for an empty bin). InvalidArgument
+// for bins < 1 or a prediction outside [0, 1] or NaN.
+struct ReliabilityPoint {
+  double predicted = 0;
+  bool observed = false;
+};
+struct ReliabilityBinStats {
+  double lo = 0, hi = 0;
+  int count = 0;
+  double mean_predicted = 0;
+  int observed = 0;
+  double observed_frequency = 0;
+  double observed_ci95_lo = 0, observed_ci95_hi = 0;
+};
+absl::StatusOr<std::vector<ReliabilityBinStats>> ReliabilityTable(
+    const std::vector<ReliabilityPoint>& points, int bins = 5);
+
+// Mean squared difference between prediction and outcome (1 or 0); NaN with no points.
+double BrierScore(const std::vector<ReliabilityPoint>& points);
+
 }  // namespace hh::eval
 
 #endif  // HITCHHIKE_SERVER_SIM_EVAL_METRICS_H_

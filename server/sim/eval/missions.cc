@@ -32,17 +32,6 @@ class NoForecasts : public sim::ForecastSource {
 
 constexpr int kMaxStartDraws = 1000;
 
-// A node of `nodes` (indices into g, non-empty) drawn uniformly in area: uniformly among them,
-// kept with probability cos(lat) / cos_max (cos_max >= every node's cos(lat)).
-size_t DrawNodeByArea(const LonLatGrid& g, const std::vector<size_t>& nodes, double cos_max,
-                      synth::Rng& rng) {
-  size_t q;
-  do {
-    q = nodes[std::min(nodes.size() - 1, static_cast<size_t>(rng.Uniform() * nodes.size()))];
-  } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
-  return q;
-}
-
 struct ForwardTarget {
   double lon_deg = 0, lat_deg = 0, lead_s = 0;
 };
@@ -131,6 +120,15 @@ bool StartKeepsLandDistance(const FlowField& truth, double lon_deg, double lat_d
 }
 
 }  // namespace
+
+size_t DrawNodeByArea(const LonLatGrid& g, const std::vector<size_t>& nodes, double cos_max,
+                      synth::Rng& rng) {
+  size_t q;
+  do {
+    q = nodes[std::min(nodes.size() - 1, static_cast<size_t>(rng.Uniform() * nodes.size()))];
+  } while (rng.Uniform() * cos_max > g.cos_lat(static_cast<int>(q / g.nlon)));
+  return q;
+}
 
 std::string MissionDrawName(MissionDraw d) {
   return d == MissionDraw::kForwardReach ? "forward" : "paths";
@@ -234,9 +232,13 @@ sim::Mission DrawStart(const FlowField& truth, const std::vector<size_t>& start_
       break;
     }
   }
-  m.start_unix_s = std::floor(rng.Uniform(o.window_start_unix_s, o.window_end_unix_s + 1e-9));
-  m.start_unix_s = std::min(m.start_unix_s, o.window_end_unix_s);
+  m.start_unix_s = DrawStartTime(o, rng);
   return m;
+}
+
+double DrawStartTime(const MissionGenOptions& o, synth::Rng& rng) {
+  const double t = std::floor(rng.Uniform(o.window_start_unix_s, o.window_end_unix_s + 1e-9));
+  return std::min(t, o.window_end_unix_s);
 }
 
 absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
@@ -247,7 +249,6 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
   synth::Rng rng(synth::MixSeed(o.seed, static_cast<uint64_t>(index)));
   const double radius_m = o.target_radius_deg * kDegToRad * kEarthRadiusM;
   NoForecasts no_forecasts;
-
   for (int attempt = 1; attempt <= o.max_attempts; ++attempt) {
     // 1. Start point and time.
     sim::Mission m = DrawStart(truth, start_nodes, o, rng);
@@ -282,39 +283,62 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
       }
     }
     // 3. The truth solve (best in hindsight) and its closed loop must reach the target.
-    SolverOptions so = o.solver;
-    so.forecast_id = "truth";
-    // On the finer truth grid the nested TTR caps change best in hindsight's consistency by
-    // nothing measurable and cost 3.6x (docs/results.md), so the reference goes without them.
-    so.nested_ttr_caps = false;
-    auto vf = SolveReach(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s, so, o.truth_grid);
-    // The target centre on a land node of the grid is a redraw; a runaway solve is an error.
-    if (vf.status().code() == absl::StatusCode::kInvalidArgument) continue;
-    if (!vf.ok()) return vf.status();
-    auto value = std::make_shared<const ValueFunction>(*std::move(vf));
-    auto at_start = QueryPoint(*value, m.start_lon_deg, m.start_lat_deg, m.start_unix_s);
-    if (!at_start.ok() || !at_start->reachable || !at_start->ttr_s) continue;
-    FixedValueController hindsight(value);
-    auto run = sim::Simulate(m, truth, no_forecasts, hindsight, o.sim);
-    if (!run.ok()) return run.status();
-    if (run->status != sim::Status::kSuccess) continue;
-    GeneratedMission out;
+    auto value = SolveTruth(truth, m, o);
+    if (!value.ok()) return value.status();
+    if (!*value) continue;  // the target centre on a land node of the grid: a redraw
+    auto checked = CheckHindsight(truth, m, *value, o);
+    if (!checked.ok()) return checked.status();
+    if (!*checked) continue;
+    GeneratedMission out = **std::move(checked);
     out.index = index;
-    out.mission = m;
     out.lead_s = lead_s;
     out.path_control = path_control;
-    out.hindsight_ttr_s = *at_start->ttr_s;
     out.attempts = attempt;
-    out.hindsight = *std::move(run);
-    out.truth_value = std::move(value);
     return out;
   }
+  return InfeasibleMissionError(index, o.max_attempts);
+}
+
+absl::Status InfeasibleMissionError(int index, int attempts) {
   absl::Status infeasible = absl::ResourceExhaustedError(
       absl::StrFormat("mission %d: no feasible mission in %d draws (region too close to land or "
                       "the domain edge for these leads?)",
-                      index, o.max_attempts));
+                      index, attempts));
   infeasible.SetPayload(kInfeasiblePayload, absl::Cord(absl::StrCat(index)));
   return infeasible;
+}
+
+absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveTruth(const FlowField& truth,
+                                                                const sim::Mission& m,
+                                                                const MissionGenOptions& o) {
+  SolverOptions so = o.solver;
+  so.forecast_id = "truth";
+  // On the finer truth grid the nested TTR caps change best in hindsight's consistency by
+  // nothing measurable and cost 3.6x (docs/results.md), so the reference goes without them.
+  so.nested_ttr_caps = false;
+  auto vf = SolveReach(truth, m.target, m.u_max_mps, m.start_unix_s, m.t_max_s, so, o.truth_grid);
+  // The target centre on a land node of the grid is a redraw; a runaway solve is an error.
+  if (vf.status().code() == absl::StatusCode::kInvalidArgument) return nullptr;
+  if (!vf.ok()) return vf.status();
+  return std::make_shared<const ValueFunction>(*std::move(vf));
+}
+
+absl::StatusOr<std::optional<GeneratedMission>> CheckHindsight(
+    const FlowField& truth, const sim::Mission& m, std::shared_ptr<const ValueFunction> value,
+    const MissionGenOptions& o) {
+  auto at_start = QueryPoint(*value, m.start_lon_deg, m.start_lat_deg, m.start_unix_s);
+  if (!at_start.ok() || !at_start->reachable || !at_start->ttr_s) return std::nullopt;
+  NoForecasts no_forecasts;
+  FixedValueController hindsight(value);
+  auto run = sim::Simulate(m, truth, no_forecasts, hindsight, o.sim);
+  if (!run.ok()) return run.status();
+  if (run->status != sim::Status::kSuccess) return std::nullopt;
+  GeneratedMission out;
+  out.mission = m;
+  out.hindsight_ttr_s = *at_start->ttr_s;
+  out.hindsight = *std::move(run);
+  out.truth_value = std::move(value);
+  return out;
 }
 
 }  // namespace hh::eval

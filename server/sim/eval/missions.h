@@ -36,6 +36,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,6 +125,28 @@ absl::StatusOr<GeneratedMission> GenerateMission(const FlowField& truth,
 
 // True for GenerateMission's "no feasible mission in max_attempts draws" only.
 bool IsInfeasibleMission(const absl::Status& status);
+// That status, for mission `index` after `attempts` draws (the safety draw returns it too).
+absl::Status InfeasibleMissionError(int index, int attempts);
+
+// The pieces of a draw that the safety benchmark's draw (safety_missions.h) shares:
+// - DrawNodeByArea: a node of `nodes` (indices into g, non-empty) uniformly in area: uniformly
+//   among them, kept with probability cos(lat) / cos_max (cos_max >= every node's cos(lat)).
+// - DrawStartTime: the start time, uniform in the window, whole seconds.
+// - SolveTruth: step 3's truth solve to m.target from m.start over m.t_max (nested caps off, on
+//   options.truth_grid); nullptr when the target cannot be posed (its centre on land at the
+//   grid's scale: a redraw), an error for anything else.
+// - CheckHindsight: step 3's check: the start reachable on `value` and best in hindsight's closed
+//   loop on the truth a success; nullopt otherwise. The mission returned has mission,
+//   hindsight_ttr_s, hindsight and truth_value set (index, lead and attempts are the caller's).
+size_t DrawNodeByArea(const LonLatGrid& g, const std::vector<size_t>& nodes, double cos_max,
+                      synth::Rng& rng);
+double DrawStartTime(const MissionGenOptions& options, synth::Rng& rng);
+absl::StatusOr<std::shared_ptr<const ValueFunction>> SolveTruth(const FlowField& truth,
+                                                                const sim::Mission& m,
+                                                                const MissionGenOptions& options);
+absl::StatusOr<std::optional<GeneratedMission>> CheckHindsight(
+    const FlowField& truth, const sim::Mission& m, std::shared_ptr<const ValueFunction> value,
+    const MissionGenOptions& options);
 
 // Best in hindsight: the heading from one fixed value function (the truth solve); forecasts are
 // ignored. Falls back to naive where the value function cannot answer.

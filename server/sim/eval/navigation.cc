@@ -103,24 +103,6 @@ absl::StatusOr<std::map<int, evalpb::MissionRecord>> LoadJournal(const std::stri
   return out;
 }
 
-evalpb::ControllerRun ToRun(const std::string& name, const sim::Result& r, const sim::Mission& m,
-                            double track_interval_s) {
-  evalpb::ControllerRun run;
-  run.set_controller(name);
-  run.set_status(sim::StatusName(r.status));
-  const sim::RunOutline outline = sim::OutlineRun(r, track_interval_s);
-  run.set_travel_time_hours((outline.end_unix_s - m.start_unix_s) / 3600.0);
-  run.set_min_distance_m(r.min_distance_m);
-  run.set_forecasts_seen(static_cast<int>(r.forecast_issues_seen.size()));
-  for (const sim::TrackSample& s : outline.track) {
-    evalpb::Point* p = run.add_track();
-    p->set_lon_deg(s.lon_deg);
-    p->set_lat_deg(s.lat_deg);
-    p->set_hours((s.t_unix_s - m.start_unix_s) / 3600.0);
-  }
-  return run;
-}
-
 absl::StatusOr<evalpb::MissionRecord> EvaluateMission(const NavigationRun& run,
                                                       const std::vector<size_t>& start_nodes,
                                                       int index) {
@@ -134,18 +116,7 @@ absl::StatusOr<evalpb::MissionRecord> EvaluateMission(const NavigationRun& run,
   }
   if (!gm.ok()) return gm.status();
   const sim::Mission& m = gm->mission;
-  rec.set_start_time(FormatRfc3339(m.start_unix_s));
-  rec.set_start_lon_deg(m.start_lon_deg);
-  rec.set_start_lat_deg(m.start_lat_deg);
-  rec.set_target_lon_deg(m.target.lon_deg);
-  rec.set_target_lat_deg(m.target.lat_deg);
-  rec.set_target_radius_m(m.target.radius_m);
-  rec.set_u_max_mps(m.u_max_mps);
-  rec.set_t_max_hours(m.t_max_s / 3600.0);
-  rec.set_lead_hours(gm->lead_s / 3600.0);
-  rec.set_hindsight_ttr_hours(gm->hindsight_ttr_s / 3600.0);
-  rec.set_attempts(gm->attempts);
-  *rec.mutable_hindsight() = ToRun("hindsight", gm->hindsight, m, run.track_interval_s);
+  rec = StartRecord(*gm, run.track_interval_s);
   auto rmse = MissionForecastRmse(*run.truth, *run.forecasts, m, gm->hindsight.arrival_unix_s,
                                   run.generation.sim);
   if (!rmse.ok()) return rmse.status();
@@ -161,7 +132,7 @@ absl::StatusOr<evalpb::MissionRecord> EvaluateMission(const NavigationRun& run,
       return absl::Status(r.status().code(), absl::StrCat("mission ", index, ", controller ", name,
                                                           ": ", r.status().message()));
     }
-    *rec.add_runs() = ToRun(name, *r, m, run.track_interval_s);
+    *rec.add_runs() = ToControllerRun(name, *r, m, run.track_interval_s);
   }
   return rec;
 }
@@ -184,6 +155,43 @@ MissionResult ToResult(const evalpb::ControllerRun& r, double rmse) {
 }
 
 }  // namespace
+
+evalpb::ControllerRun ToControllerRun(const std::string& name, const sim::Result& r,
+                                      const sim::Mission& m, double track_interval_s) {
+  evalpb::ControllerRun run;
+  run.set_controller(name);
+  run.set_status(sim::StatusName(r.status));
+  const sim::RunOutline outline = sim::OutlineRun(r, track_interval_s);
+  run.set_travel_time_hours((outline.end_unix_s - m.start_unix_s) / 3600.0);
+  run.set_min_distance_m(r.min_distance_m);
+  run.set_forecasts_seen(static_cast<int>(r.forecast_issues_seen.size()));
+  for (const sim::TrackSample& s : outline.track) {
+    evalpb::Point* p = run.add_track();
+    p->set_lon_deg(s.lon_deg);
+    p->set_lat_deg(s.lat_deg);
+    p->set_hours((s.t_unix_s - m.start_unix_s) / 3600.0);
+  }
+  return run;
+}
+
+evalpb::MissionRecord StartRecord(const GeneratedMission& gm, double track_interval_s) {
+  evalpb::MissionRecord rec;
+  const sim::Mission& m = gm.mission;
+  rec.set_index(gm.index);
+  rec.set_start_time(FormatRfc3339(m.start_unix_s));
+  rec.set_start_lon_deg(m.start_lon_deg);
+  rec.set_start_lat_deg(m.start_lat_deg);
+  rec.set_target_lon_deg(m.target.lon_deg);
+  rec.set_target_lat_deg(m.target.lat_deg);
+  rec.set_target_radius_m(m.target.radius_m);
+  rec.set_u_max_mps(m.u_max_mps);
+  rec.set_t_max_hours(m.t_max_s / 3600.0);
+  rec.set_lead_hours(gm.lead_s / 3600.0);
+  rec.set_hindsight_ttr_hours(gm.hindsight_ttr_s / 3600.0);
+  rec.set_attempts(gm.attempts);
+  *rec.mutable_hindsight() = ToControllerRun("hindsight", gm.hindsight, m, track_interval_s);
+  return rec;
+}
 
 absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::string& path,
                                                                  int missions, std::string* kept) {
@@ -303,6 +311,12 @@ evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRec
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     const std::vector<evalpb::MissionRecord>& records,
     const std::vector<std::string>& controllers) {
+  return SummarizeRecordsAgainst(records, controllers, "naive");
+}
+
+absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecordsAgainst(
+    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers,
+    const std::string& baseline) {
   std::vector<MissionResult> hindsight;
   std::map<std::string, std::vector<MissionResult>> by_name;
   for (const auto& rec : records) {
@@ -340,14 +354,35 @@ absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     cs.set_mean_min_distance_deg(s->mean_min_distance_deg);
     cs.set_z_vs_naive(std::nan(""));
     cs.set_p_value_vs_naive(std::nan(""));
-    if (by_name.count("naive") && name != "naive" && !results.empty()) {
-      auto naive = Summarize(by_name["naive"], hindsight);
-      if (!naive.ok()) return naive.status();
-      auto z =
-          OneSidedProportionZTest(s->successes, s->missions, naive->successes, naive->missions);
+    const double nan = std::nan("");
+    cs.set_stranding_ci95_lo(nan);
+    cs.set_stranding_ci95_hi(nan);
+    if (auto ci = WilsonInterval(s->strandings, s->missions); ci.ok()) {
+      cs.set_stranding_ci95_lo(ci->lo);
+      cs.set_stranding_ci95_hi(ci->hi);
+    }
+    cs.set_baseline(baseline);
+    cs.set_z_success_vs_baseline(nan);
+    cs.set_p_success_vs_baseline(nan);
+    cs.set_z_stranding_vs_baseline(nan);
+    cs.set_p_stranding_vs_baseline(nan);
+    if (by_name.count(baseline) && name != baseline && !results.empty()) {
+      auto base = Summarize(by_name[baseline], hindsight);
+      if (!base.ok()) return base.status();
+      auto z = OneSidedProportionZTest(s->successes, s->missions, base->successes, base->missions);
       if (!z.ok()) return z.status();
-      cs.set_z_vs_naive(z->z);
-      cs.set_p_value_vs_naive(z->p_value);
+      cs.set_z_success_vs_baseline(z->z);
+      cs.set_p_success_vs_baseline(z->p_value);
+      if (baseline == "naive") {
+        cs.set_z_vs_naive(z->z);
+        cs.set_p_value_vs_naive(z->p_value);
+      }
+      // Stranding, H1: this controller strands less than the baseline.
+      auto zs =
+          OneSidedProportionZTest(base->strandings, base->missions, s->strandings, s->missions);
+      if (!zs.ok()) return zs.status();
+      cs.set_z_stranding_vs_baseline(zs->z);
+      cs.set_p_stranding_vs_baseline(zs->p_value);
     }
     if (!results.empty()) {
       auto bins = BinByForecastRmse(results, 20);
@@ -380,35 +415,25 @@ absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& recor
   return absl::OkStatus();
 }
 
-absl::StatusOr<evalpb::Results> RunNavigation(
-    const NavigationRun& run, std::vector<evalpb::MissionRecord>* records,
-    const std::function<void(const Progress&)>& on_progress) {
-  if (!run.truth || !run.forecasts) return absl::InvalidArgumentError("no truth or forecasts");
-  if (run.missions < 1) return absl::InvalidArgumentError("--missions must be >= 1");
-  if (run.threads < 1) return absl::InvalidArgumentError("--threads must be >= 1");
-  for (const std::string& name : run.controllers) {
-    if (auto c = sim::MakeController(name, run.controller_config); !c.ok()) return c.status();
-  }
-  // Everything that can be checked is checked before anything is written.
-  if (absl::Status s = CheckMissionGenOptions(*run.truth, run.generation); !s.ok()) return s;
-  auto start_nodes = StartNodes(*run.truth, run.generation);
-  if (!start_nodes.ok()) return start_nodes.status();
+absl::StatusOr<JournaledRun> RunJournaled(const evalpb::RunOptions& options, int missions,
+                                          int threads, const std::string& out_dir,
+                                          const EvaluateFn& evaluate,
+                                          const std::function<void(const Progress&)>& on_progress) {
   std::error_code ec;
-  const bool dir_existed = fs::exists(run.out_dir, ec);
-  fs::create_directories(run.out_dir, ec);
-  if (ec)
-    return absl::InternalError(absl::StrCat("cannot create ", run.out_dir, ": ", ec.message()));
-  StartCleanup cleanup(run.out_dir, !dir_existed);
+  const bool dir_existed = fs::exists(out_dir, ec);
+  fs::create_directories(out_dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot create ", out_dir, ": ", ec.message()));
+  StartCleanup cleanup(out_dir, !dir_existed);
   bool created_options = false;
-  absl::Status options_status = CheckOrWriteOptions(run.out_dir, run.options, &created_options);
+  absl::Status options_status = CheckOrWriteOptions(out_dir, options, &created_options);
   cleanup.set_created_options(created_options);
   if (!options_status.ok()) return options_status;
-  const std::string journal_path = run.out_dir + "/journal.jsonl";
-  auto done = LoadJournal(journal_path, run.missions);
+  const std::string journal_path = out_dir + "/journal.jsonl";
+  auto done = LoadJournal(journal_path, missions);
   if (!done.ok()) return done.status();
 
   std::vector<int> todo;
-  for (int i = 0; i < run.missions; ++i) {
+  for (int i = 0; i < missions; ++i) {
     if (!done->count(i)) todo.push_back(i);
   }
   std::ofstream journal(journal_path, std::ios::app);
@@ -419,7 +444,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   };
   Progress progress;
   progress.done = progress.resumed = static_cast<int>(done->size());
-  progress.total = run.missions;
+  progress.total = missions;
   for (const auto& [i, rec] : *done) progress.skipped += rec.infeasible();
   if (on_progress) on_progress(progress);
   std::mutex mu;
@@ -430,7 +455,7 @@ absl::StatusOr<evalpb::Results> RunNavigation(
     for (;;) {
       const size_t k = next.fetch_add(1);
       if (k >= todo.size() || failed.load()) return;
-      auto rec = EvaluateMission(run, *start_nodes, todo[k]);
+      auto rec = evaluate(todo[k]);
       std::lock_guard<std::mutex> lock(mu);
       if (!rec.ok()) {
         if (!failed.exchange(true)) first_error = rec.status();
@@ -445,51 +470,85 @@ absl::StatusOr<evalpb::Results> RunNavigation(
       if (on_progress) on_progress(progress);
     }
   };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < run.threads; ++t) threads.emplace_back(worker);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
-  for (auto& t : threads) t.join();
+  for (auto& t : pool) t.join();
   if (!first_error.ok()) return first_error;
   if (!journal) return absl::InternalError(absl::StrCat("cannot write ", journal_path));
   journal.close();
   cleanup.Disarm();
+  JournaledRun out;
+  out.done = *std::move(done);
+  out.ran = static_cast<int>(todo.size());
+  out.wall_s = elapsed();
+  return out;
+}
 
+absl::Status FillRunResults(const evalpb::RunOptions& options, const FlowField& truth,
+                            sim::ForecastSource& forecasts, const MissionGenOptions& gen,
+                            int threads, const JournaledRun& journaled,
+                            std::vector<evalpb::MissionRecord>* records, evalpb::Results* res) {
   records->clear();
-  evalpb::Results res;
-  for (auto& [i, rec] : *done) {
+  for (const auto& [i, rec] : journaled.done) {
     if (rec.infeasible()) {
-      res.add_skipped_missions(i);
+      res->add_skipped_missions(i);
     } else {
       records->push_back(rec);
     }
   }
-  *res.mutable_options() = run.options;
-  res.set_missions(static_cast<int>(records->size()));
-  res.set_skipped_infeasible(res.skipped_missions_size());
-  res.set_threads(run.threads);
-  res.set_truth_steady(run.truth->steady());
-  res.set_wall_s(elapsed());
-  const int ran = static_cast<int>(todo.size());
-  res.set_missions_per_minute(ran > 0 && res.wall_s() > 0 ? ran / (res.wall_s() / 60.0) : 0.0);
+  *res->mutable_options() = options;
+  res->set_missions(static_cast<int>(records->size()));
+  res->set_skipped_infeasible(res->skipped_missions_size());
+  res->set_threads(threads);
+  res->set_truth_steady(truth.steady());
+  res->set_wall_s(journaled.wall_s);
+  const int ran = journaled.ran;
+  res->set_missions_per_minute(ran > 0 && res->wall_s() > 0 ? ran / (res->wall_s() / 60.0) : 0.0);
   double rmse_sum = 0;
   for (const auto& rec : *records) rmse_sum += rec.forecast_rmse_mps();
-  res.set_mean_forecast_rmse_mps(rmse_sum / std::max<size_t>(1, records->size()));
+  res->set_mean_forecast_rmse_mps(rmse_sum / std::max<size_t>(1, records->size()));
   // Forecast error of every cycle the run could see.
   std::vector<std::vector<LeadStats>> per_cycle;
-  const auto& gen = run.generation;
   for (double issue :
        sim::IssueTimes(gen.window_start_unix_s, gen.window_end_unix_s + gen.t_max_s, gen.sim)) {
-    auto c = run.forecasts->CycleIssuedAt(issue);
+    auto c = forecasts.CycleIssuedAt(issue);
     if (!c.ok() || !c->flow) continue;  // no cycle issued yet at the window's start
-    auto stats = ForecastErrorByLead(*run.truth, *c->flow, c->issue_unix_s);
+    auto stats = ForecastErrorByLead(truth, *c->flow, c->issue_unix_s);
     if (stats.ok()) per_cycle.push_back(*std::move(stats));
   }
   for (const LeadStats& s : AverageByLead(per_cycle)) {
-    evalpb::LeadError* e = res.add_forecast_error_by_lead();
+    evalpb::LeadError* e = res->add_forecast_error_by_lead();
     e->set_lead_hours(s.lead_h);
     e->set_rmse_mps(s.rmse_mps);
     e->set_vector_correlation(s.vector_correlation);
     e->set_samples(s.samples);
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<evalpb::Results> RunNavigation(
+    const NavigationRun& run, std::vector<evalpb::MissionRecord>* records,
+    const std::function<void(const Progress&)>& on_progress) {
+  if (!run.truth || !run.forecasts) return absl::InvalidArgumentError("no truth or forecasts");
+  if (run.missions < 1) return absl::InvalidArgumentError("--missions must be >= 1");
+  if (run.threads < 1) return absl::InvalidArgumentError("--threads must be >= 1");
+  for (const std::string& name : run.controllers) {
+    if (auto c = sim::MakeController(name, run.controller_config); !c.ok()) return c.status();
+  }
+  // Everything that can be checked is checked before anything is written.
+  if (absl::Status s = CheckMissionGenOptions(*run.truth, run.generation); !s.ok()) return s;
+  auto start_nodes = StartNodes(*run.truth, run.generation);
+  if (!start_nodes.ok()) return start_nodes.status();
+  auto journaled = RunJournaled(
+      run.options, run.missions, run.threads, run.out_dir,
+      [&](int index) { return EvaluateMission(run, *start_nodes, index); }, on_progress);
+  if (!journaled.ok()) return journaled.status();
+  evalpb::Results res;
+  if (absl::Status s = FillRunResults(run.options, *run.truth, *run.forecasts, run.generation,
+                                      run.threads, *journaled, records, &res);
+      !s.ok()) {
+    return s;
   }
   if (absl::Status s = SetRecordStatistics(*records, run.controllers, &res); !s.ok()) return s;
   return res;

@@ -80,7 +80,8 @@ absl::StatusOr<std::map<int, evalpb::MissionRecord>> ReadJournal(const std::stri
                                                                  int missions,
                                                                  std::string* kept = nullptr);
 
-// Best in hindsight first, then `controllers`, over the records (metrics.h's Summarize).
+// Best in hindsight first, then `controllers`, over the records (metrics.h's Summarize), with
+// z-tests of success against "naive" when it was run.
 absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
     const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers);
 
@@ -100,16 +101,40 @@ evalpb::HindsightConsistency HindsightConsistencyOf(
 // The distribution of the records' lead_hours (type-7 quantiles; NaN fields when empty).
 evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
 
-// Sets results->controllers (SummarizeRecords), hindsight_consistency and leads from the
-// records: the statistics a run and a pool (pool.h) both report.
-absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& records,
-                                 const std::vector<std::string>& controllers,
-                                 evalpb::Results* results);
+// The resumable runner both evaluations share (eval navigation and eval safety, safety.h):
+// options.json, journal.jsonl, the thread pool and progress as in this header's contract.
+// `evaluate` gives mission `index`'s record (infeasible ones included); it is called from
+// `threads` threads at once. Returns every journaled record, how many ran now, and the wall time.
+struct JournaledRun {
+  std::map<int, evalpb::MissionRecord> done;
+  int ran = 0;
+  double wall_s = 0;
+};
+using EvaluateFn = std::function<absl::StatusOr<evalpb::MissionRecord>(int index)>;
+absl::StatusOr<JournaledRun> RunJournaled(const evalpb::RunOptions& options, int missions,
+                                          int threads, const std::string& out_dir,
+                                          const EvaluateFn& evaluate,
+                                          const std::function<void(const Progress&)>& on_progress);
 
-// Per-controller statistics from the records (hindsight first), with z-tests against "naive"
-// when it was run.
-absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecords(
-    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers);
+// The Results fields both evaluations fill alike: options, missions and skipped ones, threads,
+// wall time and rate, mean forecast RMSE, forecast error by lead. *records: the evaluated ones.
+absl::Status FillRunResults(const evalpb::RunOptions& options, const FlowField& truth,
+                            sim::ForecastSource& forecasts, const MissionGenOptions& generation,
+                            int threads, const JournaledRun& journaled,
+                            std::vector<evalpb::MissionRecord>* records, evalpb::Results* results);
+
+// A run's record of one controller: status, travel time, closest distance, forecasts seen and
+// the track thinned to track_interval_s; and a mission's record with best in hindsight's run.
+evalpb::ControllerRun ToControllerRun(const std::string& name, const sim::Result& result,
+                                      const sim::Mission& mission, double track_interval_s);
+evalpb::MissionRecord StartRecord(const GeneratedMission& mission, double track_interval_s);
+
+// SummarizeRecords with the z-tests against `baseline` (success, H1 higher; stranding, H1 lower)
+// in the *_vs_baseline fields, and the stranding rate's Wilson interval; the *_vs_naive fields
+// only when baseline is "naive".
+absl::StatusOr<std::vector<evalpb::ControllerSummary>> SummarizeRecordsAgainst(
+    const std::vector<evalpb::MissionRecord>& records, const std::vector<std::string>& controllers,
+    const std::string& baseline);
 
 }  // namespace hh::eval
 

@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "server/planning/common/proto_json.h"
 #include "server/planning/geo/geojson.h"
+#include "server/sim/eval/safety_report.h"
 #include "storage/fs_util.h"
 
 namespace hh::eval {
@@ -47,6 +48,7 @@ std::string LineFeature(const evalpb::MissionRecord& rec, const evalpb::Controll
 }  // namespace
 
 std::string MarkdownTable(const evalpb::Results& r) {
+  if (r.options().kind() == "safety") return SafetyMarkdownTable(r);
   const evalpb::RunOptions& o = r.options();
   std::string out = absl::StrFormat(
       "Truth `%s`%s, forecast `%s`; %d missions, seed %d, starts %s to %s in lon %.2f..%.2f lat "
@@ -134,7 +136,11 @@ absl::Status WriteReports(const std::string& dir, const evalpb::Results& results
   std::string csv =
       "mission,controller,status,travel_time_hours,rho,min_distance_m,min_distance_deg,"
       "forecasts_seen,forecast_rmse_mps,start_time,start_lon_deg,start_lat_deg,target_lon_deg,"
-      "target_lat_deg,target_radius_m,hindsight_ttr_hours,lead_hours\n";
+      "target_lat_deg,target_radius_m,hindsight_ttr_hours,lead_hours";
+  const bool safety = results.options().kind() == "safety";
+  absl::StrAppend(&csv, safety ? ",risk_probability,risk_ci95_lo,risk_ci95_hi,"
+                                 "risk_stranded_within_horizon\n"
+                               : "\n");
   std::string features;
   for (const auto& rec : records) {
     auto row = [&](const evalpb::ControllerRun& run) {
@@ -152,6 +158,15 @@ absl::Status WriteReports(const std::string& dir, const evalpb::Results& results
                     rec.forecast_rmse_mps(), rec.start_time(), rec.start_lon_deg(),
                     rec.start_lat_deg(), rec.target_lon_deg(), rec.target_lat_deg(),
                     rec.target_radius_m(), rec.hindsight_ttr_hours(), rec.lead_hours()));
+      if (safety) {
+        csv.pop_back();  // the row's newline
+        absl::StrAppend(
+            &csv, run.has_risk() ? absl::StrFormat(",%.5f,%.5f,%.5f,%d\n", run.risk().probability(),
+                                                   run.risk().probability_ci95_lo(),
+                                                   run.risk().probability_ci95_hi(),
+                                                   run.risk().stranded_within_horizon() ? 1 : 0)
+                                 : std::string(",,,,\n"));
+      }
       absl::StrAppend(&features, features.empty() ? "" : ",\n", LineFeature(rec, run));
     };
     row(rec.hindsight());

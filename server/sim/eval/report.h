@@ -1,7 +1,10 @@
 // Report files of a navigation evaluation, written into the run's directory:
 // - results.json: the Results message (proto/hitchhike/eval/v1/navigation.proto) as JSON;
 // - missions.csv: one row per mission and controller (best in hindsight included), with rho;
-// - table.md: a markdown table in the layout of the seed's Table 5.1, preceded by the run's
+//   a safety run (options.kind "safety") adds the risk query's probability, its interval and
+//   whether the truth run stranded within the query's horizon (empty for best in hindsight);
+// - table.md: for a safety run safety_report.h's table; otherwise a markdown table in the layout
+//   of the seed's Table 5.1, preceded by the run's
 //   setting, "Missions: M evaluated, skipped N infeasible (...)" when generation skipped missions,
 //   and forecast error (RMSE and vector correlation at 0/24/48/72/96/120 h lead);
 // - tracks.geojson: a FeatureCollection with one LineString per mission and controller
