@@ -143,7 +143,8 @@ int main(int argc, char** argv) {
 
   hh::cli::EvalNavigationArgs ena;
   hh::cli::EvalPoolArgs epa;
-  const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa);
+  hh::cli::EvalSafetyArgs esa;
+  const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa, &esa);
 
   const hh::cli::ClientCommands client = hh::cli::RegisterClientCommands(app, fc);
   hh::cli::RegisterWhatIfCommand(app);  // runs from its own callback (whatif_commands.h)
@@ -166,6 +167,7 @@ int main(int argc, char** argv) {
   if (ck->parsed()) return hh::cli::RunAdminCreateKey(ack);
   if (evalc.navigation->parsed()) return hh::cli::RunEvalNavigation(ena);
   if (evalc.pool->parsed()) return hh::cli::RunEvalPool(epa);
+  if (evalc.safety->parsed()) return hh::cli::RunEvalSafety(esa);
   if (std::optional<int> rc = hh::cli::RunClientCommands(client, fca)) return *rc;
   if (fc->parsed()) {
     if (fca.data_dir.empty()) return hh::cli::FailMsg("--data-dir is required");

@@ -1,9 +1,12 @@
 #include "server/tools/local/eval_commands.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -11,14 +14,20 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "server/ingest/bathy/bathymetry.h"
+#include "server/ingest/bathy/coarsen.h"
+#include "server/ingest/bathy/data_dir_obstacles.h"
 #include "server/planning/common/proto_json.h"
 #include "server/planning/common/time_util.h"
 #include "server/planning/hj/solver_presets.h"
 #include "server/sim/eval/navigation.h"
 #include "server/sim/eval/pool.h"
 #include "server/sim/eval/report.h"
+#include "server/sim/eval/safety.h"
 #include "server/sim/eval/sources.h"
+#include "server/sim/obstacle_source.h"
 #include "server/tools/common/cli_errors.h"
 #include "storage/fs_util.h"
 
@@ -52,79 +61,50 @@ std::string Clock(double s) {
 
 }  // namespace
 
-EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs* pool_args) {
-  CLI::App* eval = app.add_subcommand("eval", "evaluate heading controllers in closed loop");
-  eval->require_subcommand(1);
-  CLI::App* nav = eval->add_subcommand(
-      "navigation", "simulate generated missions under each controller (docs/results.md)");
-  nav->add_option("--truth", a->truth, "true currents: a synthetic-ocean dir or DATA_DIR[:SOURCE]")
+namespace {
+
+// The flags eval navigation and eval safety share; the help shows a's defaults.
+void AddRunFlags(CLI::App* c, EvalNavigationArgs* a, const std::string& controllers_help) {
+  c->add_option("--truth", a->truth, "true currents: a synthetic-ocean dir or DATA_DIR[:SOURCE]")
       ->required();
-  nav->add_option("--forecast", a->forecast,
-                  "forecasts the controllers see: a synthetic-ocean dir, DATA_DIR[:SOURCE] or "
-                  "persistence")
+  c->add_option("--forecast", a->forecast,
+                "forecasts the controllers see: a synthetic-ocean dir, DATA_DIR[:SOURCE] or "
+                "persistence")
       ->required();
-  nav->add_option("--region", a->region, "start region LON0,LAT0,LON1,LAT1 (degrees)")->required();
-  nav->add_option("--start-window", a->start_window, "start times START,END (RFC 3339)")
-      ->required();
-  nav->add_option("--missions", a->missions, "number of missions (default 10)");
-  nav->add_option("--seed", a->seed, "mission seed (default 1)");
-  nav->add_option("--controllers", a->controllers,
-                  "comma-separated: mtr,naive,floating,waypoint,classic (default all)");
-  nav->add_option("--threads", a->threads, "missions simulated in parallel (default 2)");
-  nav->add_option("--out", a->out, "output directory (resumed if it holds the same run)")
-      ->required();
-  nav->add_option("--u-max", a->u_max_mps, "vessel speed through water, m/s (default 0.1)");
-  nav->add_option("--target-radius-deg", a->target_radius_deg, "target radius (default 0.1)");
-  nav->add_option("--t-max-hours", a->t_max_hours, "mission time limit (default 150)");
-  nav->add_option("--lead-hours", a->lead_hours, "target lead range MIN,MAX (default 20,120)");
-  nav->add_option("--min-land-distance-km", a->min_land_distance_km,
-                  "starts at least this far from land (default 20)");
-  nav->add_option("--dt-s", a->dt_s, "simulation step (default 600)");
-  nav->add_option("--forecast-hour-utc", a->forecast_hour_utc,
-                  "hour of the daily forecast issue (default 0)");
-  nav->add_option("--forecast-horizon-hours", a->forecast_horizon_hours,
-                  "horizon of persistence forecasts (default 120)");
-  nav->add_option("--scheme", a->scheme, "HJ spatial scheme: first|eno2|weno3|weno5 (weno3)");
-  nav->add_option("--output-interval-s", a->output_interval_s,
-                  "value function slice interval (default 3600)");
-  nav->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
-                  "planning grid of the truth solve: target radius in cells (default 4)");
-  nav->add_option("--mission-draw", a->mission_draw,
-                  "targets from the true forward reachable set (forward, default) or from the "
-                  "ends of constant-control paths (paths)");
-  nav->add_flag("--quiet", a->quiet, "no progress on stderr");
-  CLI::App* pool = eval->add_subcommand(
-      "pool", "pool finished navigation runs (e.g. one per ocean seed) into one table");
-  pool->add_option("runs", pool_args->runs, "run directories (each --out of eval navigation)")
-      ->required();
-  pool->add_option("--out", pool_args->out, "also write DIR/pooled.json and DIR/pooled.md");
-  return {nav, pool};
+  c->add_option("--start-window", a->start_window, "start times START,END (RFC 3339)")->required();
+  c->add_option("--missions", a->missions, "number of missions (default 10)");
+  c->add_option("--seed", a->seed, "mission seed (default 1)");
+  c->add_option("--controllers", a->controllers, controllers_help);
+  c->add_option("--threads", a->threads, "missions simulated in parallel (default 2)");
+  c->add_option("--out", a->out, "output directory (resumed if it holds the same run)")->required();
+  c->add_option("--u-max", a->u_max_mps, "vessel speed through water, m/s (default 0.1)");
+  c->add_option("--target-radius-deg", a->target_radius_deg, "target radius (default 0.1)");
+  c->add_option("--t-max-hours", a->t_max_hours,
+                absl::StrFormat("mission time limit (default %g)", a->t_max_hours));
+  c->add_option("--dt-s", a->dt_s, "simulation step (default 600)");
+  c->add_option("--forecast-hour-utc", a->forecast_hour_utc,
+                "hour of the daily forecast issue (default 0)");
+  c->add_option("--forecast-horizon-hours", a->forecast_horizon_hours,
+                "horizon of persistence forecasts (default 120)");
+  c->add_option("--scheme", a->scheme, "HJ spatial scheme: first|eno2|weno3|weno5 (weno3)");
+  c->add_option("--output-interval-s", a->output_interval_s,
+                "value function slice interval (default 3600)");
+  c->add_option("--hindsight-min-target-cells", a->hindsight_min_target_cells,
+                "planning grid of the truth solve: target radius in cells (default 4)");
+  c->add_flag("--quiet", a->quiet, "no progress on stderr");
 }
 
-int RunEvalPool(const EvalPoolArgs& a) {
-  auto pooled = eval::PoolRuns(a.runs);
-  if (!pooled.ok()) return Fail(pooled.status());
-  const std::string md = eval::PoolMarkdown(*pooled);
-  if (!a.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(a.out, ec);
-    if (ec) return FailMsg(absl::StrCat("cannot create ", a.out, ": ", ec.message()));
-    std::string json;
-    if (absl::Status s = MessageToJson(*pooled, &json, JsonLayout::kIndented); !s.ok()) {
-      return Fail(s);
-    }
-    for (const auto& [name, text] :
-         {std::pair<std::string, const std::string*>{"pooled.json", &json}, {"pooled.md", &md}}) {
-      if (absl::Status s = storage::WriteFileAtomically(a.out + "/" + name, *text); !s.ok()) {
-        return Fail(s);
-      }
-    }
-  }
-  std::fwrite(md.data(), 1, md.size(), stdout);
-  return 0;
-}
+struct PreparedEval {
+  std::vector<std::string> controllers;
+  std::shared_ptr<const FlowField> truth;
+  std::unique_ptr<sim::ForecastSource> forecasts;
+  eval::evalpb::RunOptions options;
+  eval::MissionGenOptions generation;
+};
 
-int RunEvalNavigation(const EvalNavigationArgs& a) {
+// Checks and parses the shared flags, loads the truth and opens the forecasts. 0, or the exit
+// code after printing the error.
+int PrepareEval(const EvalNavigationArgs& a, const std::string& command, PreparedEval* p) {
   auto region = ParseNumbers("--region", a.region, 4);
   if (!region.ok()) return Fail(region.status());
   if (!((*region)[0] < (*region)[2]) || !((*region)[1] < (*region)[3])) {
@@ -167,8 +147,9 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   if (a.forecast_hour_utc < 0 || a.forecast_hour_utc > 23) {
     return FailMsg("--forecast-hour-utc must be in [0, 23]");
   }
-  std::vector<std::string> controllers = absl::StrSplit(a.controllers, ',', absl::SkipEmpty());
-  if (controllers.empty()) return FailMsg("--controllers is empty");
+  if (!(a.min_land_distance_km >= 0)) return FailMsg("--min-land-distance-km must be >= 0");
+  p->controllers = absl::StrSplit(a.controllers, ',', absl::SkipEmpty());
+  if (p->controllers.empty()) return FailMsg("--controllers is empty");
 
   auto truth_spec = eval::ParseSourceSpec(a.truth);
   if (!truth_spec.ok()) return Fail(truth_spec.status());
@@ -183,9 +164,10 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   if (!truth.ok()) return Fail(truth.status());
   auto forecasts = eval::OpenForecastSource(*fc_spec, *truth, a.forecast_horizon_hours * 3600.0);
   if (!forecasts.ok()) return Fail(forecasts.status());
+  p->truth = *truth;
+  p->forecasts = *std::move(forecasts);
 
-  eval::NavigationRun run;
-  eval::evalpb::RunOptions& o = run.options;
+  eval::evalpb::RunOptions& o = p->options;
   o.set_truth(a.truth);
   o.set_forecast(a.forecast);
   o.set_lon0_deg((*region)[0]);
@@ -196,7 +178,7 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   o.set_window_end(FormatRfc3339(*w1));
   o.set_missions(a.missions);
   o.set_seed(a.seed);
-  for (const auto& c : controllers) o.add_controllers(c);
+  for (const auto& c : p->controllers) o.add_controllers(c);
   o.set_u_max_mps(a.u_max_mps);
   o.set_target_radius_deg(a.target_radius_deg);
   o.set_t_max_hours(a.t_max_hours);
@@ -209,11 +191,9 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   o.set_spatial_scheme(a.scheme);
   o.set_output_interval_s(a.output_interval_s);
   o.set_hindsight_min_target_cells(a.hindsight_min_target_cells);
-  o.set_mission_draw(eval::MissionDrawName(*draw));
+  if (command == "navigation") o.set_mission_draw(eval::MissionDrawName(*draw));
 
-  run.truth = *truth;
-  run.forecasts = std::shared_ptr<sim::ForecastSource>(*std::move(forecasts));
-  eval::MissionGenOptions& g = run.generation;
+  eval::MissionGenOptions& g = p->generation;
   g.lon0_deg = o.lon0_deg();
   g.lat0_deg = o.lat0_deg();
   g.lon1_deg = o.lon1_deg();
@@ -234,41 +214,234 @@ int RunEvalNavigation(const EvalNavigationArgs& a) {
   g.solver.threads = 1;  // missions run in parallel instead
   g.truth_grid.min_target_cells = a.hindsight_min_target_cells;
   g.draw = *draw;
-  if (absl::Status s = eval::CheckStartRegion(run.truth->grid(), g); !s.ok()) {
+  if (absl::Status s = eval::CheckStartRegion(p->truth->grid(), g); !s.ok()) {
     return FailMsg(absl::StrCat("--region ", a.region, ": ", s.message()));
   }
-  run.controllers = controllers;
-  run.controller_config.solver = g.solver;
-  run.missions = a.missions;
-  run.threads = a.threads;
-  run.out_dir = a.out;
+  return 0;
+}
 
-  std::vector<eval::evalpb::MissionRecord> records;
-  auto progress = [&](const eval::Progress& p) {
-    if (a.quiet) return;
+std::function<void(const eval::Progress&)> ProgressPrinter(const std::string& command, bool quiet) {
+  return [command, quiet](const eval::Progress& p) {
+    if (quiet) return;
     const int ran = p.done - p.resumed;
     const double rate = ran > 0 && p.elapsed_s > 0 ? ran / (p.elapsed_s / 60.0) : NAN;
     const double eta = ran > 0 ? p.elapsed_s / ran * (p.total - p.done) : NAN;
-    std::fprintf(stderr, "eval navigation: %d/%d missions (%.0f %%)%s%s, %s missions/min, ETA %s\n",
-                 p.done, p.total, 100.0 * p.done / p.total,
+    std::fprintf(stderr, "eval %s: %d/%d missions (%.0f %%)%s%s, %s missions/min, ETA %s\n",
+                 command.c_str(), p.done, p.total, 100.0 * p.done / p.total,
                  p.resumed ? absl::StrFormat(", %d resumed", p.resumed).c_str() : "",
                  p.skipped ? absl::StrFormat(", skipped %d infeasible", p.skipped).c_str() : "",
                  std::isfinite(rate) ? absl::StrFormat("%.1f", rate).c_str() : "-",
                  Clock(eta).c_str());
   };
-  auto results = eval::RunNavigation(run, &records, progress);
-  if (!results.ok()) return Fail(results.status());
-  if (absl::Status s = eval::WriteReports(a.out, *results, records); !s.ok()) return Fail(s);
-  std::cout << eval::MarkdownTable(*results);
-  if (results->skipped_infeasible() > 0) {
+}
+
+int WriteAndPrint(const std::string& command, const std::string& out,
+                  const eval::evalpb::Results& results,
+                  const std::vector<eval::evalpb::MissionRecord>& records, int max_attempts) {
+  if (absl::Status s = eval::WriteReports(out, results, records); !s.ok()) return Fail(s);
+  std::cout << eval::MarkdownTable(results);
+  if (results.skipped_infeasible() > 0) {
     std::fprintf(stderr,
-                 "eval navigation: %d missions evaluated, skipped %d infeasible (no feasible "
+                 "eval %s: %d missions evaluated, skipped %d infeasible (no feasible "
                  "mission in %d draws)\n",
-                 results->missions(), results->skipped_infeasible(), g.max_attempts);
+                 command.c_str(), results.missions(), results.skipped_infeasible(), max_attempts);
   }
   std::fprintf(stderr, "wrote %s/{results.json,missions.csv,table.md,tracks.geojson}\n",
-               a.out.c_str());
+               out.c_str());
   return 0;
+}
+
+// The bathymetry of eval safety's obstacles: --bathymetry, else the truth data directory's
+// imported one.
+absl::StatusOr<std::pair<std::string, Bathymetry>> SafetyBathymetry(const EvalSafetyArgs& a) {
+  std::string path = a.bathymetry;
+  if (path.empty()) {
+    auto spec = eval::ParseSourceSpec(a.run.truth);
+    if (spec.ok() && spec->kind == eval::SourceSpec::Kind::kCatalog &&
+        ImportedMinDepthM(spec->dir)) {
+      path = BathymetryDir(spec->dir) + "/bathymetry.nc";
+    }
+  }
+  if (path.empty()) {
+    return absl::InvalidArgumentError(
+        "eval safety needs obstacles: --bathymetry FILE (ETOPO5, GEBCO or CF), or a truth data "
+        "directory with an imported bathymetry (`hitchhike bathymetry import`)");
+  }
+  auto bathy = ReadBathymetry(path);
+  if (!bathy.ok()) return bathy.status();
+  return std::make_pair(path, *std::move(bathy));
+}
+
+}  // namespace
+
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* a, EvalPoolArgs* pool_args,
+                             EvalSafetyArgs* sa) {
+  CLI::App* eval = app.add_subcommand("eval", "evaluate heading controllers in closed loop");
+  eval->require_subcommand(1);
+  CLI::App* nav = eval->add_subcommand(
+      "navigation", "simulate generated missions under each controller (docs/results.md)");
+  AddRunFlags(nav, a, "comma-separated: mtr,naive,floating,waypoint,classic (default all)");
+  nav->add_option("--region", a->region, "start region LON0,LAT0,LON1,LAT1 (degrees)")->required();
+  nav->add_option("--lead-hours", a->lead_hours, "target lead range MIN,MAX (default 20,120)");
+  nav->add_option("--min-land-distance-km", a->min_land_distance_km,
+                  "starts at least this far from land (default 20)");
+  nav->add_option("--mission-draw", a->mission_draw,
+                  "targets from the true forward reachable set (forward, default) or from the "
+                  "ends of constant-control paths (paths)");
+  CLI::App* pool = eval->add_subcommand(
+      "pool", "pool finished navigation runs (e.g. one per ocean seed) into one table");
+  pool->add_option("runs", pool_args->runs, "run directories (each --out of eval navigation)")
+      ->required();
+  pool->add_option("--out", pool_args->out, "also write DIR/pooled.json and DIR/pooled.md");
+
+  CLI::App* safety = eval->add_subcommand(
+      "safety", "the stranding benchmark: missions near obstacles (docs/results.md)");
+  EvalNavigationArgs* r = &sa->run;
+  AddRunFlags(safety, r,
+              "comma-separated: mtr,mtr-no-obstacles,switching,switching-obstacles,floating "
+              "(default all)");
+  safety->add_option("--region", r->region, "targets and starts LON0,LAT0,LON1,LAT1 (degrees)")
+      ->required();
+  safety->add_option("--lead-hours", r->lead_hours,
+                     "starts this far out on the true backward tube, MIN,MAX hours (default "
+                     "120,216)");
+  safety->add_option("--min-land-distance-km", r->min_land_distance_km,
+                     "starts at least this far from obstacles (default 0)");
+  safety->add_option("--bathymetry", sa->bathymetry,
+                     "bathymetry file of the obstacles (default: the truth data dir's imported "
+                     "one)");
+  safety->add_option("--obstacles-min-depth-m", sa->obstacles_min_depth_m,
+                     "water shallower than this is an obstacle (default 150)");
+  safety->add_option("--target-obstacle-deg", sa->target_obstacle_deg,
+                     "targets MIN,MAX degrees from obstacles (default 0.025,3)");
+  safety->add_option("--escape-distance-km", sa->escape_distance_km,
+                     "switching controllers escape closer than this (default 20)");
+  safety->add_option("--risk-members", sa->risk_members,
+                     "stranding-risk ensemble members (default 64)");
+  safety->add_option("--risk-horizon-hours", sa->risk_horizon_hours,
+                     "stranding-risk horizon (default 72)");
+  safety->add_option("--risk-error-rmse-mps", sa->risk_error_rmse_mps,
+                     "stranding-risk forecast-error RMSE (default 0.2, the API's)");
+  return {nav, pool, safety};
+}
+
+int RunEvalPool(const EvalPoolArgs& a) {
+  auto pooled = eval::PoolRuns(a.runs);
+  if (!pooled.ok()) return Fail(pooled.status());
+  const std::string md = eval::PoolMarkdown(*pooled);
+  if (!a.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) return FailMsg(absl::StrCat("cannot create ", a.out, ": ", ec.message()));
+    std::string json;
+    if (absl::Status s = MessageToJson(*pooled, &json, JsonLayout::kIndented); !s.ok()) {
+      return Fail(s);
+    }
+    for (const auto& [name, text] :
+         {std::pair<std::string, const std::string*>{"pooled.json", &json}, {"pooled.md", &md}}) {
+      if (absl::Status s = storage::WriteFileAtomically(a.out + "/" + name, *text); !s.ok()) {
+        return Fail(s);
+      }
+    }
+  }
+  std::fwrite(md.data(), 1, md.size(), stdout);
+  return 0;
+}
+
+int RunEvalNavigation(const EvalNavigationArgs& a) {
+  PreparedEval p;
+  if (int rc = PrepareEval(a, "navigation", &p); rc != 0) return rc;
+  eval::NavigationRun run;
+  run.options = p.options;
+  run.truth = p.truth;
+  run.forecasts = std::shared_ptr<sim::ForecastSource>(std::move(p.forecasts));
+  run.generation = p.generation;
+  run.controllers = p.controllers;
+  run.controller_config.solver = p.generation.solver;
+  run.missions = a.missions;
+  run.threads = a.threads;
+  run.out_dir = a.out;
+  std::vector<eval::evalpb::MissionRecord> records;
+  auto results = eval::RunNavigation(run, &records, ProgressPrinter("navigation", a.quiet));
+  if (!results.ok()) return Fail(results.status());
+  return WriteAndPrint("navigation", a.out, *results, records, p.generation.max_attempts);
+}
+
+int RunEvalSafety(const EvalSafetyArgs& sa) {
+  const EvalNavigationArgs& a = sa.run;
+  auto target_deg = ParseNumbers("--target-obstacle-deg", sa.target_obstacle_deg, 2);
+  if (!target_deg.ok()) return Fail(target_deg.status());
+  if (!((*target_deg)[0] >= 0 && (*target_deg)[1] > (*target_deg)[0])) {
+    return FailMsg("--target-obstacle-deg needs 0 <= MIN < MAX");
+  }
+  if (!(sa.obstacles_min_depth_m >= 0)) return FailMsg("--obstacles-min-depth-m must be >= 0");
+  if (!(sa.escape_distance_km >= 0)) return FailMsg("--escape-distance-km must be >= 0");
+  if (sa.risk_members < 1 || sa.risk_members > 4096) {
+    return FailMsg("--risk-members must be in [1, 4096]");
+  }
+  if (!(sa.risk_horizon_hours > 0 && sa.risk_horizon_hours <= a.t_max_hours)) {
+    return FailMsg("--risk-horizon-hours must be in (0, --t-max-hours]");
+  }
+  if (!(sa.risk_error_rmse_mps >= 0 && sa.risk_error_rmse_mps <= 5)) {
+    return FailMsg("--risk-error-rmse-mps must be in [0, 5]");
+  }
+  for (const std::string& c :
+       std::vector<std::string>(absl::StrSplit(a.controllers, ',', absl::SkipEmpty()))) {
+    const auto& known = eval::SafetyControllerNames();
+    if (std::find(known.begin(), known.end(), c) == known.end()) {
+      return FailMsg(absl::StrCat("--controllers: unknown safety controller \"", c,
+                                  "\" (known: ", absl::StrJoin(known, ", "), ")"));
+    }
+  }
+  auto bathy = SafetyBathymetry(sa);
+  if (!bathy.ok()) return Fail(bathy.status());
+  PreparedEval p;
+  if (int rc = PrepareEval(a, "safety", &p); rc != 0) return rc;
+  // The truth strands on the obstacles; the planners without obstacles see the forecasts as
+  // they are, the others with the same obstacles added.
+  FlowField truth = *p.truth;
+  const double depth_m = sa.obstacles_min_depth_m;
+  const auto bathymetry = std::make_shared<const Bathymetry>(std::move(bathy->second));
+  if (absl::Status s = AddBathymetryObstacles(&truth, *bathymetry, depth_m); !s.ok()) {
+    return Fail(s);
+  }
+  eval::SafetyRun run;
+  run.options = p.options;
+  eval::evalpb::RunOptions& o = run.options;
+  o.set_kind("safety");
+  o.set_bathymetry(bathy->first);
+  o.set_obstacles_min_depth_m(depth_m);
+  o.set_target_obstacle_min_deg((*target_deg)[0]);
+  o.set_target_obstacle_max_deg((*target_deg)[1]);
+  o.set_escape_distance_km(sa.escape_distance_km);
+  o.set_risk_members(sa.risk_members);
+  o.set_risk_horizon_hours(sa.risk_horizon_hours);
+  o.set_risk_error_rmse_mps(sa.risk_error_rmse_mps);
+  run.truth = std::make_shared<const FlowField>(std::move(truth));
+  run.forecasts = std::shared_ptr<sim::ForecastSource>(std::move(p.forecasts));
+  run.obstacle_forecasts = std::make_shared<sim::ObstacleForecastSource>(
+      run.forecasts,
+      [bathymetry, depth_m](FlowField* f) {
+        return AddBathymetryObstacles(f, *bathymetry, depth_m);
+      },
+      absl::StrFormat("+obstacles<%gm", depth_m));
+  run.generation.base = p.generation;
+  run.generation.target_obstacle_min_deg = (*target_deg)[0];
+  run.generation.target_obstacle_max_deg = (*target_deg)[1];
+  run.controllers = p.controllers;
+  run.controller_config.solver = p.generation.solver;
+  run.escape.escape_distance_m = sa.escape_distance_km * 1000;
+  run.risk.members = sa.risk_members;
+  run.risk.horizon_s = sa.risk_horizon_hours * 3600;
+  run.risk.dt_s = a.dt_s;
+  run.risk_error_rmse_mps = sa.risk_error_rmse_mps;
+  run.missions = a.missions;
+  run.threads = a.threads;
+  run.out_dir = a.out;
+  std::vector<eval::evalpb::MissionRecord> records;
+  auto results = eval::RunSafety(run, &records, ProgressPrinter("safety", a.quiet));
+  if (!results.ok()) return Fail(results.status());
+  return WriteAndPrint("safety", a.out, *results, records, p.generation.max_attempts);
 }
 
 }  // namespace hh::cli

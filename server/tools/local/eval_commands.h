@@ -1,6 +1,7 @@
 // `hitchhike eval navigation`: the closed-loop evaluation of heading controllers
 // over generated missions; see server/sim/eval/navigation.h and docs/results.md. `hitchhike eval
-// pool` pools finished runs. Exit codes as
+// pool` pools finished runs. `hitchhike eval safety`: the stranding benchmark (safety.h), with
+// the same run flags, files and resumption. Exit codes as
 // cli_errors.h (2 for anything the user can fix).
 #ifndef HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_
 #define HITCHHIKE_SERVER_TOOLS_LOCAL_EVAL_COMMANDS_H_
@@ -43,15 +44,40 @@ struct EvalPoolArgs {
   std::string out;
 };
 
+// `hitchhike eval safety` (server/sim/eval/safety.h): the stranding benchmark. The run flags of
+// eval navigation with the benchmark's defaults (T_max 240 h, starts 5-9 days out on the true
+// backward tube, no distance from obstacles required, its five controllers), plus the obstacles
+// and the risk query.
+struct EvalSafetyArgs {
+  EvalNavigationArgs run = [] {
+    EvalNavigationArgs a;
+    a.controllers = "mtr,mtr-no-obstacles,switching,switching-obstacles,floating";
+    a.t_max_hours = 240;
+    a.lead_hours = "120,216";
+    a.min_land_distance_km = 0;
+    return a;
+  }();
+  std::string bathymetry;  // empty: the truth data dir's imported bathymetry
+  double obstacles_min_depth_m = 150;
+  std::string target_obstacle_deg = "0.025,3";
+  double escape_distance_km = 20;
+  int risk_members = 64;
+  double risk_horizon_hours = 72;
+  double risk_error_rmse_mps = 0.2;
+};
+
 struct EvalCommands {
   CLI::App* navigation = nullptr;  // parsed() after app.parse()
   CLI::App* pool = nullptr;
+  CLI::App* safety = nullptr;
 };
 
-// Adds `eval navigation` and `eval pool` to app.
-EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* nav, EvalPoolArgs* pool);
+// Adds `eval navigation`, `eval pool` and `eval safety` to app.
+EvalCommands AddEvalCommands(CLI::App& app, EvalNavigationArgs* nav, EvalPoolArgs* pool,
+                             EvalSafetyArgs* safety);
 int RunEvalNavigation(const EvalNavigationArgs& args);
 int RunEvalPool(const EvalPoolArgs& args);
+int RunEvalSafety(const EvalSafetyArgs& args);
 
 }  // namespace hh::cli
 
