@@ -129,10 +129,18 @@ TEST_F(CliEvalSafetyTest, TinyRunWritesEveryReportAndAFloatingStartStrandsOnTheS
       ++stranded;
       const auto& end = run.track(run.track_size() - 1);
       EXPECT_NEAR(end.hours(), run.travel_time_hours(), 1e-9);
-      EXPECT_NEAR(end.lat_deg(), rec.start_lat_deg(), 1e-9);
+      double lon = rec.start_lon_deg();
+      for (const auto& p : run.track()) {
+        EXPECT_NEAR(p.lat_deg(), rec.start_lat_deg(), 1e-9);  // v = 0 everywhere
+        EXPECT_GE(p.lon_deg(), lon - 1e-12);
+        lon = p.lon_deg();
+      }
+      // The full 0.4 m/s, less where the current fades to zero over the cell next to an
+      // obstacle node (FlowField keeps 0 there): at most about a cell and a half short.
       const double dlon = kCurrentMps * end.hours() * 3600 /
                           (6371e3 * std::cos(rec.start_lat_deg() * M_PI / 180)) * 180 / M_PI;
-      EXPECT_NEAR(end.lon_deg(), rec.start_lon_deg() + dlon, 1e-3);
+      EXPECT_LE(end.lon_deg(), rec.start_lon_deg() + dlon + 1e-9);
+      EXPECT_GE(end.lon_deg(), rec.start_lon_deg() + dlon - 0.15);
       EXPECT_GT(ShallowestNear(*bathy, end.lon_deg(), end.lat_deg()), -150);
       EXPECT_TRUE(run.risk().stranded_within_horizon());
       EXPECT_GE(run.risk().probability(), 0.5) << rec.index();
@@ -158,9 +166,14 @@ TEST_F(CliEvalSafetyTest, BadFlagsAreUserErrors) {
   };
   auto with = [&](const std::string& flag, const std::string& value) {
     std::vector<std::string> a = Args(Path("bad"));
+    bool replaced = false;
     for (size_t i = 0; i + 1 < a.size(); ++i) {
-      if (a[i] == flag) a[i + 1] = value;
+      if (a[i] == flag) {
+        a[i + 1] = value;
+        replaced = true;
+      }
     }
+    if (!replaced) a.insert(a.end(), {flag, value});
     return a;
   };
   expect_error(with("--controllers", "mtr,naive"), "naive");

@@ -5,17 +5,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <vector>
 
 #include "hitchhike/eval/v1/navigation.pb.h"
 #include "server/ingest/bathy/distance.h"
+#include "server/planning/common/proto_json.h"
 #include "server/planning/geo/sphere.h"
 #include "server/planning/hj/heading.h"
 #include "server/sim/eval/metrics.h"
 #include "server/sim/eval/navigation.h"
+#include "server/sim/eval/pool.h"
 #include "server/sim/eval/safety.h"
 #include "server/sim/eval/safety_missions.h"
 #include "tests/eval_test_util.h"
+#include "tests/temp_dir.h"
 
 namespace hh::eval {
 namespace {
@@ -141,6 +145,20 @@ TEST(SafetySummaryTest, ReliabilityLeavesOutArrivalsWithinTheHorizon) {
   EXPECT_NEAR(res.reliability_by_controller(0).brier_score(), (2 * 0.2 * 0.2 + 18 * 0.1 * 0.1) / 20,
               1e-12);
   EXPECT_EQ(res.reliability_by_controller(1).count(), 10);
+}
+
+TEST(SafetySummaryTest, EvalPoolRefusesASafetyRun) {
+  const std::string dir = hh::test::TestTempDir();
+  pb::Results res;
+  res.mutable_options()->set_kind("safety");
+  res.mutable_options()->set_missions(0);
+  std::string json;
+  ASSERT_TRUE(MessageToJson(res, &json).ok());
+  std::ofstream(dir + "/results.json") << json;
+  std::ofstream(dir + "/journal.jsonl") << "";
+  auto pooled = PoolRuns({dir});
+  EXPECT_EQ(pooled.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(pooled.status().message().find("eval safety"), std::string::npos);
 }
 
 TEST(SafetyControllersTest, NamesAndErrors) {

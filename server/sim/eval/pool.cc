@@ -46,6 +46,11 @@ absl::StatusOr<evalpb::PooledResults> PoolRuns(const std::vector<std::string>& d
   for (const std::string& dir : dirs) {
     absl::StatusOr<evalpb::Results> r = ReadResults(dir);
     if (!r.ok()) return r.status();
+    if (!r->options().kind().empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s is an eval %s run: eval pool pools eval navigation runs only", dir,
+                          r->options().kind()));
+    }
     if (out.runs_size() == 0) {
       controllers = Controllers(*r);
     } else if (Controllers(*r) != controllers) {

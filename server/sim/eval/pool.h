@@ -4,7 +4,8 @@
 // Contract:
 // - Each RUN is a directory written by RunNavigation and WriteReports: results.json and
 //   journal.jsonl must be there. Every run must list the same controllers in the same order,
-//   else InvalidArgument naming the two runs.
+//   else InvalidArgument naming the two runs. An eval safety run (options.kind "safety") is
+//   InvalidArgument: its baseline tests and reliability are not pooled.
 // - The pooled statistics are recomputed from the union of the runs' journal records (skipped
 //   missions excluded), with the same functions a single run uses (navigation.h), so the pooled
 //   success rates carry their Wilson intervals and the pooled z-tests use all missions.
