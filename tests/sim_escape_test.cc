@@ -84,6 +84,33 @@ TEST(EscapeTest, ThirtyKilometresFromTheCoastFollowsThePlanner) {
   EXPECT_EQ(c.Decide(VesselState{0.5 - 20.5 / kKmPerDeg, 0, kT0}, AnyMission()).heading_deg, 45);
 }
 
+TEST(EscapeTest, AroundMtrItFollowsMtrFarFromTheCoastAndEscapesNearIt) {
+  // Still water, the coast east of lon 0.5, a target to the north-west: MTR heads about 315 deg.
+  auto east = Coast("east");
+  Mission m;
+  m.start_lon_deg = 0.2;
+  m.start_lat_deg = 0;
+  m.start_unix_s = kT0;
+  m.target = TargetDisk{-0.3, 0.5, 10000};
+  m.u_max_mps = 0.5;
+  m.t_max_s = 48 * 3600;
+  const ForecastCycle cycle{"still", kT0, east};
+  MtrController alone;
+  SwitchingController c(std::make_unique<MtrController>(), east, "switching");
+  ASSERT_TRUE(alone.OnForecast(cycle, m).ok());
+  ASSERT_TRUE(c.OnForecast(cycle, m).ok());
+  const VesselState far{0.5 - 30 / kKmPerDeg, 0, kT0};
+  const Control a = alone.Decide(far, m), b = c.Decide(far, m);
+  EXPECT_EQ(b.heading_deg, a.heading_deg);
+  EXPECT_EQ(b.thrust_fraction, a.thrust_fraction);
+  const double bearing = NormalizeBearingDeg(InitialBearingDeg(far.lon_deg, 0, -0.3, 0.5));
+  EXPECT_NEAR(a.heading_deg, bearing, 10);  // MTR in still water: about the great circle
+  const VesselState near{0.5 - 10 / kKmPerDeg, 0, kT0};
+  EXPECT_GT(std::fabs(alone.Decide(near, m).heading_deg - 270), 20);
+  EXPECT_EQ(c.Decide(near, m).heading_deg, 270);
+  EXPECT_EQ(c.escape_steps(), 1);
+}
+
 TEST(EscapeTest, AnOnshoreCurrentStillEscapesAwayFromTheCoast) {
   // 0.05 m/s towards the coast: every candidate moves east by 180 m in the step, and the best
   // is still straight away (a linear distance field keeps its argmax under a shift).
