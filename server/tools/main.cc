@@ -144,7 +144,8 @@ int main(int argc, char** argv) {
 
   hh::cli::EvalNavigationArgs ena;
   hh::cli::EvalPoolArgs epa;
-  const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa);
+  hh::cli::EvalSafetyArgs esa;
+  const hh::cli::EvalCommands evalc = hh::cli::AddEvalCommands(app, &ena, &epa, &esa);
   hh::cli::EvalFleetArgs efa;
   CLI::App* eval_fleet = hh::cli::AddEvalFleetCommand(*evalc.eval, &efa);
 
@@ -170,6 +171,7 @@ int main(int argc, char** argv) {
   if (evalc.navigation->parsed()) return hh::cli::RunEvalNavigation(ena);
   if (evalc.pool->parsed()) return hh::cli::RunEvalPool(epa);
   if (eval_fleet->parsed()) return hh::cli::RunEvalFleet(efa);
+  if (evalc.safety->parsed()) return hh::cli::RunEvalSafety(esa);
   if (std::optional<int> rc = hh::cli::RunClientCommands(client, fca)) return *rc;
   if (fc->parsed()) {
     if (fca.data_dir.empty()) return hh::cli::FailMsg("--data-dir is required");
