@@ -87,9 +87,8 @@ TEST(ErrorCalibration, TheLeadScaledModelIsTheFourierModelScaled) {
   const ErrorModel fourier = FourierErrorModel(0.3, 11, -60, 30, kT0, 4);
   const ErrorModel scaled =
       LeadScaledErrorModel([](double) { return 0.3; }, kT0 - kDay, 11, -60, 30, kT0, 4);
-  const ErrorModel growing =
-      LeadScaledErrorModel([](double lead_s) { return 0.1 * lead_s / kDay; }, kT0 - kDay, 11, -60,
-                           30, kT0, 4);
+  const ErrorModel growing = LeadScaledErrorModel([](double lead_s) { return 0.1 * lead_s / kDay; },
+                                                  kT0 - kDay, 11, -60, 30, kT0, 4);
   for (int k = 1; k <= 4; ++k) {
     const Velocity a = fourier(k, -59.7, 30.2, kT0 + 7200);
     const Velocity b = scaled(k, -59.7, 30.2, kT0 + 7200);
