@@ -2,6 +2,8 @@
 // position and time, on the forecast the mission's published value function was solved on
 // (sim/stranding.h does the counting); RiskFrom is shared with the heading schedule, whose
 // vessels learn their risk level over SBD. Answers are cached by their inputs (risk_cache.h).
+// Floating answers come from the mission's regional risk map when it covers them
+// (api_risk_map.cc); the error model is the catalogue's calibration when the source has one.
 #include <cmath>
 #include <cstdint>
 #include <optional>
