@@ -532,7 +532,11 @@ def main():
             check(len(cols.split()) == 1, f"tablet width: one column ({cols})")
             driver.save_screenshot(os.path.join(args.artifacts, "tablet.png"))
             driver.set_window_size(1280, 900)
-            # The same page over the server's TLS.
+            # The same page over the server's TLS. Leave the plain page first, so that none of its
+            # polls (a what-if's operation, the fleet) is still in flight when the server stops,
+            # and drain the console log: only the TLS page's own errors count below.
+            driver.get("about:blank")
+            console_errors(driver)
             server.stop()
             cert, key = os.path.join(tmp, "cert.pem"), os.path.join(tmp, "key.pem")
             run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", key,
