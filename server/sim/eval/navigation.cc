@@ -319,29 +319,39 @@ absl::Status SetRecordStatistics(const std::vector<evalpb::MissionRecord>& recor
   return absl::OkStatus();
 }
 
-absl::Status FillRunResults(const evalpb::RunOptions& options, const FlowField& truth,
-                            sim::ForecastSource& forecasts, const MissionGenOptions& gen,
-                            int threads, const JournalOutcome<evalpb::MissionRecord>& journaled,
-                            std::vector<evalpb::MissionRecord>* records, evalpb::Results* res) {
+absl::StatusOr<evalpb::Results> RunMissionRecords(
+    const evalpb::RunOptions& options, const std::string& out_dir, int missions, int threads,
+    const FlowField& truth, sim::ForecastSource& forecasts, const MissionGenOptions& gen,
+    const std::function<absl::StatusOr<evalpb::MissionRecord>(int index)>& evaluate,
+    const std::function<void(const Progress&)>& on_progress,
+    std::vector<evalpb::MissionRecord>* records) {
+  JournaledRun jr;
+  jr.out_dir = out_dir;
+  jr.options = &options;
+  jr.missions = missions;
+  jr.threads = threads;
+  auto journaled = RunJournaled<evalpb::MissionRecord>(jr, evaluate, on_progress);
+  if (!journaled.ok()) return journaled.status();
+  evalpb::Results res;
   records->clear();
-  for (const auto& [i, rec] : journaled.records) {
+  for (const auto& [i, rec] : journaled->records) {
     if (rec.infeasible()) {
-      res->add_skipped_missions(i);
+      res.add_skipped_missions(i);
     } else {
       records->push_back(rec);
     }
   }
-  *res->mutable_options() = options;
-  res->set_missions(static_cast<int>(records->size()));
-  res->set_skipped_infeasible(res->skipped_missions_size());
-  res->set_threads(threads);
-  res->set_truth_steady(truth.steady());
-  res->set_wall_s(journaled.wall_s);
-  const int ran = journaled.ran;
-  res->set_missions_per_minute(ran > 0 && res->wall_s() > 0 ? ran / (res->wall_s() / 60.0) : 0.0);
+  *res.mutable_options() = options;
+  res.set_missions(static_cast<int>(records->size()));
+  res.set_skipped_infeasible(res.skipped_missions_size());
+  res.set_threads(threads);
+  res.set_truth_steady(truth.steady());
+  res.set_wall_s(journaled->wall_s);
+  const int ran = journaled->ran;
+  res.set_missions_per_minute(ran > 0 && res.wall_s() > 0 ? ran / (res.wall_s() / 60.0) : 0.0);
   double rmse_sum = 0;
   for (const auto& rec : *records) rmse_sum += rec.forecast_rmse_mps();
-  res->set_mean_forecast_rmse_mps(rmse_sum / std::max<size_t>(1, records->size()));
+  res.set_mean_forecast_rmse_mps(rmse_sum / std::max<size_t>(1, records->size()));
   // Forecast error of every cycle the run could see.
   std::vector<std::vector<LeadStats>> per_cycle;
   for (double issue :
@@ -352,13 +362,13 @@ absl::Status FillRunResults(const evalpb::RunOptions& options, const FlowField& 
     if (stats.ok()) per_cycle.push_back(*std::move(stats));
   }
   for (const LeadStats& s : AverageByLead(per_cycle)) {
-    evalpb::LeadError* e = res->add_forecast_error_by_lead();
+    evalpb::LeadError* e = res.add_forecast_error_by_lead();
     e->set_lead_hours(s.lead_h);
     e->set_rmse_mps(s.rmse_mps);
     e->set_vector_correlation(s.vector_correlation);
     e->set_samples(s.samples);
   }
-  return absl::OkStatus();
+  return res;
 }
 
 absl::StatusOr<evalpb::Results> RunNavigation(
@@ -374,21 +384,12 @@ absl::StatusOr<evalpb::Results> RunNavigation(
   if (absl::Status s = CheckMissionGenOptions(*run.truth, run.generation); !s.ok()) return s;
   auto start_nodes = StartNodes(*run.truth, run.generation);
   if (!start_nodes.ok()) return start_nodes.status();
-  JournaledRun jr;
-  jr.out_dir = run.out_dir;
-  jr.options = &run.options;
-  jr.missions = run.missions;
-  jr.threads = run.threads;
-  auto journaled = RunJournaled<evalpb::MissionRecord>(
-      jr, [&](int index) { return EvaluateMission(run, *start_nodes, index); }, on_progress);
-  if (!journaled.ok()) return journaled.status();
-  evalpb::Results res;
-  if (absl::Status s = FillRunResults(run.options, *run.truth, *run.forecasts, run.generation,
-                                      run.threads, *journaled, records, &res);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = SetRecordStatistics(*records, run.controllers, &res); !s.ok()) return s;
+  auto res = RunMissionRecords(
+      run.options, run.out_dir, run.missions, run.threads, *run.truth, *run.forecasts,
+      run.generation, [&](int index) { return EvaluateMission(run, *start_nodes, index); },
+      on_progress, records);
+  if (!res.ok()) return res.status();
+  if (absl::Status s = SetRecordStatistics(*records, run.controllers, &*res); !s.ok()) return s;
   return res;
 }
 

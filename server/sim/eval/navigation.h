@@ -95,12 +95,16 @@ evalpb::HindsightConsistency HindsightConsistencyOf(
 // The distribution of the records' lead_hours (type-7 quantiles; NaN fields when empty).
 evalpb::LeadDistribution LeadDistributionOf(const std::vector<evalpb::MissionRecord>& records);
 
-// The Results fields both evaluations fill alike: options, missions and skipped ones, threads,
-// wall time and rate, mean forecast RMSE, forecast error by lead. *records: the evaluated ones.
-absl::Status FillRunResults(const evalpb::RunOptions& options, const FlowField& truth,
-                            sim::ForecastSource& forecasts, const MissionGenOptions& generation,
-                            int threads, const JournalOutcome<evalpb::MissionRecord>& journaled,
-                            std::vector<evalpb::MissionRecord>* records, evalpb::Results* results);
+// The run both evaluations share (eval navigation and eval safety): RunJournaled
+// (run_journal.h) of `evaluate` over `missions` mission records in out_dir, then the Results
+// fields they fill alike: options, missions and skipped ones, threads, wall time and rate, mean
+// forecast RMSE, forecast error by lead. *records: the evaluated ones.
+absl::StatusOr<evalpb::Results> RunMissionRecords(
+    const evalpb::RunOptions& options, const std::string& out_dir, int missions, int threads,
+    const FlowField& truth, sim::ForecastSource& forecasts, const MissionGenOptions& generation,
+    const std::function<absl::StatusOr<evalpb::MissionRecord>(int index)>& evaluate,
+    const std::function<void(const Progress&)>& on_progress,
+    std::vector<evalpb::MissionRecord>* records);
 
 // A run's record of one controller: status, travel time, closest distance, forecasts seen and
 // the track thinned to track_interval_s; and a mission's record with best in hindsight's run.

@@ -229,20 +229,12 @@ absl::StatusOr<evalpb::Results> RunSafety(const SafetyRun& run,
   if (absl::Status s = CheckSafetyMissionOptions(*run.truth, run.generation); !s.ok()) return s;
   auto nodes = SafetyMissionNodes(*run.truth, run.generation);
   if (!nodes.ok()) return nodes.status();
-  JournaledRun jr;
-  jr.out_dir = run.out_dir;
-  jr.options = &run.options;
-  jr.missions = run.missions;
-  jr.threads = run.threads;
-  auto journaled = RunJournaled<evalpb::MissionRecord>(
-      jr, [&](int index) { return EvaluateSafetyMission(run, *nodes, index); }, on_progress);
-  if (!journaled.ok()) return journaled.status();
-  evalpb::Results res;
-  if (absl::Status s = FillRunResults(run.options, *run.truth, *run.forecasts, run.generation.base,
-                                      run.threads, *journaled, records, &res);
-      !s.ok()) {
-    return s;
-  }
+  auto results = RunMissionRecords(
+      run.options, run.out_dir, run.missions, run.threads, *run.truth, *run.forecasts,
+      run.generation.base, [&](int index) { return EvaluateSafetyMission(run, *nodes, index); },
+      on_progress, records);
+  if (!results.ok()) return results.status();
+  evalpb::Results& res = *results;
   auto summaries = SummarizeRecordsAgainst(*records, run.controllers, kSafetyBaseline);
   if (!summaries.ok()) return summaries.status();
   for (auto& s : *summaries) *res.add_controllers() = std::move(s);
