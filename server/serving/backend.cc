@@ -432,8 +432,8 @@ void Backend::ApplyRetention(const std::string& also_keep) {
 
 void Backend::AfterIngest(const std::string& forecast_id) {
   ApplyRetention(forecast_id);  // the new forecast is about to be solved on
-  // The new forecast may pair with earlier ones of its source: calibrate before its solves
-  // (Recalibrate publishes).
+  // The new forecast may pair with earlier ones of its source: calibrate before its solves (the
+  // publish below carries it).
   if (const storage::ForecastEntry* e = catalog_->snapshot()->Get(forecast_id)) {
     (void)publisher_->Recalibrate(e->source);  // a failure keeps the previous calibration
   }

@@ -221,7 +221,6 @@ absl::Status SolvePublisher::Recalibrate(const std::string& source) {
     }
     calibrations_ = std::move(next);
   }
-  Publish();
   return absl::OkStatus();
 }
 

@@ -98,9 +98,10 @@ class SolvePublisher {
 
   // The mission's published value (nullptr when none).
   std::shared_ptr<const MissionValue> Value(const std::string& mission) const;
-  // Calibrates the forecast error of `source` on its catalogued forecasts (sim/error_calibration.h)
-  // and publishes it; Load() does it for every source. Called after an ingest, on the ingest's
-  // thread. A failure keeps the previous calibration and is returned.
+  // Calibrates the forecast error of `source` on its catalogued forecasts
+  // (sim/error_calibration.h); the next Publish() carries it. Load() does it for every source
+  // before its publish; after an ingest the backend calls it, on the ingest's thread, before
+  // publishing. A failure keeps the previous calibration and is returned.
   absl::Status Recalibrate(const std::string& source);
   // Seconds spent on the last risk map (0 before the first).
   double last_risk_map_s() const { return last_risk_map_s_.load(); }
